@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.25)
+project(magmas VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Optimal control of aerial-ground co-manipulation of flexible loads (MAGMaS)")
+
+# ---------------------------------------------------------------------------
+# Options. Defaults are those of a user's Release build; CI turns on -Werror
+# and, in a second build, the sanitizers.
+# ---------------------------------------------------------------------------
+option(MAGMAS_WERROR "Treat warnings as errors" OFF)
+option(MAGMAS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MAGMAS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MAGMAS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+# Warnings for the project's own targets only (not for imported ones).
+add_library(magmas_warnings INTERFACE)
+target_compile_options(magmas_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wcast-align -Woverloaded-virtual)
+if(MAGMAS_WERROR)
+  target_compile_options(magmas_warnings INTERFACE -Werror)
+endif()
+if(MAGMAS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)          # header-only Boost.Math: root finding, quadrature
+find_package(yaml-cpp 0.7 REQUIRED CONFIG)
+find_package(CLI11 2.1 REQUIRED CONFIG)
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)
+find_package(PkgConfig REQUIRED)
+
+# The layers: lib (core, config, design) <- ocp, identification <- experiments.
+add_subdirectory(lib)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ocp/CMakeLists.txt)
+  add_subdirectory(ocp)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/identification/CMakeLists.txt)
+  add_subdirectory(identification)
+endif()
+add_subdirectory(experiments)
+
+if(MAGMAS_BUILD_TESTS OR MAGMAS_BUILD_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---------------------------------------------------------------------------
+# Installed CMake package: find_package(magmas) -> magmas::core, magmas::config
+# ---------------------------------------------------------------------------
+install(EXPORT magmasTargets NAMESPACE magmas:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/magmas)
+configure_package_config_file(cmake/magmasConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/magmasConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/magmas)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/magmasConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/magmasConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/magmasConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/magmas)

@@ -1,0 +1,15 @@
+# The `magmas` command-line tool. Each verb lives in cli/verb_<name>.cpp and is
+# registered in cli/main.cpp.
+file(GLOB MAGMAS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(magmas ${MAGMAS_CLI_SOURCES})
+target_include_directories(magmas PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(magmas PRIVATE magmas::core magmas::config CLI11::CLI11 nlohmann_json::nlohmann_json
+                      magmas_warnings)
+foreach(opt magmas_ocp magmas_identification magmas_design)
+  if(TARGET ${opt})
+    target_link_libraries(magmas PRIVATE ${opt})
+  endif()
+endforeach()
+target_compile_definitions(magmas PRIVATE MAGMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+install(TARGETS magmas RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY configs tasks DESTINATION ${CMAKE_INSTALL_DATADIR}/magmas OPTIONAL)

@@ -1,0 +1,24 @@
+// magmas — command-line tool of the MAGMaS toolkit. See README.md.
+#include <iostream>
+
+#include "cli/verbs.hpp"
+#include "magmas/core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"magmas: model, control, plan and identify aerial-ground co-manipulation of flexible loads (MAGMaS)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "magmas 0.1.0");
+  magmas::cli::add_modes_verb(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const magmas::InputError& e) {
+    std::cerr << "magmas: error: " << e.what() << std::endl;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "magmas: failed: " << e.what() << std::endl;
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,12 @@
+#pragma once
+/// \file verbs.hpp
+/// Every `magmas` verb registers itself on the root app. Each verb: --help,
+/// human output by default, --json for scripts; errors (magmas::InputError)
+/// end with exit code 2 and one line naming the flag, file or key.
+#include <CLI/CLI.hpp>
+
+namespace magmas::cli {
+
+void add_modes_verb(CLI::App& app);
+
+}  // namespace magmas::cli

@@ -1,0 +1,98 @@
+#include "magmas/core/system_config.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "magmas/core/error.hpp"
+
+namespace magmas {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+void fail(const SystemConfig& c, const std::string& key, const std::string& msg) {
+  throw InputError((c.source.empty() ? std::string("config") : c.source) + ": key `" + key + "`: " + msg);
+}
+
+void require_positive(const SystemConfig& c, const std::string& key, double v) {
+  if (!(std::isfinite(v) && v > 0.0)) fail(c, key, "expected a positive number, found " + num(v));
+}
+
+}  // namespace
+
+void SystemConfig::validate() const {
+  if (!(std::isfinite(gravity) && gravity >= 0.0))
+    fail(*this, "gravity", "expected a number >= 0 (m/s^2), found " + num(gravity));
+  if (links.empty()) fail(*this, "arm.links", "expected at least one link");
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const std::string p = "arm.links[" + std::to_string(i) + "]";
+    require_positive(*this, p + ".mass", links[i].mass);
+    require_positive(*this, p + ".length", links[i].length);
+    if (!(links[i].com >= 0.0 && links[i].com <= links[i].length))
+      fail(*this, p + ".com", "expected a distance in [0, length = " + num(links[i].length) + "] m, found " +
+                                  num(links[i].com));
+    if (!(std::isfinite(links[i].inertia) && links[i].inertia >= 0.0))
+      fail(*this, p + ".inertia", "expected a number >= 0 (kg m^2), found " + num(links[i].inertia));
+  }
+  if (!torque_limit.empty() && torque_limit.size() != links.size())
+    fail(*this, "arm.torque_limit",
+         "expected one limit per link (" + std::to_string(links.size()) + "), found " +
+             std::to_string(torque_limit.size()));
+  for (std::size_t i = 0; i < torque_limit.size(); ++i)
+    if (!(torque_limit[i] > 0.0))
+      fail(*this, "arm.torque_limit[" + std::to_string(i) + "]", "expected a positive torque (N m), found " +
+                                                                    num(torque_limit[i]));
+  require_positive(*this, "load.length", load.length);
+  require_positive(*this, "load.EI", load.EI);
+  require_positive(*this, "load.rhoA", load.rhoA);
+  if (!std::isfinite(load.clamp_angle)) fail(*this, "load.clamp_angle", "expected a finite angle in rad");
+  if (load.modes < 0 || load.modes > 30)
+    fail(*this, "load.modes", "expected a whole number in 0..30, found " + std::to_string(load.modes));
+  if (static_cast<int>(load.damping_ratio.size()) != load.modes)
+    fail(*this, "load.damping_ratio",
+         "expected one damping ratio per mode (" + std::to_string(load.modes) + "), found " +
+             std::to_string(load.damping_ratio.size()));
+  for (std::size_t i = 0; i < load.damping_ratio.size(); ++i)
+    if (!(std::isfinite(load.damping_ratio[i]) && load.damping_ratio[i] >= 0.0))
+      fail(*this, "load.damping_ratio[" + std::to_string(i) + "]",
+           "expected a damping ratio >= 0, found " + num(load.damping_ratio[i]));
+  for (std::size_t i = 0; i < aerial_robots.size(); ++i) {
+    const std::string p = "aerial_robots[" + std::to_string(i) + "]";
+    const auto& r = aerial_robots[i];
+    require_positive(*this, p + ".mass", r.mass);
+    if (!(r.position > 0.0 && r.position <= load.length))
+      fail(*this, p + ".position",
+           "expected a position in (0, load.length = " + num(load.length) + "] m, found " + num(r.position));
+    if (!(std::isfinite(r.thrust_min) && std::isfinite(r.thrust_max) && r.thrust_max > r.thrust_min))
+      fail(*this, p + ".thrust_max",
+           "expected thrust_max > thrust_min, found [" + num(r.thrust_min) + ", " + num(r.thrust_max) + "] N");
+    for (std::size_t j = 0; j < i; ++j)
+      if (std::abs(aerial_robots[j].position - r.position) < 1e-9 * load.length)
+        fail(*this, p + ".position",
+             "two aerial robots at one position (" + num(r.position) + " m): aerial_robots[" +
+                 std::to_string(j) + "] is there already");
+  }
+}
+
+SystemConfig paper_system() {
+  SystemConfig c;
+  c.gravity = 9.81;
+  for (int i = 0; i < 3; ++i) c.links.push_back({4.0, 0.4, 0.2, 4.0 * 0.4 * 0.4 / 12.0});
+  c.load.length = 2.5;
+  c.load.EI = 51.3;
+  c.load.rhoA = 0.205;
+  c.load.clamp_angle = 0.0;
+  c.load.modes = 2;
+  c.load.damping_ratio = {0.0, 0.0};
+  c.aerial_robots.push_back({1.0, 2.5, 0.0, 3.0 * 1.0 * 9.81});
+  c.source = "paper_system()";
+  return c;
+}
+
+}  // namespace magmas

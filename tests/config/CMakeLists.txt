@@ -1,0 +1,1 @@
+magmas_add_test(test_config SOURCES test_config.cpp LIBS magmas::config)
