@@ -71,11 +71,12 @@ Node Node::load_string(const std::string& text, const std::string& source) {
 }
 
 std::string Node::where() const {
-  std::string s = *source_;
+  std::ostringstream s;
+  s << *source_;
   const auto mark = node_.Mark();
-  if (!mark.is_null()) s += ":" + std::to_string(mark.line + 1);
-  if (!path_.empty()) s += ": key `" + path_ + "`";
-  return s;
+  if (!mark.is_null()) s << ':' << (mark.line + 1);
+  if (!path_.empty()) s << ": key `" << path_ << '`';
+  return s.str();
 }
 
 std::string Node::value_text() const {
