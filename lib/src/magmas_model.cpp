@@ -1,0 +1,77 @@
+// MagmasModel::build: constants of the planar MAGMaS model from a validated
+// SystemConfig. See magmas/model/magmas_model.hpp.
+#include "magmas/model/magmas_model.hpp"
+
+#include <algorithm>
+
+namespace magmas {
+
+MagmasModel MagmasModel::build(const SystemConfig& config, ModalMethod method) {
+  config.validate();
+  MagmasModel md;
+  md.config_ = config;
+  md.n_ = config.n();
+  md.m_ = config.m();
+  md.k_ = config.k();
+  md.gravity_ = config.gravity;
+
+  md.link_mass_.resize(md.n_);
+  md.link_length_.resize(md.n_);
+  md.link_com_.resize(md.n_);
+  md.link_inertia_.resize(md.n_);
+  for (int i = 0; i < md.n_; ++i) {
+    const LinkConfig& l = config.links[static_cast<std::size_t>(i)];
+    md.link_mass_(i) = l.mass;
+    md.link_length_(i) = l.length;
+    md.link_com_(i) = l.com;
+    md.link_inertia_(i) = l.inertia;
+  }
+
+  md.load_length_ = config.load.length;
+  md.clamp_angle_ = config.load.clamp_angle;
+
+  // All robot masses go into the beam, so that the modal mass is the identity
+  // and the robots' translational energies are in the mass moments (ERRATA 5).
+  std::vector<PointMass> masses;
+  masses.reserve(config.aerial_robots.size());
+  md.robot_x_.resize(md.k_);
+  md.robot_mass_.resize(md.k_);
+  for (int j = 0; j < md.k_; ++j) {
+    const AerialRobotConfig& r = config.aerial_robots[static_cast<std::size_t>(j)];
+    masses.push_back(PointMass{r.position, r.mass});
+    md.robot_x_(j) = r.position;
+    md.robot_mass_(j) = r.mass;
+  }
+  md.beam_ = ModalBeam::build(BeamProperties{config.load.length, config.load.EI, config.load.rhoA}, masses,
+                              md.m_, method);
+
+  md.omega_ = md.beam_.omega();
+  md.k_diag_ = md.omega_.array().square().matrix();
+  md.d_diag_.resize(md.m_);
+  for (int i = 0; i < md.m_; ++i)
+    md.d_diag_(i) = 2.0 * config.load.damping_ratio[static_cast<std::size_t>(i)] * md.omega_(i);
+
+  md.phi_tip_.resize(md.m_);
+  md.dphi_tip_.resize(md.m_);
+  md.phi_robot_.resize(md.m_, md.k_);
+  if (md.m_ > 0) {
+    md.beam_.shape_row(md.load_length_, md.phi_tip_, 0);
+    md.beam_.shape_row(md.load_length_, md.dphi_tip_, 1);
+    for (int j = 0; j < md.k_; ++j) md.beam_.shape_row(md.robot_x_(j), md.phi_robot_.col(j), 0);
+  }
+  return md;
+}
+
+Eigen::MatrixXd MagmasModel::stiffness_matrix() const {
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nq(), nq());
+  for (int i = 0; i < m_; ++i) K(n_ + i, n_ + i) = k_diag_(i);
+  return K;
+}
+
+Eigen::MatrixXd MagmasModel::damping_matrix() const {
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(nq(), nq());
+  for (int i = 0; i < m_; ++i) D(n_ + i, n_ + i) = d_diag_(i);
+  return D;
+}
+
+}  // namespace magmas
