@@ -9,6 +9,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 file(GLOB MAGMAS_OCP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(NOT MAGMAS_OCP_SOURCES)
+  return()  # nothing to build yet
+endif()
 add_library(magmas_ocp ${MAGMAS_OCP_SOURCES})
 add_library(magmas::ocp ALIAS magmas_ocp)
 set_target_properties(magmas_ocp PROPERTIES EXPORT_NAME ocp OUTPUT_NAME magmas_ocp)
