@@ -85,6 +85,8 @@ class ModalBeam {
   Eigen::VectorXd frequencies_hz() const;
 
   /// d-th derivative (d = 0..3) of phi_i at x in [0, L] (units 1/(sqrt(kg) m^d)).
+  /// phi''' jumps at an interior mass (shear jump); there it is the right-hand
+  /// limit (the left-hand one at x = L). Throws InputError for i, x or d out of range.
   double shape(int i, double x, int derivative = 0) const;
   /// Row Phi(x) (d-th derivative) into `out` (size m); no allocation.
   void shape_row(double x, Eigen::Ref<Eigen::VectorXd> out, int derivative = 0) const;
@@ -108,7 +110,15 @@ class ModalBeam {
   // Per mode and per segment s (between consecutive mass positions), the
   // coefficients of phi on that segment in a numerically scaled basis.
   std::vector<double> segment_start_;          // segment start positions, size S
+  // The basis on segment s (local xi = x - start, length h) is
+  // {cos(beta xi), sin(beta xi), e^{-beta xi}, e^{-beta (h - xi)}}: bounded, no overflow.
   std::vector<Eigen::Matrix<double, 4, Eigen::Dynamic>> coeff_;  // coeff_[s](:, i)
+
+  int count_nodes(int i) const;  // sign changes of phi_i on (0, L]
+  double segment_length(int s) const;
+  int segment_of(double x) const;
+  void check_point(double x, int derivative) const;
+  void normalise_and_integrate();  // eq. (6) normalisation, sign, moments, d_ij
   Eigen::MatrixXd d_;
   MassMoments moments_;
 };
