@@ -1,0 +1,114 @@
+#pragma once
+/// \file riccati.hpp
+/// Algebraic Riccati equations and linear-quadratic regulators: the LQR of the
+/// paper's vibration suppression (Sec. IV-C, eq. (19)) and the terminal cost of
+/// the linear MPC.
+///
+/// Convention (ERRATA 14): the feedback is u = -K x. The paper's eq. (19) writes
+/// lambda_ar = K_LQR x + feedforward; with this library K_LQR = -K.
+///
+/// Continuous time (CARE), for x' = A x + B u and cost int x^T Q x + u^T R u dt:
+///     A^T P + P A - P B R^-1 B^T P + Q = 0,     K = R^-1 B^T P.
+/// Discrete time (DARE), for x+ = A x + B u and cost sum x^T Q x + u^T R u:
+///     A^T P A - P - A^T P B (R + B^T P B)^-1 B^T P A + Q = 0,
+///     K = (R + B^T P B)^-1 B^T P A.
+/// P is the stabilising solution (A - B K Hurwitz, resp. Schur stable).
+///
+/// Methods (all dense; for the small systems of this project, n <= ~60):
+///  - CARE, kSignFunction (default): matrix sign function of the Hamiltonian
+///    H = [A, -B R^-1 B^T; -Q, -A^T] by the Newton iteration with determinant
+///    scaling (Byers 1987; Kenney & Laub 1995), then P from the stable
+///    invariant subspace [W12; W22 + I] P = -[W11 + I; W21] (least squares,
+///    Gardiner & Laub 1986), then Newton-Kleinman refinement (Kleinman 1968).
+///    Robust to eigenvalue clustering; fails only when H has eigenvalues on
+///    the imaginary axis (no stabilising solution), which is reported.
+///  - CARE, kHamiltonianEigenvectors: the eigenvectors of H for its n stable
+///    eigenvalues, P = Re(U2 U1^-1) (MacFarlane 1963, Potter 1966). Exact
+///    for diagonalisable H; kept as an independent second method for tests.
+///  - CARE, newton_kleinman(): Newton's method from a given stabilising gain.
+///  - DARE: structure-preserving doubling algorithm (SDA; Chu, Fan, Lin & Wang
+///    2004), quadratically convergent and free of A^-1 (A may be singular).
+/// Sylvester/Lyapunov sub-problems: Bartels-Stewart on the complex Schur form.
+///
+/// Status, not exceptions, for numerical outcomes: a non-stabilisable (A, B)
+/// (PBH test), no stabilising solution, or no convergence is a status with a
+/// message. Misuse (wrong dimensions, NaN, R not symmetric positive definite,
+/// Q not symmetric positive semidefinite) throws magmas::NumericalError.
+/// These routines allocate: they are design-time, not hot-path, functions.
+#include <Eigen/Core>
+#include <string>
+
+namespace magmas::control {
+
+enum class RiccatiStatus {
+  kSuccess,                 ///< P stabilising, residual small
+  kNotStabilisable,         ///< (A, B) has an uncontrollable mode that is not stable (PBH)
+  kNoStabilisingSolution,   ///< the Hamiltonian/symplectic pencil has eigenvalues on the stability boundary
+  kNotConverged,            ///< iteration limit reached
+};
+
+const char* to_string(RiccatiStatus s);
+
+enum class CareMethod { kSignFunction, kHamiltonianEigenvectors };
+
+struct RiccatiOptions {
+  CareMethod care_method = CareMethod::kSignFunction;
+  /// Newton-Kleinman refinement steps after the CARE method (0 = none). Each
+  /// step is one Lyapunov solve; the refinement stops early once converged.
+  int refinement_steps = 3;
+  int max_iterations = 100;  ///< sign-function / SDA / Newton iterations
+  double tolerance = 1e-13;  ///< relative step size at which an iteration stops
+  /// Relative tolerance of the PBH test: a mode lambda with Re >= 0 (|lambda| >= 1)
+  /// is uncontrollable when sigma_min([A - lambda I, B]) <= pbh_tolerance * ||[A B]||.
+  double pbh_tolerance = 1e-10;
+};
+
+/// Result of lqr()/dlqr()/newton_kleinman(). On any status other than kSuccess,
+/// K and P hold the last iterate (possibly empty) and must not be used.
+struct LqrResult {
+  Eigen::MatrixXd K;  ///< gain, m x n, u = -K x
+  Eigen::MatrixXd P;  ///< stabilising solution, n x n, symmetric
+  Eigen::VectorXcd closed_loop_eigenvalues;  ///< eig(A - B K), dim n
+  RiccatiStatus status = RiccatiStatus::kNotConverged;
+  std::string message;
+  /// Relative residual ||Riccati(P)||_F / (sum of the Frobenius norms of its terms),
+  /// e.g. ||Res|| / (||Q|| + 2||A^T P|| + ||P B R^-1 B^T P||) for the CARE; success needs <= 1e-6.
+  double residual = 0.0;
+  int iterations = 0;     ///< of the main method (sign function / SDA / Newton)
+  bool ok() const { return status == RiccatiStatus::kSuccess; }
+};
+
+/// Continuous-time LQR (CARE). A: n x n, B: n x m, Q: n x n sym. PSD, R: m x m sym. PD.
+LqrResult lqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+              const Eigen::MatrixXd& R, const RiccatiOptions& options = {});
+
+/// Continuous-time Newton-Kleinman iteration from a gain K0 (m x n) with
+/// A - B K0 Hurwitz (else status kNoStabilisingSolution, message names the
+/// closed-loop abscissa). Converges quadratically to the stabilising P.
+LqrResult newton_kleinman(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                          const Eigen::MatrixXd& R, const Eigen::MatrixXd& K0, const RiccatiOptions& options = {});
+
+/// Discrete-time LQR (DARE) by the doubling algorithm. Same dimensions as lqr().
+LqrResult dlqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+               const Eigen::MatrixXd& R, const RiccatiOptions& options = {});
+
+/// ||A^T P + P A - P B R^-1 B^T P + Q||_F (absolute); `scale` (if given) receives the sum of
+/// the Frobenius norms of the terms, the natural denominator of a relative residual.
+double care_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                     const Eigen::MatrixXd& R, const Eigen::MatrixXd& P, double* scale = nullptr);
+/// ||A^T P A - P - A^T P B (R + B^T P B)^-1 B^T P A + Q||_F (absolute); `scale` as for care_residual.
+double dare_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                     const Eigen::MatrixXd& R, const Eigen::MatrixXd& P, double* scale = nullptr);
+
+/// X solving the continuous Lyapunov equation A^T X + X A + C = 0 (n x n).
+/// Throws NumericalError if A and -A^T share an eigenvalue (no unique solution),
+/// i.e. if lambda_i + conj(lambda_j) ~ 0 for some pair. C symmetric gives X symmetric.
+Eigen::MatrixXd solve_continuous_lyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C);
+
+/// PBH stabilisability of (A, B): every eigenvalue with Re >= 0 (continuous)
+/// or |lambda| >= 1 (discrete) is controllable. On failure `why` (if given)
+/// names the offending eigenvalue and its PBH singular value.
+bool is_stabilisable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, bool discrete_time,
+                     double pbh_tolerance = 1e-10, std::string* why = nullptr);
+
+}  // namespace magmas::control

@@ -1,0 +1,360 @@
+// Riccati equations and LQR: see magmas/control/riccati.hpp for the methods and references.
+#include "magmas/control/riccati.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <sstream>
+
+#include "magmas/core/error.hpp"
+
+namespace magmas::control {
+
+namespace {
+
+using Eigen::MatrixXcd;
+using Eigen::MatrixXd;
+using Eigen::VectorXcd;
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+std::string num(std::complex<double> z) {
+  std::ostringstream os;
+  os.precision(6);
+  os << z.real() << (z.imag() < 0 ? " - " : " + ") << std::abs(z.imag()) << "i";
+  return os.str();
+}
+
+std::string dims(const MatrixXd& M) { return std::to_string(M.rows()) + "x" + std::to_string(M.cols()); }
+
+void require(bool ok, const std::string& where, const std::string& what) {
+  if (!ok) throw NumericalError(where + ": " + what);
+}
+
+// Dimension, finiteness, symmetry and definiteness preconditions of an LQR problem.
+void check_problem(const char* where, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R) {
+  const auto n = A.rows();
+  require(n > 0 && A.cols() == n, where, "A must be square and non-empty, found " + dims(A));
+  require(B.rows() == n && B.cols() > 0, where, "B must be " + std::to_string(n) + "xm with m >= 1, found " + dims(B));
+  require(Q.rows() == n && Q.cols() == n, where, "Q must be " + std::to_string(n) + "x" + std::to_string(n) +
+                                                     ", found " + dims(Q));
+  require(R.rows() == B.cols() && R.cols() == B.cols(), where,
+          "R must be " + std::to_string(B.cols()) + "x" + std::to_string(B.cols()) + ", found " + dims(R));
+  require(A.allFinite() && B.allFinite() && Q.allFinite() && R.allFinite(), where,
+          "A, B, Q and R must be finite (NaN or Inf found)");
+  const double qn = std::max(1.0, Q.norm()), rn = std::max(1.0, R.norm());
+  require((Q - Q.transpose()).norm() <= 1e-10 * qn, where, "Q must be symmetric");
+  require((R - R.transpose()).norm() <= 1e-10 * rn, where, "R must be symmetric");
+  const double qmin = Eigen::SelfAdjointEigenSolver<MatrixXd>(Q, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  require(qmin >= -1e-10 * qn, where, "Q must be positive semidefinite, its smallest eigenvalue is " + num(qmin));
+  const double rmin = Eigen::SelfAdjointEigenSolver<MatrixXd>(R, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  require(rmin > 0.0, where, "R must be positive definite, its smallest eigenvalue is " + num(rmin));
+}
+
+MatrixXd sym(const MatrixXd& M) { return 0.5 * (M + M.transpose()); }
+
+VectorXcd eigenvalues(const MatrixXd& M) { return Eigen::EigenSolver<MatrixXd>(M, false).eigenvalues(); }
+
+// Fills K-derived fields, the closed-loop eigenvalues and the final status check.
+void finish(LqrResult& r, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R, bool discrete) {
+  r.closed_loop_eigenvalues = eigenvalues(A - B * r.K);
+  double scale = 0.0;
+  const double residual = discrete ? dare_residual(A, B, Q, R, r.P, &scale) : care_residual(A, B, Q, R, r.P, &scale);
+  r.residual = residual / std::max(scale, std::numeric_limits<double>::min());
+  double worst = discrete ? 0.0 : -std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < r.closed_loop_eigenvalues.size(); ++i) {
+    const auto z = r.closed_loop_eigenvalues(i);
+    worst = std::max(worst, discrete ? std::abs(z) : z.real());
+  }
+  const bool stable = discrete ? worst < 1.0 : worst < 0.0;
+  if (!stable) {
+    r.status = RiccatiStatus::kNoStabilisingSolution;
+    r.message = std::string("closed loop A - B K is not stable: ") +
+                (discrete ? "spectral radius " : "spectral abscissa ") + num(worst);
+  } else if (!(r.residual <= 1e-6)) {
+    r.status = RiccatiStatus::kNotConverged;
+    r.message = "relative Riccati residual " + num(r.residual) + " > 1e-6";
+  } else {
+    r.status = RiccatiStatus::kSuccess;
+    r.message = "ok";
+  }
+}
+
+// Newton-Kleinman steps from r.K. With `guard` (refinement of another method's P) an iterate is
+// kept only if it reduces the CARE residual, so refinement can never make a solution worse.
+void refine_newton_kleinman(LqrResult& r, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                            const MatrixXd& R, int steps, double tol, bool guard, int* done) {
+  const Eigen::LLT<MatrixXd> Rllt(R);
+  double res = r.P.size() ? care_residual(A, B, Q, R, r.P) : std::numeric_limits<double>::infinity();
+  int k = 0;
+  for (; k < steps; ++k) {
+    const MatrixXd Ak = A - B * r.K;
+    MatrixXd Pn;
+    try {
+      Pn = sym(solve_continuous_lyapunov(Ak, Q + r.K.transpose() * R * r.K));
+    } catch (const NumericalError&) {
+      break;  // A - B K lost stability or is on the boundary: keep the last iterate
+    }
+    const double resn = care_residual(A, B, Q, R, Pn);
+    const double step = r.P.size() ? (Pn - r.P).norm() : std::numeric_limits<double>::infinity();
+    if (guard && r.P.size() && !(resn <= res)) break;
+    r.P = Pn;
+    r.K = Rllt.solve(B.transpose() * r.P);
+    res = resn;
+    if (step <= tol * std::max(1.0, r.P.norm())) {
+      ++k;
+      break;
+    }
+  }
+  if (done) *done = k;
+}
+
+}  // namespace
+
+const char* to_string(RiccatiStatus s) {
+  switch (s) {
+    case RiccatiStatus::kSuccess: return "success";
+    case RiccatiStatus::kNotStabilisable: return "not_stabilisable";
+    case RiccatiStatus::kNoStabilisingSolution: return "no_stabilising_solution";
+    case RiccatiStatus::kNotConverged: return "not_converged";
+  }
+  return "unknown";
+}
+
+double care_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R, const MatrixXd& P,
+                     double* scale) {
+  const MatrixXd BtP = B.transpose() * P;
+  const MatrixXd AtP = A.transpose() * P, PSP = BtP.transpose() * R.llt().solve(BtP);
+  if (scale) *scale = Q.norm() + 2.0 * AtP.norm() + PSP.norm();
+  return (AtP + AtP.transpose() - PSP + Q).norm();
+}
+
+double dare_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R, const MatrixXd& P,
+                     double* scale) {
+  const MatrixXd BtPA = B.transpose() * P * A;
+  const MatrixXd S = R + B.transpose() * P * B;
+  const MatrixXd AtPA = A.transpose() * P * A, F = BtPA.transpose() * S.ldlt().solve(BtPA);
+  if (scale) *scale = Q.norm() + AtPA.norm() + P.norm() + F.norm();
+  return (AtPA - P - F + Q).norm();
+}
+
+MatrixXd solve_continuous_lyapunov(const MatrixXd& A, const MatrixXd& C) {
+  const auto n = A.rows();
+  require(A.cols() == n && C.rows() == n && C.cols() == n, "solve_continuous_lyapunov",
+          "A and C must be square of one size, found " + dims(A) + " and " + dims(C));
+  require(A.allFinite() && C.allFinite(), "solve_continuous_lyapunov", "A and C must be finite");
+  // A = U T U^H (complex Schur), Y = U^H X U: T^H Y + Y T = -U^H C U, solved column by column,
+  // each column a lower-triangular system (T^H + t_jj I) y_j = rhs_j.
+  const Eigen::ComplexSchur<MatrixXcd> schur(A.cast<std::complex<double>>());
+  const MatrixXcd& T = schur.matrixT();
+  const MatrixXcd& U = schur.matrixU();
+  const MatrixXcd Ct = -(U.adjoint() * C.cast<std::complex<double>>() * U);
+  const MatrixXcd Th = T.adjoint();
+  const double scale = std::max(A.norm(), std::numeric_limits<double>::min());
+  MatrixXcd Y(n, n);
+  MatrixXcd L(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Eigen::VectorXcd rhs = Ct.col(j);
+    if (j > 0) rhs.noalias() -= Y.leftCols(j) * T.col(j).head(j);
+    L = Th;
+    L.diagonal().array() += T(j, j);
+    const double dmin = L.diagonal().cwiseAbs().minCoeff();
+    if (!(dmin > 1e3 * kEps * scale))
+      throw NumericalError("solve_continuous_lyapunov: A has eigenvalues lambda_i, lambda_j with lambda_i + "
+                           "conj(lambda_j) = " + num(dmin) + " ~ 0 (e.g. on the imaginary axis): no unique solution");
+    Y.col(j) = L.triangularView<Eigen::Lower>().solve(rhs);
+  }
+  return (U * Y * U.adjoint()).real();
+}
+
+bool is_stabilisable(const MatrixXd& A, const MatrixXd& B, bool discrete_time, double pbh_tolerance,
+                     std::string* why) {
+  const auto n = A.rows();
+  require(A.cols() == n && B.rows() == n, "is_stabilisable", "A must be nxn and B nxm, found " + dims(A) + ", " +
+                                                                 dims(B));
+  MatrixXd AB(n, n + B.cols());
+  AB << A, B;
+  const double scale = AB.norm();
+  const VectorXcd lam = eigenvalues(A);
+  MatrixXcd M(n, n + B.cols());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const bool unstable = discrete_time ? std::abs(lam(i)) >= 1.0 - 1e-12 : lam(i).real() >= -1e-12 * std::max(1.0, scale);
+    if (!unstable) continue;
+    M = AB.cast<std::complex<double>>();
+    M.leftCols(n).diagonal().array() -= lam(i);
+    const Eigen::JacobiSVD<MatrixXcd> svd(M);
+    const double smin = svd.singularValues()(n - 1);
+    if (!(smin > pbh_tolerance * scale)) {
+      if (why)
+        *why = "eigenvalue " + num(lam(i)) + " of A is not stable and not controllable (PBH: sigma_min[A - lambda I, B] = " +
+               num(smin) + " <= " + num(pbh_tolerance) + " * ||[A B]||)";
+      return false;
+    }
+  }
+  return true;
+}
+
+LqrResult lqr(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+              const RiccatiOptions& options) {
+  check_problem("lqr", A, B, Q, R);
+  LqrResult r;
+  std::string why;
+  if (!is_stabilisable(A, B, false, options.pbh_tolerance, &why)) {
+    r.status = RiccatiStatus::kNotStabilisable;
+    r.message = "(A, B) is not stabilisable: " + why;
+    return r;
+  }
+  const auto n = A.rows();
+  const Eigen::LLT<MatrixXd> Rllt(R);
+  MatrixXd H(2 * n, 2 * n);
+  H << A, -B * Rllt.solve(B.transpose()), -Q, -A.transpose();
+
+  if (options.care_method == CareMethod::kSignFunction) {
+    // Newton iteration Z <- (c Z + (c Z)^-1) / 2 with c = |det Z|^(-1/2n); stop when the
+    // relative step is below 1e-9, then two unscaled steps (quadratic convergence).
+    MatrixXd Z = H;
+    int extra = -1;
+    bool converged = false;
+    for (r.iterations = 0; r.iterations < options.max_iterations; ++r.iterations) {
+      const Eigen::PartialPivLU<MatrixXd> lu(Z);
+      const auto d = lu.matrixLU().diagonal().cwiseAbs();
+      if (!(d.minCoeff() > kEps * d.maxCoeff())) {
+        r.status = RiccatiStatus::kNoStabilisingSolution;
+        r.message = "the Hamiltonian matrix is (numerically) singular: eigenvalue at 0, no stabilising solution";
+        return r;
+      }
+      const double c = extra >= 0 ? 1.0 : std::exp(-d.array().log().sum() / static_cast<double>(2 * n));
+      MatrixXd Zn = 0.5 * (c * Z + lu.inverse() / c);
+      const double step = (Zn - Z).lpNorm<1>() / Zn.lpNorm<1>();
+      Z.swap(Zn);
+      if (extra >= 0 && ++extra >= 2) {
+        converged = true;
+        break;
+      }
+      if (extra < 0 && step <= 1e-9) extra = 0;
+    }
+    if (!converged) {
+      r.status = RiccatiStatus::kNoStabilisingSolution;
+      r.message = "the sign-function iteration did not converge in " + std::to_string(options.max_iterations) +
+                  " steps: the Hamiltonian has eigenvalues on or near the imaginary axis";
+      return r;
+    }
+    MatrixXd lhs(2 * n, n), rhs(2 * n, n);
+    lhs << Z.topRightCorner(n, n), Z.bottomRightCorner(n, n) + MatrixXd::Identity(n, n);
+    rhs << Z.topLeftCorner(n, n) + MatrixXd::Identity(n, n), Z.bottomLeftCorner(n, n);
+    r.P = sym(lhs.colPivHouseholderQr().solve(-rhs));
+  } else {
+    const Eigen::EigenSolver<MatrixXd> es(H);
+    if (es.info() != Eigen::Success) {
+      r.status = RiccatiStatus::kNotConverged;
+      r.message = "eigen-decomposition of the Hamiltonian failed";
+      return r;
+    }
+    MatrixXcd U(2 * n, n);
+    Eigen::Index k = 0;
+    for (Eigen::Index i = 0; i < 2 * n; ++i)
+      if (es.eigenvalues()(i).real() < 0.0) {
+        if (k < n) U.col(k) = es.eigenvectors().col(i);
+        ++k;
+      }
+    r.iterations = 1;
+    if (k != n) {
+      r.status = RiccatiStatus::kNoStabilisingSolution;
+      r.message = "the Hamiltonian has " + std::to_string(k) + " stable eigenvalues, expected " + std::to_string(n) +
+                  " (eigenvalues on the imaginary axis)";
+      return r;
+    }
+    const Eigen::FullPivLU<MatrixXcd> lu1(U.topRows(n).transpose());
+    if (!lu1.isInvertible() || lu1.rcond() < 1e3 * kEps) {
+      r.status = RiccatiStatus::kNoStabilisingSolution;
+      r.message = "the stable eigenvectors' upper block U1 is singular (rcond " + num(lu1.rcond()) + ")";
+      return r;
+    }
+    // P = U2 U1^-1  <=>  U1^T P^T = U2^T.
+    r.P = sym(lu1.solve(U.bottomRows(n).transpose()).transpose().real());
+  }
+  r.K = Rllt.solve(B.transpose() * r.P);
+  refine_newton_kleinman(r, A, B, Q, R, options.refinement_steps, options.tolerance, true, nullptr);
+  finish(r, A, B, Q, R, false);
+  return r;
+}
+
+LqrResult newton_kleinman(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                          const MatrixXd& K0, const RiccatiOptions& options) {
+  check_problem("newton_kleinman", A, B, Q, R);
+  require(K0.rows() == B.cols() && K0.cols() == A.rows() && K0.allFinite(), "newton_kleinman",
+          "K0 must be finite and " + std::to_string(B.cols()) + "x" + std::to_string(A.rows()) + ", found " + dims(K0));
+  LqrResult r;
+  const VectorXcd cl = eigenvalues(A - B * K0);
+  const double abscissa = cl.real().maxCoeff();
+  if (!(abscissa < 0.0)) {
+    r.status = RiccatiStatus::kNoStabilisingSolution;
+    r.message = "K0 does not stabilise A - B K0 (spectral abscissa " + num(abscissa) + " >= 0)";
+    return r;
+  }
+  r.K = K0;
+  // Monotone (P_k decreasing) from a stabilising start (Kleinman 1968): no residual guard.
+  refine_newton_kleinman(r, A, B, Q, R, options.max_iterations, options.tolerance, false, &r.iterations);
+  if (r.P.size() == 0) {
+    r.status = RiccatiStatus::kNotConverged;
+    r.message = "Lyapunov step failed";
+    return r;
+  }
+  finish(r, A, B, Q, R, false);
+  return r;
+}
+
+LqrResult dlqr(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+               const RiccatiOptions& options) {
+  check_problem("dlqr", A, B, Q, R);
+  LqrResult r;
+  std::string why;
+  if (!is_stabilisable(A, B, true, options.pbh_tolerance, &why)) {
+    r.status = RiccatiStatus::kNotStabilisable;
+    r.message = "(A, B) is not stabilisable: " + why;
+    return r;
+  }
+  const auto n = A.rows();
+  const MatrixXd I = MatrixXd::Identity(n, n);
+  // SDA: A_{k+1} = A_k W^-1 A_k, G_{k+1} = G_k + A_k W^-1 G_k A_k^T, H_{k+1} = H_k + A_k^T H_k W^-1 A_k,
+  // W = I + G_k H_k; H_k -> P quadratically when (A, B) stabilisable and no unit-circle modes.
+  MatrixXd Ak = A, Gk = sym(B * R.llt().solve(B.transpose())), Hk = Q;
+  bool converged = false;
+  for (r.iterations = 0; r.iterations < options.max_iterations; ++r.iterations) {
+    const Eigen::PartialPivLU<MatrixXd> W(I + Gk * Hk);
+    const MatrixXd WA = W.solve(Ak);
+    const MatrixXd WG = W.solve(Gk);
+    const MatrixXd Hn = sym(Hk + Ak.transpose() * Hk * WA);
+    Gk = sym(Gk + Ak * WG * Ak.transpose());
+    Ak = Ak * WA;
+    const double step = (Hn - Hk).norm();
+    Hk = Hn;
+    if (!Hk.allFinite()) break;
+    if (step <= options.tolerance * std::max(1.0, Hk.norm())) {
+      converged = true;
+      ++r.iterations;
+      break;
+    }
+  }
+  r.P = Hk;
+  if (!converged) {
+    r.status = RiccatiStatus::kNoStabilisingSolution;
+    r.message = "the doubling iteration did not converge in " + std::to_string(options.max_iterations) +
+                " steps: the symplectic pencil has eigenvalues on or near the unit circle";
+    return r;
+  }
+  const MatrixXd S = R + B.transpose() * r.P * B;
+  r.K = S.ldlt().solve(B.transpose() * r.P * A);
+  finish(r, A, B, Q, R, true);
+  return r;
+}
+
+}  // namespace magmas::control

@@ -1,0 +1,1 @@
+magmas_add_test(test_control_riccati SOURCES test_riccati.cpp LIBS magmas::core)
