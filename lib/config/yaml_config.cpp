@@ -1,14 +1,44 @@
 #include "magmas/config/yaml_config.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "magmas/core/error.hpp"
 
 namespace magmas::config {
 
+namespace {
+
+Eigen::Vector3d read_vector3(const Node& node, bool positive) {
+  const auto v = node.as_double_list();
+  if (v.size() != 3) node.fail("expected a list of 3 numbers (x, y, theta), found " + node.value_text());
+  for (double x : v)
+    if (positive && !(x > 0.0)) node.fail("expected 3 positive numbers, found " + node.value_text());
+  return {v[0], v[1], v[2]};
+}
+
+// The optional `control:` block (ControlGains; defaults in control_gains.hpp and README.md).
+void read_control(const Node& n, control::ControlGains& g) {
+  n.reject_unknown({"Ke", "De", "attitude_gain", "lqr_q_velocity", "lqr_q_deflection", "lqr_r_thrust",
+                    "nominal_pose", "elbow"});
+  if (auto v = n.optional("Ke")) g.Ke = read_vector3(*v, true);
+  if (auto v = n.optional("De")) g.De = read_vector3(*v, true);
+  if (auto v = n.optional("attitude_gain")) g.attitude_gain = v->positive();
+  if (auto v = n.optional("lqr_q_velocity")) g.lqr_q_velocity = v->non_negative();
+  if (auto v = n.optional("lqr_q_deflection")) g.lqr_q_deflection = v->non_negative();
+  if (auto v = n.optional("lqr_r_thrust")) g.lqr_r_thrust = v->positive();
+  if (auto v = n.optional("nominal_pose")) g.nominal_pose = read_vector3(*v, false);
+  if (auto v = n.optional("elbow")) {
+    g.elbow = v->as_int();
+    if (g.elbow != 1 && g.elbow != -1) v->fail("expected 1 (elbow up) or -1 (elbow down), found " + v->value_text());
+  }
+}
+
+}  // namespace
+
 SystemConfig read_system(const Node& root) {
   SystemConfig c;
-  root.reject_unknown({"gravity", "arm", "load", "aerial_robots", "name", "description"});
+  root.reject_unknown({"gravity", "arm", "load", "aerial_robots", "control", "name", "description"});
   const std::string src = root.where();
   c.source = src.substr(0, src.find(':'));
 
@@ -75,6 +105,7 @@ SystemConfig read_system(const Node& root) {
     std::stable_sort(c.aerial_robots.begin(), c.aerial_robots.end(),
                      [](const auto& a, const auto& b) { return a.position < b.position; });
   }
+  if (auto ctl = root.optional("control")) read_control(*ctl, c.control);
   c.validate();
   return c;
 }

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "magmas/control/control_gains.hpp"
+
 namespace magmas {
 
 /// One rigid link of the planar arm (ERRATA 4): CoM at `com` from its proximal
@@ -47,6 +49,7 @@ struct SystemConfig {
   std::vector<double> torque_limit;        ///< |tau_i| <= torque_limit[i], N m, one per link (> 0)
   LoadConfig load;
   std::vector<AerialRobotConfig> aerial_robots;  ///< k >= 0, sorted by position
+  control::ControlGains control;  ///< gains of the paper's controllers (optional `control:` block)
   std::string source;  ///< where it came from (file name), for messages
 
   int n() const { return static_cast<int>(links.size()); }

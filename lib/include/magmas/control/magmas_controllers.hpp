@@ -1,0 +1,112 @@
+#pragma once
+/// \file magmas_controllers.hpp
+/// The paper's controllers (Sec. IV; ERRATA 14-17) as simulator feedback laws.
+///
+/// Manipulator (Sec. IV-A). With e = xi - xi_d, xi = (p_e, theta_bar_e), the
+/// workspace control (12) imposes M_xi_bar e'' + D_e e' + K_e e = 0 on the arm
+/// while the load vibrates. Eliminating delta'' from the modal rows of (10),
+/// M_dt th'' + M_dd de'' + h_d = b_d, gives the arm's reduced dynamics
+///     M_bar th'' + h_t - M_td M_dd^-1 (h_d - b_d) = tau + b_t,
+///     M_bar = M_tt - M_td M_dd^-1 M_dt,   h = C qdot + g + K q + D qdot,
+/// (b = the thrusts' generalised force), and the joint torque of (12) is
+///     tau = M_bar J^-1 (xi_d'' - Jdot th') - J^T (D_e e' + K_e e)
+///           + h_t - M_td M_dd^-1 (h_d - b_d) - b_t,
+/// i.e. eq. (12) premultiplied by J_xi^T (M_xi_bar = J^-T M_bar J^-1; its terms
+/// C_xi_bar xi', -C_xi_delta delta', -M_xi_delta Kbar delta, g_bar and the thrust
+/// compensation are all inside h and b). ERRATA 14 applies to the PD terms too:
+/// they enter with a minus sign for e = xi - xi_d.
+/// The PD control of [18] (controller 3) keeps the same D_e, K_e and the
+/// feedforward M_bar J^-1 xi_d'', the reduced gravity g_t - M_td M_dd^-1 g_d and
+/// the thrust compensation, and drops the velocity-product (Coriolis, Jdot) and
+/// elastic-coupling compensations: the arm then dissipates vibration energy
+/// through D_e (the only damping controller 3 has).
+///
+/// Aerial robots (Sec. IV-C). Attitude: d theta_ar/dt = d theta_e^d/dt +
+/// k (theta_e^d + theta_l - theta_ar). Gravity-deflection feedforward (15),
+/// for k robots the least-norm thrusts that zero the tip deflection at static
+/// equilibrium, c (B_d lambda - g_d) = 0 with c = Phi(L) K^-1 (for k = 1 exactly
+/// (15): lambda = (c b)^-1 c g_d), and the equilibrium it implies,
+/// delta_e = K^-1 (B_d lambda_ff - g_d) (Phi(L) delta_e = 0). Vibration
+/// suppression (19): lambda = lambda_ff - K_lqr [delta' ; delta - delta_e]
+/// (u = -K x, ERRATA 14), K_lqr the LQR gain of (16) at theta_ar^L = 0 (the
+/// attitude loop keeps it there), weights from ControlGains.
+///
+/// Preconditions: n = 3 (non-redundant arm, Sec. IV-A), m >= 1, k >= 1.
+/// A singular J_xi (|det| below 1e-9 m^2) throws NumericalError naming the time
+/// and the configuration. compute() does not allocate.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <functional>
+
+#include "magmas/control/control_gains.hpp"
+#include "magmas/control/riccati.hpp"
+#include "magmas/control/trajectory.hpp"
+#include "magmas/model/magmas_model.hpp"
+#include "magmas/sim/simulator.hpp"
+
+namespace magmas::control {
+
+/// The three controllers of the paper's study (ERRATA 17).
+enum class PaperController {
+  kProposed,         ///< 1) workspace control (12) + LQR vibration suppression (19)
+  kFeedforwardOnly,  ///< 2) workspace control (12) + gravity-deflection feedforward (15)
+  kPdBaseline,       ///< 3) PD control of [18] + feedforward (15)
+};
+const char* to_string(PaperController c);
+const char* short_name(PaperController c);  ///< "proposed", "feedforward", "pd"
+
+/// Gravity-deflection feedforward (15) at the current state, from the modal
+/// gravity g_d (dim m) and the modal thrust map B_d (m x k, = Phi(x_j)^T
+/// cos theta_j^L): writes lambda_ff (dim k) and delta_e (dim m).
+/// Throws NumericalError if c B_d vanishes (a robot at a node of every mode's
+/// combination, or thrust along the load).
+void gravity_deflection_feedforward(const MagmasModel& model, const Eigen::Ref<const Eigen::VectorXd>& g_delta,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& B_delta,
+                                    Eigen::Ref<Eigen::VectorXd> lambda_ff, Eigen::Ref<Eigen::VectorXd> delta_e);
+
+/// LQR of the linearised deflection dynamics (16) with the weights of `gains`.
+LqrResult vibration_lqr(const MagmasModel& model, const ControlGains& gains);
+
+/// Diagnostics of the last compute() call.
+struct ControllerDiagnostics {
+  Eigen::Vector3d xi = Eigen::Vector3d::Zero();       ///< end-effector pose
+  Eigen::Vector3d xi_d = Eigen::Vector3d::Zero();     ///< desired pose
+  Eigen::Vector3d error = Eigen::Vector3d::Zero();    ///< e = xi - xi_d
+  Eigen::VectorXd lambda_ff;                          ///< feedforward thrusts (15), N, dim k
+  Eigen::VectorXd delta_e;                            ///< equilibrium deflection, dim m
+};
+
+/// One of the paper's controllers as a sim::Controller, tracking the end-effector
+/// reference `reference(t)`.
+class PaperMagmasController final : public sim::Controller {
+ public:
+  using Reference = std::function<PoseReference(double)>;
+  /// Keeps a reference to `model`. Throws InputError on n != 3, m = 0 or k = 0,
+  /// and NumericalError if the LQR cannot be computed.
+  PaperMagmasController(const MagmasModel& model, const ControlGains& gains, PaperController which,
+                        Reference reference);
+  void compute(double t, const sim::SimState& state, sim::Command& u) override;
+
+  const ControllerDiagnostics& diagnostics() const { return diag_; }
+  const Eigen::MatrixXd& lqr_gain() const { return K_lqr_; }  ///< k x 2m
+  PaperController which() const { return which_; }
+
+ private:
+  const MagmasModel& model_;
+  ControlGains gains_;
+  PaperController which_;
+  Reference reference_;
+  MagmasData<double> data_;
+  Eigen::MatrixXd K_lqr_;
+  Eigen::VectorXd lambda_min_, lambda_max_;
+  // Workspaces (sized once).
+  Eigen::Matrix3d J_;
+  Eigen::PartialPivLU<Eigen::Matrix3d> J_lu_;
+  Eigen::MatrixXd Mdd_inv_Mdt_, Mbar_, B_delta_;
+  Eigen::LLT<Eigen::MatrixXd> Mdd_llt_;
+  Eigen::VectorXd h_t_, h_d_, b_t_, b_d_, r_d_, lambda_, lambda_applied_, x_tilde_, tau_;
+  ControllerDiagnostics diag_;
+};
+
+}  // namespace magmas::control

@@ -1,0 +1,205 @@
+#include "magmas/control/magmas_controllers.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "magmas/control/controllability.hpp"
+#include "magmas/core/error.hpp"
+#include "magmas/model/dynamics.hpp"
+
+namespace magmas::control {
+
+const char* to_string(PaperController c) {
+  switch (c) {
+    case PaperController::kProposed: return "1) proposed: workspace control (12) + LQR (19)";
+    case PaperController::kFeedforwardOnly: return "2) workspace control (12) + feedforward (15) only";
+    case PaperController::kPdBaseline: return "3) PD control of [18] + feedforward (15)";
+  }
+  return "?";
+}
+
+const char* short_name(PaperController c) {
+  switch (c) {
+    case PaperController::kProposed: return "proposed";
+    case PaperController::kFeedforwardOnly: return "feedforward";
+    case PaperController::kPdBaseline: return "pd";
+  }
+  return "?";
+}
+
+void gravity_deflection_feedforward(const MagmasModel& model, const Eigen::Ref<const Eigen::VectorXd>& g_delta,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& B_delta,
+                                    Eigen::Ref<Eigen::VectorXd> lambda_ff, Eigen::Ref<Eigen::VectorXd> delta_e) {
+  const int m = model.m(), k = model.k();
+  // c = Phi(L) K^-1 (row, dim m); K = diag(omega^2).
+  double cg = 0.0, cBBc = 0.0;
+  for (int i = 0; i < m; ++i) cg += model.phi_tip()(i) / model.stiffness_diag()(i) * g_delta(i);
+  // cB (dim k) = sum_i c_i B(i, j)
+  for (int j = 0; j < k; ++j) {
+    double cb = 0.0;
+    for (int i = 0; i < m; ++i) cb += model.phi_tip()(i) / model.stiffness_diag()(i) * B_delta(i, j);
+    lambda_ff(j) = cb;  // temporarily cB
+    cBBc += cb * cb;
+  }
+  // Scale of c B for a unit input at the tip: sum phi_i(L)^2 / omega_i^2.
+  double scale = 0.0;
+  for (int i = 0; i < m; ++i) scale += model.phi_tip()(i) * model.phi_tip()(i) / model.stiffness_diag()(i);
+  if (!(std::sqrt(cBBc) > 1e-9 * scale)) {
+    throw NumericalError(
+        "gravity-deflection feedforward (15): Phi(L) K^-1 b vanishes (an aerial robot at a node, or its "
+        "thrust along the load: cos(theta_ar^L) = 0); the tip deflection cannot be compensated");
+  }
+  // Least-norm lambda with c B lambda = c g: lambda = (cB)^T (cg) / |cB|^2.
+  for (int j = 0; j < k; ++j) lambda_ff(j) = lambda_ff(j) * cg / cBBc;
+  for (int i = 0; i < m; ++i) {
+    double bl = 0.0;
+    for (int j = 0; j < k; ++j) bl += B_delta(i, j) * lambda_ff(j);
+    delta_e(i) = (bl - g_delta(i)) / model.stiffness_diag()(i);
+  }
+}
+
+LqrResult vibration_lqr(const MagmasModel& model, const ControlGains& gains) {
+  std::vector<ThrustAttachment> robots;
+  for (int j = 0; j < model.k(); ++j) robots.push_back({model.robot_position()(j), 0.0});
+  Eigen::VectorXd zeta(model.m());
+  for (int i = 0; i < model.m(); ++i) zeta(i) = model.config().load.damping_ratio[i];
+  const DeflectionDynamics lin = linearised_deflection_dynamics(model.beam(), robots, zeta);
+  const int m = model.m();
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(2 * m, 2 * m);
+  Q.topLeftCorner(m, m) = gains.lqr_q_velocity * Eigen::MatrixXd::Identity(m, m);
+  Q.bottomRightCorner(m, m) = gains.lqr_q_deflection * 0.5 * (lin.Kbar + lin.Kbar.transpose());
+  const Eigen::MatrixXd R = gains.lqr_r_thrust * Eigen::MatrixXd::Identity(model.k(), model.k());
+  return lqr(lin.F, lin.G, Q, R);
+}
+
+PaperMagmasController::PaperMagmasController(const MagmasModel& model, const ControlGains& gains,
+                                             PaperController which, Reference reference)
+    : model_(model), gains_(gains), which_(which), reference_(std::move(reference)), data_(model) {
+  const int n = model.n(), m = model.m(), k = model.k();
+  if (n != 3)
+    throw InputError("paper controllers: the arm has " + std::to_string(n) +
+                     " links; workspace control (12) is for a non-redundant 3-link arm");
+  if (m < 1) throw InputError("paper controllers: load.modes is 0; the vibration controllers need m >= 1");
+  if (k < 1) throw InputError("paper controllers: no aerial robot in the config (aerial_robots is empty)");
+  if (!(gains.Ke.minCoeff() > 0.0 && gains.De.minCoeff() > 0.0))
+    throw InputError("paper controllers: control.Ke and control.De must be positive");
+  if (which == PaperController::kProposed) {
+    const LqrResult r = vibration_lqr(model, gains);
+    if (!r.ok()) throw NumericalError("paper controllers: LQR of (16) failed: " + r.message);
+    K_lqr_ = r.K;
+  } else {
+    K_lqr_ = Eigen::MatrixXd::Zero(k, 2 * m);
+  }
+  lambda_min_.resize(k);
+  lambda_max_.resize(k);
+  for (int j = 0; j < k; ++j) {
+    lambda_min_(j) = model.config().aerial_robots[j].thrust_min;
+    lambda_max_(j) = model.config().aerial_robots[j].thrust_max;
+  }
+  Mdd_inv_Mdt_.resize(m, n);
+  Mbar_.resize(n, n);
+  B_delta_.resize(m, k);
+  Mdd_llt_ = Eigen::LLT<Eigen::MatrixXd>(m);
+  h_t_.resize(n);
+  h_d_.resize(m);
+  b_t_.resize(n);
+  b_d_.resize(m);
+  r_d_.resize(m);
+  lambda_.resize(k);
+  lambda_applied_.resize(k);
+  x_tilde_.resize(2 * m);
+  tau_.resize(n);
+  diag_.lambda_ff.resize(k);
+  diag_.delta_e.resize(m);
+}
+
+void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Command& u) {
+  const int n = model_.n(), m = model_.m(), k = model_.k();
+  const PoseReference ref = reference_(t);
+
+  // Dynamics terms at the measured state (the paper assumes delta measured, Sec. V).
+  forward_kinematics(model_, data_, s.q, s.qdot);
+  kin::mass_matrix_from_kinematics(model_, data_);
+  kin::coriolis_from_kinematics(model_, data_);
+  kin::gravity_from_kinematics(model_, data_);
+  kin::input_matrix_from_kinematics(model_, data_, s.theta_ar);
+  const auto& M = data_.mass_matrix;
+  const Eigen::Vector3d xi(data_.joint_position(0, n), data_.joint_position(1, n), data_.theta_bar(n - 1));
+  for (int j = 0; j < n; ++j) {
+    J_(0, j) = -(data_.joint_position(1, n) - data_.joint_position(1, j));
+    J_(1, j) = data_.joint_position(0, n) - data_.joint_position(0, j);
+    J_(2, j) = 1.0;
+  }
+  double ax = 0.0, ay = 0.0;  // Jdot_xi theta_dot
+  for (int j = 0; j < n; ++j) {
+    ax -= s.qdot(j) * (data_.joint_velocity(1, n) - data_.joint_velocity(1, j));
+    ay += s.qdot(j) * (data_.joint_velocity(0, n) - data_.joint_velocity(0, j));
+  }
+  const Eigen::Vector3d Jdot_qdot(ax, ay, 0.0);
+  const double detJ = J_.determinant();
+  if (!(std::abs(detJ) > 1e-9)) {
+    std::ostringstream os;
+    os << "workspace control (12): J_xi is singular at t = " << t << " s (det = " << detJ
+       << ", theta = " << s.q.head(n).transpose() << " rad): the arm is at a kinematic singularity";
+    throw NumericalError(os.str());
+  }
+  J_lu_.compute(J_);
+  const Eigen::Vector3d xi_dot = J_ * s.qdot.head<3>();
+  const Eigen::Vector3d e = xi - ref.pose, e_dot = xi_dot - ref.velocity;
+
+  // --- Aerial robots: feedforward (15), LQR (19), attitude rate.
+  B_delta_ = data_.input_matrix.bottomRightCorner(m, k);
+  gravity_deflection_feedforward(model_, data_.gravity.tail(m), B_delta_, diag_.lambda_ff, diag_.delta_e);
+  x_tilde_.head(m) = s.qdot.tail(m);
+  x_tilde_.tail(m) = s.q.tail(m) - diag_.delta_e;
+  lambda_.noalias() = -K_lqr_ * x_tilde_;
+  lambda_ += diag_.lambda_ff;
+  for (int j = 0; j < k; ++j) {
+    lambda_applied_(j) = std::clamp(lambda_(j), lambda_min_(j), lambda_max_(j));
+    u.thrust(j) = lambda_(j);
+    u.attitude_rate(j) =
+        ref.velocity.z() + gains_.attitude_gain * (ref.pose.z() + model_.clamp_angle() - s.theta_ar(j));
+  }
+
+  // --- Manipulator: reduced dynamics of the arm with the load's modal rows eliminated.
+  b_t_.noalias() = data_.input_matrix.topRightCorner(n, k) * lambda_applied_;
+  b_d_.noalias() = data_.input_matrix.bottomRightCorner(m, k) * lambda_applied_;
+  Mdd_llt_.compute(M.bottomRightCorner(m, m));
+  Mdd_inv_Mdt_ = M.bottomLeftCorner(m, n);
+  Mdd_llt_.solveInPlace(Mdd_inv_Mdt_);
+  Mbar_ = M.topLeftCorner(n, n);
+  Mbar_.noalias() -= M.topRightCorner(n, m) * Mdd_inv_Mdt_;
+  const Eigen::Vector3d pd_force = -(gains_.De.cwiseProduct(e_dot) + gains_.Ke.cwiseProduct(e));
+
+  if (which_ == PaperController::kPdBaseline) {
+    // PD of [18]: feedforward acceleration, PD, reduced gravity and thrust compensation.
+    h_t_ = data_.gravity.head(n) - b_t_;
+    r_d_ = data_.gravity.tail(m) - b_d_;
+    Mdd_llt_.solveInPlace(r_d_);
+    const Eigen::Vector3d acc = J_lu_.solve(ref.acceleration);
+    tau_.noalias() = Mbar_ * acc;
+    tau_.noalias() += J_.transpose() * pd_force;
+    tau_ += h_t_;
+    tau_.noalias() -= M.topRightCorner(n, m) * r_d_;
+  } else {
+    // Workspace control (12), exact: M_bar J^-1 (xi_d'' - Jdot th') - J^T (D e' + K e)
+    //   + h_t - M_td M_dd^-1 (h_d - b_d) - b_t.
+    h_t_ = data_.coriolis.head(n) + data_.gravity.head(n) - b_t_;
+    for (int i = 0; i < m; ++i)
+      r_d_(i) = data_.coriolis(n + i) + data_.gravity(n + i) + model_.stiffness_diag()(i) * s.q(n + i) +
+                model_.damping_diag()(i) * s.qdot(n + i) - b_d_(i);
+    Mdd_llt_.solveInPlace(r_d_);
+    const Eigen::Vector3d acc = J_lu_.solve(Eigen::Vector3d(ref.acceleration - Jdot_qdot));
+    tau_.noalias() = Mbar_ * acc;
+    tau_.noalias() += J_.transpose() * pd_force;
+    tau_ += h_t_;
+    tau_.noalias() -= M.topRightCorner(n, m) * r_d_;
+  }
+  u.tau = tau_;
+  diag_.xi = xi;
+  diag_.xi_d = ref.pose;
+  diag_.error = e;
+}
+
+}  // namespace magmas::control

@@ -1,0 +1,81 @@
+#include "magmas/control/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "magmas/core/error.hpp"
+
+namespace magmas::control {
+
+PoseReference EightShapedTrajectory::operator()(double t) const {
+  const double a = amplitude_;
+  PoseReference r;
+  r.pose = nominal_ + a * Eigen::Vector3d(0.1 * std::sin(t), 0.1 * std::cos(0.5 * t), 0.2 * std::sin(0.5 * t));
+  r.velocity = a * Eigen::Vector3d(0.1 * std::cos(t), -0.05 * std::sin(0.5 * t), 0.1 * std::cos(0.5 * t));
+  r.acceleration =
+      a * Eigen::Vector3d(-0.1 * std::sin(t), -0.025 * std::cos(0.5 * t), -0.05 * std::sin(0.5 * t));
+  return r;
+}
+
+MinimumJerkTrajectory::MinimumJerkTrajectory(const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                                             double duration)
+    : start_(start), goal_(goal), T_(duration) {
+  if (!(duration > 0.0)) throw InputError("minimum-jerk trajectory: duration must be > 0 s");
+}
+
+PoseReference MinimumJerkTrajectory::operator()(double t) const {
+  const double tau = std::clamp(t / T_, 0.0, 1.0);
+  const bool inside = t > 0.0 && t < T_;
+  const double s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+  const double ds = inside ? 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / T_ : 0.0;
+  const double dds = inside ? 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (T_ * T_) : 0.0;
+  PoseReference r;
+  r.pose = start_ + s * (goal_ - start_);
+  r.velocity = ds * (goal_ - start_);
+  r.acceleration = dds * (goal_ - start_);
+  return r;
+}
+
+PoseReference end_effector_from_rigid_tip(const MagmasModel& model, const PoseReference& tip) {
+  const double L = model.load_length();
+  const double th = tip.pose.z(), w = tip.velocity.z(), al = tip.acceleration.z();
+  const Eigen::Vector2d e(std::cos(th), std::sin(th)), n(-std::sin(th), std::cos(th));
+  PoseReference r;
+  r.pose.head<2>() = tip.pose.head<2>() - L * e;
+  r.pose.z() = th - model.clamp_angle();
+  // d/dt (L e) = L w n ; d2/dt2 (L e) = L al n - L w^2 e.
+  r.velocity.head<2>() = tip.velocity.head<2>() - L * w * n;
+  r.velocity.z() = w;
+  r.acceleration.head<2>() = tip.acceleration.head<2>() - L * al * n + L * w * w * e;
+  r.acceleration.z() = al;
+  return r;
+}
+
+Eigen::Vector3d rigid_tip_from_end_effector(const MagmasModel& model, const Eigen::Vector3d& xi) {
+  const double th = xi.z() + model.clamp_angle();
+  return {xi.x() + model.load_length() * std::cos(th), xi.y() + model.load_length() * std::sin(th), th};
+}
+
+Eigen::Vector3d inverse_kinematics_3link(const MagmasModel& model, const Eigen::Vector3d& xi, int elbow) {
+  if (model.n() != 3) {
+    throw InputError("inverse kinematics: the arm has " + std::to_string(model.n()) +
+                     " links; the paper's workspace control needs a non-redundant 3-link arm");
+  }
+  const double l1 = model.link_length()[0], l2 = model.link_length()[1], l3 = model.link_length()[2];
+  const double xw = xi.x() - l3 * std::cos(xi.z()), yw = xi.y() - l3 * std::sin(xi.z());
+  const double r2 = xw * xw + yw * yw;
+  const double c2 = (r2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+  if (!(c2 >= -1.0 && c2 <= 1.0)) {
+    std::ostringstream os;
+    os << "inverse kinematics: end-effector pose (" << xi.x() << ", " << xi.y() << ", " << xi.z()
+       << ") is out of reach: the wrist is " << std::sqrt(r2) << " m from the base, the first two links reach ["
+       << std::abs(l1 - l2) << ", " << l1 + l2 << "] m";
+    throw InputError(os.str());
+  }
+  const double t2 = (elbow >= 0 ? -1.0 : 1.0) * std::acos(c2);
+  const double t1 = std::atan2(yw, xw) - std::atan2(l2 * std::sin(t2), l1 + l2 * std::cos(t2));
+  return {t1, t2, xi.z() - t1 - t2};
+}
+
+}  // namespace magmas::control
