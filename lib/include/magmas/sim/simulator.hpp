@@ -1,0 +1,212 @@
+#pragma once
+/// \file simulator.hpp
+/// Time simulation of the planar MAGMaS (paper Sec. III eq. (10), Sec. V).
+///
+/// State (SimState): t (s); q = [theta (n), rad; delta (m), modal units] and
+/// qdot (dim n+m) as in magmas/model/magmas_model.hpp; theta_ar (dim k), the
+/// absolute attitudes of the aerial robots (rad, from the world x axis). The
+/// robots are angular-rate controlled (paper Sec. IV-C): theta_ar is not part
+/// of eq. (10) (passive joint at the robot CoM) and is integrated from the
+/// commanded attitude rate, d theta_ar / dt = Command::attitude_rate.
+///
+/// Inputs (Command): joint torques tau (n, N m), thrusts lambda (k, N),
+/// attitude rates (k, rad/s). A Controller is evaluated at its own rate
+/// (SimulationOptions::control_rate, Hz) on the grid t_j = t0 + j / rate and
+/// its command is held constant until the next tick (zero-order hold).
+/// Before being applied, tau_i is clamped to [-torque_limit_i, torque_limit_i]
+/// (config.torque_limit; no limit if that list is empty) and lambda_j to
+/// [thrust_min_j, thrust_max_j] (config.aerial_robots[j]); each clamp is counted
+/// (ticks, and the held time) per actuator in SaturationStats.
+///
+/// External force pulses (ForcePulse): a world-frame force F (N) on the load
+/// point at `position` (m from the clamp, in [0, L]), active on
+/// [start, start + duration). It enters eq. (10) as tau_ext = J_f(x)^T F,
+/// J_f(x) = d p_f(x) / dq (paper eq. (9) at x).
+///
+/// No integrator step straddles a discontinuity: every step ends on the next
+/// break point = min(next controller tick, next pulse edge, next log time,
+/// end). Within a segment between break points the inputs and the set of active
+/// pulses are constant, decided once at the segment's start.
+///
+/// Work bookkeeping: the simulator also integrates the work done by the
+/// applied inputs and pulses, W_in = int (B u + tau_ext)^T qdot dt, and the
+/// energy dissipated by modal damping, W_d = int qdot^T D qdot dt, so that
+/// E(t) - E(t0) = W_in - W_d (E = kinetic + gravity + elastic) is an invariant
+/// of the exact solution that tests and users can check.
+///
+/// Failure (SimulationStatus, never an exception): a non-finite state
+/// (kNonFinite), |q_i| or |qdot_i| above SimulationOptions::max_abs_state, or
+/// |E| above max_abs_energy (kBlowUp), or the adaptive integrator failing
+/// (kIntegratorFailure). The message names the time and the coordinate; the
+/// log written so far is flushed and renamed onto its final name (AtomicFile).
+/// Misuse (wrong sizes of the initial state or of a controller's command, bad
+/// options) throws magmas::InputError naming the field, the value and what was
+/// expected.
+///
+/// CSV log (SimulationOptions::log_path, at log_rate Hz, plus the final time):
+/// columns, in this order, with these header names (i = 1..n+m, j = 1..n,
+/// r = 1..k):
+///   t, q<i>, qd<i>, theta_ar<r>, tau_cmd<j>, thrust_cmd<r>, rate_cmd<r>,
+///   tau<j>, thrust<r>, w_tip, pe_x, pe_y, theta_e, tip_x, tip_y, theta_tip,
+///   kinetic, gravity, elastic, total, work_in, work_damping
+/// tau/thrust are the applied (saturated) inputs; w_tip = w(L) = Phi(L) delta
+/// (m); (pe_x, pe_y, theta_e) the end-effector pose; (tip_x, tip_y,
+/// theta_tip) the load-tip pose p_f(L), theta_bar_l + atan w'(L); energies in
+/// J (magmas/model/dynamics.hpp: kinetic_energy, potential_gravity,
+/// potential_elastic); work_in, work_damping as above, J. Numbers with 12
+/// significant digits. A failed run keeps the rows up to its last good break
+/// point (the failure itself is in SimulationResult::message).
+///
+/// Hot path: run() allocates only at its start (workspaces, log buffer);
+/// integrator steps, dynamics evaluations and controller ticks do not
+/// (as long as the Controller does not). SI units and radians throughout.
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "magmas/model/magmas_model.hpp"
+#include "magmas/sim/integrators.hpp"
+
+namespace magmas::sim {
+
+/// The simulated state at time t. Sizes: q, qdot n+m; theta_ar k.
+struct SimState {
+  double t = 0.0;            ///< s
+  Eigen::VectorXd q;         ///< [theta (rad); delta], dim n+m
+  Eigen::VectorXd qdot;      ///< dim n+m
+  Eigen::VectorXd theta_ar;  ///< absolute attitude of each aerial robot, rad, dim k
+
+  /// Zero state of the right sizes for `model` (t = 0).
+  static SimState zero(const MagmasModel& model);
+};
+
+/// Inputs requested by a controller. Sizes: tau n; thrust k; attitude_rate k.
+struct Command {
+  Eigen::VectorXd tau;            ///< joint torques, N m
+  Eigen::VectorXd thrust;         ///< thrust magnitudes lambda_j, N, along each robot's body y axis
+  Eigen::VectorXd attitude_rate;  ///< d theta_ar / dt, rad/s
+
+  static Command zero(const MagmasModel& model);
+};
+
+/// A feedback law evaluated at the controller rate. `u` arrives sized (n, k, k)
+/// holding the previous command; compute() overwrites it and must keep the sizes.
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual void compute(double t, const SimState& state, Command& u) = 0;
+};
+
+/// Constant inputs (free response when all zero).
+class ConstantInput final : public Controller {
+ public:
+  explicit ConstantInput(Command u) : u_(std::move(u)) {}
+  void compute(double, const SimState&, Command& u) override { u = u_; }
+
+ private:
+  Command u_;
+};
+
+/// A world-frame force on the load, see the file comment.
+struct ForcePulse {
+  double position = 0.0;            ///< m from the clamp, in [0, L]
+  Eigen::Vector2d force = Eigen::Vector2d::Zero();  ///< N, world frame
+  double start = 0.0;               ///< s
+  double duration = 0.0;            ///< s, > 0
+};
+
+enum class IntegratorKind { kRk4, kAdaptive };
+
+struct SimulationOptions {
+  double duration = 10.0;          ///< s, > 0; the run covers [t0, t0 + duration]
+  IntegratorKind integrator = IntegratorKind::kRk4;
+  double dt = 1e-3;                ///< RK4 step, s, > 0 (shortened to land on break points)
+  AdaptiveOptions adaptive;        ///< used with kAdaptive
+  double control_rate = 1000.0;    ///< controller ticks per second, Hz, > 0
+  double log_rate = 100.0;         ///< CSV rows per second, Hz, > 0 (used only with log_path)
+  std::string log_path;            ///< CSV file; empty: no log
+  std::vector<ForcePulse> pulses;  ///< scheduled external forces on the load
+  /// Blow-up bounds: a run stops with kBlowUp when |q_i| or |qdot_i| exceeds
+  /// max_abs_state or |E| exceeds max_abs_energy (checked at every break point).
+  /// Defaults: 1e4 rad (or rad/s, or modal units) is ~1600 turns, and 1e8 J is
+  /// orders of magnitude above anything a 15 kg laboratory system can hold:
+  /// both only trigger on a diverged integration.
+  double max_abs_state = 1e4;
+  double max_abs_energy = 1e8;
+  /// Called at most every `progress_interval` s of simulated time with the
+  /// current time (e.g. for a progress line on stderr); may be empty.
+  std::function<void(double t)> progress;
+  double progress_interval = 1.0;
+
+  /// Throws InputError naming the field (and, for pulses, the index) against
+  /// `model` (pulse position within the load).
+  void validate(const MagmasModel& model) const;
+};
+
+enum class SimulationStatus { kSuccess, kNonFinite, kBlowUp, kIntegratorFailure };
+const char* to_string(SimulationStatus s);
+
+/// Saturation per actuator: number of controller ticks whose command was
+/// clamped, and the total time the clamped command was held (s).
+struct SaturationStats {
+  std::vector<long> torque_ticks, thrust_ticks;     ///< dim n, k
+  std::vector<double> torque_time, thrust_time;     ///< s, dim n, k
+  long total_ticks() const;
+};
+
+/// Energies of eq. (10)'s Lagrangian at one state, J.
+struct Energies {
+  double kinetic = 0.0, gravity = 0.0, elastic = 0.0;
+  double total() const { return kinetic + gravity + elastic; }
+};
+
+struct SimulationResult {
+  SimulationStatus status = SimulationStatus::kSuccess;
+  std::string message;           ///< empty on success; else names time and coordinate
+  SimState final_state;          ///< last valid state (on failure: the last good break point)
+  Energies initial_energy, final_energy;
+  double work_in = 0.0;          ///< J, work of applied inputs and pulses over the run
+  double work_damping = 0.0;     ///< J, energy dissipated by modal damping
+  SaturationStats saturation;
+  std::vector<double> pulse_time;  ///< per pulse, the simulated time it was applied, s
+  long steps = 0;                ///< accepted integrator steps
+  long rejected_steps = 0;       ///< adaptive only
+  long evaluations = 0;          ///< dynamics evaluations
+  long controller_ticks = 0;
+  long log_rows = 0;
+  double wall_time = 0.0;        ///< s
+  bool ok() const { return status == SimulationStatus::kSuccess; }
+};
+
+/// Energies (kinetic, gravity, elastic) of `model` at (q, qdot), J. Allocates
+/// its own data; for reports and tests (the simulator uses its workspace).
+Energies compute_energies(const MagmasModel& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot);
+
+/// Simulator of one model. Holds the workspaces (sized once); not thread-safe:
+/// use one Simulator per thread.
+class Simulator {
+ public:
+  /// Keeps a reference to `model`, which must outlive the simulator.
+  /// Throws InputError when `options` are invalid for the model.
+  Simulator(const MagmasModel& model, SimulationOptions options);
+  ~Simulator();
+  Simulator(Simulator&&) noexcept;
+  Simulator& operator=(Simulator&&) = delete;
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  const SimulationOptions& options() const;
+
+  /// Simulates from `initial` over options().duration. Throws InputError on
+  /// wrong sizes of `initial` or of the controller's command, or on a log file
+  /// that cannot be created; every numerical failure is in the result.
+  SimulationResult run(const SimState& initial, Controller& controller);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace magmas::sim

@@ -1,0 +1,466 @@
+// Simulator of the planar MAGMaS; contracts in magmas/sim/simulator.hpp.
+#include "magmas/sim/simulator.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "magmas/core/atomic_file.hpp"
+#include "magmas/core/error.hpp"
+#include "magmas/model/dynamics.hpp"
+
+namespace magmas::sim {
+
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 10);
+  return std::string(buf, r.ptr);
+}
+
+void require_size(const char* what, Eigen::Index got, Eigen::Index expected, const char* meaning) {
+  if (got != expected)
+    throw InputError(std::string(what) + " has size " + std::to_string(got) + ", expected " +
+                     std::to_string(expected) + " (" + meaning + ")");
+}
+
+void require_finite(const std::string& what, const Eigen::VectorXd& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]))
+      throw InputError(what + "[" + std::to_string(i) + "] = " + num(v[i]) + ": expected a finite number");
+}
+
+// Name of generalized coordinate i (0-based) of q: theta_1..n, delta_1..m.
+std::string coordinate_name(int n, int i) {
+  return i < n ? "theta_" + std::to_string(i + 1) : "delta_" + std::to_string(i - n + 1);
+}
+
+using ConstRef = ConstVectorRef<double>;
+
+// Energies of the model at (q, qdot), through the model's energy functions
+// (kinetic from the velocities, not from M: an independent path).
+Energies energies_of(const MagmasModel& model, MagmasData<double>& data, const ConstRef& q, const ConstRef& qdot) {
+  Energies e;
+  e.kinetic = kinetic_energy<double>(model, data, q, qdot);
+  e.gravity = potential_gravity<double>(model, data, q);
+  e.elastic = potential_elastic(model, q);
+  return e;
+}
+
+}  // namespace
+
+SimState SimState::zero(const MagmasModel& model) {
+  SimState s;
+  s.q = Eigen::VectorXd::Zero(model.nq());
+  s.qdot = Eigen::VectorXd::Zero(model.nq());
+  s.theta_ar = Eigen::VectorXd::Zero(model.k());
+  return s;
+}
+
+Command Command::zero(const MagmasModel& model) {
+  Command u;
+  u.tau = Eigen::VectorXd::Zero(model.n());
+  u.thrust = Eigen::VectorXd::Zero(model.k());
+  u.attitude_rate = Eigen::VectorXd::Zero(model.k());
+  return u;
+}
+
+const char* to_string(SimulationStatus s) {
+  switch (s) {
+    case SimulationStatus::kSuccess: return "success";
+    case SimulationStatus::kNonFinite: return "non-finite state";
+    case SimulationStatus::kBlowUp: return "blow-up";
+    case SimulationStatus::kIntegratorFailure: return "integrator failure";
+  }
+  return "unknown";
+}
+
+long SaturationStats::total_ticks() const {
+  long s = 0;
+  for (long v : torque_ticks) s += v;
+  for (long v : thrust_ticks) s += v;
+  return s;
+}
+
+void SimulationOptions::validate(const MagmasModel& model) const {
+  auto bad = [](const std::string& key, double v, const char* what) {
+    throw InputError("SimulationOptions." + key + " = " + num(v) + ": expected " + what);
+  };
+  if (!(duration > 0.0 && std::isfinite(duration))) bad("duration", duration, "a positive time in s");
+  if (!(dt > 0.0 && std::isfinite(dt))) bad("dt", dt, "a positive step in s");
+  if (!(control_rate > 0.0 && std::isfinite(control_rate))) bad("control_rate", control_rate, "a positive rate in Hz");
+  if (!(log_rate > 0.0 && std::isfinite(log_rate))) bad("log_rate", log_rate, "a positive rate in Hz");
+  if (!(max_abs_state > 0.0)) bad("max_abs_state", max_abs_state, "a positive bound");
+  if (!(max_abs_energy > 0.0)) bad("max_abs_energy", max_abs_energy, "a positive bound in J");
+  if (!(progress_interval > 0.0)) bad("progress_interval", progress_interval, "a positive time in s");
+  adaptive.validate();
+  for (std::size_t i = 0; i < pulses.size(); ++i) {
+    const auto& p = pulses[i];
+    const std::string key = "pulses[" + std::to_string(i) + "]";
+    if (!(p.position >= 0.0 && p.position <= model.load_length()))
+      bad(key + ".position", p.position, "a load position in [0, L] m");
+    if (!p.force.allFinite()) bad(key + ".force", p.force.norm(), "a finite force in N");
+    if (!std::isfinite(p.start)) bad(key + ".start", p.start, "a finite time in s");
+    if (!(p.duration > 0.0 && std::isfinite(p.duration))) bad(key + ".duration", p.duration, "a positive time in s");
+  }
+}
+
+Energies compute_energies(const MagmasModel& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
+  require_size("compute_energies: q", q.size(), model.nq(), "n + m");
+  require_size("compute_energies: qdot", qdot.size(), model.nq(), "n + m");
+  MagmasData<double> data(model);
+  return energies_of(model, data, q, qdot);
+}
+
+// ---------------------------------------------------------------------------
+
+struct Simulator::Impl {
+  const MagmasModel& model;
+  SimulationOptions opt;
+  int n, m, k, nq, nx;
+  MagmasData<double> data;
+  Rk4<> rk4;
+  DormandPrince45<> dp;
+  // x = [q (nq); qdot (nq); theta_ar (k); W_in; W_d]
+  Eigen::VectorXd x, x_prev;
+  Eigen::VectorXd u_applied;  // [tau (n); lambda (k)]
+  Eigen::VectorXd attitude_rate;
+  Eigen::VectorXd tau_ext, gen_force;
+  std::vector<char> pulse_active;
+  bool any_pulse_active = false;
+  Command cmd;
+  SimState view;
+  std::vector<char> tau_sat, thrust_sat;
+  long evaluations = 0;
+
+  Impl(const MagmasModel& mdl, SimulationOptions o)
+      : model(mdl),
+        opt(std::move(o)),
+        n(mdl.n()),
+        m(mdl.m()),
+        k(mdl.k()),
+        nq(mdl.nq()),
+        nx(2 * mdl.nq() + mdl.k() + 2),
+        data(mdl),
+        rk4(nx),
+        dp(nx, opt.adaptive),
+        x(nx),
+        x_prev(nx),
+        u_applied(mdl.nu()),
+        attitude_rate(mdl.k()),
+        tau_ext(mdl.nq()),
+        gen_force(mdl.nq()),
+        pulse_active(opt.pulses.size(), 0),
+        cmd(Command::zero(mdl)),
+        view(SimState::zero(mdl)),
+        tau_sat(mdl.n(), 0),
+        thrust_sat(mdl.k(), 0) {}
+
+  // x' = f(t, x); see the file comment of simulator.hpp for the work terms.
+  void rhs(double, const Eigen::VectorXd& xs, Eigen::VectorXd& xd) {
+    ++evaluations;
+    const auto q = xs.segment(0, nq);
+    const auto qd = xs.segment(nq, nq);
+    const auto th = xs.segment(2 * nq, k);
+    tau_ext.setZero();
+    if (any_pulse_active) {
+      forward_kinematics<double>(model, data, q);
+      for (std::size_t p = 0; p < opt.pulses.size(); ++p)
+        if (pulse_active[p]) {
+          const ForcePulse& pu = opt.pulses[p];
+          kin::add_load_point_force_from_kinematics(model, data, pu.position, pu.force.x(), pu.force.y(), tau_ext);
+        }
+    }
+    forward_dynamics<double>(model, data, q, qd, u_applied, th, tau_ext);
+    xd.segment(0, nq) = qd;
+    xd.segment(nq, nq) = data.qddot;
+    xd.segment(2 * nq, k) = attitude_rate;
+    gen_force.noalias() = data.input_matrix * u_applied;
+    gen_force += tau_ext;
+    xd(2 * nq + k) = gen_force.dot(qd);
+    double diss = 0.0;
+    for (int i = 0; i < m; ++i) diss += model.damping_diag()(i) * qd(n + i) * qd(n + i);
+    xd(2 * nq + k + 1) = diss;
+  }
+
+  void fill_view(double t) {
+    view.t = t;
+    view.q = x.segment(0, nq);
+    view.qdot = x.segment(nq, nq);
+    view.theta_ar = x.segment(2 * nq, k);
+  }
+
+  Energies energies_at_x() { return energies_of(model, data, x.segment(0, nq), x.segment(nq, nq)); }
+
+  // Controller tick at t: new command, checked and saturated into u_applied.
+  void tick(double t, Controller& controller, SaturationStats& sat) {
+    fill_view(t);
+    controller.compute(t, view, cmd);
+    require_size("Controller::compute: command tau", cmd.tau.size(), n, "one torque per joint");
+    require_size("Controller::compute: command thrust", cmd.thrust.size(), k, "one thrust per aerial robot");
+    require_size("Controller::compute: command attitude_rate", cmd.attitude_rate.size(), k,
+                 "one attitude rate per aerial robot");
+    const auto& cfg = model.config();
+    for (int j = 0; j < n; ++j) {
+      double v = cmd.tau[j];
+      if (!std::isfinite(v))
+        throw InputError("Controller::compute at t = " + num(t) + " s: tau[" + std::to_string(j) + "] = " + num(v) +
+                         ", expected a finite torque");
+      tau_sat[j] = 0;
+      if (!cfg.torque_limit.empty()) {
+        const double lim = cfg.torque_limit[j];
+        if (std::abs(v) > lim) {
+          v = std::clamp(v, -lim, lim);
+          tau_sat[j] = 1;
+          ++sat.torque_ticks[j];
+        }
+      }
+      u_applied[j] = v;
+    }
+    for (int r = 0; r < k; ++r) {
+      double v = cmd.thrust[r];
+      const double a = cmd.attitude_rate[r];
+      if (!std::isfinite(v) || !std::isfinite(a))
+        throw InputError("Controller::compute at t = " + num(t) + " s: thrust[" + std::to_string(r) + "] = " + num(v) +
+                         ", attitude_rate[" + std::to_string(r) + "] = " + num(a) + ", expected finite values");
+      const auto& ar = cfg.aerial_robots[r];
+      thrust_sat[r] = 0;
+      if (v < ar.thrust_min || v > ar.thrust_max) {
+        v = std::clamp(v, ar.thrust_min, ar.thrust_max);
+        thrust_sat[r] = 1;
+        ++sat.thrust_ticks[r];
+      }
+      u_applied[n + r] = v;
+      attitude_rate[r] = a;
+    }
+  }
+
+  void write_header(std::ostream& os) const {
+    os << "t";
+    for (int i = 1; i <= nq; ++i) os << ",q" << i;
+    for (int i = 1; i <= nq; ++i) os << ",qd" << i;
+    for (int r = 1; r <= k; ++r) os << ",theta_ar" << r;
+    for (int j = 1; j <= n; ++j) os << ",tau_cmd" << j;
+    for (int r = 1; r <= k; ++r) os << ",thrust_cmd" << r;
+    for (int r = 1; r <= k; ++r) os << ",rate_cmd" << r;
+    for (int j = 1; j <= n; ++j) os << ",tau" << j;
+    for (int r = 1; r <= k; ++r) os << ",thrust" << r;
+    os << ",w_tip,pe_x,pe_y,theta_e,tip_x,tip_y,theta_tip,kinetic,gravity,elastic,total,work_in,work_damping\n";
+  }
+
+  // One CSV row at time t for the current x (computes kinematics and energies).
+  Energies write_row(std::ostream& os, double t) {
+    const Energies e = energies_at_x();
+    char buf[40];
+    auto put = [&](double v) {
+      const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 12);
+      os << ',';
+      os.write(buf, r.ptr - buf);
+    };
+    {
+      const auto r = std::to_chars(buf, buf + sizeof buf, t, std::chars_format::general, 12);
+      os.write(buf, r.ptr - buf);
+    }
+    for (int i = 0; i < nx - 2; ++i) put(x[i]);
+    for (int j = 0; j < n; ++j) put(cmd.tau[j]);
+    for (int r = 0; r < k; ++r) put(cmd.thrust[r]);
+    for (int r = 0; r < k; ++r) put(cmd.attitude_rate[r]);
+    for (int i = 0; i < n + k; ++i) put(u_applied[i]);
+    const ConstRef q = x.segment(0, nq);
+    const Eigen::Vector3d pe = end_effector_pose<double>(model, data, q);
+    const Eigen::Vector3d tip = load_tip_pose<double>(model, data, q);
+    put(tip_deflection(model, q));
+    for (int i = 0; i < 3; ++i) put(pe[i]);
+    for (int i = 0; i < 3; ++i) put(tip[i]);
+    put(e.kinetic);
+    put(e.gravity);
+    put(e.elastic);
+    put(e.total());
+    put(x[nx - 2]);
+    put(x[nx - 1]);
+    os << '\n';
+    return e;
+  }
+
+  // First coordinate of x violating finiteness or the bound; empty if none.
+  std::optional<std::string> check_state(double bound, bool finite_only) const {
+    for (int i = 0; i < nx; ++i) {
+      const double v = x[i];
+      const bool nonfinite = !std::isfinite(v);
+      const bool big = !finite_only && i < 2 * nq && std::abs(v) > bound;
+      if (!nonfinite && !big) continue;
+      std::string name;
+      if (i < nq) name = "q[" + std::to_string(i) + "] (" + coordinate_name(n, i) + ")";
+      else if (i < 2 * nq) name = "qdot[" + std::to_string(i - nq) + "] (" + coordinate_name(n, i - nq) + " rate)";
+      else if (i < 2 * nq + k) name = "theta_ar[" + std::to_string(i - 2 * nq) + "]";
+      else name = i == nx - 2 ? "work_in" : "work_damping";
+      return name + " = " + num(v);
+    }
+    return std::nullopt;
+  }
+};
+
+Simulator::Simulator(const MagmasModel& model, SimulationOptions options) {
+  options.validate(model);
+  impl_ = std::make_unique<Impl>(model, std::move(options));
+}
+Simulator::~Simulator() = default;
+Simulator::Simulator(Simulator&&) noexcept = default;
+
+const SimulationOptions& Simulator::options() const { return impl_->opt; }
+
+SimulationResult Simulator::run(const SimState& initial, Controller& controller) {
+  Impl& s = *impl_;
+  const auto wall0 = std::chrono::steady_clock::now();
+  require_size("initial state q", initial.q.size(), s.nq, "n + m: joint angles then modal coordinates");
+  require_size("initial state qdot", initial.qdot.size(), s.nq, "n + m");
+  require_size("initial state theta_ar", initial.theta_ar.size(), s.k, "one attitude per aerial robot");
+  require_finite("initial state q", initial.q);
+  require_finite("initial state qdot", initial.qdot);
+  require_finite("initial state theta_ar", initial.theta_ar);
+  if (!std::isfinite(initial.t)) throw InputError("initial state t = " + num(initial.t) + ": expected a finite time");
+
+  const SimulationOptions& opt = s.opt;
+  SimulationResult res;
+  res.saturation.torque_ticks.assign(s.n, 0);
+  res.saturation.thrust_ticks.assign(s.k, 0);
+  res.saturation.torque_time.assign(s.n, 0.0);
+  res.saturation.thrust_time.assign(s.k, 0.0);
+  res.pulse_time.assign(opt.pulses.size(), 0.0);
+
+  s.x.segment(0, s.nq) = initial.q;
+  s.x.segment(s.nq, s.nq) = initial.qdot;
+  s.x.segment(2 * s.nq, s.k) = initial.theta_ar;
+  s.x(s.nx - 2) = 0.0;
+  s.x(s.nx - 1) = 0.0;
+  s.cmd = Command::zero(s.model);
+  s.dp.reset();
+  s.evaluations = 0;
+
+  std::optional<AtomicFile> log;
+  if (!opt.log_path.empty()) {
+    log.emplace(opt.log_path);
+    log->stream().precision(12);
+    s.write_header(log->stream());
+  }
+
+  const double t0 = initial.t, t_end = initial.t + opt.duration;
+  auto tick_time = [&](long j) { return t0 + static_cast<double>(j) / opt.control_rate; };
+  auto log_time = [&](long l) { return t0 + static_cast<double>(l) / opt.log_rate; };
+  long j_tick = 0, l_log = 0;
+  double t = t0, next_progress = t0 + opt.progress_interval;
+  res.initial_energy = s.energies_at_x();
+  bool failed = false;
+
+  auto fail = [&](SimulationStatus st, std::string msg) {
+    res.status = st;
+    res.message = std::move(msg);
+    failed = true;
+  };
+
+  while (!failed) {
+    const bool at_end = t >= t_end;
+    // A tick at the final time would command nothing that is ever applied.
+    if (!at_end && tick_time(j_tick) <= t) {
+      s.tick(t, controller, res.saturation);
+      ++res.controller_ticks;
+      ++j_tick;
+    }
+    if (log_time(l_log) <= t || at_end) {
+      Energies e;
+      if (log) {
+        e = s.write_row(log->stream(), t);
+        ++res.log_rows;
+      } else {
+        e = s.energies_at_x();
+      }
+      while (log_time(l_log) <= t) ++l_log;
+      if (!(std::abs(e.total()) <= opt.max_abs_energy)) {
+        fail(SimulationStatus::kBlowUp, "blow-up at t = " + num(t) + " s: total energy " + num(e.total()) +
+                                            " J exceeds max_abs_energy = " + num(opt.max_abs_energy) + " J");
+        break;
+      }
+    }
+    if (at_end) break;
+    // Next break point.
+    double te = std::min({tick_time(j_tick), log_time(l_log), t_end});
+    for (const auto& p : opt.pulses) {
+      for (double edge : {p.start, p.start + p.duration})
+        if (edge > t && edge < te) te = edge;
+    }
+    const double tm = 0.5 * (t + te);
+    s.any_pulse_active = false;
+    for (std::size_t p = 0; p < opt.pulses.size(); ++p) {
+      const auto& pu = opt.pulses[p];
+      s.pulse_active[p] = (tm >= pu.start && tm < pu.start + pu.duration) ? 1 : 0;
+      if (s.pulse_active[p]) {
+        s.any_pulse_active = true;
+        res.pulse_time[p] += te - t;
+      }
+    }
+    for (int j = 0; j < s.n; ++j)
+      if (s.tau_sat[j]) res.saturation.torque_time[j] += te - t;
+    for (int r = 0; r < s.k; ++r)
+      if (s.thrust_sat[r]) res.saturation.thrust_time[r] += te - t;
+
+    s.x_prev = s.x;
+    auto f = [&s](double tt, const Eigen::VectorXd& xs, Eigen::VectorXd& xd) { s.rhs(tt, xs, xd); };
+    try {
+      if (opt.integrator == IntegratorKind::kRk4) {
+        res.steps += s.rk4.integrate(f, t, te, s.x, opt.dt);
+      } else {
+        const AdaptiveResult ar = s.dp.integrate(f, t, te, s.x);
+        res.steps += ar.accepted;
+        res.rejected_steps += ar.rejected;
+        if (!ar.ok()) {
+          const double t_fail = ar.t;
+          const auto bad = s.check_state(opt.max_abs_state, true);
+          s.x = s.x_prev;
+          fail(ar.status == IntegrationStatus::kNonFinite ? SimulationStatus::kNonFinite
+                                                          : SimulationStatus::kIntegratorFailure,
+               std::string("adaptive integrator stopped at t = ") + num(t_fail) + " s (" + to_string(ar.status) +
+                   ")" + (bad ? ": " + *bad : "") + "; state kept at t = " + num(t) + " s");
+          break;
+        }
+      }
+    } catch (const NumericalError& e) {
+      // The dynamics refuse a non-finite argument: the state diverged inside the step.
+      s.x = s.x_prev;
+      fail(SimulationStatus::kNonFinite, "non-finite state in the step from t = " + num(t) + " s to " + num(te) +
+                                             " s: " + e.what());
+      break;
+    }
+    if (const auto bad = s.check_state(opt.max_abs_state, false)) {
+      const bool nonfinite = !s.x.allFinite();
+      s.x = s.x_prev;
+      fail(nonfinite ? SimulationStatus::kNonFinite : SimulationStatus::kBlowUp,
+           (nonfinite ? "non-finite state at t = " : "blow-up at t = ") + num(te) + " s: " + *bad +
+               (nonfinite ? "" : " exceeds max_abs_state = " + num(opt.max_abs_state)) + "; state kept at t = " +
+               num(t) + " s");
+      break;
+    }
+    t = te;
+    if (opt.progress && t >= next_progress) {
+      opt.progress(t);
+      while (next_progress <= t) next_progress += opt.progress_interval;
+    }
+  }
+
+  res.evaluations = s.evaluations;
+  s.fill_view(t);
+  res.final_state = s.view;
+  res.final_energy = s.energies_at_x();
+  res.work_in = s.x(s.nx - 2);
+  res.work_damping = s.x(s.nx - 1);
+  if (log) {
+    log->commit();
+  }
+  res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace magmas::sim

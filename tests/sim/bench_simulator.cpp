@@ -1,0 +1,55 @@
+// Speed of the simulator (issue item 5): the paper system's 20 s free
+// response with RK4 at 1 kHz (1 ms steps, controller at 1 kHz). Target <= 20 ms.
+// Run in Release: build-*/tests/sim/bench_simulator.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "magmas/core/system_config.hpp"
+#include "magmas/model/magmas_model.hpp"
+#include "magmas/sim/simulator.hpp"
+
+namespace {
+
+using namespace magmas;
+using namespace magmas::sim;
+
+SimState swinging_start(const MagmasModel& model) {
+  SimState s = SimState::zero(model);
+  s.q << -1.2, 0.2, -0.1, 0.01, 0.0;  // arm below horizontal, load deflected
+  return s;
+}
+
+void run_free_response(benchmark::State& state, IntegratorKind kind, bool log) {
+  const MagmasModel model = MagmasModel::build(paper_system());
+  SimulationOptions o;
+  o.duration = 20.0;
+  o.dt = 1e-3;
+  o.control_rate = 1000.0;
+  o.integrator = kind;
+  if (log) {
+    o.log_rate = 100.0;
+    o.log_path = (std::filesystem::temp_directory_path() / "magmas_bench_sim.csv").string();
+  }
+  Simulator sim(model, o);
+  ConstantInput zero(Command::zero(model));
+  const SimState s0 = swinging_start(model);
+  long steps = 0;
+  for (auto _ : state) {
+    const SimulationResult r = sim.run(s0, zero);
+    if (!r.ok()) state.SkipWithError(r.message.c_str());
+    steps = r.steps;
+    benchmark::DoNotOptimize(r.final_state.q.data());
+  }
+  state.counters["steps"] = static_cast<double>(steps);
+}
+
+void BM_FreeResponse20s_Rk4_1kHz(benchmark::State& s) { run_free_response(s, IntegratorKind::kRk4, false); }
+void BM_FreeResponse20s_Rk4_1kHz_Log100Hz(benchmark::State& s) { run_free_response(s, IntegratorKind::kRk4, true); }
+void BM_FreeResponse20s_Adaptive(benchmark::State& s) { run_free_response(s, IntegratorKind::kAdaptive, false); }
+
+BENCHMARK(BM_FreeResponse20s_Rk4_1kHz)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FreeResponse20s_Rk4_1kHz_Log100Hz)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FreeResponse20s_Adaptive)->Unit(benchmark::kMillisecond);
+
+}  // namespace
