@@ -1,1 +1,2 @@
 magmas_add_test(test_control_riccati SOURCES test_riccati.cpp LIBS magmas::core)
+magmas_add_test(test_control_controllability SOURCES test_controllability.cpp LIBS magmas::core)
