@@ -73,7 +73,7 @@ double solve_bracketed(F f, double a, double b, double fa, double fb) {
   return 0.5 * (r.first + r.second);
 }
 
-/// 2 / cosh(z) - cos-free part: 1 / cosh z without overflow.
+/// 1 / cosh z without overflow at large |z|.
 inline double sech(double z) {
   const double e = std::exp(-std::abs(z));
   return 2.0 * e / (1.0 + e * e);
@@ -346,7 +346,7 @@ int ModalBeam::count_nodes(int i) const {
   // positive mass distribution has exactly i sign changes in (0, L). Grid of
   // at least 16 points per half wavelength pi / beta.
   const double L = beam_.length;
-  const int n = std::max(400, static_cast<int>(std::ceil(16.0 * beta_(i) * L / kPi)) + 1);
+  const int n = std::max(128, static_cast<int>(std::ceil(16.0 * beta_(i) * L / kPi)) + 1);
   int changes = 0;
   double prev = 0.0;
   for (int j = 1; j <= n; ++j) {
@@ -392,9 +392,9 @@ void ModalBeam::normalise_and_integrate() {
   auto point_values = [&](const PointMass& p) { return shape_row(p.position, 0); };
 
   // Normalisation (eq. (6), ERRATA 5) and sign phi_i(L) > 0.
+  Eigen::MatrixXd v0 = values(0), v2 = values(2);
   {
-    const Eigen::MatrixXd v = values(0);
-    Eigen::VectorXd norm2 = beam_.rhoA * (v.array().square().colwise() * w.array()).colwise().sum().transpose();
+    Eigen::VectorXd norm2 = beam_.rhoA * (v0.array().square().colwise() * w.array()).colwise().sum().transpose();
     for (const auto& p : masses_) norm2 += p.mass * point_values(p).array().square().matrix();
     const Eigen::VectorXd tip = shape_row(beam_.length, 0), tip_slope = shape_row(beam_.length, 1);
     for (int i = 0; i < m; ++i) {
@@ -403,9 +403,10 @@ void ModalBeam::normalise_and_integrate() {
       const double ref = std::abs(tip(i)) > 1e-12 * std::abs(tip_slope(i)) / beta_(i) ? tip(i) : tip_slope(i);
       const double scale = (ref < 0.0 ? -1.0 : 1.0) / std::sqrt(norm2(i));
       for (int s = 0; s < S; ++s) coeff_[s].col(i) *= scale;
+      v0.col(i) *= scale;
+      v2.col(i) *= scale;
     }
   }
-  const Eigen::MatrixXd v0 = values(0), v2 = values(2);
   const double rA = beam_.rhoA, L = beam_.length;
   moments_.mass = rA * L;
   moments_.first = rA * L * L / 2.0;

@@ -255,6 +255,23 @@ TEST(ModalBeam, HeavyMassesCloseTogetherStillFindEveryMode) {
   expect_orthonormal(mb, 1e-10, "heavy masses");
 }
 
+TEST(ModalBeam, RandomMassLayoutsAreOrthonormalAndMatchFiniteElements) {
+  // Fixed seed; 1..4 masses of 0.01..20 kg at random grid positions (grid L/40,
+  // so the FE reference can place them on nodes).
+  std::mt19937 gen(20261212);
+  std::uniform_int_distribution<int> count(1, 4), node(1, 40);
+  std::uniform_real_distribution<double> logm(std::log(0.01), std::log(20.0));
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<PointMass> pm;
+    const int k = count(gen);
+    for (int j = 0; j < k; ++j) pm.push_back({kPaperLoad.length * node(gen) / 40.0, std::exp(logm(gen))});
+    const ModalBeam mb = ModalBeam::build(kPaperLoad, pm, 16);
+    expect_orthonormal(mb, 1e-9, "trial " + std::to_string(trial));
+    const Eigen::VectorXd rich = fe_richardson(kPaperLoad, pm, 40, 5);
+    for (int i = 0; i < 5; ++i) EXPECT_NEAR(mb.omega()(i) / rich(i), 1.0, 1e-7) << "trial " << trial << " mode " << i;
+  }
+}
+
 // ---------------------------------------------------------------------------
 // Static flexibility and moments
 // ---------------------------------------------------------------------------

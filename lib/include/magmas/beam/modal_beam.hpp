@@ -22,8 +22,17 @@
 ///  - kTransferMatrix: point masses anywhere. The beam is split at the masses;
 ///    in each segment phi is an exact combination of cosh, cos, sinh, sin; the
 ///    segments are joined by continuity of w, w', w'' and the shear jump
-///    EI [w''']_{x_k} = -m_k omega^2 w(x_k); the frequencies are the roots of the
-///    exact (scaled) frequency determinant. Exact, and agrees with the analytic case.
+///    EI (phi'''(x_k+) - phi'''(x_k-)) = m_k omega^2 phi(x_k) (from
+///    EI phi'''' = omega^2 (rhoA + m_k delta(x - x_k)) phi; at the tip this is
+///    EI phi'''(L) = -m omega^2 phi(L)); the frequencies are the roots of the
+///    exact frequency determinant in a bounded basis (no overflow, no poles),
+///    bracketed by a scan and refined by TOMS 748; each root is checked by the
+///    singularity of the junction system and each mode by its node count
+///    (Gantmacher-Krein: mode i, 0-based, has exactly i sign changes), the scan
+///    being refined if a root was missed. Exact, and agrees with the analytic case.
+///
+/// Mode index i is 0-based. phi_i(L) is never 0 for a cantilever; if it rounds
+/// to 0 the sign is fixed by phi_i'(L) > 0 instead.
 ///  - kAuto picks kAnalyticTipMass when every mass is at the tip.
 ///
 /// Units: SI throughout (m, kg, N m^2, kg/m, rad/s); frequencies_hz in Hz.
@@ -104,7 +113,7 @@ class ModalBeam {
 
  private:
   BeamProperties beam_;
-  std::vector<PointMass> masses_;  // sorted by position, zero masses dropped
+  std::vector<PointMass> masses_;  // sorted by position, zero masses dropped, equal positions merged
   ModalMethod method_ = ModalMethod::kAnalyticTipMass;
   Eigen::VectorXd beta_, omega_;
   // Per mode and per segment s (between consecutive mass positions), the
