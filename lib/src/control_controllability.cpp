@@ -1,4 +1,5 @@
 // Controllability of the linearised deflection dynamics (16): see magmas/control/controllability.hpp.
+#include "magmas/core/format.hpp"
 #include "magmas/control/controllability.hpp"
 
 #include <Eigen/Dense>
@@ -17,12 +18,7 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return magmas::format_number(v); }
 
 constexpr int kPeakGrid = 2001;  // grid for max_x |phi_i(x)|, see the header
 

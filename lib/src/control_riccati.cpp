@@ -1,4 +1,5 @@
 // Riccati equations and LQR: see magmas/control/riccati.hpp for the methods and references.
+#include "magmas/core/format.hpp"
 #include "magmas/control/riccati.hpp"
 
 #include <Eigen/Dense>
@@ -19,12 +20,7 @@ using Eigen::VectorXcd;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return magmas::format_number(v, 6); }
 
 std::string num(std::complex<double> z) {
   std::ostringstream os;

@@ -11,6 +11,7 @@
 /// members are all bounded by 1 on the segment: no overflow and no cosh - sinh
 /// cancellation at large beta x. Its d-th derivative is beta^d times the same
 /// combination of the "scaled" basis values b_d(xi) (see scaled_basis()).
+#include "magmas/core/format.hpp"
 #include "magmas/beam/modal_beam.hpp"
 
 #include <Eigen/Dense>
@@ -31,12 +32,7 @@ namespace {
 constexpr int kMaxModes = 30;
 constexpr double kPi = std::numbers::pi;
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return magmas::format_number(v, 12); }
 
 /// Scaled basis values b_d(xi) = phi_j^{(d)}(xi) / beta^d of the four basis
 /// functions on a segment of length h (d = 0..3).

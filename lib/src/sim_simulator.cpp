@@ -1,4 +1,5 @@
 // Simulator of the planar MAGMaS; contracts in magmas/sim/simulator.hpp.
+#include "magmas/core/format.hpp"
 #include "magmas/sim/simulator.hpp"
 
 #include <algorithm>
@@ -16,11 +17,7 @@ namespace magmas::sim {
 
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 10);
-  return std::string(buf, r.ptr);
-}
+std::string num(double v) { return magmas::format_number(v); }
 
 void require_size(const char* what, Eigen::Index got, Eigen::Index expected, const char* meaning) {
   if (got != expected)
@@ -129,7 +126,7 @@ struct Simulator::Impl {
   Eigen::VectorXd x, x_prev;
   Eigen::VectorXd u_applied;  // [tau (n); lambda (k)]
   Eigen::VectorXd attitude_rate;
-  Eigen::VectorXd tau_ext, gen_force;
+  Eigen::VectorXd tau_ext;
   std::vector<char> pulse_active;
   bool any_pulse_active = false;
   Command cmd;
@@ -153,7 +150,6 @@ struct Simulator::Impl {
         u_applied(mdl.nu()),
         attitude_rate(mdl.k()),
         tau_ext(mdl.nq()),
-        gen_force(mdl.nq()),
         pulse_active(opt.pulses.size(), 0),
         cmd(Command::zero(mdl)),
         view(SimState::zero(mdl)),
@@ -179,9 +175,15 @@ struct Simulator::Impl {
     xd.segment(0, nq) = qd;
     xd.segment(nq, nq) = data.qddot;
     xd.segment(2 * nq, k) = attitude_rate;
-    gen_force.noalias() = data.input_matrix * u_applied;
-    gen_force += tau_ext;
-    xd(2 * nq + k) = gen_force.dot(qd);
+    // Input power (B u + tau_ext)^T qdot; plain loops: for these tiny sizes
+    // Eigen's dynamic-size GEMV call costs more than the arithmetic.
+    double power = tau_ext.dot(qd);
+    const int nu = n + k;
+    for (int c = 0; c < nu; ++c) {
+      const double uc = u_applied[c];
+      if (uc != 0.0) power += uc * data.input_matrix.col(c).dot(qd);
+    }
+    xd(2 * nq + k) = power;
     double diss = 0.0;
     for (int i = 0; i < m; ++i) diss += model.damping_diag()(i) * qd(n + i) * qd(n + i);
     xd(2 * nq + k + 1) = diss;

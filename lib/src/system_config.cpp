@@ -1,3 +1,4 @@
+#include "magmas/core/format.hpp"
 #include "magmas/core/system_config.hpp"
 
 #include <cmath>
@@ -9,12 +10,7 @@ namespace magmas {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return magmas::format_number(v); }
 
 void fail(const SystemConfig& c, const std::string& key, const std::string& msg) {
   throw InputError((c.source.empty() ? std::string("config") : c.source) + ": key `" + key + "`: " + msg);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -95,10 +96,12 @@ TEST(ModalBeam, BareCantileverRootsMatchClassicalValues) {
 }
 
 TEST(ModalBeam, TipMassFirstRootMatchesPublishedTableAndFiniteElements) {
-  // First root lambda_1 = beta_1 L of the tip-mass cantilever; values quoted in
-  // Laura, Pombo & Susemihl (1974) J. Sound Vib. 37(2) and Blevins (1979)
-  // Table 8-?: mu = 0.2 -> 1.61640, 0.5 -> 1.41996, 1 -> 1.24792. Each is also
-  // checked against the FE model of this file (independent method).
+  // First root lambda_1 = beta_1 L of the tip-mass cantilever, as tabulated for
+  // the clamped-free beam with an end mass (Laura, Pombo & Susemihl, "A note on
+  // the vibrations of a clamped-free beam with a mass at the free end", J. Sound
+  // Vib. 37(2), 1974): mu = 0.2 -> 1.61640, 0.5 -> 1.41996, 1 -> 1.24792. The
+  // table entries were not re-read from the paper here; they are confirmed by
+  // the FE model of this file (independent method, 5e-8) below.
   const std::vector<std::pair<double, double>> table = {{0.2, 1.61640}, {0.5, 1.41996}, {1.0, 1.24792}};
   for (const auto& [mu, ref] : table) {
     const ModalBeam mb = ModalBeam::build(kUnit, {{1.0, mu}}, 3);
@@ -184,6 +187,38 @@ TEST(ModalBeam, ShapesAreNormalisedWithPositiveTipAndClampedAtZero) {
   // shape_row equals shape.
   const Eigen::VectorXd row = mb.shape_row(1.3, 2);
   for (int i = 0; i < mb.modes(); ++i) EXPECT_DOUBLE_EQ(row(i), mb.shape(i, 1.3, 2));
+}
+
+TEST(ModalBeam, BareShapesMatchClassicalFormAndStayBoundedAt30Modes) {
+  const BeamProperties b = kPaperLoad;
+  const double L = b.length, norm = 1.0 / std::sqrt(b.rhoA * L);
+  const ModalBeam mb = ModalBeam::build(b, {}, 30);
+  // Classical form (e.g. Blevins 1979): phi = C [cosh - cos - sigma (sinh - sin)](beta x),
+  // sigma = (cosh + cos) / (sinh + sin)(beta L), with |phi(L)| = 2 C for the
+  // normalisation rhoA int phi^2 = 1 and C = 1 / sqrt(rhoA L). Naive form is fine for beta L < 12.
+  for (int i = 0; i < 4; ++i) {
+    const double z = mb.beta()(i) * L;
+    const double sigma = (std::cosh(z) + std::cos(z)) / (std::sinh(z) + std::sin(z));
+    const double sign = (std::cosh(z) - std::cos(z) - sigma * (std::sinh(z) - std::sin(z))) > 0 ? 1.0 : -1.0;
+    for (double x = 0.0; x <= L; x += L / 16) {
+      const double t = mb.beta()(i) * x;
+      const double ref = sign * norm * (std::cosh(t) - std::cos(t) - sigma * (std::sinh(t) - std::sin(t)));
+      EXPECT_NEAR(mb.shape(i, x), ref, 1e-9 * norm) << "mode " << i << " x " << x;
+    }
+  }
+  for (int i = 0; i < 30; ++i) EXPECT_NEAR(mb.shape(i, L), 2.0 * norm, 1e-9 * norm) << "mode " << i;
+  // Large beta x: every shape and derivative finite and bounded (no overflow or cancellation).
+  for (double mu : {0.0, 1000.0}) {
+    const ModalBeam m30 = ModalBeam::build(b, {{L, mu * b.rhoA * L}}, 30);
+    for (int i = 0; i < 30; ++i)
+      for (int k = 0; k <= 200; ++k)
+        for (int d = 0; d < 4; ++d) {
+          // Derivatives scale as beta^d, but no faster than the static 1/L^d of a heavy-tip mode 0.
+          const double v = m30.shape(i, L * k / 200, d) / std::pow(std::max(m30.beta()(i), 1.0 / L), d);
+          ASSERT_TRUE(std::isfinite(v));
+          EXPECT_LT(std::abs(v), 3.0 * norm) << "mu " << mu << " mode " << i << " d " << d;
+        }
+  }
 }
 
 TEST(ModalBeam, ShearJumpAtInteriorMass) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "magmas/core/system_config.hpp"
+#include "magmas/model/dynamics.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/sim/simulator.hpp"
 
@@ -51,5 +52,26 @@ void BM_FreeResponse20s_Adaptive(benchmark::State& s) { run_free_response(s, Int
 BENCHMARK(BM_FreeResponse20s_Rk4_1kHz)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FreeResponse20s_Rk4_1kHz_Log100Hz)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FreeResponse20s_Adaptive)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+namespace {
+
+// One evaluation of the model's forward dynamics (the simulator's inner cost:
+// RK4 at 1 kHz over 20 s makes 80,000 of them); the difference to
+// BM_FreeResponse20s_Rk4_1kHz / 80,000 is the simulator's own overhead.
+void BM_ForwardDynamicsOneEvaluation(benchmark::State& state) {
+  const magmas::MagmasModel model = magmas::MagmasModel::build(magmas::paper_system());
+  magmas::MagmasData<double> data(model);
+  Eigen::VectorXd q(5), qd(5), u = Eigen::VectorXd::Zero(4), th = Eigen::VectorXd::Zero(1),
+      f = Eigen::VectorXd::Zero(5);
+  q << -1.2, 0.2, -0.1, 0.01, 0.0;
+  qd << 0.1, -0.2, 0.3, 0.5, -0.1;
+  for (auto _ : state) {
+    magmas::forward_dynamics<double>(model, data, q, qd, u, th, f);
+    benchmark::DoNotOptimize(data.qddot.data());
+  }
+}
+BENCHMARK(BM_ForwardDynamicsOneEvaluation);
 
 }  // namespace

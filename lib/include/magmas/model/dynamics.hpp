@@ -441,8 +441,9 @@ Scalar potential_gravity(const MagmasModel& model, MagmasData<Scalar>& data, con
 }
 
 /// Elastic energy U_el = 1/2 delta^T K delta, K = diag(omega^2).
-template <typename Scalar>
-Scalar potential_elastic(const MagmasModel& model, const ConstVectorRef<Scalar>& q) {
+template <typename Derived>
+typename Derived::Scalar potential_elastic(const MagmasModel& model, const Eigen::MatrixBase<Derived>& q) {
+  using Scalar = typename Derived::Scalar;
   detail::check_argument(q, model.nq(), "potential_elastic", "q");
   Scalar u(0.0);
   for (int i = 0; i < model.m(); ++i)
@@ -534,8 +535,9 @@ void load_point_jacobian(const MagmasModel& model, MagmasData<Scalar>& data, con
 }
 
 /// Tip deflection w(L) = Phi(L) delta (m, load frame y).
-template <typename Scalar>
-Scalar tip_deflection(const MagmasModel& model, const ConstVectorRef<Scalar>& q) {
+template <typename Derived>
+typename Derived::Scalar tip_deflection(const MagmasModel& model, const Eigen::MatrixBase<Derived>& q) {
+  using Scalar = typename Derived::Scalar;
   detail::check_argument(q, model.nq(), "tip_deflection", "q");
   Scalar w(0.0);
   for (int i = 0; i < model.m(); ++i) w = w + Scalar(model.phi_tip()(i)) * q(model.n() + i);
@@ -554,8 +556,9 @@ Eigen::Matrix<Scalar, 3, 1> load_tip_pose(const MagmasModel& model, MagmasData<S
 }
 
 /// Jacobian (1 x (n+m), as a vector) of the load-tip angle theta_bar_l + atan(w'(L)).
-template <typename Scalar, typename Derived>
-void tip_angle_jacobian(const MagmasModel& model, const ConstVectorRef<Scalar>& q, Eigen::MatrixBase<Derived>& J) {
+template <typename DerivedQ, typename Derived>
+void tip_angle_jacobian(const MagmasModel& model, const Eigen::MatrixBase<DerivedQ>& q, Eigen::MatrixBase<Derived>& J) {
+  using Scalar = typename DerivedQ::Scalar;
   detail::check_argument(q, model.nq(), "tip_angle_jacobian", "q");
   const int n = model.n(), m = model.m();
   J.derived().resize(n + m);

@@ -115,7 +115,8 @@ struct MagmasData {
   using Matrix2X = Eigen::Matrix<Scalar, 2, Eigen::Dynamic>;
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
 
-  explicit MagmasData(const MagmasModel& model) : n(model.n()), m(model.m()), k(model.k()) {
+  explicit MagmasData(const MagmasModel& model)
+      : n(model.n()), m(model.m()), k(model.k()), llt(model.nq()) {
     const int nq = model.nq(), nu = model.nu();
     theta_bar.resize(n);
     joint_position.resize(2, n + 1);
@@ -136,7 +137,6 @@ struct MagmasData {
     input_matrix.resize(nq, nu);
     qddot.resize(nq);
     rhs.resize(nq);
-    llt = Eigen::LLT<MatrixX>(nq);
     a.resize(m);
     b.resize(m);
     P.resize(m, m);

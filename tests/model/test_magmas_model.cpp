@@ -1,0 +1,624 @@
+// Tests of the planar MAGMaS model (magmas/model/dynamics.hpp). Every quantity
+// is checked against an independent value: finite differences of another
+// quantity (energies -> g, M; M -> Christoffel C), invariants (M SPD, Mdot - 2C
+// skew, energy conservation), a quadrature of J_f^T J_f over the load, an
+// independently coded rigid reference, and the Euler-Bernoulli static
+// deflection of a clamped beam with a tip mass.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <Eigen/Dense>
+#include <boost/math/quadrature/gauss.hpp>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <unsupported/Eigen/AutoDiff>
+
+#include "magmas/core/error.hpp"
+#include "magmas/model/dynamics.hpp"
+#include "model_test_support.hpp"
+
+namespace magmas {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using test::NamedConfig;
+
+// ---------------------------------------------------------------------------
+// Helpers
+// ---------------------------------------------------------------------------
+
+MatrixXd mass_matrix(const MagmasModel& model, const VectorXd& q) {
+  MagmasData<double> d(model);
+  compute_mass_matrix(model, d, q);
+  return d.mass_matrix;
+}
+
+double kinetic(const MagmasModel& model, const VectorXd& q, const VectorXd& qd) {
+  MagmasData<double> d(model);
+  return kinetic_energy(model, d, q, qd);
+}
+
+double total_energy(const MagmasModel& model, const VectorXd& q, const VectorXd& qd) {
+  MagmasData<double> d(model);
+  return kinetic_energy(model, d, q, qd) + potential_gravity(model, d, q) + potential_elastic(model, q);
+}
+
+VectorXd theta_ar_for(const MagmasModel& model, double base) {
+  VectorXd t(model.k());
+  for (int j = 0; j < model.k(); ++j) t(j) = base + 0.2 * j;
+  return t;
+}
+
+class ModelBattery : public ::testing::TestWithParam<NamedConfig> {
+ protected:
+  void SetUp() override { model = MagmasModel::build(GetParam().config); }
+  MagmasModel model;
+};
+
+// ---------------------------------------------------------------------------
+// Invariants and finite-difference consistency, over every configuration
+// ---------------------------------------------------------------------------
+
+TEST_P(ModelBattery, MassMatrixSymmetricPositiveDefinite) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 25; ++trial) {
+    const auto s = test::random_state(rng, model.n(), model.m());
+    const MatrixXd M = mass_matrix(model, s.q);
+    ASSERT_TRUE(M.allFinite());
+    EXPECT_LT((M - M.transpose()).norm(), 1e-12 * M.norm());
+    Eigen::SelfAdjointEigenSolver<MatrixXd> es(M);
+    EXPECT_GT(es.eigenvalues().minCoeff(), 1e-6) << "trial " << trial;
+  }
+}
+
+TEST_P(ModelBattery, MassMatrixIsHessianOfKineticEnergy) {
+  // T is computed from the velocities (not from M); T is quadratic in qdot, so
+  // the polarisation identity with unit steps is an exact second difference.
+  std::mt19937 rng(12);
+  const int nq = model.nq();
+  for (int trial = 0; trial < 5; ++trial) {
+    const auto s = test::random_state(rng, model.n(), model.m());
+    const MatrixXd M = mass_matrix(model, s.q);
+    MatrixXd H(nq, nq);
+    for (int i = 0; i < nq; ++i)
+      for (int j = 0; j < nq; ++j) {
+        const VectorXd ei = VectorXd::Unit(nq, i), ej = VectorXd::Unit(nq, j);
+        H(i, j) = kinetic(model, s.q, ei + ej) - kinetic(model, s.q, ei) - kinetic(model, s.q, ej);
+        if (i == j) H(i, j) = 2.0 * kinetic(model, s.q, ei);
+      }
+    EXPECT_LT((H - M).norm(), 1e-10 * M.norm()) << "\nH=\n" << H << "\nM=\n" << M;
+    EXPECT_NEAR(kinetic(model, s.q, s.qd), 0.5 * s.qd.dot(M * s.qd), 1e-10 * (1 + s.qd.dot(M * s.qd)));
+  }
+}
+
+TEST_P(ModelBattery, GravityIsGradientOfPotential) {
+  std::mt19937 rng(13);
+  const double h = 1e-6;
+  for (int trial = 0; trial < 5; ++trial) {
+    const auto s = test::random_state(rng, model.n(), model.m());
+    MagmasData<double> d(model);
+    compute_gravity(model, d, s.q);
+    const VectorXd g = d.gravity;
+    for (int i = 0; i < model.nq(); ++i) {
+      VectorXd qp = s.q, qm = s.q;
+      qp(i) += h;
+      qm(i) -= h;
+      const double fd = (potential_gravity(model, d, qp) - potential_gravity(model, d, qm)) / (2 * h);
+      EXPECT_NEAR(g(i), fd, 1e-6 * (1.0 + std::abs(fd))) << "component " << i;
+    }
+  }
+}
+
+TEST_P(ModelBattery, CoriolisIsChristoffelOfMassMatrix) {
+  // C_kj = sum_i Gamma_ijk qdot_i, Gamma_ijk = 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k),
+  // with dM/dq by central differences.
+  std::mt19937 rng(14);
+  const int nq = model.nq();
+  const double h = 1e-5;
+  for (int trial = 0; trial < 4; ++trial) {
+    const auto s = test::random_state(rng, model.n(), model.m());
+    std::vector<MatrixXd> dM(static_cast<std::size_t>(nq));
+    for (int i = 0; i < nq; ++i) {
+      VectorXd qp = s.q, qm = s.q;
+      qp(i) += h;
+      qm(i) -= h;
+      dM[static_cast<std::size_t>(i)] = (mass_matrix(model, qp) - mass_matrix(model, qm)) / (2 * h);
+    }
+    auto D = [&](int i, int r, int c) { return dM[static_cast<std::size_t>(i)](r, c); };
+    MatrixXd Cfd = MatrixXd::Zero(nq, nq);
+    for (int kk = 0; kk < nq; ++kk)
+      for (int j = 0; j < nq; ++j)
+        for (int i = 0; i < nq; ++i) Cfd(kk, j) += 0.5 * (D(i, kk, j) + D(j, kk, i) - D(kk, i, j)) * s.qd(i);
+    MagmasData<double> d(model);
+    compute_coriolis(model, d, s.q, s.qd);
+    EXPECT_LT((d.coriolis_matrix - Cfd).norm(), 1e-6 * (1.0 + Cfd.norm())) << "\nC=\n"
+                                                                           << d.coriolis_matrix << "\nCfd=\n"
+                                                                           << Cfd;
+    EXPECT_LT((d.coriolis - Cfd * s.qd).norm(), 1e-6 * (1.0 + (Cfd * s.qd).norm()));
+  }
+}
+
+TEST_P(ModelBattery, MdotMinusTwoCSkewAlongTrajectory) {
+  // A short RK4 trajectory under gravity and a constant input; at each sample
+  // Mdot (central difference along the motion) - 2C must be skew.
+  std::mt19937 rng(15);
+  auto s = test::random_state(rng, model.n(), model.m());
+  MagmasData<double> d(model);
+  VectorXd u = VectorXd::Constant(model.nu(), 1.0);
+  const VectorXd th = theta_ar_for(model, 1.5);
+  const double dt = 1e-3, h = 1e-6;
+  auto f = [&](const VectorXd& q, const VectorXd& qd) {
+    forward_dynamics(model, d, q, qd, u, th);
+    return VectorXd(d.qddot);
+  };
+  for (int step = 0; step < 50; ++step) {
+    if (step % 10 == 0) {
+      const MatrixXd Mdot = (mass_matrix(model, s.q + h * s.qd) - mass_matrix(model, s.q - h * s.qd)) / (2 * h);
+      compute_coriolis(model, d, s.q, s.qd);
+      const MatrixXd N = Mdot - 2.0 * d.coriolis_matrix;
+      EXPECT_LT((N + N.transpose()).norm(), 1e-6 * (1.0 + Mdot.norm())) << "step " << step;
+    }
+    const VectorXd k1v = f(s.q, s.qd), k1x = s.qd;
+    const VectorXd k2v = f(s.q + 0.5 * dt * k1x, s.qd + 0.5 * dt * k1v), k2x = s.qd + 0.5 * dt * k1v;
+    const VectorXd k3v = f(s.q + 0.5 * dt * k2x, s.qd + 0.5 * dt * k2v), k3x = s.qd + 0.5 * dt * k2v;
+    const VectorXd k4v = f(s.q + dt * k3x, s.qd + dt * k3v), k4x = s.qd + dt * k3v;
+    s.q += dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    s.qd += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+  }
+}
+
+TEST_P(ModelBattery, EnergyConservedWithoutInputAndDamping) {
+  // Unforced, undamped: T + U_g + U_el is a first integral. RK4, dt = 2e-4 s, 0.4 s.
+  SystemConfig c = GetParam().config;
+  for (double& z : c.load.damping_ratio) z = 0.0;
+  const MagmasModel mdl = MagmasModel::build(c);
+  MagmasData<double> d(mdl);
+  std::mt19937 rng(16);
+  auto s = test::random_state(rng, mdl.n(), mdl.m());
+  const VectorXd u = VectorXd::Zero(mdl.nu());
+  const VectorXd th = theta_ar_for(mdl, 0.0);
+  auto f = [&](const VectorXd& q, const VectorXd& qd) {
+    forward_dynamics(mdl, d, q, qd, u, th);
+    return VectorXd(d.qddot);
+  };
+  const double E0 = total_energy(mdl, s.q, s.qd);
+  const double dt = 2e-4;
+  for (int step = 0; step < 2000; ++step) {
+    const VectorXd k1v = f(s.q, s.qd), k1x = s.qd;
+    const VectorXd k2v = f(s.q + 0.5 * dt * k1x, s.qd + 0.5 * dt * k1v), k2x = s.qd + 0.5 * dt * k1v;
+    const VectorXd k3v = f(s.q + 0.5 * dt * k2x, s.qd + 0.5 * dt * k2v), k3x = s.qd + 0.5 * dt * k2v;
+    const VectorXd k4v = f(s.q + dt * k3x, s.qd + dt * k3v), k4x = s.qd + dt * k3v;
+    s.q += dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    s.qd += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+  }
+  const double E1 = total_energy(mdl, s.q, s.qd);
+  const double T1 = kinetic(mdl, s.q, s.qd);
+  EXPECT_GT(T1, 1e-3);  // it moved
+  EXPECT_NEAR(E1, E0, 1e-6 * (1.0 + std::abs(E0) + T1));
+}
+
+TEST_P(ModelBattery, MassMatrixMatchesQuadratureOfLoadJacobians) {
+  // Second method for the closed-form load integrals: M_load = int J_f^T J_f dmu
+  // by Gauss-Legendre quadrature of J_f(x) (built from ModalBeam::shape) on each
+  // segment between robots, plus m_k J_f(x_k)^T J_f(x_k). The arm part is
+  // sum m_i Jc_i^T Jc_i + I_i a_i a_i^T with Jc_i from central differences of the CoM positions.
+  std::mt19937 rng(17);
+  const auto s = test::random_state(rng, model.n(), model.m());
+  MagmasData<double> d(model);
+  const int n = model.n(), nq = model.nq();
+  const double L = model.load_length(), rhoA = model.config().load.rhoA;
+  std::vector<double> cuts{0.0};
+  for (int j = 0; j < model.k(); ++j) cuts.push_back(model.robot_position()(j));
+  if (cuts.back() < L) cuts.push_back(L);
+  MatrixXd Mq = MatrixXd::Zero(nq, nq);
+  Eigen::Matrix<double, 2, Eigen::Dynamic> J(2, nq);
+  for (int r = 0; r < nq; ++r)
+    for (int c = 0; c < nq; ++c) {
+      auto integrand = [&](double x) {
+        load_point_jacobian(model, d, s.q, x, J);
+        return rhoA * J.col(r).dot(J.col(c));
+      };
+      for (std::size_t sgm = 0; sgm + 1 < cuts.size(); ++sgm)
+        Mq(r, c) += boost::math::quadrature::gauss<double, 30>::integrate(integrand, cuts[sgm], cuts[sgm + 1]);
+    }
+  for (int j = 0; j < model.k(); ++j) {
+    load_point_jacobian(model, d, s.q, model.robot_position()(j), J);
+    Mq += model.robot_mass()(j) * J.transpose() * J;
+  }
+  // Arm: CoM Jacobians by central differences of the CoM positions.
+  const double h = 1e-6;
+  for (int i = 0; i < n; ++i) {
+    Eigen::Matrix<double, 2, Eigen::Dynamic> Jc(2, nq);
+    for (int c = 0; c < nq; ++c) {
+      VectorXd qp = s.q, qm = s.q;
+      qp(c) += h;
+      qm(c) -= h;
+      forward_kinematics(model, d, qp);
+      const Eigen::Vector2d pp = d.com_position.col(i);
+      forward_kinematics(model, d, qm);
+      Jc.col(c) = (pp - d.com_position.col(i)) / (2 * h);
+    }
+    VectorXd a = VectorXd::Zero(nq);
+    a.head(i + 1).setOnes();
+    Mq += model.link_mass()(i) * Jc.transpose() * Jc + model.link_inertia()(i) * a * a.transpose();
+  }
+  const MatrixXd M = mass_matrix(model, s.q);
+  EXPECT_LT((M - Mq).norm(), 1e-7 * M.norm()) << "\nM=\n" << M << "\nquadrature=\n" << Mq;
+}
+
+TEST_P(ModelBattery, KinematicJacobiansMatchFiniteDifferences) {
+  std::mt19937 rng(18);
+  const auto s = test::random_state(rng, model.n(), model.m());
+  MagmasData<double> d(model);
+  const int n = model.n(), nq = model.nq();
+  const double h = 1e-6;
+  // J_f(x) against p_f(x).
+  for (double x : {0.0, 0.37 * model.load_length(), model.load_length()}) {
+    Eigen::Matrix<double, 2, Eigen::Dynamic> J;
+    load_point_jacobian(model, d, s.q, x, J);
+    for (int c = 0; c < nq; ++c) {
+      VectorXd qp = s.q, qm = s.q;
+      qp(c) += h;
+      qm(c) -= h;
+      const Eigen::Vector2d fd =
+          (load_point_position(model, d, qp, x) - load_point_position(model, d, qm, x)) / (2 * h);
+      EXPECT_LT((J.col(c) - fd).norm(), 1e-6) << "x " << x << " column " << c;
+    }
+  }
+  // J_xi against xi, Jdot_xi qdot against d/dt (J_xi) qdot, tip angle Jacobian.
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Jx, Jxp, Jxm;
+  end_effector_jacobian(model, d, s.q, Jx);
+  VectorXd Jt;
+  tip_angle_jacobian(model, s.q, Jt);
+  for (int c = 0; c < nq; ++c) {
+    VectorXd qp = s.q, qm = s.q;
+    qp(c) += h;
+    qm(c) -= h;
+    const Eigen::Vector3d fd = (end_effector_pose(model, d, qp) - end_effector_pose(model, d, qm)) / (2 * h);
+    if (c < n) {
+      EXPECT_LT((Jx.col(c) - fd).norm(), 1e-6) << "J_xi column " << c;
+    } else {
+      EXPECT_LT(fd.norm(), 1e-12);  // xi does not depend on delta
+    }
+    const double fa = (load_tip_pose(model, d, qp)(2) - load_tip_pose(model, d, qm)(2)) / (2 * h);
+    EXPECT_NEAR(Jt(c), fa, 1e-6) << "tip angle column " << c;
+  }
+  end_effector_jacobian(model, d, s.q + h * s.qd, Jxp);
+  end_effector_jacobian(model, d, s.q - h * s.qd, Jxm);
+  const Eigen::Vector3d jdqd_fd = (Jxp - Jxm) / (2 * h) * s.qd.head(n);
+  const Eigen::Vector3d jdqd = end_effector_jacobian_dot_times_qdot(model, d, s.q, s.qd);
+  EXPECT_LT((jdqd - jdqd_fd).norm(), 1e-6 * (1 + jdqd.norm()));
+  // Tip deflection and the tip point.
+  const Eigen::Vector3d tip = load_tip_pose(model, d, s.q);
+  const Eigen::Vector3d xi = end_effector_pose(model, d, s.q);
+  const double thl = xi(2) + model.clamp_angle(), w = tip_deflection(model, s.q);
+  const double L = model.load_length();
+  EXPECT_NEAR(tip(0), xi(0) + std::cos(thl) * L - std::sin(thl) * w, 1e-12);
+  EXPECT_NEAR(tip(1), xi(1) + std::sin(thl) * L + std::cos(thl) * w, 1e-12);
+}
+
+TEST_P(ModelBattery, InputMatrixIsJacobianTransposeOfThrustAndEq14) {
+  std::mt19937 rng(19);
+  const auto s = test::random_state(rng, model.n(), model.m());
+  MagmasData<double> d(model);
+  const int n = model.n(), m = model.m(), nq = model.nq();
+  const VectorXd th = theta_ar_for(model, 1.9);
+  compute_input_matrix(model, d, s.q, th);
+  const MatrixXd B = d.input_matrix;
+  EXPECT_EQ(B.rows(), nq);
+  EXPECT_EQ(B.cols(), model.nu());
+  EXPECT_LT((B.topLeftCorner(n, n) - MatrixXd::Identity(n, n)).norm(), 0.0 + 1e-15);
+  EXPECT_LT(B.bottomLeftCorner(m, n).norm(), 1e-15);
+  const double thl = end_effector_pose(model, d, s.q)(2) + model.clamp_angle();
+  for (int j = 0; j < model.k(); ++j) {
+    Eigen::Matrix<double, 2, Eigen::Dynamic> J;
+    load_point_jacobian(model, d, s.q, model.robot_position()(j), J);
+    const Eigen::Vector2d f(-std::sin(th(j)), std::cos(th(j)));
+    EXPECT_LT((B.col(n + j) - J.transpose() * f).norm(), 1e-12);
+    // Paper eq. (14): modal block Phi(x_j)^T cos(theta_ar - theta_bar_l).
+    for (int i = 0; i < m; ++i)
+      EXPECT_NEAR(B(n + i, n + j), model.beam().shape(i, model.robot_position()(j)) * std::cos(th(j) - thl), 1e-12);
+    // and add_load_point_force gives the same column.
+    VectorXd tau = VectorXd::Zero(nq);
+    add_load_point_force(model, d, s.q, model.robot_position()(j), f(0), f(1), tau);
+    EXPECT_LT((tau - B.col(n + j)).norm(), 1e-12);
+  }
+}
+
+TEST_P(ModelBattery, AutoDiffJacobianOfForwardDynamicsMatchesFiniteDifferences) {
+  using AD = Eigen::AutoDiffScalar<VectorXd>;
+  using VectorXad = Eigen::Matrix<AD, Eigen::Dynamic, 1>;
+  std::mt19937 rng(20);
+  const auto s = test::random_state(rng, model.n(), model.m());
+  const int nq = model.nq(), nu = model.nu(), k = model.k();
+  const VectorXd u = test::random_vector(rng, nu, 3.0), th = theta_ar_for(model, 1.4);
+  const int nx = 2 * nq + nu + k;
+  VectorXd x(nx);
+  x << s.q, s.qd, u, th;
+  VectorXad xa(nx);
+  for (int i = 0; i < nx; ++i) xa(i) = AD(x(i), nx, i);
+  MagmasData<AD> da(model);
+  const VectorXad qa = xa.segment(0, nq), qda = xa.segment(nq, nq), ua = xa.segment(2 * nq, nu),
+                  tha = xa.segment(2 * nq + nu, k);
+  forward_dynamics(model, da, qa, qda, ua, tha);
+  MatrixXd Jad(nq, nx);
+  for (int r = 0; r < nq; ++r) Jad.row(r) = da.qddot(r).derivatives().transpose();
+  MagmasData<double> d(model);
+  auto f = [&](const VectorXd& z) {
+    forward_dynamics(model, d, z.segment(0, nq), z.segment(nq, nq), z.segment(2 * nq, nu), z.segment(2 * nq + nu, k));
+    return VectorXd(d.qddot);
+  };
+  const VectorXd f0 = f(x);
+  for (int r = 0; r < nq; ++r) EXPECT_NEAR(da.qddot(r).value(), f0(r), 1e-10 * (1 + std::abs(f0(r))));
+  const double h = 1e-6;
+  MatrixXd Jfd(nq, nx);
+  for (int c = 0; c < nx; ++c) {
+    VectorXd xp = x, xm = x;
+    xp(c) += h;
+    xm(c) -= h;
+    Jfd.col(c) = (f(xp) - f(xm)) / (2 * h);
+  }
+  EXPECT_LT((Jad - Jfd).norm(), 1e-5 * (1.0 + Jfd.norm())) << "\nAD=\n" << Jad << "\nFD=\n" << Jfd;
+}
+
+INSTANTIATE_TEST_SUITE_P(Configs, ModelBattery, ::testing::ValuesIn(test::battery_configs()),
+                         [](const ::testing::TestParamInfo<NamedConfig>& i) { return i.param.name; });
+
+// ---------------------------------------------------------------------------
+// Independent rigid reference: arm + rigid bar + point masses
+// ---------------------------------------------------------------------------
+
+// A planar chain of rigid bodies, each fixed to the frame of one joint: body b
+// is attached after joint `joint`, has mass, inertia about its CoM, and its CoM
+// at `offset` in its own frame (rotated by `angle` from the joint's link). Coded
+// from T = sum 1/2 m |v|^2 + 1/2 I w^2 with CoM Jacobians by automatic
+// differentiation of the positions and the Euler-Lagrange velocity terms
+// c = Mdot thd - dT/dth by central differences of M (no formula shared with the model).
+struct RigidChain {
+  std::vector<double> link_length;
+  struct Body {
+    int joint;
+    double mass, inertia, angle;
+    Eigen::Vector2d offset;
+    bool at_link_end;  // offset from the distal end of the joint's link (load, robots) or its start (links)
+  };
+  std::vector<Body> bodies;
+  double gravity = 9.81;
+
+  template <typename T>
+  Eigen::Matrix<T, 2, 1> position(const Eigen::Matrix<T, Eigen::Dynamic, 1>& th, const Body& b) const {
+    using std::cos;
+    using std::sin;
+    T px(0.0), py(0.0), a(0.0);
+    for (int i = 0; i <= b.joint; ++i) {
+      a = a + th(i);
+      if (i < b.joint || b.at_link_end) {
+        px = px + link_length[static_cast<std::size_t>(i)] * cos(a);
+        py = py + link_length[static_cast<std::size_t>(i)] * sin(a);
+      }
+    }
+    const T ab = a + b.angle;
+    return Eigen::Matrix<T, 2, 1>(px + cos(ab) * b.offset(0) - sin(ab) * b.offset(1),
+                                  py + sin(ab) * b.offset(0) + cos(ab) * b.offset(1));
+  }
+  MatrixXd jacobian(const VectorXd& th, const Body& b) const {
+    using AD = Eigen::AutoDiffScalar<VectorXd>;
+    const int n = static_cast<int>(th.size());
+    Eigen::Matrix<AD, Eigen::Dynamic, 1> ta(n);
+    for (int i = 0; i < n; ++i) ta(i) = AD(th(i), n, i);
+    const Eigen::Matrix<AD, 2, 1> p = position(ta, b);
+    MatrixXd J(2, n);
+    J.row(0) = p(0).derivatives().transpose();
+    J.row(1) = p(1).derivatives().transpose();
+    return J;
+  }
+  MatrixXd mass(const VectorXd& th) const {
+    const int n = static_cast<int>(th.size());
+    MatrixXd M = MatrixXd::Zero(n, n);
+    for (const auto& b : bodies) {
+      const MatrixXd J = jacobian(th, b);
+      VectorXd a = VectorXd::Zero(n);
+      a.head(b.joint + 1).setOnes();
+      M += b.mass * J.transpose() * J + b.inertia * a * a.transpose();
+    }
+    return M;
+  }
+  VectorXd gravity_vector(const VectorXd& th) const {
+    VectorXd g = VectorXd::Zero(th.size());
+    for (const auto& b : bodies) g += gravity * b.mass * jacobian(th, b).row(1).transpose();
+    return g;
+  }
+  VectorXd bias(const VectorXd& th, const VectorXd& thd) const {
+    const double h = 1e-5;
+    const int n = static_cast<int>(th.size());
+    const MatrixXd Mdot = (mass(th + h * thd) - mass(th - h * thd)) / (2 * h);
+    VectorXd dT(n);
+    for (int i = 0; i < n; ++i) {
+      VectorXd p = th, mth = th;
+      p(i) += h;
+      mth(i) -= h;
+      dT(i) = 0.5 * thd.dot((mass(p) - mass(mth)) / (2 * h) * thd);
+    }
+    return Mdot * thd - dT;
+  }
+};
+
+RigidChain rigid_reference(const SystemConfig& c) {
+  RigidChain r;
+  r.gravity = c.gravity;
+  const int n = c.n();
+  for (const auto& l : c.links) r.link_length.push_back(l.length);
+  for (int i = 0; i < n; ++i) {
+    const auto& l = c.links[static_cast<std::size_t>(i)];
+    r.bodies.push_back({i, l.mass, l.inertia, 0.0, Eigen::Vector2d(l.com, 0.0), false});
+  }
+  const double L = c.load.length, mb = c.load.rhoA * L;
+  r.bodies.push_back({n - 1, mb, mb * L * L / 12.0, c.load.clamp_angle, Eigen::Vector2d(L / 2, 0.0), true});
+  for (const auto& a : c.aerial_robots)
+    r.bodies.push_back({n - 1, a.mass, 0.0, c.load.clamp_angle, Eigen::Vector2d(a.position, 0.0), true});
+  return r;
+}
+
+TEST(RigidLimit, ArmBlocksAtZeroDeflectionMatchRigidReference) {
+  // At delta = deltadot = 0 the theta blocks of M, C qdot, g and B are those of
+  // the rigid arm + bar + point masses, for any EI.
+  for (const auto& nc : test::battery_configs()) {
+    const MagmasModel model = MagmasModel::build(nc.config);
+    const RigidChain ref = rigid_reference(nc.config);
+    const int n = model.n();
+    std::mt19937 rng(21);
+    for (int trial = 0; trial < 3; ++trial) {
+      VectorXd q = VectorXd::Zero(model.nq()), qd = VectorXd::Zero(model.nq());
+      q.head(n) = test::random_vector(rng, n, 1.5);
+      qd.head(n) = test::random_vector(rng, n, 1.0);
+      MagmasData<double> d(model);
+      compute_mass_matrix(model, d, q);
+      const MatrixXd Mref = ref.mass(q.head(n));
+      EXPECT_LT((d.mass_matrix.topLeftCorner(n, n) - Mref).norm(), 1e-7 * Mref.norm()) << nc.name;
+      compute_coriolis(model, d, q, qd);
+      const VectorXd cref = ref.bias(q.head(n), qd.head(n));
+      EXPECT_LT((d.coriolis.head(n) - cref).norm(), 1e-5 * (1 + cref.norm())) << nc.name;
+      compute_gravity(model, d, q);
+      const VectorXd gref = ref.gravity_vector(q.head(n));
+      EXPECT_LT((d.gravity.head(n) - gref).norm(), 1e-7 * gref.norm()) << nc.name;
+    }
+  }
+}
+
+TEST(RigidLimit, StiffLoadSimulationMatchesRigidReference) {
+  // EI = 1e6 N m^2 (first frequency ~ 70 Hz with the 1 kg robot) with critical
+  // modal damping: the flexible model follows the rigid one up to the quasi-static
+  // deflection O(g / omega^2). Free fall of the arm from rest for 0.3 s, RK4.
+  SystemConfig c = test::with_modes(paper_system(), 2, 1.0);
+  c.load.EI = 1e6;
+  const MagmasModel model = MagmasModel::build(c);
+  const RigidChain ref = rigid_reference(c);
+  const int n = model.n(), nq = model.nq();
+  MagmasData<double> d(model);
+  const VectorXd u = VectorXd::Zero(model.nu()), th = VectorXd::Constant(model.k(), std::numbers::pi / 2);
+  VectorXd q = VectorXd::Zero(nq), qd = VectorXd::Zero(nq);
+  q.head(n) << 0.6, -0.4, -0.3;
+  // Start on the static deflection of the initial pose (K delta = -g_delta) to avoid a transient.
+  compute_gravity(model, d, q);
+  for (int i = 0; i < model.m(); ++i) q(n + i) = -d.gravity(n + i) / model.stiffness_diag()(i);
+  VectorXd qr = q.head(n), qdr = VectorXd::Zero(n);
+  auto f = [&](const VectorXd& x, const VectorXd& v) {
+    forward_dynamics(model, d, x, v, u, th);
+    return VectorXd(d.qddot);
+  };
+  auto fr = [&](const VectorXd& x, const VectorXd& v) {
+    return VectorXd(ref.mass(x).llt().solve(-ref.bias(x, v) - ref.gravity_vector(x)));
+  };
+  const double dt_flex = 2e-5, dt_rigid = 1e-3, T = 0.3;
+  for (int step = 0; step < static_cast<int>(std::lround(T / dt_flex)); ++step) {
+    const double dt = dt_flex;
+    const VectorXd k1v = f(q, qd), k1x = qd;
+    const VectorXd k2v = f(q + 0.5 * dt * k1x, qd + 0.5 * dt * k1v), k2x = qd + 0.5 * dt * k1v;
+    const VectorXd k3v = f(q + 0.5 * dt * k2x, qd + 0.5 * dt * k2v), k3x = qd + 0.5 * dt * k2v;
+    const VectorXd k4v = f(q + dt * k3x, qd + dt * k3v), k4x = qd + dt * k3v;
+    q += dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    qd += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+  }
+  for (int step = 0; step < static_cast<int>(std::lround(T / dt_rigid)); ++step) {
+    const double dt = dt_rigid;
+    const VectorXd k1v = fr(qr, qdr), k1x = qdr;
+    const VectorXd k2v = fr(qr + 0.5 * dt * k1x, qdr + 0.5 * dt * k1v), k2x = qdr + 0.5 * dt * k1v;
+    const VectorXd k3v = fr(qr + 0.5 * dt * k2x, qdr + 0.5 * dt * k2v), k3x = qdr + 0.5 * dt * k2v;
+    const VectorXd k4v = fr(qr + dt * k3x, qdr + dt * k3v), k4x = qdr + dt * k3v;
+    qr += dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    qdr += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+  }
+  EXPECT_GT((qr - Eigen::Vector3d(0.6, -0.4, -0.3)).norm(), 0.1);  // it fell noticeably
+  EXPECT_LT((q.head(n) - qr).norm(), 1e-3) << "flexible " << q.head(n).transpose() << " rigid " << qr.transpose();
+  EXPECT_LT(std::abs(tip_deflection(model, q)), 1e-3);
+}
+
+// ---------------------------------------------------------------------------
+// Static deflection of the clamped horizontal load (Euler-Bernoulli)
+// ---------------------------------------------------------------------------
+
+double static_tip_deflection(int modes) {
+  // Arm and load horizontal (theta = 0, clamp_angle = 0); arm held by torques
+  // equal to its gravity; K delta = -g_delta.
+  SystemConfig c = test::with_modes(paper_system(), modes);
+  const MagmasModel model = MagmasModel::build(c);
+  MagmasData<double> d(model);
+  VectorXd q = VectorXd::Zero(model.nq());
+  compute_gravity(model, d, q);
+  for (int i = 0; i < model.m(); ++i) q(model.n() + i) = -d.gravity(model.n() + i) / model.stiffness_diag()(i);
+  // Check the equilibrium through forward dynamics: with tau = g_theta and no thrust, qddot = 0.
+  VectorXd u = VectorXd::Zero(model.nu());
+  compute_gravity(model, d, q);
+  u.head(model.n()) = d.gravity.head(model.n());
+  forward_dynamics(model, d, q, VectorXd::Zero(model.nq()), u, VectorXd::Constant(model.k(), std::numbers::pi / 2));
+  EXPECT_LT(d.qddot.norm(), 1e-9);
+  return tip_deflection(model, q);
+}
+
+TEST(StaticDeflection, ClampedLoadUnderGravityMatchesBeamTheory) {
+  const SystemConfig c = paper_system();
+  const double L = c.load.length, EI = c.load.EI, rhoA = c.load.rhoA, g = c.gravity;
+  const double mt = c.aerial_robots[0].mass;
+  const double exact = -(rhoA * g * std::pow(L, 4) / 8.0 + mt * g * std::pow(L, 3) / 3.0) / EI;
+  const double w8 = static_tip_deflection(8), w2 = static_tip_deflection(2);
+  // Modal truncation: the static deflection converges like sum_{i>m} 1/omega_i^2.
+  EXPECT_NEAR(w8, exact, 2e-4 * std::abs(exact)) << "8 modes";
+  EXPECT_NEAR(w2, exact, 1e-2 * std::abs(exact)) << "2 modes";
+  EXPECT_LT(std::abs(w8 - exact), std::abs(w2 - exact) + 1e-15);
+}
+
+// ---------------------------------------------------------------------------
+// Errors
+// ---------------------------------------------------------------------------
+
+TEST(Errors, WrongSizesAndNonFiniteValuesThrowNamingTheArgument) {
+  const MagmasModel model = MagmasModel::build(paper_system());
+  MagmasData<double> d(model);
+  const VectorXd q = VectorXd::Zero(model.nq()), u = VectorXd::Zero(model.nu()), th = VectorXd::Zero(model.k());
+  auto message_of = [](const std::function<void()>& f) -> std::string {
+    try {
+      f();
+    } catch (const NumericalError& e) {
+      return e.what();
+    }
+    return "(no NumericalError)";
+  };
+  EXPECT_NE(message_of([&] { compute_mass_matrix(model, d, VectorXd::Zero(4)); }).find("'q' has size 4, expected 5"),
+            std::string::npos);
+  VectorXd qn = q;
+  qn(3) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(message_of([&] { compute_gravity(model, d, qn); }).find("'q[3]'"), std::string::npos);
+  EXPECT_NE(message_of([&] { forward_dynamics(model, d, q, qn, u, th); }).find("'qdot[3]'"), std::string::npos);
+  EXPECT_NE(message_of([&] { forward_dynamics(model, d, q, q, VectorXd::Zero(3), th); }).find("'u' has size 3"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { forward_dynamics(model, d, q, q, u, VectorXd::Zero(2)); }).find("'theta_ar'"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { (void)load_point_position(model, d, q, 3.0); }).find("outside [0, L"),
+            std::string::npos);
+  SystemConfig bad = paper_system();
+  bad.load.EI = -1.0;
+  EXPECT_THROW(MagmasModel::build(bad), InputError);
+}
+
+TEST(Model, ConstantsFromConfig) {
+  const MagmasModel model = MagmasModel::build(paper_system());
+  EXPECT_EQ(model.n(), 3);
+  EXPECT_EQ(model.m(), 2);
+  EXPECT_EQ(model.k(), 1);
+  // The modal mass block is P = int phi phi^T dmu = identity (ERRATA 5).
+  EXPECT_LT((model.moments().phi_phi - MatrixXd::Identity(2, 2)).norm(), 1e-8);
+  // ERRATA 8: about 0.472 Hz and 6.393 Hz with the 1 kg robot at the tip.
+  EXPECT_NEAR(model.omega()(0) / (2 * std::numbers::pi), 0.472, 5e-3);
+  EXPECT_NEAR(model.omega()(1) / (2 * std::numbers::pi), 6.393, 5e-3);
+  EXPECT_NEAR(model.moments().mass, 0.205 * 2.5 + 1.0, 1e-12);
+  const MatrixXd K = model.stiffness_matrix();
+  EXPECT_DOUBLE_EQ(K(3, 3), model.omega()(0) * model.omega()(0));
+  EXPECT_DOUBLE_EQ(K(0, 0), 0.0);
+}
+
+}  // namespace
+}  // namespace magmas
