@@ -42,22 +42,6 @@ Eigen::VectorXd parse_vector(const std::string& flag, const std::string& text, i
   return Eigen::Map<const Eigen::VectorXd>(v.data(), expected_size);
 }
 
-json to_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  json j = json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) j.push_back(v[i]);
-  return j;
-}
-
-json to_json(const Eigen::Ref<const Eigen::MatrixXd>& m) {
-  json j = json::array();
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    json row = json::array();
-    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
-    j.push_back(row);
-  }
-  return j;
-}
-
 void print_json(const json& j) { std::cout << j.dump(2) << "\n"; }
 
 std::string default_config_path() {

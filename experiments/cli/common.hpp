@@ -16,8 +16,21 @@ using json = nlohmann::json;
 std::vector<double> parse_number_list(const std::string& flag, const std::string& text);
 Eigen::VectorXd parse_vector(const std::string& flag, const std::string& text, int expected_size);
 
-json to_json(const Eigen::Ref<const Eigen::VectorXd>& v);
-json to_json(const Eigen::Ref<const Eigen::MatrixXd>& m);  ///< list of rows
+/// A column vector (compile-time one column) -> list; any other matrix -> list of rows.
+template <typename Derived>
+json to_json(const Eigen::MatrixBase<Derived>& m) {
+  json j = json::array();
+  if constexpr (Derived::ColsAtCompileTime == 1) {
+    for (Eigen::Index i = 0; i < m.size(); ++i) j.push_back(static_cast<double>(m(i)));
+  } else {
+    for (Eigen::Index r = 0; r < m.rows(); ++r) {
+      json row = json::array();
+      for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(static_cast<double>(m(r, c)));
+      j.push_back(row);
+    }
+  }
+  return j;
+}
 
 /// Pretty-print JSON to stdout (with a final newline).
 void print_json(const json& j);

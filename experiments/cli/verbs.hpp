@@ -8,5 +8,8 @@
 namespace magmas::cli {
 
 void add_modes_verb(CLI::App& app);
+void add_simulate_verb(CLI::App& app);
+void add_paper_verb(CLI::App& app);
+void add_controllability_verb(CLI::App& app);
 
 }  // namespace magmas::cli

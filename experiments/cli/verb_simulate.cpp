@@ -1,0 +1,200 @@
+// `magmas simulate`: free or constant-input response of a MAGMaS (paper
+// Sec. III eq. (10)), simulated by magmas::sim::Simulator.
+//
+// Steps: 1. read the system (--config, default experiments/configs/paper.yaml);
+// 2. initial state from --q0/--qd0 (default: all zero; the arm then stretches
+// along the world x axis and falls under gravity); the aerial robots' attitude
+// starts at the load angle theta_bar_l(q0) (thrust perpendicular to the load,
+// the paper's choice cos(theta_ar^L) = 1, Sec. IV-B) and is held (zero
+// attitude rate); 3. constant inputs --tau (n, N m) and --thrust (k, N), held
+// by a zero-order hold at --rate Hz and saturated at the config's limits;
+// 4. output: DIR/simulation.csv (columns: magmas/sim/simulator.hpp) and a
+// summary on stdout (human, or one JSON object with --json). Progress goes to
+// stderr for runs of 5 s or more. A run that stops (NaN, blow-up) prints its
+// summary, keeps the log so far, and exits with code 1.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "cli/common.hpp"
+#include "cli/verbs.hpp"
+#include "magmas/config/yaml_config.hpp"
+#include "magmas/core/atomic_file.hpp"
+#include "magmas/core/error.hpp"
+#include "magmas/model/dynamics.hpp"
+#include "magmas/model/magmas_model.hpp"
+#include "magmas/sim/simulator.hpp"
+
+namespace magmas::cli {
+
+namespace {
+
+struct SimulateOptions {
+  std::string config;
+  double duration = 10.0;
+  double dt = 1e-3;
+  std::string integrator = "rk4";
+  double rate = 1000.0;
+  double log_rate = 100.0;
+  double rtol = 1e-9;
+  std::string q0, qd0, tau, thrust;
+  std::string out = "results/simulate";
+  bool json = false;
+};
+
+json energies_json(const sim::Energies& e) {
+  return {{"kinetic", e.kinetic}, {"gravity", e.gravity}, {"elastic", e.elastic}, {"total", e.total()}};
+}
+
+void run_simulate(const SimulateOptions& o) {
+  // 1. System.
+  const std::string config_path = o.config.empty() ? default_config_path() : o.config;
+  const SystemConfig cfg = config::load_system(config_path);
+  const MagmasModel model = MagmasModel::build(cfg);
+  const int n = model.n(), nq = model.nq(), k = model.k();
+
+  // 2. Initial state.
+  sim::SimState s0 = sim::SimState::zero(model);
+  if (!o.q0.empty()) s0.q = parse_vector("--q0", o.q0, nq);
+  if (!o.qd0.empty()) s0.qdot = parse_vector("--qd0", o.qd0, nq);
+  {
+    MagmasData<double> data(model);
+    forward_kinematics<double>(model, data, s0.q);
+    s0.theta_ar.setConstant(data.theta_bar_l);
+  }
+
+  // 3. Inputs and options.
+  sim::Command u = sim::Command::zero(model);
+  if (!o.tau.empty()) u.tau = parse_vector("--tau", o.tau, n);
+  if (!o.thrust.empty()) {
+    if (k == 0) throw InputError("--thrust: the system in " + config_path + " has no aerial robots");
+    u.thrust = parse_vector("--thrust", o.thrust, k);
+  }
+  sim::SimulationOptions so;
+  so.duration = o.duration;
+  so.dt = o.dt;
+  if (o.integrator == "rk4") {
+    so.integrator = sim::IntegratorKind::kRk4;
+  } else if (o.integrator == "adaptive") {
+    so.integrator = sim::IntegratorKind::kAdaptive;
+    so.adaptive.rtol = o.rtol;
+    so.adaptive.atol = o.rtol * 1e-2;
+  } else {
+    throw InputError("--integrator: expected rk4 or adaptive, found '" + o.integrator + "'");
+  }
+  so.control_rate = o.rate;
+  so.log_rate = o.log_rate;
+  make_directories(o.out);
+  so.log_path = o.out + "/simulation.csv";
+  if (o.duration >= 5.0) {
+    so.progress_interval = o.duration / 10.0;
+    so.progress = [d = o.duration](double t) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "t = %.3g / %.3g s", t, d);
+      progress("simulate", buf);
+    };
+  }
+  // Flags become SimulationOptions fields; name the flag in the message.
+  try {
+    so.validate(model);
+  } catch (const InputError& e) {
+    throw InputError(std::string("--duration/--dt/--rate/--log-rate/--rtol: ") + e.what());
+  }
+  sim::Simulator simulator(model, so);
+  sim::ConstantInput controller(u);
+  const sim::SimulationResult r = simulator.run(s0, controller);
+
+  // 4. Summary.
+  const double drift = r.final_energy.total() - r.initial_energy.total() - (r.work_in - r.work_damping);
+  if (o.json) {
+    json j;
+    j["config"] = config_path;
+    j["status"] = sim::to_string(r.status);
+    j["message"] = r.message;
+    j["integrator"] = o.integrator;
+    j["duration"] = o.duration;
+    j["dt"] = o.dt;
+    j["control_rate"] = o.rate;
+    j["t_final"] = r.final_state.t;
+    j["q"] = to_json(r.final_state.q);
+    j["qdot"] = to_json(r.final_state.qdot);
+    j["theta_ar"] = to_json(r.final_state.theta_ar);
+    j["energy_initial"] = energies_json(r.initial_energy);
+    j["energy_final"] = energies_json(r.final_energy);
+    j["work_in"] = r.work_in;
+    j["work_damping"] = r.work_damping;
+    j["energy_balance_error"] = drift;
+    j["saturation"] = {{"torque_ticks", r.saturation.torque_ticks},
+                       {"torque_time", r.saturation.torque_time},
+                       {"thrust_ticks", r.saturation.thrust_ticks},
+                       {"thrust_time", r.saturation.thrust_time}};
+    j["steps"] = r.steps;
+    j["rejected_steps"] = r.rejected_steps;
+    j["evaluations"] = r.evaluations;
+    j["controller_ticks"] = r.controller_ticks;
+    j["log"] = so.log_path;
+    j["log_rows"] = r.log_rows;
+    j["wall_time"] = r.wall_time;
+    print_json(j);
+  } else {
+    std::printf("Simulation of %s: %s, %g s, %s", config_path.c_str(), sim::to_string(r.status), o.duration,
+                o.integrator.c_str());
+    if (o.integrator == "rk4") std::printf(" (dt = %g s)", o.dt);
+    std::printf(", controller %g Hz\n", o.rate);
+    if (!r.ok()) std::printf("stopped: %s\n", r.message.c_str());
+    std::printf("final time %.6g s\n", r.final_state.t);
+    auto row = [](const char* name, const Eigen::VectorXd& v) {
+      std::printf("  %-9s", name);
+      for (Eigen::Index i = 0; i < v.size(); ++i) std::printf(" %12.6g", v[i]);
+      std::printf("\n");
+    };
+    row("q", r.final_state.q);
+    row("qdot", r.final_state.qdot);
+    row("theta_ar", r.final_state.theta_ar);
+    std::printf("energy (J)     kinetic      gravity      elastic        total\n");
+    const auto& a = r.initial_energy;
+    const auto& b = r.final_energy;
+    std::printf("  initial %12.6g %12.6g %12.6g %12.6g\n", a.kinetic, a.gravity, a.elastic, a.total());
+    std::printf("  final   %12.6g %12.6g %12.6g %12.6g\n", b.kinetic, b.gravity, b.elastic, b.total());
+    std::printf("work of inputs %.6g J, dissipated %.6g J, energy balance error %.3g J\n", r.work_in,
+                r.work_damping, drift);
+    for (int i = 0; i < n; ++i)
+      if (r.saturation.torque_ticks[i] > 0)
+        std::printf("torque %d saturated %ld ticks (%.4g s)\n", i + 1, r.saturation.torque_ticks[i],
+                    r.saturation.torque_time[i]);
+    for (int i = 0; i < k; ++i)
+      if (r.saturation.thrust_ticks[i] > 0)
+        std::printf("thrust %d saturated %ld ticks (%.4g s)\n", i + 1, r.saturation.thrust_ticks[i],
+                    r.saturation.thrust_time[i]);
+    std::printf("%ld steps (%ld rejected), %ld evaluations, %ld controller ticks, %.3g s wall\n", r.steps,
+                r.rejected_steps, r.evaluations, r.controller_ticks, r.wall_time);
+    std::printf("log: %s (%ld rows)\n", so.log_path.c_str(), r.log_rows);
+  }
+  if (!r.ok()) throw std::runtime_error("simulation stopped: " + r.message);
+}
+
+}  // namespace
+
+void add_simulate_verb(CLI::App& app) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Free or constant-input response of the MAGMaS (eq. (10))");
+  cmd->add_option("--config", o->config, "System file (YAML); default experiments/configs/paper.yaml");
+  cmd->add_option("--duration", o->duration, "Simulated time, s (default 10)");
+  cmd->add_option("--dt", o->dt, "RK4 step, s (default 1e-3)");
+  cmd->add_option("--integrator", o->integrator, "rk4 (fixed step) or adaptive (Dormand-Prince 5(4))");
+  cmd->add_option("--rate", o->rate, "Controller (zero-order hold) rate, Hz (default 1000)");
+  cmd->add_option("--log-rate", o->log_rate, "CSV rows per second, Hz (default 100)");
+  cmd->add_option("--rtol", o->rtol, "Relative tolerance of the adaptive integrator (atol = rtol / 100)");
+  cmd->add_option("--q0", o->q0, "Initial q = theta (rad, n) then delta (m modal coordinates): v1,v2,...");
+  cmd->add_option("--qd0", o->qd0, "Initial qdot (n + m values)");
+  cmd->add_option("--tau", o->tau, "Constant joint torques, N m (n values; default 0)");
+  cmd->add_option("--thrust", o->thrust, "Constant thrusts, N (one per aerial robot; default 0)");
+  cmd->add_option("--out", o->out, "Output directory for simulation.csv (default results/simulate)");
+  cmd->add_flag("--json", o->json, "Print one JSON object instead of a table");
+  cmd->callback([o]() { run_simulate(*o); });
+}
+
+}  // namespace magmas::cli

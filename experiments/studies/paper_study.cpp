@@ -1,0 +1,381 @@
+#include "studies/paper_study.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "magmas/core/atomic_file.hpp"
+#include "magmas/core/error.hpp"
+#include "magmas/model/dynamics.hpp"
+#include "magmas/sim/simulator.hpp"
+#include "studies/gnuplot.hpp"
+
+namespace magmas::studies {
+
+using control::PaperController;
+
+namespace {
+
+constexpr PaperController kControllers[] = {PaperController::kProposed, PaperController::kFeedforwardOnly,
+                                            PaperController::kPdBaseline};
+
+/// Per-tick samples of one run.
+struct Trace {
+  std::vector<double> t, w_tip, ee_pos_err, ee_ang_err, tip_err, thrust, tau0, tau1, tau2;
+  std::vector<double> snapshot_t;
+  std::vector<Eigen::VectorXd> snapshot_q;
+};
+
+/// Wraps a controller, recording what the metrics need at every tick.
+class Recorder final : public sim::Controller {
+ public:
+  Recorder(const MagmasModel& model, control::PaperMagmasController& inner, Trace& trace, double duration,
+           double rate, double snapshot_period)
+      : model_(model), inner_(inner), trace_(trace), data_(model), snapshot_period_(snapshot_period) {
+    const std::size_t n = static_cast<std::size_t>(duration * rate) + 8;
+    for (auto* v : {&trace.t, &trace.w_tip, &trace.ee_pos_err, &trace.ee_ang_err, &trace.tip_err, &trace.thrust,
+                    &trace.tau0, &trace.tau1, &trace.tau2})
+      v->reserve(n);
+    lo_ = model.config().aerial_robots[0].thrust_min;
+    hi_ = model.config().aerial_robots[0].thrust_max;
+  }
+  void compute(double t, const sim::SimState& s, sim::Command& u) override {
+    inner_.compute(t, s, u);
+    const auto& d = inner_.diagnostics();
+    const Eigen::Vector2d tip = load_point_position(model_, data_, s.q, model_.load_length());
+    const Eigen::Vector3d tip_d = control::rigid_tip_from_end_effector(model_, d.xi_d);
+    trace_.t.push_back(t);
+    trace_.w_tip.push_back(tip_deflection(model_, s.q));
+    trace_.ee_pos_err.push_back(d.error.head<2>().norm());
+    trace_.ee_ang_err.push_back(d.error.z());
+    trace_.tip_err.push_back((tip - tip_d.head<2>()).norm());
+    trace_.thrust.push_back(std::clamp(u.thrust(0), lo_, hi_));
+    auto tau = [&](int i) {
+      const auto& lim = model_.config().torque_limit;
+      return lim.empty() ? u.tau(i) : std::clamp(u.tau(i), -lim[i], lim[i]);
+    };
+    trace_.tau0.push_back(tau(0));
+    trace_.tau1.push_back(tau(1));
+    trace_.tau2.push_back(tau(2));
+    if (t >= next_snapshot_ - 1e-9) {
+      trace_.snapshot_t.push_back(t);
+      trace_.snapshot_q.push_back(s.q);
+      next_snapshot_ += snapshot_period_;
+    }
+  }
+
+ private:
+  const MagmasModel& model_;
+  control::PaperMagmasController& inner_;
+  Trace& trace_;
+  MagmasData<double> data_;
+  double snapshot_period_, next_snapshot_ = 0.0, lo_ = 0.0, hi_ = 0.0;
+};
+
+double rms(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x * x;
+  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+/// Initial state on the reference at t = 0 with the load at its feedforward equilibrium.
+sim::SimState initial_state(const MagmasModel& model, const control::PoseReference& ref0, int elbow) {
+  sim::SimState s = sim::SimState::zero(model);
+  const int n = model.n(), m = model.m(), k = model.k();
+  s.q.head(n) = control::inverse_kinematics_3link(model, ref0.pose, elbow);
+  MagmasData<double> data(model);
+  Eigen::MatrixXd J(3, n);
+  end_effector_jacobian(model, data, s.q, J);
+  s.qdot.head(n) = J.fullPivLu().solve(ref0.velocity);
+  s.theta_ar.setConstant(ref0.pose.z() + model.clamp_angle());
+  compute_gravity(model, data, s.q);
+  compute_input_matrix(model, data, s.q, s.theta_ar);
+  Eigen::VectorXd lambda(k), delta_e(m);
+  control::gravity_deflection_feedforward(model, data.gravity.tail(m), data.input_matrix.bottomRightCorner(m, k),
+                                          lambda, delta_e);
+  s.q.tail(m) = delta_e;
+  return s;
+}
+
+std::string fmt(double v, int prec = 4) {
+  std::ostringstream os;
+  os << std::setprecision(prec) << v;
+  return os.str();
+}
+
+std::string fmt_opt(const std::optional<double>& v) { return v ? fmt(*v, 3) + " s" : "not settled"; }
+
+void write_fig6(const std::string& dir, const std::vector<std::vector<Trace>>& traces, const PaperStudyOptions& o,
+                std::vector<std::string>& files) {
+  // One data file per (scenario, controller), decimated to 100 Hz.
+  for (int s = 0; s < 2; ++s)
+    for (int c = 0; c < 3; ++c) {
+      const Trace& tr = traces[s][c];
+      std::ostringstream os;
+      os << "# t (s)  w_tip (mm)\n";
+      for (std::size_t i = 0; i < tr.t.size(); i += 10) os << tr.t[i] << ' ' << 1e3 * tr.w_tip[i] << '\n';
+      const std::string path = dir + "/fig6_s" + std::to_string(s + 1) + "_" + control::short_name(kControllers[c]) + ".dat";
+      write_file_atomic(path, os.str());
+      files.push_back(path);
+    }
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1200,800 font 'Sans,11'\nset output '@OUT@'\n"
+     << "set multiplot layout 2,1 title 'Load-tip deflection w(l_f) (cf. paper Fig. 6)'\n"
+     << "set grid\nset xlabel 't (s)'\nset ylabel 'w(l_f) (mm)'\nset key top right\n"
+     << "set title 'Scenario 1: eight-shaped tracking'\n"
+     << "plot '" << dir << "/fig6_s1_feedforward.dat' w l lw 1.5 lc rgb '#d62728' t '2) (12) + feedforward (15)', \\\n"
+     << "     '" << dir << "/fig6_s1_pd.dat' w l lw 1.5 lc rgb '#1f77b4' t '3) PD [18] + (15)', \\\n"
+     << "     '" << dir << "/fig6_s1_proposed.dat' w l lw 2 lc rgb '#2ca02c' t '1) proposed (12) + LQR (19)'\n"
+     << "set title sprintf('Scenario 2: tracking with tip pulses (%g, %g) N for %g s at ";
+  for (std::size_t i = 0; i < o.pulse_times.size(); ++i) gp << (i ? ", " : "") << o.pulse_times[i];
+  gp << " s (controller 2 omitted, as in the paper)', " << o.pulse_force.x() << ", " << o.pulse_force.y() << ", "
+     << o.pulse_duration << ")\n";
+  for (double tp : o.pulse_times) gp << "set arrow from " << tp << ", graph 0 to " << tp << ", graph 1 nohead dt 2 lc rgb 'gray'\n";
+  gp << "plot '" << dir << "/fig6_s2_pd.dat' w l lw 1.5 lc rgb '#1f77b4' t '3) PD [18] + (15)', \\\n"
+     << "     '" << dir << "/fig6_s2_proposed.dat' w l lw 2 lc rgb '#2ca02c' t '1) proposed (12) + LQR (19)'\n"
+     << "unset multiplot\n";
+  const std::string png = dir + "/fig6_tip_deflection.png";
+  render_png(png, gp.str());
+  files.push_back(png);
+}
+
+void write_fig5(const std::string& dir, const MagmasModel& model, const Trace& tr, std::vector<std::string>& files) {
+  // Arm polylines and load points coloured by deflection w(x), at each snapshot.
+  MagmasData<double> data(model);
+  std::ostringstream arm, load;
+  const int n = model.n();
+  const int points = 41;
+  double wmax = 0.0;
+  for (std::size_t s = 0; s < tr.snapshot_q.size(); ++s) {
+    const Eigen::VectorXd& q = tr.snapshot_q[s];
+    forward_kinematics(model, data, q);
+    for (int j = 0; j <= n; ++j) arm << data.joint_position(0, j) << ' ' << data.joint_position(1, j) << '\n';
+    arm << "\n\n";
+    for (int i = 0; i < points; ++i) {
+      const double x = model.load_length() * i / (points - 1);
+      const Eigen::Vector2d p = load_point_position(model, data, q, x);
+      const double w = model.beam().shape_row(x).dot(q.tail(model.m()));
+      wmax = std::max(wmax, std::abs(w));
+      load << p.x() << ' ' << p.y() << ' ' << 1e3 * w << '\n';
+    }
+    load << "\n\n";
+  }
+  const std::string arm_path = dir + "/fig5_arm.dat", load_path = dir + "/fig5_load.dat";
+  write_file_atomic(arm_path, arm.str());
+  write_file_atomic(load_path, load.str());
+  files.push_back(arm_path);
+  files.push_back(load_path);
+  const double cb = std::max(1.0, std::ceil(1e3 * wmax));
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1200,700 font 'Sans,11'\nset output '@OUT@'\n"
+     << "set title 'Eight-shaped tracking with the proposed controller: snapshots every "
+     << fmt(tr.snapshot_t.size() > 1 ? tr.snapshot_t[1] - tr.snapshot_t[0] : 0.0, 3)
+     << " s (cf. paper Fig. 5); colour: load deflection w(x) relative to the rigid load'\n"
+     << "set size ratio -1\nset grid\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
+     << "set palette defined (-1 '#2166ac', 0 '#f7f7f7', 1 '#b2182b')\nset cbrange [" << -cb << ":" << cb << "]\n"
+     << "set cblabel 'w(x) (mm)'\n"
+     << "plot '" << arm_path << "' w lp lw 2 pt 7 ps 0.6 lc rgb '#555555' t 'arm', \\\n"
+     << "     '" << load_path << "' u 1:2:3 w l lw 3 lc palette t 'load'\n";
+  const std::string png = dir + "/fig5_snapshots.png";
+  render_png(png, gp.str());
+  files.push_back(png);
+}
+
+std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, const PaperStudyResult& r) {
+  std::ostringstream md;
+  md << "# The paper's simulation study (Sec. V, Fig. 5 and 6)\n\n"
+     << "System: `" << c.source << "`: " << c.n() << " links, load L = " << c.load.length << " m, EI = " << c.load.EI
+     << " N m^2, rhoA = " << c.load.rhoA << " kg/m, " << c.m() << " modes, " << c.k()
+     << " aerial robot(s); the modes include the robot's mass (the loaded configuration of ERRATA 8).\n\n"
+     << "Reference: xi_d = (" << c.control.nominal_pose.transpose() << ") + (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t). "
+     << "Run length " << o.duration << " s, RK4 at dt = " << o.dt << " s, controllers at " << o.control_rate
+     << " Hz (zero-order hold).\n\n"
+     << "Controllers (ERRATA 17): 1) proposed: workspace control (12) + LQR (19); 2) workspace control (12) + "
+        "gravity-deflection feedforward (15) only; 3) PD control of [18] + feedforward (15). **All three use the "
+        "same manipulator gains** K_e = ("
+     << c.control.Ke.transpose() << "), D_e = (" << c.control.De.transpose()
+     << "), so the comparison is fair: they differ only in what the paper says they differ in.\n\n"
+     << "Scenario 2 adds tip forces (" << o.pulse_force.transpose() << ") N for " << o.pulse_duration << " s at t =";
+  for (double t : o.pulse_times) md << " " << t;
+  md << " s.\n\n"
+     << "**Settling time** after a pulse: dw(t) = w_tip of scenario 2 minus w_tip of scenario 1 (same controller), "
+        "so only the pulse response remains; A = max |dw| until the next pulse (or the end); the settling time is "
+        "the last time |dw| > "
+     << 100 * o.settling_band
+     << " % of A, counted from the pulse start. \"not settled\" means |dw| still exceeds the band in the last second "
+        "before the next pulse (or the end).\n\n"
+     << "| scenario | controller | RMS w_tip (mm) | peak w_tip (mm) | RMS e_ee (mm) | RMS e_theta (mrad) | RMS e_tip "
+        "(mm) | settling (pulse 1) | settling (pulse 2) | thrust min..max (N) | peak |tau| (N m) | saturation (s) |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : r.runs) {
+    md << "| " << m.scenario << " | " << control::to_string(m.controller) << " | " << fmt(1e3 * m.rms_tip_deflection)
+       << " | " << fmt(1e3 * m.peak_tip_deflection) << " | " << fmt(1e3 * m.rms_ee_position_error) << " | "
+       << fmt(1e3 * m.rms_ee_angle_error) << " | " << fmt(1e3 * m.rms_tip_position_error) << " | ";
+    for (std::size_t p = 0; p < 2; ++p)
+      md << (p < m.settling_time.size() ? fmt_opt(m.settling_time[p]) : std::string("-")) << " | ";
+    md << fmt(m.min_thrust, 3) << "..." << fmt(m.peak_thrust, 3) << " | " << fmt(m.peak_torque.maxCoeff(), 3) << " | "
+       << fmt(m.thrust_saturation_time + m.torque_saturation_time, 3) << " |\n";
+  }
+  md << "\nFigures: `fig6_tip_deflection.png` (tip deflection, both scenarios), `fig5_snapshots.png` (deformed "
+        "system along the trajectory, proposed controller, scenario 1). Logs: `scenario<S>_<controller>.csv`. "
+        "Numbers: `metrics.json`. Whole study: "
+     << fmt(r.wall_time, 3) << " s wall time.\n";
+  return md.str();
+}
+
+}  // namespace
+
+const RunMetrics& PaperStudyResult::get(int scenario, PaperController c) const {
+  for (const auto& m : runs)
+    if (m.scenario == scenario && m.controller == c) return m;
+  throw InputError("paper study: no run for scenario " + std::to_string(scenario));
+}
+
+PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const MagmasModel model = MagmasModel::build(config);
+  if (model.n() != 3 || model.m() < 1 || model.k() < 1)
+    throw InputError(config.source + ": the paper study needs a 3-link arm, load.modes >= 1 and an aerial robot");
+  const bool write = !o.out_dir.empty();
+  if (write) make_directories(o.out_dir);
+  const control::EightShapedTrajectory reference(config.control.nominal_pose);
+  const sim::SimState x0 = initial_state(model, reference(0.0), config.control.elbow);
+
+  PaperStudyResult result;
+  std::vector<std::vector<Trace>> traces(2, std::vector<Trace>(3));
+  for (int s = 0; s < 2; ++s) {
+    for (int c = 0; c < 3; ++c) {
+      const PaperController which = kControllers[c];
+      const auto r0 = std::chrono::steady_clock::now();
+      if (o.progress)
+        o.progress("[" + std::to_string(3 * s + c + 1) + "/6] scenario " + std::to_string(s + 1) + ", controller " +
+                   control::to_string(which));
+      control::PaperMagmasController ctrl(model, config.control, which, reference);
+      Recorder rec(model, ctrl, traces[s][c], o.duration, o.control_rate, 12.566370614359172 / 8.0);
+      sim::SimulationOptions so;
+      so.duration = o.duration;
+      so.dt = o.dt;
+      so.control_rate = o.control_rate;
+      so.log_rate = o.log_rate;
+      RunMetrics m;
+      m.controller = which;
+      m.scenario = s + 1;
+      if (write) {
+        so.log_path = o.out_dir + "/scenario" + std::to_string(s + 1) + "_" + control::short_name(which) + ".csv";
+        m.log_file = so.log_path;
+      }
+      if (s == 1)
+        for (double tp : o.pulse_times) so.pulses.push_back({model.load_length(), o.pulse_force, tp, o.pulse_duration});
+      sim::Simulator simulator(model, so);
+      const sim::SimulationResult sr = simulator.run(x0, rec);
+      m.status = sim::to_string(sr.status);
+      m.message = sr.message;
+      const Trace& tr = traces[s][c];
+      m.rms_tip_deflection = rms(tr.w_tip);
+      m.peak_tip_deflection = max_abs(tr.w_tip);
+      m.rms_ee_position_error = rms(tr.ee_pos_err);
+      m.rms_ee_angle_error = rms(tr.ee_ang_err);
+      m.rms_tip_position_error = rms(tr.tip_err);
+      m.peak_thrust = tr.thrust.empty() ? 0.0 : *std::max_element(tr.thrust.begin(), tr.thrust.end());
+      m.min_thrust = tr.thrust.empty() ? 0.0 : *std::min_element(tr.thrust.begin(), tr.thrust.end());
+      m.peak_torque = {max_abs(tr.tau0), max_abs(tr.tau1), max_abs(tr.tau2)};
+      for (double v : sr.saturation.thrust_time) m.thrust_saturation_time += v;
+      for (double v : sr.saturation.torque_time) m.torque_saturation_time += v;
+      m.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+      if (write) result.files.push_back(so.log_path);
+      result.runs.push_back(m);
+    }
+  }
+  // Settling times (scenario 2 against scenario 1, same controller, same tick times).
+  for (int c = 0; c < 3; ++c) {
+    const Trace &base = traces[0][c], &pert = traces[1][c];
+    RunMetrics& m = result.runs[3 + c];
+    const std::size_t N = std::min(base.t.size(), pert.t.size());
+    for (std::size_t p = 0; p < o.pulse_times.size(); ++p) {
+      const double start = o.pulse_times[p];
+      const double end = p + 1 < o.pulse_times.size() ? o.pulse_times[p + 1] : o.duration;
+      double peak = 0.0;
+      for (std::size_t i = 0; i < N; ++i)
+        if (pert.t[i] >= start && pert.t[i] < end) peak = std::max(peak, std::abs(pert.w_tip[i] - base.w_tip[i]));
+      double last = start;
+      for (std::size_t i = 0; i < N; ++i)
+        if (pert.t[i] >= start && pert.t[i] < end && std::abs(pert.w_tip[i] - base.w_tip[i]) > o.settling_band * peak)
+          last = pert.t[i];
+      m.pulse_peak_response.push_back(peak);
+      const bool settled = peak > 0.0 && last < end - 1.0 && m.status == "success";
+      m.settling_time.push_back(settled ? std::optional<double>(last - start) : std::nullopt);
+    }
+  }
+  result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (write) {
+    if (o.figures) {
+      if (o.progress) o.progress("figures");
+      write_fig6(o.out_dir, traces, o, result.files);
+      write_fig5(o.out_dir, model, traces[0][0], result.files);
+    }
+    const std::string mj = o.out_dir + "/metrics.json", md = o.out_dir + "/summary.md";
+    result.files.push_back(mj);
+    result.files.push_back(md);
+    write_file_atomic(mj, metrics_json(config, o, result));
+    write_file_atomic(md, summary_markdown(config, o, result));
+  }
+  return result;
+}
+
+std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& o, const PaperStudyResult& r) {
+  using nlohmann::json;
+  json j;
+  j["config"] = config.source;
+  j["duration_s"] = o.duration;
+  j["dt_s"] = o.dt;
+  j["control_rate_hz"] = o.control_rate;
+  j["settling_definition"] =
+      "last time |w_tip(scenario 2) - w_tip(scenario 1)| exceeds settling_band * its peak after the pulse, from the "
+      "pulse start; null = not settled";
+  j["settling_band"] = o.settling_band;
+  j["gains"] = {{"Ke", {config.control.Ke.x(), config.control.Ke.y(), config.control.Ke.z()}},
+                {"De", {config.control.De.x(), config.control.De.y(), config.control.De.z()}},
+                {"attitude_gain", config.control.attitude_gain},
+                {"lqr_q_velocity", config.control.lqr_q_velocity},
+                {"lqr_q_deflection", config.control.lqr_q_deflection},
+                {"lqr_r_thrust", config.control.lqr_r_thrust}};
+  j["runs"] = json::array();
+  for (const auto& m : r.runs) {
+    json s;
+    for (const auto& v : m.settling_time) s.push_back(v ? json(*v) : json(nullptr));
+    j["runs"].push_back({{"scenario", m.scenario},
+                         {"controller", control::short_name(m.controller)},
+                         {"controller_description", control::to_string(m.controller)},
+                         {"status", m.status},
+                         {"message", m.message},
+                         {"log", m.log_file},
+                         {"rms_tip_deflection_m", m.rms_tip_deflection},
+                         {"peak_tip_deflection_m", m.peak_tip_deflection},
+                         {"rms_ee_position_error_m", m.rms_ee_position_error},
+                         {"rms_ee_angle_error_rad", m.rms_ee_angle_error},
+                         {"rms_tip_position_error_m", m.rms_tip_position_error},
+                         {"settling_time_s", s.is_null() ? json::array() : s},
+                         {"pulse_peak_response_m", m.pulse_peak_response},
+                         {"peak_thrust_n", m.peak_thrust},
+                         {"min_thrust_n", m.min_thrust},
+                         {"peak_torque_nm", {m.peak_torque.x(), m.peak_torque.y(), m.peak_torque.z()}},
+                         {"thrust_saturation_time_s", m.thrust_saturation_time},
+                         {"torque_saturation_time_s", m.torque_saturation_time},
+                         {"wall_time_s", m.wall_time}});
+  }
+  j["wall_time_s"] = r.wall_time;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace magmas::studies

@@ -1,0 +1,84 @@
+#pragma once
+/// \file paper_study.hpp
+/// The paper's simulation study (Sec. V, Fig. 5 and 6; ERRATA 16-17) as a
+/// reproducible program.
+///
+///  1. System: a validated SystemConfig (default experiments/configs/paper.yaml).
+///  2. Reference: the eight-shaped end-effector trajectory
+///     xi_d = nominal + (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t) (control.nominal_pose).
+///  3. Initial state: the arm on the reference at t = 0 (inverse kinematics,
+///     theta' = J^-1 xi_d'(0)), the load at the feedforward equilibrium delta_e
+///     (zero tip deflection), at rest in its modes, robots aligned with the load.
+///  4. Scenarios: 1) tracking; 2) tracking with tip force pulses (5, 15) N for
+///     0.05 s at t = 8 s and 16 s.
+///  5. Controllers: 1) proposed (12)+(19); 2) (12)+(15); 3) PD of [18]+(15),
+///     all with the same D_e, K_e.
+///  6. Outputs in `out_dir`: scenario<S>_<controller>.csv (simulator logs),
+///     metrics.json, summary.md, fig6_tip_deflection.png, fig5_snapshots.png.
+///
+/// Settling time after a pulse: with dw(t) = w_tip(t) of scenario 2 minus
+/// w_tip(t) of scenario 1 (same controller, same times), so that only the
+/// pulse's response remains, and A = max |dw| between the pulse and the next
+/// pulse (or the end), the settling time is the last time |dw| exceeds
+/// 5 % of A, measured from the pulse's start. If |dw| still exceeds it in the
+/// last second of the window the response has not settled (reported as null).
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "magmas/control/magmas_controllers.hpp"
+#include "magmas/core/system_config.hpp"
+
+namespace magmas::studies {
+
+struct PaperStudyOptions {
+  std::string out_dir = "results/paper";  ///< created if missing; empty: write nothing
+  double duration = 30.0;                 ///< s per run
+  double dt = 1e-3;                       ///< RK4 step, s
+  double control_rate = 1000.0;           ///< Hz
+  double log_rate = 100.0;                ///< CSV rows per second, Hz
+  bool figures = true;                    ///< draw the PNG figures (needs gnuplot)
+  std::vector<double> pulse_times{8.0, 16.0};   ///< s, scenario 2
+  double pulse_duration = 0.05;                 ///< s
+  Eigen::Vector2d pulse_force{5.0, 15.0};       ///< N, world frame, at the load tip
+  double settling_band = 0.05;                  ///< fraction of the pulse response's peak
+  std::function<void(const std::string&)> progress;  ///< progress lines (stderr in the CLI)
+};
+
+struct RunMetrics {
+  control::PaperController controller = control::PaperController::kProposed;
+  int scenario = 1;
+  std::string status;                 ///< simulator status ("success", ...)
+  std::string message;
+  std::string log_file;               ///< CSV path ("" if not written)
+  double rms_tip_deflection = 0.0;    ///< m, RMS of w(L) over the run
+  double peak_tip_deflection = 0.0;   ///< m, max |w(L)|
+  double rms_ee_position_error = 0.0; ///< m, RMS of |p_e - p_e^d|
+  double rms_ee_angle_error = 0.0;    ///< rad, RMS of theta_e - theta_e^d
+  double rms_tip_position_error = 0.0;  ///< m, RMS of |p_tip - p_tip^d| (p_tip^d: rigid load on xi_d)
+  std::vector<std::optional<double>> settling_time;  ///< s per pulse (scenario 2); nullopt: not settled
+  std::vector<double> pulse_peak_response;           ///< m per pulse, max |dw|
+  double peak_thrust = 0.0;           ///< N, max applied thrust
+  double min_thrust = 0.0;            ///< N, min applied thrust
+  Eigen::Vector3d peak_torque = Eigen::Vector3d::Zero();  ///< N m, max |tau_i| applied
+  double thrust_saturation_time = 0.0;  ///< s, summed over robots
+  double torque_saturation_time = 0.0;  ///< s, summed over joints
+  double wall_time = 0.0;             ///< s
+};
+
+struct PaperStudyResult {
+  std::vector<RunMetrics> runs;  ///< scenario-major: (1, c1), (1, c2), (1, c3), (2, c1), ...
+  double wall_time = 0.0;        ///< s, whole study
+  std::vector<std::string> files;  ///< everything written
+  const RunMetrics& get(int scenario, control::PaperController c) const;
+};
+
+/// Runs the study. Throws InputError on a config the controllers cannot use
+/// (n != 3, m = 0, k = 0, unreachable nominal pose) or an unwritable out_dir.
+PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOptions& options);
+
+/// metrics.json content for a result.
+std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& options, const PaperStudyResult& r);
+
+}  // namespace magmas::studies
