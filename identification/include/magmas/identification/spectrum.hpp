@@ -1,0 +1,103 @@
+#pragma once
+/// \file spectrum.hpp
+/// Modal peaks of a free-decay (hammer-tap) vibration record: the measured
+/// frequencies of the paper's Sec. V ("vibration excitation and FFT analysis").
+///
+/// Pipeline (analyse_spectrum), per channel c of the record (N samples, step dt):
+///  1. detrend: subtract the least-squares line (static offset and drift);
+///  2. normalise by the channel's RMS, so channels in different units (deflection,
+///     strain, acceleration) weigh alike;
+///  3. exponential window w_n = exp(-n dt / tau), tau = N dt / ln(1 / window_end).
+///     Why: a free decay is already a decaying signal. A Hann window is zero at t = 0,
+///     exactly where a fast-decaying (high, strongly damped) mode lives, and erases it;
+///     a rectangular window truncates the record and leaks (sinc sidelobes, -13 dB,
+///     that look like modes). The exponential window keeps the start, forces the end
+///     towards zero (less truncation leakage, less late noise), and its effect is
+///     exact and removable: it multiplies every pole z = exp(s dt) by exp(-dt / tau),
+///     i.e. adds 1/tau to every decay rate, which step 6 subtracts again;
+///  4. zero-pad to the next power of two >= pad_factor N (interpolates the spectrum;
+///     resolution stays 1/(N dt)); real FFT (FFTW, r2c);
+///  5. peaks: local maxima of the channel-summed power P(f), averaged over one record
+///     bin (pad_factor padded bins: this fills the nulls between a rectangular window's
+///     sinc sidelobes and the wiggles of zero padding), in [min_frequency,
+///     max_frequency] that are (a) above noise_floor_factor times the noise floor
+///     (the median of P over the band: robust because peaks cover few bins) and
+///     (b) prominent: P_peak >= prominence_factor * max(left, right valley), the valley
+///     on each side being the minimum of P down to the next higher peak or the band
+///     edge. (b) rejects leakage ripples and noise wiggles on a peak's flank. The
+///     first `modes` accepted peaks in frequency are the modes 1..K;
+///  6. sub-bin refinement by a local rational fit (frequency-domain Prony / Levy). The
+///     finite DFT (N samples, u = exp(-i w dt)) of one windowed real damped sinusoid
+///     plus the windowed residual line of the detrend is exactly
+///        X(u) = N(u) / D(u) + L(u) / W(u),  D = 1 + a1 u + a2 u^2,  W = (1 - z_w u)^2,
+///     z_w = exp(-dt/tau) known, N and L of degree 1 plus u^N times degree 1 (truncation).
+///     Hence X W D = P(u) + u^N Q(u) (deg 3 each) is linear in the unknowns (a1, a2
+///     shared by all channels; P, Q per channel, written in the local variable
+///     v = (u - u_0)/h with complex coefficients, P one degree higher to absorb the
+///     smooth tails of neighbouring modes). Least squares over the bins of the peak
+///     (twice the half-power band, at least +-fit_half_width bins, within the valleys);
+///     the poles z solve z^2 + a1 z + a2 = 0 and s = ln(z)/dt + 1/tau. Exact for a
+///     single mode (any damping, phase, truncation) up to noise and the other modes:
+///     accurate to a small fraction of a bin. Should the fit fail (no complex pole
+///     pair in the band), the peak falls back to a parabola on log power and the
+///     half-power bandwidth (damping), with one padded bin as frequency uncertainty;
+///  7. per peak: natural frequency f_n = |s| / (2 pi) (the undamped frequency of the
+///     modal model, not the damped f_d = Im s / (2 pi)), damping ratio zeta = -Re s / |s|
+///     (the window's 1/tau removed), and 1-sigma uncertainties from the residual of the
+///     local fit: cov(a1, a2) = s^2 (A^T A)^{-1} inflated by sqrt(pad factor) because
+///     zero-padded bins are correlated, propagated through the root map by differences.
+///
+/// Units: SI (s, Hz). The record is assumed to start at or after the excitation (a
+/// pre-trigger segment should be cut off: it is not a free decay).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "magmas/identification/vibration_record.hpp"
+
+namespace magmas::identification {
+
+struct SpectrumOptions {
+  int modes = 2;                    ///< K, the number of modes to find (>= 1)
+  double min_frequency = 0.0;       ///< Hz, band searched for peaks (0: from 3 bins)
+  double max_frequency = 0.0;       ///< Hz (0: 0.8 x Nyquist)
+  double window_end = 0.05;         ///< exponential window's value at the record's end, in (0, 1]
+  int pad_factor = 4;               ///< zero-padding: FFT length >= pad_factor N (>= 1)
+  double noise_floor_factor = 30.0; ///< a peak must exceed this x the median power (>= 1)
+  double prominence_factor = 4.0;   ///< a peak must exceed this x its higher valley (> 1)
+  int fit_half_width = 4;           ///< minimum half width of the local fit, in padded bins (>= 2)
+  double min_cycles = 5.0;          ///< a mode needs this many periods in the record (> 0)
+  /// Throws InputError naming the option if an option is out of its range.
+  void validate() const;
+};
+
+/// One mode found in the record.
+struct ModalPeak {
+  double frequency_hz = 0.0;        ///< natural (undamped) frequency f_n, Hz
+  double frequency_sigma_hz = 0.0;  ///< 1-sigma of f_n, Hz
+  double damped_frequency_hz = 0.0; ///< f_d = f_n sqrt(1 - zeta^2), Hz
+  double damping_ratio = 0.0;       ///< zeta (exponential window removed), -
+  double damping_sigma = 0.0;       ///< 1-sigma of zeta
+  double peak_frequency_hz = 0.0;   ///< the FFT bin of the maximum (before refinement), Hz
+  double peak_to_floor = 0.0;       ///< peak power / noise floor, -
+  double prominence = 0.0;          ///< peak power / higher valley, -
+};
+
+struct SpectrumResult {
+  Eigen::VectorXd frequency_hz;     ///< padded FFT bins 0 .. M/2, Hz
+  Eigen::VectorXd power;            ///< channel-summed |X|^2 of the windowed normalised signals
+  double noise_floor = 0.0;         ///< median of `power` over the band
+  double bin_width_hz = 0.0;        ///< 1 / (N dt): the record's resolution, Hz
+  double padded_bin_hz = 0.0;       ///< 1 / (M dt), Hz
+  double window_decay_rate = 0.0;   ///< 1/tau, 1/s (added to every mode's decay by the window)
+  std::vector<ModalPeak> peaks;     ///< the first K modes, increasing frequency
+  std::vector<double> rejected_hz;  ///< local maxima rejected as ripples/noise (for figures)
+};
+
+/// Finds the first `options.modes` modes of a free-decay record (all channels used).
+/// Throws InputError naming record.source for: invalid options, a record too short to
+/// resolve the modes (fewer than min_cycles periods, or a peak within 3 bins of DC), no
+/// peak above the noise floor, fewer peaks than asked (listing those found).
+SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& options);
+
+}  // namespace magmas::identification

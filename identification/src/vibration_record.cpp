@@ -1,0 +1,146 @@
+#include "magmas/identification/vibration_record.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "magmas/core/atomic_file.hpp"
+#include "magmas/core/error.hpp"
+
+namespace magmas::identification {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = line.find(',', start);
+    cells.push_back(trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
+std::string where(const std::string& source, int line, int column, const std::string& name) {
+  return source + ":" + std::to_string(line) + ": column " + std::to_string(column) + " ('" + name + "')";
+}
+
+}  // namespace
+
+VibrationRecord parse_vibration_csv(const std::string& text, const std::string& source,
+                                    double max_step_jitter) {
+  if (!(max_step_jitter > 0.0 && max_step_jitter < 0.5))
+    throw InputError("max_step_jitter = " + std::to_string(max_step_jitter) + ", expected in (0, 0.5)");
+  VibrationRecord rec;
+  rec.source = source;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  std::vector<std::string> header;
+  int header_line = 0;
+  std::vector<double> values;  // row-major N x (1 + C)
+  std::vector<int> data_lines;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    const auto cells = split(t);
+    if (header.empty()) {
+      header = cells;
+      header_line = line_no;
+      if (header.size() < 2)
+        throw InputError(source + ":" + std::to_string(line_no) + ": header '" + t +
+                         "' has " + std::to_string(header.size()) +
+                         " column(s), expected a time column and at least one signal column");
+      for (std::size_t c = 0; c < header.size(); ++c)
+        if (header[c].empty())
+          throw InputError(source + ":" + std::to_string(line_no) + ": column " + std::to_string(c + 1) +
+                           " of the header has no name");
+      continue;
+    }
+    if (cells.size() != header.size())
+      throw InputError(source + ":" + std::to_string(line_no) + ": " + std::to_string(cells.size()) +
+                       " cells, expected " + std::to_string(header.size()) + " (as in the header on line " +
+                       std::to_string(header_line) + ")");
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      const std::string& cell = cells[c];
+      double v = 0.0;
+      const char* first = cell.data();
+      const char* last = cell.data() + cell.size();
+      if (!cell.empty() && *first == '+') ++first;
+      const auto [ptr, ec] = std::from_chars(first, last, v);
+      if (cell.empty() || ec != std::errc() || ptr != last)
+        throw InputError(where(source, line_no, static_cast<int>(c + 1), header[c]) + ": '" + cell +
+                         "' is not a number");
+      if (!std::isfinite(v))
+        throw InputError(where(source, line_no, static_cast<int>(c + 1), header[c]) + ": '" + cell +
+                         "', expected a finite number");
+      values.push_back(v);
+    }
+    data_lines.push_back(line_no);
+  }
+  if (header.empty()) throw InputError(source + ": empty file, expected a header line and data lines");
+  const int cols = static_cast<int>(header.size());
+  const int n = static_cast<int>(data_lines.size());
+  if (n == 0)
+    throw InputError(source + ": only a header (line " + std::to_string(header_line) + "), no data lines");
+  if (n < 16)
+    throw InputError(source + ": " + std::to_string(n) + " samples, expected at least 16");
+  auto time = [&](int i) { return values[static_cast<std::size_t>(i) * cols]; };
+  for (int i = 1; i < n; ++i)
+    if (!(time(i) > time(i - 1)))
+      throw InputError(where(source, data_lines[i], 1, header[0]) + ": time " + std::to_string(time(i)) +
+                       " s does not increase (previous " + std::to_string(time(i - 1)) +
+                       " s on line " + std::to_string(data_lines[i - 1]) + ")");
+  const double dt = (time(n - 1) - time(0)) / (n - 1);
+  for (int i = 1; i < n; ++i) {
+    const double step = time(i) - time(i - 1);
+    if (std::abs(step - dt) > max_step_jitter * dt) {
+      std::ostringstream msg;
+      msg << where(source, data_lines[i], 1, header[0]) << ": time step " << step << " s, expected uniform sampling at "
+          << dt << " s (tolerance " << max_step_jitter * 100 << " %)";
+      throw InputError(msg.str());
+    }
+  }
+  rec.start_time = time(0);
+  rec.sample_interval = dt;
+  rec.channel_names.assign(header.begin() + 1, header.end());
+  rec.signals.resize(n, cols - 1);
+  for (int i = 0; i < n; ++i)
+    for (int c = 1; c < cols; ++c) rec.signals(i, c - 1) = values[static_cast<std::size_t>(i) * cols + c];
+  return rec;
+}
+
+VibrationRecord read_vibration_csv(const std::string& path, double max_step_jitter) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError(path + ": cannot open the vibration record (missing or unreadable)");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return parse_vibration_csv(ss.str(), path, max_step_jitter);
+}
+
+void write_vibration_csv(const VibrationRecord& record, const std::string& path) {
+  AtomicFile file(path);
+  auto& out = file.stream();
+  out.precision(10);
+  out << "time";
+  for (const auto& name : record.channel_names) out << ',' << name;
+  out << '\n';
+  for (int i = 0; i < record.samples(); ++i) {
+    out << record.start_time + i * record.sample_interval;
+    for (int c = 0; c < record.channels(); ++c) out << ',' << record.signals(i, c);
+    out << '\n';
+  }
+  file.commit();
+}
+
+}  // namespace magmas::identification
