@@ -327,6 +327,9 @@ struct CollocationNlpStructure::Impl {
       if (pb.x_final.size() == nx && !std::isnan(pb.x_final(i)))
         x_lo[var(P - 1, i)] = x_hi[var(P - 1, i)] = pb.x_final(i);
     }
+    for (int i = 0; i < nu; ++i)
+      if (pb.u_initial.size() == nu && !std::isnan(pb.u_initial(i)))
+        x_lo[var(0, nx + i)] = x_hi[var(0, nx + i)] = pb.u_initial(i);
     if (iT >= 0) {
       x_lo[iT] = pb.final_time_min;
       x_hi[iT] = pb.final_time_max;
@@ -512,6 +515,7 @@ void validate(const CollocationProblem& pb, const PointFunction& f) {
   check_size(pb.u_upper, nu, "u_upper");
   check_size(pb.x_initial, nx, "x_initial");
   check_size(pb.x_final, nx, "x_final");
+  check_size(pb.u_initial, nu, "u_initial");
   check_size(pb.smoothness, nu, "smoothness");
   for (Eigen::Index i = 0; i < pb.smoothness.size(); ++i)
     if (!(pb.smoothness(i) >= 0.0)) fail("smoothness[" + std::to_string(i) + "] must be >= 0");

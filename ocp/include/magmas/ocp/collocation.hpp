@@ -70,6 +70,8 @@ struct CollocationProblem {
   Eigen::VectorXd x_lower, x_upper, u_lower, u_upper;
   // Boundary values on the first/last node: NaN entries are free.
   Eigen::VectorXd x_initial, x_final;
+  /// Control values fixed on the first node (NaN entries free, empty = all free).
+  Eigen::VectorXd u_initial;
 
   /// Weights s_i >= 0 of the control-increment (smoothness) term, dim nu (empty = 0).
   Eigen::VectorXd smoothness;
