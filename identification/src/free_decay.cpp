@@ -8,6 +8,15 @@
 
 namespace magmas::identification {
 
+std::string sensor_channel_name(const Sensor& sensor) {
+  std::ostringstream name;
+  name << (sensor.kind == SensorKind::kDeflection   ? "deflection_"
+           : sensor.kind == SensorKind::kCurvature ? "curvature_"
+                                                    : "acceleration_")
+       << sensor.position << "m";
+  return name.str();
+}
+
 VibrationRecord simulate_free_decay(const FreeDecaySpec& spec, const std::string& source) {
   auto bad = [](const std::string& field, double v, const std::string& expected) {
     std::ostringstream s;
@@ -44,10 +53,7 @@ VibrationRecord simulate_free_decay(const FreeDecaySpec& spec, const std::string
     const auto& s = spec.sensors[c];
     const int derivative = s.kind == SensorKind::kCurvature ? 2 : 0;
     gain.row(c) = beam.shape_row(s.position, derivative).transpose();
-    std::ostringstream name;
-    name << (s.kind == SensorKind::kDeflection ? "deflection_" : s.kind == SensorKind::kCurvature ? "curvature_" : "acceleration_")
-         << s.position << "m";
-    rec.channel_names.push_back(name.str());
+    rec.channel_names.push_back(sensor_channel_name(s));
   }
   const Eigen::VectorXd phi_tap = beam.shape_row(tap);
   for (int i = 0; i < modes; ++i) {

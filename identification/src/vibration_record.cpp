@@ -128,10 +128,19 @@ VibrationRecord read_vibration_csv(const std::string& path, double max_step_jitt
   return parse_vibration_csv(ss.str(), path, max_step_jitter);
 }
 
-void write_vibration_csv(const VibrationRecord& record, const std::string& path) {
+void write_vibration_csv(const VibrationRecord& record, const std::string& path, int significant_digits,
+                         const std::string& comment) {
+  if (significant_digits < 1 || significant_digits > 17)
+    throw InputError("write_vibration_csv: significant_digits = " + std::to_string(significant_digits) +
+                     ", expected 1..17");
   AtomicFile file(path);
   auto& out = file.stream();
-  out.precision(10);
+  out.precision(significant_digits);
+  if (!comment.empty()) {
+    std::istringstream lines(comment);
+    std::string line;
+    while (std::getline(lines, line)) out << "# " << line << '\n';
+  }
   out << "time";
   for (const auto& name : record.channel_names) out << ',' << name;
   out << '\n';

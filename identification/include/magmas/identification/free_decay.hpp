@@ -30,6 +30,9 @@ struct Sensor {
   SensorKind kind = SensorKind::kDeflection;
 };
 
+/// The name of a channel: "deflection_2.5m", "curvature_0.25m", "acceleration_1.25m".
+std::string sensor_channel_name(const Sensor& sensor);
+
 struct FreeDecaySpec {
   BeamProperties beam;
   std::vector<PointMass> masses;      ///< tip mass, aerial robots (known in the fit)

@@ -42,7 +42,9 @@ VibrationRecord parse_vibration_csv(const std::string& text, const std::string& 
                                     double max_step_jitter = 1e-2);
 
 /// Writes a record as CSV (header "time,<names>"), atomically (magmas::AtomicFile),
-/// with 10 significant digits.
-void write_vibration_csv(const VibrationRecord& record, const std::string& path);
+/// with `significant_digits` (1..17) significant digits; each line of `comment`
+/// (may be empty) is written first as a '#' comment line.
+void write_vibration_csv(const VibrationRecord& record, const std::string& path, int significant_digits = 10,
+                         const std::string& comment = "");
 
 }  // namespace magmas::identification

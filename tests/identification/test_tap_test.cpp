@@ -1,0 +1,179 @@
+// Round trips through the project's multibody simulator (identification/tap_test.hpp):
+// the simulated tap test against closed-form modal superposition, then records ->
+// spectrum -> fit recovering a known beam (two tip masses, noise, 0.5-5 % damping:
+// EI and rhoA within 1 %), and the bare beam reported as not identifiable.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "magmas/core/error.hpp"
+#include "magmas/identification/beam_fit.hpp"
+#include "magmas/identification/spectrum.hpp"
+#include "magmas/identification/tap_test.hpp"
+
+using magmas::BeamProperties;
+using magmas::InputError;
+using magmas::ModalBeam;
+using magmas::PointMass;
+using namespace magmas::identification;
+using ::testing::HasSubstr;
+
+namespace {
+
+const BeamProperties kPaper{2.5, 51.3, 0.205};  // the paper's load (Sec. V)
+
+TapTestSpec spec_for(double tip_mass, std::vector<double> zeta, std::uint64_t seed) {
+  TapTestSpec s;
+  s.beam = kPaper;
+  if (tip_mass > 0.0) s.masses = {{kPaper.length, tip_mass}};
+  s.modes = 4;
+  s.damping_ratio = std::move(zeta);
+  s.tap_position = 0.7 * kPaper.length;
+  s.sensors = {{kPaper.length, SensorKind::kDeflection}, {0.1 * kPaper.length, SensorKind::kCurvature}};
+  s.duration = 20.0;
+  s.sample_rate = 500.0;
+  s.noise_relative = 0.02;
+  s.seed = seed;
+  return s;
+}
+
+FitConfiguration configuration_of(const VibrationRecord& rec, const std::vector<PointMass>& masses, int modes) {
+  SpectrumOptions opt;
+  opt.modes = modes;
+  const SpectrumResult s = analyse_spectrum(rec, opt);
+  FitConfiguration c;
+  c.label = rec.source;
+  c.masses = masses;
+  c.frequencies_hz.resize(modes);
+  c.sigma_hz.resize(modes);
+  for (int i = 0; i < modes; ++i) {
+    c.frequencies_hz[i] = s.peaks[i].frequency_hz;
+    c.sigma_hz[i] = s.peaks[i].frequency_sigma_hz;
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST(TapTest, SimulatorMatchesModalSuperposition) {
+  // Independent value: modal superposition of the cantilever's exact impulse
+  // responses h_i(t) = phi_i(x_tap) / wd_i exp(-zeta_i w_i t) sin(wd_i t), integrated
+  // over the rectangular pulse (midpoint rule, 400 points), read at the tip:
+  // w(L, t) = F sum_i phi_i(L) int_0^tau h_i(t - s) ds. Differences: the rig's finite
+  // inertia (~1e-5), RK4 (~1e-5 at w dt = 0.28 for mode 4) and the midpoint rule.
+  TapTestSpec s = spec_for(1.0, {0.005, 0.02, 0.03, 0.05}, 1);
+  s.noise_relative = 0.0;
+  s.duration = 4.0;
+  const VibrationRecord rec = simulate_tap_test(s, "sim");
+  ASSERT_EQ(rec.samples(), 2000);
+  ASSERT_EQ(rec.channels(), 2);
+  EXPECT_EQ(rec.channel_names[0], "deflection_2.5m");
+  EXPECT_EQ(rec.channel_names[1], "curvature_0.25m");
+  EXPECT_NEAR(rec.start_time, s.tap_duration, 1e-12);  // the first tick at the pulse's end
+  const ModalBeam beam = ModalBeam::build(kPaper, s.masses, s.modes);
+  const Eigen::VectorXd phi_tap = beam.shape_row(s.tap_position), phi_tip = beam.shape_row(kPaper.length),
+                        curv = beam.shape_row(0.25, 2);
+  double max_err = 0.0, max_amp = 0.0, max_err_c = 0.0, max_amp_c = 0.0;
+  constexpr int kQuad = 400;
+  for (int k = 0; k < rec.samples(); ++k) {
+    const double t = rec.start_time + k * rec.sample_interval;
+    double w = 0.0, c = 0.0;
+    for (int i = 0; i < s.modes; ++i) {
+      const double wn = beam.omega()[i], z = s.damping_ratio[i], wd = wn * std::sqrt(1 - z * z);
+      double integral = 0.0;
+      for (int j = 0; j < kQuad; ++j) {
+        const double tau = t - (j + 0.5) * s.tap_duration / kQuad;
+        integral += std::exp(-z * wn * tau) * std::sin(wd * tau) / wd;
+      }
+      const double delta = s.tap_force * phi_tap[i] * integral * s.tap_duration / kQuad;
+      w += phi_tip[i] * delta;
+      c += curv[i] * delta;
+    }
+    max_err = std::max(max_err, std::abs(rec.signals(k, 0) - w));
+    max_amp = std::max(max_amp, std::abs(w));
+    max_err_c = std::max(max_err_c, std::abs(rec.signals(k, 1) - c));
+    max_amp_c = std::max(max_amp_c, std::abs(c));
+  }
+  EXPECT_GT(max_amp, 1e-3);  // a real tap: millimetres at the tip
+  EXPECT_LT(max_err, 1e-3 * max_amp);
+  EXPECT_LT(max_err_c, 1e-3 * max_amp_c);
+}
+
+TEST(TapTest, RoundTripTwoTipMassesWithinOnePercent) {
+  // The round trip: the known beam, 0.5-5 % damping, 2 % noise, two tip-mass
+  // configurations (a test rig's 0.5 kg, the 1 kg aerial robot), two channels each.
+  for (std::uint64_t seed : {1u, 2u}) {
+    BeamFitProblem prob;
+    prob.length = kPaper.length;
+    const std::vector<std::pair<double, std::vector<double>>> configs{{0.5, {0.005, 0.02, 0.03, 0.05}},
+                                                                       {1.0, {0.01, 0.03, 0.04, 0.05}}};
+    for (std::size_t c = 0; c < configs.size(); ++c) {
+      const TapTestSpec s = spec_for(configs[c].first, configs[c].second, 10 * seed + c);
+      const VibrationRecord rec = simulate_tap_test(s, "tip " + std::to_string(configs[c].first));
+      prob.configurations.push_back(configuration_of(rec, s.masses, 2));
+      SpectrumOptions opt;
+      opt.modes = 2;
+      const auto peaks = analyse_spectrum(rec, opt).peaks;
+      const Eigen::VectorXd f_true = model_frequencies_hz(kPaper, s.masses, 2);
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_NEAR(peaks[i].frequency_hz, f_true[i], 2e-3 * f_true[i]) << "config " << c << " mode " << i;
+        EXPECT_NEAR(peaks[i].damping_ratio, s.damping_ratio[i], 0.2 * s.damping_ratio[i] + 0.002);
+      }
+    }
+    const BeamFitResult r = fit_beam(prob);
+    ASSERT_TRUE(r.converged) << r.solver_report;
+    ASSERT_TRUE(r.identifiable) << r.explanation;
+    EXPECT_NEAR(*r.EI, kPaper.EI, 0.01 * kPaper.EI) << "seed " << seed;
+    EXPECT_NEAR(*r.rhoA, kPaper.rhoA, 0.01 * kPaper.rhoA) << "seed " << seed;
+    // The stated 1-sigma covers the error (5 sigma, plus the rig's 1e-5 model bias).
+    EXPECT_LT(std::abs(*r.EI - kPaper.EI), 5 * *r.EI_sigma + 1e-4 * kPaper.EI);
+    EXPECT_LT(std::abs(*r.rhoA - kPaper.rhoA), 5 * *r.rhoA_sigma + 1e-4 * kPaper.rhoA);
+  }
+}
+
+TEST(TapTest, BareBeamRecordIsNotIdentifiable) {
+  // ERRATA 10: the bare beam's frequencies fix only EI/rhoA; the fit says so, reports
+  // the ratio (within 1 %) and no EI, rhoA.
+  const TapTestSpec s = spec_for(0.0, {0.01, 0.02, 0.03, 0.05}, 5);
+  const VibrationRecord rec = simulate_tap_test(s, "bare");
+  BeamFitProblem prob;
+  prob.length = kPaper.length;
+  prob.configurations = {configuration_of(rec, {}, 2)};
+  const BeamFitResult r = fit_beam(prob);
+  ASSERT_TRUE(r.converged) << r.solver_report;
+  EXPECT_FALSE(r.identifiable);
+  EXPECT_FALSE(r.EI.has_value());
+  EXPECT_FALSE(r.rhoA.has_value());
+  EXPECT_THAT(r.explanation, HasSubstr("not identifiable"));
+  const double ratio = kPaper.EI / kPaper.rhoA;
+  EXPECT_NEAR(r.ratio_EI_over_rhoA, ratio, 0.01 * ratio);
+  // With the measured beam mass the same record separates them.
+  prob.beam_mass = kPaper.rhoA * kPaper.length;
+  const BeamFitResult r2 = fit_beam(prob);
+  ASSERT_TRUE(r2.identifiable) << r2.explanation;
+  EXPECT_NEAR(*r2.EI, kPaper.EI, 0.01 * kPaper.EI);
+}
+
+TEST(TapTest, BadSpecNamesTheField) {
+  auto msg = [](const TapTestSpec& s) -> std::string {
+    try {
+      simulate_tap_test(s);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  TapTestSpec s = spec_for(1.0, {0.01}, 1);
+  s.damping_ratio = {0.01, 0.02};
+  EXPECT_THAT(msg(s), HasSubstr("damping_ratio (count) = 2, expected 1 or one per mode"));
+  s = spec_for(1.0, {0.01}, 1);
+  s.sensors.push_back({3.0, SensorKind::kDeflection});
+  EXPECT_THAT(msg(s), HasSubstr("sensor position = 3, expected in (0, L]"));
+  s = spec_for(1.0, {0.01}, 1);
+  s.tap_duration = 0.0;
+  EXPECT_THAT(msg(s), HasSubstr("tap_duration = 0"));
+  s = spec_for(1.0, {0.01}, 1);
+  s.duration = 0.01;
+  EXPECT_THAT(msg(s), HasSubstr(">= 16 samples"));
+}
