@@ -79,6 +79,39 @@ inline void check_load_point(const MagmasModel& model, double x, const char* fun
                          " m outside [0, L = " + std::to_string(model.load_length()) + "]");
 }
 
+/// Solves A x = b for symmetric positive definite A (dim N <= a few tens) by
+/// Cholesky A = L L^T written into the lower triangle of L (A untouched).
+/// Returns false if a pivot is not positive (or not finite).
+template <typename MatA, typename MatL, typename VecB, typename VecX>
+bool cholesky_solve_in_place(const MatA& A, MatL& L, const VecB& b, VecX& x) {
+  using std::sqrt;
+  using Scalar = typename MatL::Scalar;
+  const Eigen::Index N = A.rows();
+  for (Eigen::Index j = 0; j < N; ++j) {
+    Scalar d = A(j, j);
+    for (Eigen::Index p = 0; p < j; ++p) d = d - L(j, p) * L(j, p);
+    if (!(value_of(d) > 0.0)) return false;
+    const Scalar ljj = sqrt(d);
+    L(j, j) = ljj;
+    for (Eigen::Index i = j + 1; i < N; ++i) {
+      Scalar s = A(i, j);
+      for (Eigen::Index p = 0; p < j; ++p) s = s - L(i, p) * L(j, p);
+      L(i, j) = s / ljj;
+    }
+  }
+  for (Eigen::Index i = 0; i < N; ++i) {  // L y = b
+    Scalar s = b(i);
+    for (Eigen::Index p = 0; p < i; ++p) s = s - L(i, p) * x(p);
+    x(i) = s / L(i, i);
+  }
+  for (Eigen::Index i = N - 1; i >= 0; --i) {  // L^T x = y
+    Scalar s = x(i);
+    for (Eigen::Index p = i + 1; p < N; ++p) s = s - L(p, i) * x(p);
+    x(i) = s / L(i, i);
+  }
+  return true;
+}
+
 }  // namespace detail
 
 /// Kinematics from q (dim n+m, rad / modal units): fills data.theta_bar,
@@ -96,6 +129,8 @@ void forward_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, cons
     acc = acc + q(i);
     data.theta_bar(i) = acc;
     const Scalar c = cos(acc), s = sin(acc);
+    data.cos_bar(i) = c;
+    data.sin_bar(i) = s;
     const Scalar lc(model.link_com()(i)), ll(model.link_length()(i));
     data.com_position(0, i) = data.joint_position(0, i) + lc * c;
     data.com_position(1, i) = data.joint_position(1, i) + lc * s;
@@ -145,7 +180,7 @@ void forward_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, cons
     data.omega(i) = w;
     data.thetadot(i) = qdot(i);
     // d/dt [cos; sin](theta_bar_i) = omega_i [-sin; cos]
-    const Scalar wc = w * cos(data.theta_bar(i)), ws = w * sin(data.theta_bar(i));
+    const Scalar wc = w * data.cos_bar(i), ws = w * data.sin_bar(i);
     const Scalar lc(model.link_com()(i)), ll(model.link_length()(i));
     data.com_velocity(0, i) = data.joint_velocity(0, i) - lc * ws;
     data.com_velocity(1, i) = data.joint_velocity(1, i) + lc * wc;
@@ -384,11 +419,11 @@ void forward_dynamics(const MagmasModel& model, MagmasData<Scalar>& data, const 
   for (int i = 0; i < m; ++i)
     data.rhs(n + i) = data.rhs(n + i) - Scalar(model.stiffness_diag()(i)) * q(n + i) -
                       Scalar(model.damping_diag()(i)) * qdot(n + i);
-  data.llt.compute(data.mass_matrix);
-  if (data.llt.info() != Eigen::Success)
+  // M qddot = rhs by an unblocked in-place Cholesky: for (n+m) <= ~10 it is
+  // several times cheaper than Eigen::LLT's blocked dynamic-size path, and it
+  // works for every Scalar (Jet, AutoDiffScalar) through sqrt.
+  if (!detail::cholesky_solve_in_place(data.mass_matrix, data.mass_factor, data.rhs, data.qddot))
     throw NumericalError("forward_dynamics: the mass matrix M(q) is not positive definite");
-  data.qddot = data.rhs;
-  data.llt.solveInPlace(data.qddot);
 }
 
 /// forward_dynamics without external force.

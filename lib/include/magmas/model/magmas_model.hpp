@@ -116,9 +116,11 @@ struct MagmasData {
   using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
 
   explicit MagmasData(const MagmasModel& model)
-      : n(model.n()), m(model.m()), k(model.k()), llt(model.nq()) {
+      : n(model.n()), m(model.m()), k(model.k()) {
     const int nq = model.nq(), nu = model.nu();
     theta_bar.resize(n);
+    cos_bar.resize(n);
+    sin_bar.resize(n);
     joint_position.resize(2, n + 1);
     com_position.resize(2, n);
     delta.resize(m);
@@ -137,6 +139,8 @@ struct MagmasData {
     input_matrix.resize(nq, nu);
     qddot.resize(nq);
     rhs.resize(nq);
+    mass_factor.resize(nq, nq);
+    mass_factor.setZero();
     a.resize(m);
     b.resize(m);
     P.resize(m, m);
@@ -166,6 +170,7 @@ struct MagmasData {
 
   // --- forward_kinematics(model, data, q) ---
   VectorX theta_bar;        ///< absolute link angles, rad, dim n
+  VectorX cos_bar, sin_bar; ///< cos/sin theta_bar, dim n
   Matrix2X joint_position;  ///< column i = p_{i+1}, world, m; column 0 the base, column n = p_e
   Matrix2X com_position;    ///< column i = p_{c,i+1}, world, m
   Scalar theta_bar_l{};     ///< absolute load-frame angle theta_bar_e + clamp_angle, rad
@@ -195,7 +200,7 @@ struct MagmasData {
   VectorX qddot;            ///< forward_dynamics result, dim n+m
   VectorX rhs;              ///< forward_dynamics right-hand side (work)
   VectorX zero_force;       ///< zeros, dim n+m: tau_ext of forward_dynamics without external force
-  Eigen::LLT<MatrixX> llt;  ///< factorisation of M (forward_dynamics)
+  MatrixX mass_factor;      ///< lower Cholesky factor L of M = L L^T (forward_dynamics; upper part unused)
 
   // --- constants as Scalar and work ---
   VectorX a, b;              ///< a = int phi dmu, b = int x phi dmu, dim m
