@@ -75,9 +75,11 @@ AttachmentEvaluation evaluate_attachment(const BeamProperties& beam, const std::
   if (options.kind == AttachmentMeasureKind::kWorstModeGain) {
     e.measure = gain;
   } else {
+    // NaN and +inf are rejected, not silently replaced by the default.
+    if (!std::isfinite(options.horizon))
+      throw InputError("attachment measure: Gramian horizon = " + num(options.horizon) +
+                       " s, expected a finite T > 0 (or <= 0 for the default)");
     e.horizon = options.horizon > 0.0 ? options.horizon : default_attachment_horizon(beam, robots, modes);
-    if (!std::isfinite(e.horizon))
-      throw InputError("attachment measure: Gramian horizon = " + num(options.horizon) + " s, expected finite > 0");
     e.measure = gramian_measure(e.beam, robots, e.horizon);
   }
   return e;

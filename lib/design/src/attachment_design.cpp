@@ -143,6 +143,9 @@ void AttachmentProblem::validate() const {
                        " kg, expected a finite value > 0");
   if (!(min_spacing >= 0.0) || !std::isfinite(min_spacing))
     throw InputError("design: min spacing = " + num(min_spacing) + " m, expected finite >= 0");
+  if (measure.kind == control::AttachmentMeasureKind::kGramianMinEigenvalue &&
+      !(measure.horizon >= 0.0 && std::isfinite(measure.horizon)))
+    throw InputError("design: Gramian horizon = " + num(measure.horizon) + " s, expected finite >= 0 (0: default)");
   const int n = free_robots(*this);
   if (n == 0) return;  // one robot, fixed at the tip: x_min is irrelevant
   if (!(x_min > 0.0 && x_min <= L))
@@ -157,8 +160,6 @@ void AttachmentProblem::validate() const {
                               : "L = " + num(L) + " m") +
                      "; reduce the spacing, x_min or the number of robots");
   }
-  if (measure.kind == control::AttachmentMeasureKind::kGramianMinEigenvalue && !(measure.horizon >= 0.0))
-    throw InputError("design: Gramian horizon = " + num(measure.horizon) + " s, expected >= 0 (0: default)");
 }
 
 void SearchOptions::validate() const {
