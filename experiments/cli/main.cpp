@@ -9,9 +9,12 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "magmas 0.1.0");
   magmas::cli::add_modes_verb(app);
+  magmas::cli::add_dynamics_verb(app);
   magmas::cli::add_simulate_verb(app);
   magmas::cli::add_paper_verb(app);
   magmas::cli::add_controllability_verb(app);
+  magmas::cli::add_attach_verb(app);
+  magmas::cli::add_identify_verb(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,130 @@
+// The paper's simulation study (Sec. V): its qualitative claims as numbers,
+// and a regression of the metrics within stated tolerances.
+//
+// Claims (ERRATA 17): the proposed controller (1) damps the pulse responses at
+// least 3x faster than the PD baseline (3); controller (2) (no vibration
+// suppression) has the largest RMS tip deflection once the load is excited.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "magmas/config/yaml_config.hpp"
+#include "studies/paper_study.hpp"
+
+namespace {
+
+using magmas::control::PaperController;
+using magmas::studies::PaperStudyOptions;
+using magmas::studies::PaperStudyResult;
+
+const magmas::SystemConfig& paper_config() {
+  static const magmas::SystemConfig cfg =
+      magmas::config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  return cfg;
+}
+
+/// One study shared by the tests (about 1 s in Release), no files.
+const PaperStudyResult& study() {
+  static const PaperStudyResult r = [] {
+    PaperStudyOptions o;
+    o.out_dir = "";
+    o.figures = false;
+    return magmas::studies::run_paper_study(paper_config(), o);
+  }();
+  return r;
+}
+
+TEST(PaperStudy, AllSixRunsSucceed) {
+  ASSERT_EQ(study().runs.size(), 6u);
+  for (const auto& run : study().runs) EXPECT_EQ(run.status, "success") << run.message;
+}
+
+TEST(PaperStudy, ProposedSettlesPulsesAtLeast3xFasterThanPd) {
+  const auto& p = study().get(2, PaperController::kProposed);
+  const auto& pd = study().get(2, PaperController::kPdBaseline);
+  ASSERT_EQ(p.settling_time.size(), 2u);
+  const std::vector<double> window{8.0, 14.0};  // pulse to next pulse / end of the 30 s run
+  for (std::size_t i = 0; i < 2; ++i) {
+    ASSERT_TRUE(p.settling_time[i].has_value()) << "pulse " << i;
+    // An unsettled PD response is slower than its whole window: a lower bound.
+    const double pd_time = pd.settling_time[i].value_or(window[i]);
+    EXPECT_GE(pd_time, 3.0 * *p.settling_time[i]) << "pulse " << i;
+    EXPECT_LT(*p.settling_time[i], 2.0);
+  }
+}
+
+TEST(PaperStudy, FeedforwardOnlyHasTheLargestRmsDeflectionUnderPulses) {
+  const double c1 = study().get(2, PaperController::kProposed).rms_tip_deflection;
+  const double c2 = study().get(2, PaperController::kFeedforwardOnly).rms_tip_deflection;
+  const double c3 = study().get(2, PaperController::kPdBaseline).rms_tip_deflection;
+  EXPECT_GT(c2, c3);
+  EXPECT_GT(c3, c1);
+  // And the proposed controller has the smallest in tracking alone.
+  EXPECT_LT(study().get(1, PaperController::kProposed).rms_tip_deflection,
+            0.5 * std::min(study().get(1, PaperController::kFeedforwardOnly).rms_tip_deflection,
+                           study().get(1, PaperController::kPdBaseline).rms_tip_deflection));
+}
+
+TEST(PaperStudy, SameManipulatorGainsTrackTheEndEffector) {
+  // (12) tracks the end effector to well below a millimetre in scenario 1 for
+  // both controllers that use it; the PD of [18] is worse but bounded.
+  EXPECT_LT(study().get(1, PaperController::kProposed).rms_ee_position_error, 1e-3);
+  EXPECT_LT(study().get(1, PaperController::kFeedforwardOnly).rms_ee_position_error, 1e-3);
+  EXPECT_LT(study().get(1, PaperController::kPdBaseline).rms_ee_position_error, 2e-2);
+}
+
+// Regression of metrics.json's values (recorded 2026-12-16, RK4 1 kHz). The
+// tolerance, 2 % relative, is far above integration and platform round-off
+// (the study is deterministic) and well below any change of a controller.
+TEST(PaperStudy, MetricsRegression) {
+  struct Expected {
+    int scenario;
+    PaperController c;
+    double rms_w, peak_w;
+  };
+  const Expected table[] = {
+      {1, PaperController::kProposed, 1.254e-3, 1.742e-3},
+      {1, PaperController::kFeedforwardOnly, 11.327e-3, 19.545e-3},
+      {1, PaperController::kPdBaseline, 12.227e-3, 28.976e-3},
+      {2, PaperController::kProposed, 2.610e-3, 18.705e-3},
+      {2, PaperController::kFeedforwardOnly, 185.709e-3, 358.873e-3},
+      {2, PaperController::kPdBaseline, 74.022e-3, 223.169e-3},
+  };
+  for (const auto& e : table) {
+    const auto& r = study().get(e.scenario, e.c);
+    EXPECT_NEAR(r.rms_tip_deflection, e.rms_w, 0.02 * e.rms_w) << e.scenario << " " << magmas::control::short_name(e.c);
+    EXPECT_NEAR(r.peak_tip_deflection, e.peak_w, 0.02 * e.peak_w) << e.scenario << " " << magmas::control::short_name(e.c);
+  }
+}
+
+TEST(PaperStudy, WritesLogsMetricsSummaryAndValidJson) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "magmas_test_paper_study").string();
+  std::filesystem::remove_all(dir);
+  PaperStudyOptions o;
+  o.out_dir = dir;
+  o.duration = 2.0;
+  o.pulse_times = {1.0};
+  o.figures = false;
+  const auto r = magmas::studies::run_paper_study(paper_config(), o);
+  for (const char* f : {"metrics.json", "summary.md", "scenario1_proposed.csv", "scenario2_pd.csv"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  std::ifstream in(dir + "/metrics.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_FALSE(j.dump().empty());
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
+  std::filesystem::remove_all(dir);
+}
+
+TEST(PaperStudy, RejectsASystemTheControllersCannotUse) {
+  magmas::SystemConfig cfg = paper_config();
+  cfg.aerial_robots.clear();
+  PaperStudyOptions o;
+  o.out_dir = "";
+  o.figures = false;
+  EXPECT_THROW(magmas::studies::run_paper_study(cfg, o), magmas::InputError);
+}
+
+}  // namespace
