@@ -6,4 +6,5 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$ROOT/scripts/setup.sh"
 bash "$ROOT/scripts/build.sh" "$ROOT/build"
 cd "$ROOT"
-"$ROOT/build/experiments/magmas" modes --config "$ROOT/experiments/configs/paper.yaml"
+# The paper's simulation study (Sec. V): logs, metrics.json, summary.md, Fig. 5/6 in results/paper/.
+"$ROOT/build/experiments/magmas" paper --config "$ROOT/experiments/configs/paper.yaml" --out "$ROOT/results/paper"
