@@ -1,0 +1,102 @@
+// `magmas` verbs end to end: the JSON contract of `dynamics` checked against
+// the library (an independent path: parse, build, evaluate), exit codes and
+// error messages naming the key, flag or file.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "magmas/model/dynamics.hpp"
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out;  ///< stdout and stderr
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = std::string(MAGMAS_CLI) + " " + args + " 2>&1";
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p)) r.out += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string paper_yaml() { return std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml"; }
+
+TEST(Cli, EveryVerbHasHelp) {
+  for (const char* verb : {"modes", "dynamics", "simulate", "controllability", "paper"}) {
+    const CliRun r = run(std::string(verb) + " --help");
+    EXPECT_EQ(r.code, 0) << verb;
+    EXPECT_NE(r.out.find("--json"), std::string::npos) << verb << ": " << r.out;
+  }
+}
+
+TEST(Cli, DynamicsJsonMatchesTheLibrary) {
+  const CliRun r = run("dynamics --config " + paper_yaml() + " --q 0.3,-0.5,0.2,0.01,0.002 --qd 0.1,0.2,0,0.3,0 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"mass_matrix", "coriolis", "gravity", "stiffness", "kinetic_energy", "potential_gravity",
+                          "potential_elastic", "tip_position"})
+    ASSERT_TRUE(j.contains(key)) << key;
+  const magmas::MagmasModel model = magmas::MagmasModel::build(magmas::paper_system());
+  Eigen::VectorXd q(5), qd(5);
+  q << 0.3, -0.5, 0.2, 0.01, 0.002;
+  qd << 0.1, 0.2, 0.0, 0.3, 0.0;
+  magmas::MagmasData<double> d(model);
+  magmas::compute_mass_matrix<double>(model, d, q);
+  for (int r_ = 0; r_ < 5; ++r_)
+    for (int c = 0; c < 5; ++c) EXPECT_NEAR(j["mass_matrix"][r_][c].get<double>(), d.mass_matrix(r_, c), 1e-9);
+  magmas::compute_coriolis<double>(model, d, q, qd);
+  magmas::compute_gravity<double>(model, d, q);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(j["coriolis"][i].get<double>(), d.coriolis(i), 1e-9);
+    EXPECT_NEAR(j["gravity"][i].get<double>(), d.gravity(i), 1e-9);
+  }
+  EXPECT_NEAR(j["stiffness"][3][3].get<double>(), model.stiffness_diag()(0), 1e-9);
+  EXPECT_EQ(j["stiffness"].size(), 5u);
+  const Eigen::Vector2d tip = magmas::load_point_position<double>(model, d, q, model.load_length());
+  EXPECT_NEAR(j["tip_position"][0].get<double>(), tip(0), 1e-9);
+  EXPECT_NEAR(j["tip_position"][1].get<double>(), tip(1), 1e-9);
+}
+
+TEST(Cli, WrongVectorSizeNamesTheFlag) {
+  const CliRun r = run("dynamics --config " + paper_yaml() + " --q 0.1,0.2");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("--q"), std::string::npos) << r.out;
+}
+
+TEST(Cli, BadConfigNamesTheKeyAndValue) {
+  const std::string path = (std::filesystem::temp_directory_path() / "magmas_test_cli_bad.yaml").string();
+  {
+    std::ifstream in(paper_yaml());
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text.replace(text.find("EI: 51.3"), 8, "EI: -1.0");
+    std::ofstream(path) << text;
+  }
+  const CliRun r = run("dynamics --config " + path);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("load.EI"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("-1"), std::string::npos) << r.out;
+  std::filesystem::remove(path);
+}
+
+TEST(Cli, ControllabilityJsonHasTheoremConditions) {
+  const CliRun r = run("controllability --config " + paper_yaml() + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["rank"].get<int>(), 4);
+  for (const char* c : {"design", "control", "physical"}) EXPECT_TRUE(j["conditions"][c].contains("value")) << c;
+  EXPECT_GT(j["gramian_min_eig"].get<double>(), 0.0);
+}
+
+}  // namespace
