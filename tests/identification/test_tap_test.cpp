@@ -177,3 +177,21 @@ TEST(TapTest, BadSpecNamesTheField) {
   s.duration = 0.01;
   EXPECT_THAT(msg(s), HasSubstr(">= 16 samples"));
 }
+
+TEST(TapTest, ShippedExampleRecordsRecoverTheBeam) {
+  // experiments/data/ (made by `magmas identify --make-example`, see its README): the
+  // paper's load with 0.5 kg and 1 kg at the tip. The fit recovers it to 0.1 %.
+  const std::string dir = std::string(MAGMAS_SOURCE_DIR) + "/experiments/data/";
+  BeamFitProblem prob;
+  prob.length = kPaper.length;
+  for (const auto& [file, tip] : std::vector<std::pair<std::string, double>>{{"tap_tip0.5kg.csv", 0.5}, {"tap_tip1kg.csv", 1.0}}) {
+    const VibrationRecord rec = read_vibration_csv(dir + file);
+    EXPECT_EQ(rec.channels(), 2);
+    EXPECT_NEAR(rec.duration(), 25.0, 1e-9);
+    prob.configurations.push_back(configuration_of(rec, {{kPaper.length, tip}}, 2));
+  }
+  const BeamFitResult r = fit_beam(prob);
+  ASSERT_TRUE(r.identifiable) << r.explanation;
+  EXPECT_NEAR(*r.EI, kPaper.EI, 1e-3 * kPaper.EI);
+  EXPECT_NEAR(*r.rhoA, kPaper.rhoA, 1e-3 * kPaper.rhoA);
+}

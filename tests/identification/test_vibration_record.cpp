@@ -125,3 +125,34 @@ TEST(VibrationCsv, NonUniformSampling) {
 }
 
 TEST(VibrationCsv, TooFewSamples) { EXPECT_THAT(error_of(good_csv(5)), HasSubstr("5 samples, expected at least 16")); }
+
+TEST(VibrationCsv, FileErrorsNameThePathLineAndColumn) {
+  // Through a real file: the message names the path given by the user, the line in the
+  // file (comments and blank lines counted) and the column.
+  const auto path = (std::filesystem::temp_directory_path() / "magmas_ident_bad.csv").string();
+  auto error_of_file = [&](const std::string& text) -> std::string {
+    {
+      std::ofstream f(path);
+      f << text;
+    }
+    try {
+      read_vibration_csv(path);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  std::string s = good_csv();
+  s.replace(s.find("0.010000,") + 9, 8, "inf");
+  EXPECT_THAT(error_of_file(s), HasSubstr(path + ":8: column 2 ('tip'): 'inf', expected a finite number"));
+  s = good_csv();
+  s.replace(s.find("0.010000,"), 8, "1e400");
+  EXPECT_THAT(error_of_file(s), HasSubstr(path + ":8: column 1 ('time')"));
+  s = good_csv();
+  const auto pos = s.find("0.010000,");
+  s.replace(s.find(',', pos + 9) + 1, s.find('\n', pos) - s.find(',', pos + 9) - 1, "-inf");
+  EXPECT_THAT(error_of_file(s), HasSubstr(path + ":8: column 3 ('strain'): '-inf', expected a finite number"));
+  EXPECT_THAT(error_of_file(""), HasSubstr(path + ": empty file"));
+  EXPECT_THAT(error_of_file("# only\ntime,tip\n\n"), HasSubstr(path + ": only a header (line 2)"));
+  std::filesystem::remove(path);
+}
