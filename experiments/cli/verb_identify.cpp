@@ -240,6 +240,7 @@ void run_identify(const IdentifyOptions& o) {
     throw InputError(std::string("--modes/--min-frequency/--max-frequency: ") + e.what());
   }
   std::vector<Configuration> configs;
+  SpectrumWorkspace workspace;  // the records' FFT buffers, shared
   for (std::size_t i = 0; i < count; ++i) {
     Configuration c;
     c.tip_mass = o.tip_mass.empty() ? 0.0 : o.tip_mass[i];
@@ -250,7 +251,7 @@ void run_identify(const IdentifyOptions& o) {
       if (count > 1 || o.data.size() > 1)
         progress("identify", "[" + std::to_string(i + 1) + "/" + std::to_string(o.data.size()) + "] spectrum of " + c.source);
       c.record = read_vibration_csv(c.source);
-      c.spectrum = analyse_spectrum(c.record, sopt);
+      analyse_spectrum(c.record, sopt, workspace, c.spectrum);
       const int k = static_cast<int>(c.spectrum.peaks.size());
       c.fit.frequencies_hz.resize(k);
       c.fit.sigma_hz.resize(k);

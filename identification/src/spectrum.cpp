@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <memory>
 #include <mutex>
 #include <numbers>
 #include <sstream>
@@ -42,6 +43,7 @@ class RealFft {
   }
   RealFft(const RealFft&) = delete;
   RealFft& operator=(const RealFft&) = delete;
+  int size() const { return n_; }
   double* input() { return in_; }
   void execute() { fftw_execute(plan_); }
   cd output(int k) const { return {out_[k][0], out_[k][1]}; }
@@ -83,7 +85,26 @@ PoleMap pole_map(double a1, double a2, double dt, double window_rate) {
   return m;
 }
 
+struct ValleyEntry {
+  int idx, seg_arg;  // seg_arg: arg-min of P over (previous entry, idx]
+};
+
 }  // namespace
+
+/// Every large buffer of analyse_spectrum (see SpectrumWorkspace in the header).
+struct SpectrumWorkspace::Impl {
+  std::unique_ptr<RealFft> fft;  // re-planned when the FFT length changes
+  Eigen::MatrixXcd spectra;      // bins x channels
+  Eigen::VectorXd window, p, prefix;
+  std::vector<double> band;
+  std::vector<int> left_valley, right_valley;
+  std::vector<ValleyEntry> stack;
+};
+
+SpectrumWorkspace::SpectrumWorkspace() : impl_(std::make_unique<Impl>()) {}
+SpectrumWorkspace::~SpectrumWorkspace() = default;
+SpectrumWorkspace::SpectrumWorkspace(SpectrumWorkspace&&) noexcept = default;
+SpectrumWorkspace& SpectrumWorkspace::operator=(SpectrumWorkspace&&) noexcept = default;
 
 void SpectrumOptions::validate() const {
   auto bad = [](const std::string& name, double v, const std::string& expected) {
@@ -102,7 +123,16 @@ void SpectrumOptions::validate() const {
 }
 
 SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& options) {
+  SpectrumWorkspace workspace;
+  SpectrumResult result;
+  analyse_spectrum(record, options, workspace, result);
+  return result;
+}
+
+void analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& options, SpectrumWorkspace& workspace,
+                      SpectrumResult& res) {
   options.validate();
+  SpectrumWorkspace::Impl& ws = *workspace.impl_;
   const std::string& src = record.source;
   const int n = record.samples();
   const int channels = record.channels();
@@ -112,7 +142,9 @@ SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOpt
                      " channels at dt = " + num(dt) + " s, expected >= 16 samples, >= 1 channel, dt > 0");
   if (!record.signals.allFinite()) throw InputError(src + ": the record holds a NaN or infinite sample");
 
-  SpectrumResult res;
+  res.peaks.clear();
+  res.rejected_hz.clear();
+  res.noise_floor = 0.0;
   const double duration = n * dt;
   const double window_rate = options.window_end < 1.0 ? std::log(1.0 / options.window_end) / duration : 0.0;
   int m = 1;
@@ -124,9 +156,12 @@ SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOpt
   res.padded_bin_hz = 1.0 / (m * dt);
 
   // 1-4: detrend, normalise, window, FFT; keep every channel's complex spectrum.
-  RealFft fft(m);
-  Eigen::MatrixXcd spectra(bins, channels);
-  Eigen::VectorXd window(n);
+  if (!ws.fft || ws.fft->size() != m) ws.fft = std::make_unique<RealFft>(m);
+  RealFft& fft = *ws.fft;
+  Eigen::MatrixXcd& spectra = ws.spectra;
+  spectra.resize(bins, channels);
+  Eigen::VectorXd& window = ws.window;
+  window.resize(n);
   for (int i = 0; i < n; ++i) window[i] = std::exp(-window_rate * i * dt);
   const double nbar = 0.5 * (n - 1), snn = static_cast<double>(n) * (static_cast<double>(n) * n - 1.0) / 12.0;
   int live_channels = 0;
@@ -153,8 +188,10 @@ SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOpt
     fft.execute();
     for (int k = 0; k < bins; ++k) spectra(k, c) = fft.output(k);
   }
-  res.frequency_hz = Eigen::VectorXd::LinSpaced(bins, 0.0, (bins - 1) * res.padded_bin_hz);
-  res.power = spectra.cwiseAbs2().rowwise().sum();
+  res.frequency_hz.resize(bins);
+  for (int k = 0; k < bins; ++k) res.frequency_hz[k] = k * res.padded_bin_hz;
+  res.power.resize(bins);
+  res.power.noalias() = spectra.cwiseAbs2().rowwise().sum();
 
   // 5: band, noise floor, prominent peaks.
   const double nyquist = 0.5 / dt;
@@ -167,7 +204,8 @@ SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOpt
                      num(res.bin_width_hz) + " Hz, leaving " + std::to_string(std::max(0, kmax - kmin)) +
                      " bins in the band " + num(kmin * res.padded_bin_hz) + " .. " + num(fmax) + " Hz");
   {
-    std::vector<double> band(res.power.data() + kmin, res.power.data() + kmax + 1);
+    std::vector<double>& band = ws.band;
+    band.assign(res.power.data() + kmin, res.power.data() + kmax + 1);
     auto mid = band.begin() + static_cast<std::ptrdiff_t>(band.size() / 2);
     std::nth_element(band.begin(), mid, band.end());
     res.noise_floor = *mid;
@@ -176,11 +214,13 @@ SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOpt
   // fills the nulls between a rectangular window's sinc sidelobes (which would
   // otherwise look like prominent peaks) and the interpolation wiggles of zero padding,
   // while a mode's main lobe (>= 2 record bins wide) keeps its shape.
-  Eigen::VectorXd p(bins);
+  Eigen::VectorXd& p = ws.p;
+  p.resize(bins);
   {
     const int w = std::max(1, static_cast<int>(std::lround(pad)));
     const int h0 = w / 2;
-    Eigen::VectorXd prefix(bins + 1);
+    Eigen::VectorXd& prefix = ws.prefix;
+    prefix.resize(bins + 1);
     prefix[0] = 0.0;
     for (int k = 0; k < bins; ++k) prefix[k + 1] = prefix[k] + res.power[k];
     for (int k = 0; k < bins; ++k) {
@@ -200,12 +240,12 @@ SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOpt
   // nearest strictly higher bin on each side (or the band edge), by a monotonic stack
   // whose entries carry the minimum of the segment they close (a naive walk is
   // quadratic: every noise wiggle on a long tail walks to the band's end).
-  std::vector<int> left_valley(static_cast<std::size_t>(bins), -1), right_valley(static_cast<std::size_t>(bins), -1);
+  std::vector<int>& left_valley = ws.left_valley;
+  std::vector<int>& right_valley = ws.right_valley;
+  left_valley.assign(static_cast<std::size_t>(bins), -1);
+  right_valley.assign(static_cast<std::size_t>(bins), -1);
   {
-    struct Entry {
-      int idx, seg_arg;  // seg_arg: arg-min of P over (previous entry, idx]
-    };
-    std::vector<Entry> stack;
+    std::vector<ValleyEntry>& stack = ws.stack;
     stack.reserve(static_cast<std::size_t>(kmax - kmin + 1));
     for (int dir = 0; dir < 2; ++dir) {
       stack.clear();
@@ -372,7 +412,6 @@ SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOpt
                        " Hz)");
     res.peaks.push_back(peak);
   }
-  return res;
 }
 
 }  // namespace magmas::identification

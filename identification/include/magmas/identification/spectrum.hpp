@@ -50,6 +50,7 @@
 /// Units: SI (s, Hz). The record is assumed to start at or after the excitation (a
 /// pre-trigger segment should be cut off: it is not a free decay).
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -94,10 +95,35 @@ struct SpectrumResult {
   std::vector<double> rejected_hz;  ///< local maxima rejected as ripples/noise (for figures)
 };
 
+/// The large buffers of analyse_spectrum (FFTW plan and arrays, the channels' complex
+/// spectra, detection work arrays: about 14 MB for a 60 s record at 1 kHz with two
+/// channels), kept between calls. Why: allocating and first touching that much memory
+/// costs several times the FFTs themselves (page faults); a caller analysing many
+/// records (a sweep, a monitor, the benchmark) passes one workspace, resized when the
+/// record length changes. Not thread-safe: one workspace per thread.
+class SpectrumWorkspace {
+ public:
+  SpectrumWorkspace();
+  ~SpectrumWorkspace();
+  SpectrumWorkspace(SpectrumWorkspace&&) noexcept;
+  SpectrumWorkspace& operator=(SpectrumWorkspace&&) noexcept;
+  SpectrumWorkspace(const SpectrumWorkspace&) = delete;
+  SpectrumWorkspace& operator=(const SpectrumWorkspace&) = delete;
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+  friend void analyse_spectrum(const VibrationRecord&, const SpectrumOptions&, SpectrumWorkspace&, SpectrumResult&);
+};
+
 /// Finds the first `options.modes` modes of a free-decay record (all channels used).
 /// Throws InputError naming record.source for: invalid options, a record too short to
 /// resolve the modes (fewer than min_cycles periods, or a peak within 3 bins of DC), no
 /// peak above the noise floor, fewer peaks than asked (listing those found).
 SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& options);
+
+/// The same into `result` (its vectors' storage reused), with `workspace`'s buffers.
+void analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& options, SpectrumWorkspace& workspace,
+                      SpectrumResult& result);
 
 }  // namespace magmas::identification
