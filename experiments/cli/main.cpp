@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   magmas::cli::add_simulate_verb(app);
   magmas::cli::add_paper_verb(app);
   magmas::cli::add_controllability_verb(app);
+  magmas::cli::add_plan_verb(app);
   magmas::cli::add_attach_verb(app);
   magmas::cli::add_identify_verb(app);
   try {

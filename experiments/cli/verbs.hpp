@@ -12,6 +12,7 @@ void add_simulate_verb(CLI::App& app);
 void add_dynamics_verb(CLI::App& app);
 void add_paper_verb(CLI::App& app);
 void add_controllability_verb(CLI::App& app);
+void add_plan_verb(CLI::App& app);
 void add_attach_verb(CLI::App& app);
 void add_identify_verb(CLI::App& app);
 

@@ -841,6 +841,26 @@ void interpolate_control(const CollocationResult& r, double t, Eigen::Ref<Eigen:
   }
 }
 
+void interpolate_state(const CollocationResult& r, double t, Eigen::Ref<Eigen::VectorXd> x) {
+  const int P = static_cast<int>(r.time.size());
+  const int nx = static_cast<int>(r.states.rows());
+  const bool trap = r.transcription == Transcription::kTrapezoidal;
+  const int N = trap ? P - 1 : (P - 1) / 2;
+  const double T = r.final_time, h = T / N;
+  const double tc = std::clamp(t, 0.0, T);
+  const int k = std::min(N - 1, static_cast<int>(std::floor(tc / h)));
+  const double s = tc - k * h, tau = s / h;
+  const int a = trap ? k : 2 * k, b = trap ? k + 1 : 2 * k + 2;
+  const auto fa = r.outputs.col(a).head(nx), fb = r.outputs.col(b).head(nx);
+  if (trap) {
+    x = r.states.col(a) + s * fa + (0.5 * s * tau) * (fb - fa);
+  } else {
+    const double t2 = tau * tau, t3 = t2 * tau;
+    x = (2 * t3 - 3 * t2 + 1) * r.states.col(a) + ((t3 - 2 * t2 + tau) * h) * fa +
+        (-2 * t3 + 3 * t2) * r.states.col(b) + ((t3 - t2) * h) * fb;
+  }
+}
+
 ReplayResult replay_open_loop(const CollocationResult& plan, PointFunction& f, int substeps, int compare_output) {
   const int nx = f.nx(), nu = f.nu(), nf = f.nf(), nz = nx + nu;
   if (plan.states.rows() != nx || plan.controls.rows() != nu || plan.time.size() < 2)

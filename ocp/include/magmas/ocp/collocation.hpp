@@ -139,6 +139,12 @@ CollocationResult solve_collocation(const CollocationProblem& problem, const Poi
 /// piecewise linear (trapezoidal) or piecewise quadratic (Hermite-Simpson).
 /// `u` (dim nu) is overwritten; no allocation.
 void interpolate_control(const CollocationResult& r, double t, Eigen::Ref<Eigen::VectorXd> u);
+/// State at time t (s, clamped to [0, T]) as the transcription implies, from the
+/// states and the derivatives f = r.outputs.topRows(nx): on each interval the
+/// quadratic x_k + f_k s + (f_{k+1} - f_k) s^2 / (2h) (trapezoidal), or the cubic
+/// Hermite through (x_k, f_k), (x_{k+1}, f_{k+1}) (Hermite-Simpson). `x` (dim nx)
+/// is overwritten; no allocation.
+void interpolate_state(const CollocationResult& r, double t, Eigen::Ref<Eigen::VectorXd> x);
 /// Open-loop replay of the planned controls: RK4 on xdot = f(x, u(t)) with the
 /// transcription's control interpolation and `substeps` RK4 steps per
 /// interval, from the planned x_0. Reports the final-state error and the

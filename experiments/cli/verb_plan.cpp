@@ -1,0 +1,206 @@
+// `magmas plan`: optimal load-tip trajectory of a MAGMaS by direct collocation
+// of the flexible dynamics, solved by Ipopt (ocp/include/magmas/ocp/magmas_plan.hpp).
+//
+// Steps: 1. read the system (--config) and the task (--task, YAML; schema in
+// magmas_plan.hpp and README.md "Plan"); flags --intervals, --transcription and
+// --hessian override the task; 2. transcribe and solve (progress on stderr);
+// 3. replay the plan through the simulator (with the stabilising joint PD on the
+// deviation, and purely open loop); 4. write DIR/trajectory.csv (t, q, qdot,
+// torques, thrust forces, thrust magnitudes and attitudes, tip pose, tip
+// deflection), DIR/solution.json and DIR/plan.png (tip path, tip deflection,
+// inputs); print a summary (human, or the solution.json object with --json).
+// A failed solve prints its diagnosis, keeps solution.json and exits with code 1.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "cli/common.hpp"
+#include "cli/verbs.hpp"
+#include "magmas/config/yaml_config.hpp"
+#include "magmas/core/atomic_file.hpp"
+#include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
+#include "magmas/model/magmas_model.hpp"
+#include "magmas/ocp/magmas_plan.hpp"
+#include "studies/gnuplot.hpp"
+
+namespace magmas::cli {
+
+namespace {
+
+struct PlanOptions {
+  std::string config;
+  std::string task;
+  std::string out = "results/plan";
+  int intervals = 0;
+  std::string transcription;
+  std::string hessian;
+  bool no_figure = false;
+  bool json = false;
+};
+
+void write_trajectory_csv(const std::string& path, const MagmasModel& model, const ocp::CollocationResult& s) {
+  const int n = model.n(), m = model.m(), k = model.k(), nq = model.nq();
+  const ocp::MagmasOutputs out(model);
+  AtomicFile f(path);
+  f << "t";
+  for (int i = 0; i < n; ++i) f << ",theta" << i + 1;
+  for (int i = 0; i < m; ++i) f << ",delta" << i + 1;
+  for (int i = 0; i < n; ++i) f << ",thetadot" << i + 1;
+  for (int i = 0; i < m; ++i) f << ",deltadot" << i + 1;
+  for (int i = 0; i < n; ++i) f << ",tau" << i + 1;
+  for (int j = 0; j < k; ++j) f << ",fx" << j + 1 << ",fy" << j + 1 << ",thrust" << j + 1 << ",attitude" << j + 1;
+  f << ",tip_x,tip_y,tip_angle,w_tip\n";
+  for (Eigen::Index p = 0; p < s.time.size(); ++p) {
+    f << format_number(s.time(p), 12);
+    for (int r = 0; r < 2 * nq; ++r) f << "," << format_number(s.states(r, p), 12);
+    for (int i = 0; i < n; ++i) f << "," << format_number(s.controls(i, p), 12);
+    for (int j = 0; j < k; ++j) {
+      const double fx = s.controls(n + 2 * j, p), fy = s.controls(n + 2 * j + 1, p);
+      f << "," << format_number(fx, 12) << "," << format_number(fy, 12) << "," << format_number(std::hypot(fx, fy), 12)
+        << "," << format_number(std::atan2(-fx, fy), 12);
+    }
+    f << "," << format_number(s.outputs(out.tip_x, p), 12) << "," << format_number(s.outputs(out.tip_y, p), 12) << ","
+      << format_number(s.outputs(out.tip_angle, p), 12) << "," << format_number(s.outputs(out.tip_deflection, p), 12)
+      << "\n";
+  }
+  f.commit();
+}
+
+void draw_figure(const std::string& png, const std::string& csv, const MagmasModel& model) {
+  const int n = model.n(), m = model.m(), k = model.k();
+  // Column numbers (1-based) of trajectory.csv.
+  const int c_tau = 2 + 2 * (n + m), c_thrust = c_tau + n + 2;
+  const int c_tip = c_tau + n + 4 * k, c_w = c_tip + 3;
+  std::string s;
+  s += "set terminal pngcairo size 1400,450 font ',10'\nset output '@OUT@'\nset datafile separator ','\n";
+  s += "set key autotitle columnhead\nset grid\nset multiplot layout 1,3\n";
+  s += "set title 'load-tip path'\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset size ratio -1\n";
+  s += "plot '" + csv + "' using " + std::to_string(c_tip) + ":" + std::to_string(c_tip + 1) +
+       " with linespoints pt 7 ps 0.4 title 'tip'\n";
+  s += "set size noratio\nset title 'tip deflection w(L)'\nset xlabel 't (s)'\nset ylabel 'w (mm)'\n";
+  s += "plot '" + csv + "' using 1:($" + std::to_string(c_w) + "*1000) with lines lw 2 title 'w(L)'\n";
+  s += "set title 'inputs'\nset ylabel 'N m, N'\nplot ";
+  for (int i = 0; i < n; ++i) s += "'" + csv + "' using 1:" + std::to_string(c_tau + i) + " with lines, ";
+  for (int j = 0; j < k; ++j) {
+    s += "'" + csv + "' using 1:" + std::to_string(c_thrust + 4 * j) + " with lines lw 2";
+    s += j + 1 < k ? ", " : "";
+  }
+  s += "\nunset multiplot\n";
+  studies::render_png(png, s);
+}
+
+json solution_json(const PlanOptions& o, const std::string& config_path, const ocp::PlanTask& task,
+                   const ocp::PlanReport& r) {
+  const ocp::CollocationResult& s = r.solution;
+  json j;
+  j["config"] = config_path;
+  j["task"] = o.task;
+  j["transcription"] = ocp::to_string(task.transcription);
+  j["intervals"] = task.intervals;
+  j["hessian"] = task.solver.exact_hessian ? "exact" : "limited-memory";
+  j["success"] = s.success;
+  j["status"] = s.status;
+  j["diagnosis"] = r.diagnosis;
+  j["objective"] = s.objective;
+  j["iterations"] = s.iterations;
+  j["solve_time_s"] = s.solve_time_s;
+  j["constraint_violation"] = s.constraint_violation;
+  j["max_defect"] = s.max_defect;
+  j["final_time"] = s.final_time;
+  j["max_tip_deflection"] = r.max_tip_deflection;
+  j["peak_thrust"] = r.peak_thrust;
+  j["peak_torque"] = r.peak_torque;
+  if (r.replayed) {
+    j["replay_final_error"] = r.replay.final_state_error;
+    j["replay_max_tip_deflection_difference"] = r.replay.max_tip_deflection_difference;
+    j["replay_feedback"] = {{"kp", ocp::ReplayFeedback::stabilising().kp}, {"kd", ocp::ReplayFeedback::stabilising().kd}};
+    j["open_loop_final_error"] = r.open_loop.final_state_error;
+    j["replay_status"] = sim::to_string(r.replay.simulation.status);
+  } else {
+    j["replay_final_error"] = nullptr;
+  }
+  return j;
+}
+
+void run_plan(const PlanOptions& o) {
+  const std::string config_path = o.config.empty() ? default_config_path() : o.config;
+  const SystemConfig cfg = config::load_system(config_path);
+  const MagmasModel model = MagmasModel::build(cfg);
+  ocp::PlanTask task = ocp::load_task(o.task, cfg);
+  if (o.intervals != 0) {
+    if (o.intervals < 1 || o.intervals > 5000)
+      throw InputError("--intervals: expected 1..5000, found " + std::to_string(o.intervals));
+    task.intervals = o.intervals;
+  }
+  if (!o.transcription.empty()) {
+    if (o.transcription == "hermite-simpson") task.transcription = ocp::Transcription::kHermiteSimpson;
+    else if (o.transcription == "trapezoidal") task.transcription = ocp::Transcription::kTrapezoidal;
+    else throw InputError("--transcription: expected hermite-simpson or trapezoidal, found '" + o.transcription + "'");
+  }
+  if (!o.hessian.empty()) {
+    if (o.hessian == "exact") task.solver.exact_hessian = true;
+    else if (o.hessian == "limited-memory") task.solver.exact_hessian = false;
+    else throw InputError("--hessian: expected exact or limited-memory, found '" + o.hessian + "'");
+  }
+  make_directories(o.out);
+  progress("plan", "solving " + std::string(ocp::to_string(task.transcription)) + ", N = " +
+                       std::to_string(task.intervals) + ", T = " + format_number(task.final_time) + " s (Ipopt, " +
+                       (task.solver.exact_hessian ? "exact" : "limited-memory") + " Hessian)");
+  const ocp::PlanReport r = ocp::plan(model, task);
+  const ocp::CollocationResult& s = r.solution;
+  const json j = solution_json(o, config_path, task, r);
+  write_file_atomic(o.out + "/solution.json", j.dump(2) + "\n");
+  const std::string csv = o.out + "/trajectory.csv";
+  write_trajectory_csv(csv, model, s);
+  std::string figure;
+  if (!o.no_figure) {
+    figure = o.out + "/plan.png";
+    draw_figure(figure, csv, model);
+  }
+  if (o.json) {
+    print_json(j);
+  } else {
+    std::printf("Plan of %s on %s: %s, N = %d, T = %g s\n", o.task.c_str(), config_path.c_str(),
+                ocp::to_string(task.transcription), task.intervals, s.final_time);
+    std::printf("status      %s\n", s.status.c_str());
+    std::printf("iterations  %d, solve time %.3f s\n", s.iterations, s.solve_time_s);
+    std::printf("objective   %.8g\n", s.objective);
+    std::printf("violation   %.3g (largest defect %.3g)\n", s.constraint_violation, s.max_defect);
+    std::printf("peak thrust %.4g N, peak torque %.4g N m, largest tip deflection %.4g mm\n", r.peak_thrust,
+                r.peak_torque, 1e3 * r.max_tip_deflection);
+    if (r.replayed) {
+      std::printf("replay      final-state error %.3g, largest tip-deflection difference %.3g mm "
+                  "(simulator, planned inputs + joint PD on the deviation)\n",
+                  r.replay.final_state_error, 1e3 * r.replay.max_tip_deflection_difference);
+      std::printf("open loop   final-state error %.3g (the arm holding the load is open-loop unstable)\n",
+                  r.open_loop.final_state_error);
+    }
+    if (!r.diagnosis.empty()) std::printf("diagnosis   %s\n", r.diagnosis.c_str());
+    std::printf("wrote %s/solution.json, %s%s%s\n", o.out.c_str(), csv.c_str(), figure.empty() ? "" : ", ",
+                figure.c_str());
+  }
+  if (!s.success) throw std::runtime_error("no plan: " + r.diagnosis);
+}
+
+}  // namespace
+
+void add_plan_verb(CLI::App& app) {
+  auto o = std::make_shared<PlanOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "plan", "Optimal rest-to-rest load-tip trajectory: direct collocation of the flexible dynamics, Ipopt");
+  cmd->add_option("--config", o->config, "System file (YAML); default experiments/configs/paper.yaml");
+  cmd->add_option("--task", o->task, "Task file (YAML), e.g. experiments/tasks/rest_to_rest.yaml")->required();
+  cmd->add_option("--out", o->out, "Output directory (default results/plan)");
+  cmd->add_option("--intervals", o->intervals, "Number of collocation intervals N (overrides the task)");
+  cmd->add_option("--transcription", o->transcription, "hermite-simpson or trapezoidal (overrides the task)");
+  cmd->add_option("--hessian", o->hessian, "exact or limited-memory (overrides the task)");
+  cmd->add_flag("--no-figure", o->no_figure, "Do not draw plan.png (no gnuplot needed)");
+  cmd->add_flag("--json", o->json, "Print solution.json to stdout instead of a summary");
+  cmd->callback([o]() { run_plan(*o); });
+}
+
+}  // namespace magmas::cli
