@@ -36,14 +36,15 @@ void run_modes(const ModesOptions& o) {
   std::vector<PointMass> masses;
   int modes = o.modes;
   std::string source;
-  if (!o.config.empty()) {
-    if (o.EI > 0 || o.rhoA > 0 || o.length > 0 || !o.masses.empty())
-      throw InputError("--config cannot be combined with --EI/--rhoA/--length/--mass");
-    const SystemConfig c = config::load_system(o.config);
+  const bool beam_flags = o.EI > 0 || o.rhoA > 0 || o.length > 0 || !o.masses.empty();
+  if (!o.config.empty() || !beam_flags) {
+    if (beam_flags) throw InputError("--config cannot be combined with --EI/--rhoA/--length/--mass");
+    const std::string path = o.config.empty() ? default_config_path() : o.config;
+    const SystemConfig c = config::load_system(path);
     beam = {c.load.length, c.load.EI, c.load.rhoA};
     for (const auto& r : c.aerial_robots) masses.push_back({r.position, r.mass});
     if (modes < 0) modes = c.load.modes;
-    source = o.config;
+    source = path;
   } else {
     if (o.EI <= 0 || o.rhoA <= 0 || o.length <= 0)
       throw InputError("without --config, give --EI V (N m^2), --rhoA V (kg/m) and --length V (m), all positive");
@@ -98,7 +99,7 @@ void run_modes(const ModesOptions& o) {
 void add_modes_verb(CLI::App& app) {
   auto o = std::make_shared<ModesOptions>();
   CLI::App* cmd = app.add_subcommand("modes", "Natural frequencies and mode shapes of the flexible load");
-  cmd->add_option("--config", o->config, "System file (YAML); its load and aerial robots define the beam");
+  cmd->add_option("--config", o->config, "System file (YAML); its load and aerial robots define the beam (default: experiments/configs/paper.yaml unless --EI/--rhoA/--length are given)");
   cmd->add_option("--modes", o->modes, "Number of modes (default: the config's load.modes, or 5)")
       ->check(CLI::Range(0, 30));
   cmd->add_option("--EI", o->EI, "Bending stiffness, N m^2 (without --config)");
