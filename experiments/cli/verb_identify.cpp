@@ -65,6 +65,7 @@ struct IdentifyOptions {
   double frequency_sigma = 0.01;
   double length = 0.0;
   double beam_mass = 0.0, beam_mass_sigma = 0.0, rhoA = 0.0;
+  double static_load = 0.0, static_deflection = 0.0, static_sigma = 0.0;
   int modes = 2;
   double min_frequency = 0.0, max_frequency = 0.0;
   std::string out;
@@ -280,6 +281,19 @@ void run_identify(const IdentifyOptions& o) {
   if (o.beam_mass > 0.0) prob.beam_mass = o.beam_mass;
   if (o.rhoA > 0.0) prob.beam_mass = o.rhoA * o.length;
   prob.beam_mass_sigma = o.beam_mass_sigma;
+  if (o.static_load != 0.0 || o.static_deflection != 0.0) {
+    if (o.static_load == 0.0 || o.static_deflection == 0.0)
+      throw InputError("--static-load and --static-deflection go together (N and m, same sign), found " +
+                       num(o.static_load) + " N and " + num(o.static_deflection) + " m");
+    // Default 1-sigma: 1 % of the deflection (a dial gauge on a few-cm deflection).
+    prob.static_tip = StaticTipDeflection{o.static_load, o.static_deflection,
+                                          o.static_sigma > 0.0 ? o.static_sigma : 0.01 * std::abs(o.static_deflection)};
+  }
+  try {
+    prob.validate();
+  } catch (const InputError& e) {
+    throw InputError(std::string("--static-load/--static-deflection/--static-sigma, --beam-mass: ") + e.what());
+  }
   const BeamFitResult r = fit_beam(prob);
 
   // 3. Report.
@@ -300,6 +314,7 @@ void run_identify(const IdentifyOptions& o) {
   j["dof"] = r.dof;
   j["covariance_scale"] = r.covariance_scale;
   j["beam_mass_residual"] = optional_json(r.beam_mass_residual);
+  j["static_tip_residual"] = optional_json(r.static_tip_residual);
   j["solver"] = r.solver_report;
   // chi^2 of a model that holds is about the number of residuals; far above it, the
   // stated sigmas are too small or the model is wrong (a wrong tip mass, a peak that is
@@ -379,6 +394,9 @@ void run_identify(const IdentifyOptions& o) {
     }
   }
   if (prob.beam_mass) std::printf("\nknown beam mass rhoA L = %s kg\n", num(*prob.beam_mass).c_str());
+  if (prob.static_tip)
+    std::printf("\nstatic tip deflection %s m (1-sigma %s) under %s N\n", num(prob.static_tip->deflection).c_str(),
+                num(prob.static_tip->sigma).c_str(), num(prob.static_tip->load).c_str());
   std::printf("\n");
   if (!r.converged) {
     std::printf("The fit FAILED: %s\n", r.explanation.c_str());
@@ -429,6 +447,10 @@ void add_identify_verb(CLI::App& app) {
   cmd->add_option("--beam-mass", o->beam_mass, "Measured mass of the beam rhoA L, kg (separates EI from rhoA)");
   cmd->add_option("--beam-mass-sigma", o->beam_mass_sigma, "1-sigma of --beam-mass (or of rhoA L), kg (default 0.1 %)");
   cmd->add_option("--rhoA", o->rhoA, "Known linear density, kg/m (instead of --beam-mass)");
+  cmd->add_option("--static-load", o->static_load, "Known extra tip load P for a static test, N (with --static-deflection)");
+  cmd->add_option("--static-deflection", o->static_deflection,
+                  "Tip deflection added by --static-load, m: P L^3 / (3 EI) fixes EI");
+  cmd->add_option("--static-sigma", o->static_sigma, "1-sigma of --static-deflection, m (default 1 %)");
   cmd->add_option("--frequency-sigma", o->frequency_sigma, "1-sigma of --frequencies values, Hz (default 0.01)");
   cmd->add_option("--modes", o->modes, "Modes to find in each record (default 2)")->check(CLI::Range(1, 30));
   cmd->add_option("--min-frequency", o->min_frequency, "Lowest frequency searched in records, Hz (default: 3 bins)");
