@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "magmas/core/error.hpp"
+#include "spec_checks.hpp"
 
 namespace magmas::identification {
 
@@ -18,27 +19,11 @@ std::string sensor_channel_name(const Sensor& sensor) {
 }
 
 VibrationRecord simulate_free_decay(const FreeDecaySpec& spec, const std::string& source) {
-  auto bad = [](const std::string& field, double v, const std::string& expected) {
-    std::ostringstream s;
-    s << "free-decay spec: " << field << " = " << v << ", expected " << expected;
-    throw InputError(s.str());
-  };
   const double length = spec.beam.length;
-  if (spec.modes < 1 || spec.modes > 30) bad("modes", spec.modes, "1..30");
-  if (spec.damping_ratio.size() != 1 && static_cast<int>(spec.damping_ratio.size()) != spec.modes)
-    bad("damping_ratio (count)", static_cast<double>(spec.damping_ratio.size()), "1 or one per mode");
-  for (double z : spec.damping_ratio)
-    if (!(z >= 0.0 && z < 1.0)) bad("damping_ratio", z, "in [0, 1)");
-  if (spec.sensors.empty()) bad("sensors (count)", 0, ">= 1");
-  if (!(spec.duration > 0.0) || !std::isfinite(spec.duration)) bad("duration", spec.duration, "> 0 s");
-  if (!(spec.sample_rate > 0.0) || !std::isfinite(spec.sample_rate)) bad("sample_rate", spec.sample_rate, "> 0 Hz");
-  if (!(spec.noise_relative >= 0.0) || !std::isfinite(spec.noise_relative)) bad("noise_relative", spec.noise_relative, ">= 0");
-  if (!std::isfinite(spec.tap_impulse)) bad("tap_impulse", spec.tap_impulse, "a finite impulse, N s");
+  const double tap = detail::check_record_spec("free-decay spec", length, spec.modes, spec.damping_ratio, spec.sensors,
+                                               spec.tap_position, spec.duration, spec.sample_rate, spec.noise_relative);
+  if (!std::isfinite(spec.tap_impulse)) detail::bad_spec("free-decay spec", "tap_impulse", spec.tap_impulse, "a finite impulse, N s");
   const ModalBeam beam = ModalBeam::build(spec.beam, spec.masses, spec.modes);
-  const double tap = spec.tap_position > 0.0 ? spec.tap_position : length;
-  if (!(tap <= length)) bad("tap_position", tap, "in (0, L]");
-  for (const auto& s : spec.sensors)
-    if (!(s.position > 0.0 && s.position <= length)) bad("sensor position", s.position, "in (0, L]");
 
   const int n = static_cast<int>(std::floor(spec.duration * spec.sample_rate));
   const int channels = static_cast<int>(spec.sensors.size());

@@ -11,6 +11,7 @@
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/sim/simulator.hpp"
 #include "format.hpp"
+#include "spec_checks.hpp"
 
 namespace magmas::identification {
 namespace {
@@ -18,7 +19,7 @@ namespace {
 using detail::num;
 
 [[noreturn]] void bad(const std::string& field, double v, const std::string& expected) {
-  throw InputError("tap-test spec: " + field + " = " + num(v) + ", expected " + expected);
+  detail::bad_spec("tap-test spec", field, v, expected);
 }
 
 /// A "controller" that commands nothing (free response) and samples the load's
@@ -73,25 +74,13 @@ class SensorRecorder final : public sim::Controller {
 
 VibrationRecord simulate_tap_test(const TapTestSpec& spec, const std::string& source) {
   const double length = spec.beam.length;
-  if (spec.modes < 1 || spec.modes > 30) bad("modes", spec.modes, "1..30");
-  if (spec.damping_ratio.size() != 1 && static_cast<int>(spec.damping_ratio.size()) != spec.modes)
-    bad("damping_ratio (count)", static_cast<double>(spec.damping_ratio.size()), "1 or one per mode");
-  for (double z : spec.damping_ratio)
-    if (!(z >= 0.0 && z < 1.0)) bad("damping_ratio", z, "in [0, 1)");
-  if (spec.sensors.empty()) bad("sensors (count)", 0, ">= 1");
-  for (const auto& s : spec.sensors)
-    if (!(s.position > 0.0 && s.position <= length)) bad("sensor position", s.position, "in (0, L]");
+  const double tap = detail::check_record_spec("tap-test spec", length, spec.modes, spec.damping_ratio, spec.sensors,
+                                               spec.tap_position, spec.duration, spec.sample_rate, spec.noise_relative);
   for (const auto& pm : spec.masses)
     if (!(pm.mass > 0.0) || !std::isfinite(pm.mass)) bad("masses[].mass", pm.mass, "> 0 kg");
-  const double tap = spec.tap_position > 0.0 ? spec.tap_position : length;
-  if (!(tap <= length)) bad("tap_position", tap, "in (0, L]");
   if (!(spec.tap_force != 0.0) || !std::isfinite(spec.tap_force)) bad("tap_force", spec.tap_force, "a non-zero force, N");
   if (!(spec.tap_duration > 0.0) || !std::isfinite(spec.tap_duration)) bad("tap_duration", spec.tap_duration, "> 0 s");
-  if (!(spec.duration > 0.0) || !std::isfinite(spec.duration)) bad("duration", spec.duration, "> 0 s");
-  if (!(spec.sample_rate > 0.0) || !std::isfinite(spec.sample_rate)) bad("sample_rate", spec.sample_rate, "> 0 Hz");
   if (!(spec.dt > 0.0) || !std::isfinite(spec.dt)) bad("dt", spec.dt, "> 0 s");
-  if (!(spec.noise_relative >= 0.0) || !std::isfinite(spec.noise_relative))
-    bad("noise_relative", spec.noise_relative, ">= 0");
   if (!(spec.rig_length > 0.0) || !std::isfinite(spec.rig_length)) bad("rig_length", spec.rig_length, "> 0 m");
   if (!(spec.rig_inertia > 0.0) || !std::isfinite(spec.rig_inertia)) bad("rig_inertia", spec.rig_inertia, "> 0 kg m^2");
 

@@ -43,28 +43,23 @@ FitConfiguration to_config(const SpectrumResult& s, double tip_mass) {
 
 }  // namespace
 
-// One record: spectrum only, through the one-shot API (allocates ~14 MB per call).
+// One record: spectrum only. Arg 0: the one-shot API (allocates ~14 MB per call);
+// 1: a reused SpectrumWorkspace and result (no allocation after the first call).
 static void BM_Spectrum60s1kHz2ch(benchmark::State& state) {
-  const auto rec = make_record(1.0, 1);
-  SpectrumOptions opt;
-  opt.modes = 2;
-  for (auto _ : state) benchmark::DoNotOptimize(analyse_spectrum(rec, opt));
-}
-BENCHMARK(BM_Spectrum60s1kHz2ch)->Unit(benchmark::kMillisecond);
-
-// The same with a reused SpectrumWorkspace and result (no allocation after the first call).
-static void BM_Spectrum60s1kHz2chWorkspace(benchmark::State& state) {
   const auto rec = make_record(1.0, 1);
   SpectrumOptions opt;
   opt.modes = 2;
   SpectrumWorkspace ws;
   SpectrumResult res;
   for (auto _ : state) {
-    analyse_spectrum(rec, opt, ws, res);
+    if (state.range(0) == 0)
+      benchmark::DoNotOptimize(analyse_spectrum(rec, opt));
+    else
+      analyse_spectrum(rec, opt, ws, res);
     benchmark::DoNotOptimize(res.peaks.data());
   }
 }
-BENCHMARK(BM_Spectrum60s1kHz2chWorkspace)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Spectrum60s1kHz2ch)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The case: one 60 s / 1 kHz / 2-channel record (1 kg at the tip, which makes
 // EI and rhoA identifiable on its own), spectrum plus fit. Arg 0: one-shot API; 1: workspace.
