@@ -156,6 +156,45 @@ TEST(AttachmentDesign, OtherAlgorithmsFindTheSameOneRobotOptimum) {
     }
 }
 
+TEST(AttachmentDesign, GramianMeasureSearchMatchesItsGrid) {
+  // The finite-horizon variant has no epigraph form: COBYLA (or BOBYQA) polishes mu directly.
+  auto p = paper_problem(1);
+  p.measure.kind = magmas::control::AttachmentMeasureKind::kGramianMinEigenvalue;
+  for (const std::string local : {"COBYLA", "BOBYQA"}) {
+    SearchOptions o;
+    o.local_algorithm = local;
+    const auto d = design_attachment(p, o);
+    ASSERT_NE(d.status, DesignStatus::kFailed) << d.message;
+    EXPECT_EQ(d.algorithm, "DIRECT_L + " + local);
+    const auto g = grid_1d(p, p.x_min, p.beam.length, 201, [](double x) { return std::vector<double>{x}; });
+    expect_matches_grid(d, g);
+  }
+}
+
+TEST(AttachmentDesign, StagesAndStatus) {
+  const auto p = paper_problem(2);
+  SearchOptions o;
+  o.local_algorithm = "NONE";
+  const auto global_only = design_attachment(p, o);
+  EXPECT_EQ(global_only.local_evaluations, 0);
+  EXPECT_EQ(global_only.algorithm, "DIRECT_L");
+  EXPECT_DOUBLE_EQ(global_only.measure, global_only.global_measure);
+  // Polishing only improves on the global stage; a tiny cap is reported as such.
+  o = {};
+  o.local_evaluations = 3;
+  const auto capped = design_attachment(p, o);
+  EXPECT_EQ(capped.status, DesignStatus::kEvaluationLimit) << capped.message;
+  EXPECT_GE(capped.measure, capped.global_measure);
+  expect_feasible(p, capped.positions);
+  const auto full = design_attachment(p);
+  EXPECT_GE(full.measure, full.global_measure);
+  EXPECT_GE(full.measure, capped.measure);
+  // A larger global budget is used as given.
+  o = {};
+  o.global_evaluations = 900;
+  EXPECT_EQ(design_attachment(p, o).global_evaluations, 900);
+}
+
 // ---------------------------------------------------------------------------
 // The search uses the modes with the robots' masses.
 
