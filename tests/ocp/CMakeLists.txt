@@ -13,3 +13,6 @@ file(GLOB MAGMAS_OCP_MPC_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tes
 if(MAGMAS_OCP_MPC_TESTS)
   magmas_add_test(test_ocp_mpc SOURCES ${MAGMAS_OCP_MPC_TESTS} LIBS magmas::ocp)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_mpc.cpp)
+  magmas_add_benchmark(bench_mpc SOURCES bench_mpc.cpp LIBS magmas::ocp)
+endif()

@@ -1,0 +1,96 @@
+#pragma once
+/// \file linear_mpc.hpp
+/// Linear MPC of the vibration dynamics (16) under thrust bounds.
+///
+/// Plant: the zero-order-hold discretisation x_{i+1} = A x_i + B u_i of (16) at
+/// the MPC rate (control::zoh_discretise), x = [delta'; delta - delta_e]
+/// (dim nx = 2m), u = lambda - lambda_ff (thrust deviation from the
+/// feedforward (15), N, dim nu = k).
+///
+/// Problem at every step, horizon N:
+///     min_U  sum_{i<N} (x_i^T Q x_i + u_i^T R u_i) + x_N^T P x_N
+///     s.t.   u_lo <= u_i <= u_hi  (i = 0..N-1),     x_0 given,
+/// with Q, R the LQR's weights and P the discrete Riccati solution (DARE), so
+/// that without active bounds the first move is exactly the discrete LQR's
+/// u_0 = -K x_0 (tested to 1e-6): MPC differs from LQR only where bounds bind.
+///
+/// Solver. The states are eliminated (condensed form): X = Phi x0 + Gamma U,
+/// so the problem is a dense box-constrained QP in U (dim N nu)
+///     min 1/2 U^T H U + (F x0)^T U,   lo <= U <= hi,
+/// H = 2 (Gamma^T Qbar Gamma + Rbar) and F = 2 Gamma^T Qbar Phi built once.
+/// It is solved by a primal active-set method for box constraints (Cholesky of
+/// the free block per iteration, finite termination, warm-started from the
+/// previous solution shifted by one step). Why our own: Debian 12 packages no
+/// QP solver (DEPS.md), and for N = 50, m = 2 one step costs microseconds,
+/// where an Ipopt solve of the same QP costs milliseconds (bench_mpc).
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <string>
+
+namespace magmas::ocp {
+
+/// Box-constrained QP  min 1/2 z^T H z + g^T z,  lo <= z <= hi  (H SPD).
+struct BoxQpResult {
+  enum class Status { kSolved, kMaxIterations, kNotConvex };
+  Status status = Status::kMaxIterations;
+  std::string message;
+  Eigen::VectorXd z;   ///< solution
+  int iterations = 0;  ///< active-set changes
+  int active = 0;      ///< bounds active at the solution
+  bool ok() const { return status == Status::kSolved; }
+};
+
+/// Primal active-set solver of the box QP, warm-started from `z0` (projected
+/// onto the box). Dimensions: H n x n symmetric positive definite, g, lo, hi,
+/// z0 dim n, lo <= hi. Throws NumericalError on bad sizes, NaN or lo > hi.
+BoxQpResult solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
+                         const Eigen::VectorXd& hi, const Eigen::VectorXd& z0, int max_iterations = 200);
+
+/// Data of the linear MPC. Q nx x nx symmetric PSD, R nu x nu symmetric PD.
+struct LinearMpcSettings {
+  int horizon = 50;           ///< N, steps
+  int max_iterations = 200;   ///< active-set changes per solve
+};
+
+struct LinearMpcStep {
+  BoxQpResult::Status status = BoxQpResult::Status::kMaxIterations;
+  std::string message;
+  Eigen::VectorXd u0;         ///< first move, dim nu (what to apply)
+  double objective = 0.0;     ///< value of the cost (including the x0 term)
+  int iterations = 0;
+  int active = 0;
+  bool ok() const { return status == BoxQpResult::Status::kSolved; }
+};
+
+/// Condensed linear MPC with the DARE terminal cost. Not thread safe (keeps
+/// the warm start). All dimensions are checked at construction.
+class LinearMpc {
+ public:
+  /// Throws NumericalError on inconsistent sizes, and if the DARE has no
+  /// stabilising solution (its message names why).
+  LinearMpc(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+            const LinearMpcSettings& settings = {});
+
+  /// One MPC step from x0 (dim nx) with move bounds u_lo <= u_i <= u_hi (dim nu
+  /// each; +-inf allowed). Warm-starts from the previous step's plan shifted.
+  LinearMpcStep step(const Eigen::VectorXd& x0, const Eigen::VectorXd& u_lo, const Eigen::VectorXd& u_hi);
+  /// Forget the warm start (e.g. after a reset of the plant).
+  void reset_warm_start();
+
+  const Eigen::MatrixXd& terminal_cost() const { return P_; }  ///< DARE solution
+  const Eigen::MatrixXd& lqr_gain() const { return K_; }       ///< discrete LQR gain, u = -K x
+  const Eigen::MatrixXd& hessian() const { return H_; }        ///< condensed H (N nu square)
+  const Eigen::VectorXd& plan() const { return U_; }           ///< last U, dim N nu
+  int nx() const { return static_cast<int>(A_.rows()); }
+  int nu() const { return static_cast<int>(B_.cols()); }
+  int horizon() const { return settings_.horizon; }
+
+ private:
+  Eigen::MatrixXd A_, B_, Q_, R_, P_, K_;
+  LinearMpcSettings settings_;
+  Eigen::MatrixXd H_, F_, Phi_, Gamma_, Qbar_;
+  Eigen::VectorXd U_, lo_, hi_, g_;
+  bool warm_ = false;
+};
+
+}  // namespace magmas::ocp

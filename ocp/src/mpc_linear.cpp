@@ -1,0 +1,211 @@
+#include "magmas/ocp/linear_mpc.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "magmas/control/riccati.hpp"
+#include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
+
+namespace magmas::ocp {
+
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw NumericalError(what);
+}
+
+std::string dims(const Eigen::MatrixXd& a) { return std::to_string(a.rows()) + "x" + std::to_string(a.cols()); }
+
+}  // namespace
+
+BoxQpResult solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
+                         const Eigen::VectorXd& hi, const Eigen::VectorXd& z0, int max_iterations) {
+  const Eigen::Index n = H.rows();
+  require(H.cols() == n && g.size() == n && lo.size() == n && hi.size() == n && z0.size() == n,
+          "solve_box_qp: sizes H " + dims(H) + ", g " + std::to_string(g.size()) + ", lo " +
+              std::to_string(lo.size()) + ", hi " + std::to_string(hi.size()) + ", z0 " + std::to_string(z0.size()) +
+              " do not agree");
+  require(H.allFinite() && g.allFinite() && z0.allFinite(), "solve_box_qp: H, g and z0 must be finite");
+  for (Eigen::Index i = 0; i < n; ++i)
+    require(!std::isnan(lo(i)) && !std::isnan(hi(i)) && lo(i) <= hi(i),
+            "solve_box_qp: bound " + std::to_string(i) + " has lo = " + format_number(lo(i)) +
+                " > hi = " + format_number(hi(i)));
+
+  BoxQpResult r;
+  // state: 0 free, -1 at lo, +1 at hi. Start from the projection of z0.
+  std::vector<int> state(static_cast<std::size_t>(n), 0);
+  r.z = z0.cwiseMax(lo).cwiseMin(hi);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (lo(i) == hi(i) || r.z(i) <= lo(i)) state[i] = -1, r.z(i) = lo(i);
+    else if (r.z(i) >= hi(i)) state[i] = 1, r.z(i) = hi(i);
+  }
+  const double scale = H.cwiseAbs().maxCoeff() * (1.0 + r.z.lpNorm<Eigen::Infinity>()) + g.lpNorm<Eigen::Infinity>() + 1.0;
+  const double tol = 1e-11 * scale;
+  std::vector<Eigen::Index> free_idx;
+  free_idx.reserve(static_cast<std::size_t>(n));
+  Eigen::MatrixXd HFF;
+  Eigen::VectorXd rhs, zF;
+  Eigen::LLT<Eigen::MatrixXd> llt;
+
+  for (r.iterations = 0; r.iterations <= max_iterations; ++r.iterations) {
+    free_idx.clear();
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (state[i] == 0) free_idx.push_back(i);
+    const Eigen::Index nf = static_cast<Eigen::Index>(free_idx.size());
+    bool moved = false;
+    if (nf > 0) {
+      // Minimise over the free variables with the active ones fixed.
+      HFF.resize(nf, nf);
+      rhs.resize(nf);
+      for (Eigen::Index a = 0; a < nf; ++a) {
+        const Eigen::Index i = free_idx[a];
+        double s = -g(i);
+        for (Eigen::Index j = 0; j < n; ++j)
+          if (state[j] != 0) s -= H(i, j) * r.z(j);
+        rhs(a) = s;
+        for (Eigen::Index b = 0; b < nf; ++b) HFF(a, b) = H(i, free_idx[b]);
+      }
+      llt.compute(HFF);
+      if (llt.info() != Eigen::Success) {
+        r.status = BoxQpResult::Status::kNotConvex;
+        r.message = "solve_box_qp: H is not positive definite on the free variables";
+        return r;
+      }
+      zF = llt.solve(rhs);
+      // Step from the current (feasible) point towards zF; stop at the first bound.
+      double alpha = 1.0;
+      Eigen::Index blocking = -1;
+      int blocking_side = 0;
+      for (Eigen::Index a = 0; a < nf; ++a) {
+        const Eigen::Index i = free_idx[a];
+        const double d = zF(a) - r.z(i);
+        if (d < 0.0 && zF(a) < lo(i)) {
+          const double t = (lo(i) - r.z(i)) / d;
+          if (t < alpha) alpha = t, blocking = i, blocking_side = -1;
+        } else if (d > 0.0 && zF(a) > hi(i)) {
+          const double t = (hi(i) - r.z(i)) / d;
+          if (t < alpha) alpha = t, blocking = i, blocking_side = 1;
+        }
+      }
+      alpha = std::max(alpha, 0.0);
+      for (Eigen::Index a = 0; a < nf; ++a) {
+        const Eigen::Index i = free_idx[a];
+        r.z(i) = std::clamp(r.z(i) + alpha * (zF(a) - r.z(i)), lo(i), hi(i));
+      }
+      if (blocking >= 0) {
+        state[blocking] = blocking_side;
+        r.z(blocking) = blocking_side < 0 ? lo(blocking) : hi(blocking);
+        moved = true;
+      }
+    }
+    if (moved) continue;
+    // Optimal on the current face: release the bound with the most negative multiplier.
+    Eigen::Index release = -1;
+    double worst = -tol;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (state[i] == 0 || lo(i) == hi(i)) continue;
+      const double grad = H.row(i).dot(r.z) + g(i);
+      const double mult = state[i] < 0 ? grad : -grad;  // >= 0 at the optimum
+      if (mult < worst) worst = mult, release = i;
+    }
+    if (release < 0) {
+      r.status = BoxQpResult::Status::kSolved;
+      r.active = static_cast<int>(std::count_if(state.begin(), state.end(), [](int s) { return s != 0; }));
+      r.message = "solved";
+      return r;
+    }
+    state[release] = 0;
+  }
+  r.status = BoxQpResult::Status::kMaxIterations;
+  r.message = "solve_box_qp: no optimum after " + std::to_string(max_iterations) + " active-set changes";
+  return r;
+}
+
+LinearMpc::LinearMpc(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                     const Eigen::MatrixXd& R, const LinearMpcSettings& settings)
+    : A_(A), B_(B), Q_(Q), R_(R), settings_(settings) {
+  const Eigen::Index nx = A.rows(), nu = B.cols();
+  require(A.cols() == nx && B.rows() == nx && Q.rows() == nx && Q.cols() == nx && R.rows() == nu && R.cols() == nu,
+          "LinearMpc: sizes A " + dims(A) + ", B " + dims(B) + ", Q " + dims(Q) + ", R " + dims(R) + " do not agree");
+  require(settings.horizon >= 1, "LinearMpc: horizon must be >= 1, found " + std::to_string(settings.horizon));
+  require(settings.max_iterations >= 1, "LinearMpc: max_iterations must be >= 1");
+  const control::LqrResult dare = control::dlqr(A, B, Q, R);
+  require(dare.ok(), "LinearMpc: the discrete Riccati equation has no stabilising solution: " + dare.message);
+  P_ = dare.P;
+  K_ = dare.K;
+
+  const int N = settings.horizon;
+  Phi_.resize(N * nx, nx);
+  Gamma_ = Eigen::MatrixXd::Zero(N * nx, N * nu);
+  Eigen::MatrixXd Ai = A;  // A^(i+1)
+  for (int i = 0; i < N; ++i) {
+    Phi_.middleRows(i * nx, nx) = Ai;
+    Ai = A * Ai;
+  }
+  // x_{i+1} = A x_i + B u_i: block (i, j) of Gamma = A^(i-j) B for j <= i.
+  Eigen::MatrixXd AjB = B;
+  for (int d = 0; d < N; ++d) {
+    for (int j = 0; j + d < N; ++j) Gamma_.block((j + d) * nx, j * nu, nx, nu) = AjB;
+    AjB = A * AjB;
+  }
+  Qbar_ = Eigen::MatrixXd::Zero(N * nx, N * nx);
+  for (int i = 0; i < N - 1; ++i) Qbar_.block(i * nx, i * nx, nx, nx) = Q;
+  Qbar_.block((N - 1) * nx, (N - 1) * nx, nx, nx) = P_;
+  const Eigen::MatrixXd GQ = Gamma_.transpose() * Qbar_;
+  H_ = 2.0 * GQ * Gamma_;
+  for (int i = 0; i < N; ++i) H_.block(i * nu, i * nu, nu, nu) += 2.0 * R;
+  H_ = 0.5 * (H_ + H_.transpose());
+  F_ = 2.0 * GQ * Phi_;
+  U_ = Eigen::VectorXd::Zero(N * nu);
+  lo_.resize(N * nu);
+  hi_.resize(N * nu);
+  g_.resize(N * nu);
+}
+
+void LinearMpc::reset_warm_start() {
+  U_.setZero();
+  warm_ = false;
+}
+
+LinearMpcStep LinearMpc::step(const Eigen::VectorXd& x0, const Eigen::VectorXd& u_lo, const Eigen::VectorXd& u_hi) {
+  const int N = settings_.horizon, nxv = nx(), nuv = nu();
+  require(x0.size() == nxv && u_lo.size() == nuv && u_hi.size() == nuv,
+          "LinearMpc::step: x0 has size " + std::to_string(x0.size()) + " (expected " + std::to_string(nxv) +
+              "), bounds " + std::to_string(u_lo.size()) + "/" + std::to_string(u_hi.size()) + " (expected " +
+              std::to_string(nuv) + ")");
+  require(x0.allFinite(), "LinearMpc::step: x0 is not finite");
+  for (int i = 0; i < N; ++i) {
+    lo_.segment(i * nuv, nuv) = u_lo;
+    hi_.segment(i * nuv, nuv) = u_hi;
+  }
+  g_.noalias() = F_ * x0;
+  // Warm start: the previous plan shifted by one step, last move repeated.
+  Eigen::VectorXd z0(N * nuv);
+  if (warm_) {
+    z0.head((N - 1) * nuv) = U_.tail((N - 1) * nuv);
+    z0.tail(nuv) = U_.tail(nuv);
+  } else {
+    z0.setZero();
+  }
+  const BoxQpResult qp = solve_box_qp(H_, g_, lo_, hi_, z0, settings_.max_iterations);
+  LinearMpcStep s;
+  s.status = qp.status;
+  s.message = qp.message;
+  s.iterations = qp.iterations;
+  s.active = qp.active;
+  if (!qp.ok()) {
+    warm_ = false;
+    s.u0 = (-K_ * x0).cwiseMax(u_lo).cwiseMin(u_hi);  // a safe move: saturated LQR
+    return s;
+  }
+  U_ = qp.z;
+  warm_ = true;
+  s.u0 = U_.head(nuv);
+  s.objective = 0.5 * U_.dot(H_ * U_) + g_.dot(U_) + x0.dot(Q_ * x0) + (Phi_ * x0).dot(Qbar_ * (Phi_ * x0));
+  return s;
+}
+
+}  // namespace magmas::ocp

@@ -1,0 +1,40 @@
+// One linear-MPC step (N = 50, m = 2, k = 1) on the paper's vibration dynamics
+// (16) at 100 Hz: target <= 1 ms median, stretch 100 us. Release:
+//   ./bench_mpc --benchmark_min_time=0.2
+#include <benchmark/benchmark.h>
+
+#include "magmas/control/controllability.hpp"
+#include "magmas/control/linear_system.hpp"
+#include "magmas/core/system_config.hpp"
+#include "magmas/model/magmas_model.hpp"
+#include "magmas/ocp/linear_mpc.hpp"
+
+namespace {
+
+void BM_LinearMpcStep(benchmark::State& state) {
+  const magmas::MagmasModel model = magmas::MagmasModel::build(magmas::paper_system());
+  const auto dyn = magmas::control::linearised_deflection_dynamics(model.beam(), {{2.5, 0.0}});
+  const auto d = magmas::control::zoh_discretise(dyn.F, dyn.G, 0.01);
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(4, 4);
+  Q.topLeftCorner(2, 2).setIdentity();
+  Q.bottomRightCorner(2, 2) = dyn.Kbar;
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, 1e-3);
+  magmas::ocp::LinearMpc mpc(d.Ad, d.Bd, Q, R, {static_cast<int>(state.range(0)), 400});
+  const double bound = static_cast<double>(state.range(1));
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(1, -bound), hi = Eigen::VectorXd::Constant(1, bound);
+  Eigen::VectorXd x(4);
+  x << 0.6, -0.4, 0.05, 0.01;
+  const Eigen::VectorXd x0 = x;
+  long it = 0, steps = 0;
+  for (auto _ : state) {
+    const auto s = mpc.step(x, lo, hi);
+    x = d.Ad * x + d.Bd * s.u0;
+    it += s.iterations;
+    if (++steps % 300 == 0) x = x0;  // keep the bounds binding part of the time
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["qp_iterations_per_step"] = static_cast<double>(it) / static_cast<double>(steps);
+}
+BENCHMARK(BM_LinearMpcStep)->Args({50, 1})->Args({50, 1000})->Args({100, 1})->Unit(benchmark::kMicrosecond);
+
+}  // namespace
