@@ -147,6 +147,7 @@ void run_plan(const PlanOptions& o) {
     else throw InputError("--hessian: expected exact or limited-memory, found '" + o.hessian + "'");
   }
   make_directories(o.out);
+  (void)ocp::transcribe(model, task);  // task errors (reach, thrust, bounds) before the progress line
   progress("plan", "solving " + std::string(ocp::to_string(task.transcription)) + ", N = " +
                        std::to_string(task.intervals) + ", T = " + format_number(task.final_time) + " s (Ipopt, " +
                        (task.solver.exact_hessian ? "exact" : "limited-memory") + " Hessian)");

@@ -4,7 +4,7 @@
 //   lbfgs   : exact AD Jacobian, Ipopt's limited-memory Hessian,
 //   fd      : central finite differences of the point function for both
 //             (NumDiffPointFunction), the baseline.
-// Counters: iterations, time per iteration (ms), success (1/0), objective.
+// Counters: iterations, time per iteration (ms), success (1/0).
 // Run: build-*/tests/ocp/bench_collocation --benchmark_min_time=0.05
 #include <benchmark/benchmark.h>
 
@@ -40,7 +40,6 @@ void BM_RestToRest(benchmark::State& state) {
   state.counters["iterations"] = r.iterations;
   state.counters["ms_per_iteration"] = 1e3 * r.solve_time_s / std::max(1, r.iterations);
   state.counters["success"] = r.success ? 1 : 0;
-  state.counters["objective"] = r.objective;
   state.SetLabel(mode == kExact ? "exact" : mode == kLbfgs ? "limited-memory" : "finite-difference");
 }
 
