@@ -195,7 +195,9 @@ void write_spectrum_figure(const std::string& dir, const std::vector<Configurati
                       pk = dir + "/peaks_" + std::to_string(r + 1) + ".dat";
     write_file_atomic(sp, spec.str());
     write_file_atomic(pk, peaks.str());
-    gp << "set title \"" << recs[r]->source << " (tip mass " << num(recs[r]->tip_mass) << " kg)\" noenhanced\n"
+    std::string title = recs[r]->source;
+    std::replace(title.begin(), title.end(), '"', '\'');
+    gp << "set title \"" << title << " (tip mass " << num(recs[r]->tip_mass) << " kg)\" noenhanced\n"
        << "set xrange [0:" << f_hi << "]\n"
        << "plot '" << sp << "' w l lw 1.2 lc rgb '#1f77b4' t 'power', \\\n"
        << "     '" << pk << "' u 1:2 w p pt 7 ps 1.3 lc rgb '#d62728' t 'modes', \\\n"
@@ -360,8 +362,13 @@ void run_identify(const IdentifyOptions& o) {
     }
     const bool any_record = !o.data.empty();
     if (any_record && !o.no_figures) {
-      write_spectrum_figure(o.out, configs);
-      files.push_back(o.out + "/spectrum.png");
+      if (studies::gnuplot_available()) {
+        write_spectrum_figure(o.out, configs);
+        files.push_back(o.out + "/spectrum.png");
+      } else {
+        progress("identify", "spectrum.png not drawn: gnuplot is not installed (apt-get install gnuplot-nox; "
+                             "--no-figures to skip)");
+      }
     }
     j["files"] = files;
     files.push_back(o.out + "/identify.json");
