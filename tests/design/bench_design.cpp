@@ -1,6 +1,9 @@
 // Attachment design search speed (target: k = 2 search <= 1 s). Run in Release:
 //   bench_design --benchmark_min_time=0.05
 // The paper's load (L = 2.5 m, EI = 51.3 N m^2, rhoA = 0.205 kg/m, 2 modes), robots of 1 kg.
+// Measured (Release, gcc 12, a shared 2-core machine; CPU time, wall about twice under load):
+// one measure evaluation 60-70 us; search k = 1: 15 ms (237 evaluations), k = 2: 86 ms (690),
+// k = 3: 260 ms (1237).
 #include <benchmark/benchmark.h>
 
 #include "magmas/control/attachment_measure.hpp"

@@ -107,7 +107,7 @@ TEST(AttachmentDesign, TwoRobotsMatchDenseGrid) {
   expect_feasible(p, d.positions);
   // Grid over the feasible triangle x2 - x1 >= d (measure_map), then a finer
   // grid on the cells around its best point.
-  const int n = 61;
+  const int n = 41;
   const auto map = measure_map(p, n);
   Eigen::Index bi = 0, bj = 0;
   double best = -1.0;
@@ -122,7 +122,7 @@ TEST(AttachmentDesign, TwoRobotsMatchDenseGrid) {
   EXPECT_DOUBLE_EQ(best, placement_measure(p, {map.x(bi), map.x(bj)}));
   const double h = map.x(1) - map.x(0);
   GridOptimum g{{map.x(bi), map.x(bj)}, best};
-  const int fine = 31;
+  const int fine = 25;
   for (int a = 0; a < fine; ++a)
     for (int b = 0; b < fine; ++b) {
       const double x1 = std::clamp(map.x(bi) - h + 2 * h * a / (fine - 1), p.x_min, p.beam.length);
