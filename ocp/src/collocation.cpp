@@ -31,8 +31,6 @@ NumDiffPointFunction::NumDiffPointFunction(std::unique_ptr<PointFunction> base, 
   z_.resize(nz);
   Fp_.resize(nf);
   Fm_.resize(nf);
-  Jp_.resize(nf, nz);
-  Jm_.resize(nf, nz);
 }
 
 void NumDiffPointFunction::jacobian(const double* z, double* F, double* J) {
@@ -53,26 +51,46 @@ void NumDiffPointFunction::jacobian(const double* z, double* F, double* J) {
 }
 
 void NumDiffPointFunction::hessian(const double* z, const double* w, double* F, double* J, double* H) {
-  // H = d/dz (J^T w) by central differences of the finite-difference Jacobian;
-  // a larger step (cube root of the unit roundoff squared) for the nested difference.
+  // H of phi = w^T F by central second differences of phi itself (Nocedal &
+  // Wright 2006, eq. 8.8 with central differences): 2 nz + 4 nz (nz - 1)/2
+  // evaluations, the cheapest second-order-accurate FD Hessian, so that the
+  // benchmark's baseline is a fair one (differencing FD Jacobians would cost
+  // 2 nz (2 nz + 1) evaluations). Step eps^(1/4) ~ 1e-4 balances truncation
+  // O(h^2) and roundoff O(eps / h^2).
   const int nz = base_->nz(), nf = base_->nf();
   jacobian(z, F, J);
   Eigen::Map<const Eigen::VectorXd> wv(w, nf);
   Eigen::Map<Eigen::MatrixXd> Hm(H, nz, nz);
-  Eigen::VectorXd zz = Eigen::Map<const Eigen::VectorXd>(z, nz);
-  Eigen::VectorXd Ftmp(nf);
-  const double hstep = 1e-4;
-  for (int j = 0; j < nz; ++j) {
-    const double h = hstep * std::max(1.0, std::abs(zz(j)));
-    const double zj = zz(j);
-    zz(j) = zj + h;
-    jacobian(zz.data(), Ftmp.data(), Jp_.data());
-    zz(j) = zj - h;
-    jacobian(zz.data(), Ftmp.data(), Jm_.data());
-    zz(j) = zj;
-    Hm.col(j) = (Jp_ - Jm_).transpose() * wv / (2.0 * h);
+  z_ = Eigen::Map<const Eigen::VectorXd>(z, nz);
+  hs_.resize(nz);
+  for (int j = 0; j < nz; ++j) hs_(j) = 1e-4 * std::max(1.0, std::abs(z[j]));
+  auto phi = [&]() {
+    base_->eval(z_.data(), Fp_.data());
+    return wv.dot(Fp_);
+  };
+  const double phi0 = wv.dot(Eigen::Map<const Eigen::VectorXd>(F, nf));
+  for (int i = 0; i < nz; ++i) {
+    const double zi = z_(i), hi = hs_(i);
+    z_(i) = zi + hi;
+    const double pp = phi();
+    z_(i) = zi - hi;
+    const double pm = phi();
+    z_(i) = zi;
+    Hm(i, i) = (pp - 2.0 * phi0 + pm) / (hi * hi);
+    for (int j = 0; j < i; ++j) {
+      const double zj = z_(j), hj = hs_(j);
+      double acc = 0.0;
+      for (int si = -1; si <= 1; si += 2)
+        for (int sj = -1; sj <= 1; sj += 2) {
+          z_(i) = zi + si * hi;
+          z_(j) = zj + sj * hj;
+          acc += si * sj * phi();
+        }
+      z_(i) = zi;
+      z_(j) = zj;
+      Hm(i, j) = Hm(j, i) = acc / (4.0 * hi * hj);
+    }
   }
-  Hm = (0.5 * (Hm + Hm.transpose())).eval();
 }
 
 // ---------------------------------------------------------------------------

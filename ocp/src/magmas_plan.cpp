@@ -43,11 +43,12 @@ struct MagmasFunctor {
   std::shared_ptr<const MagmasModel> model;
   PlanWeights w;
   Eigen::VectorXd inv_tau_sq, inv_thrust_sq, f_static;
-  std::tuple<MagmasWork<double>, MagmasWork<AD1>, MagmasWork<AD2>> work;
+  std::tuple<MagmasWork<double>, MagmasWork<AD1>, MagmasWork<AD2>, MagmasWork<AdjointScalar>> work;
 
   MagmasFunctor(std::shared_ptr<const MagmasModel> m, const PlanWeights& weights, const Eigen::VectorXd& tau_max,
                 const Eigen::VectorXd& thrust_max, const Eigen::VectorXd& fs)
-      : model(m), w(weights), f_static(fs), work(MagmasWork<double>(*m), MagmasWork<AD1>(*m), MagmasWork<AD2>(*m)) {
+      : model(m), w(weights), f_static(fs),
+        work(MagmasWork<double>(*m), MagmasWork<AD1>(*m), MagmasWork<AD2>(*m), MagmasWork<AdjointScalar>(*m)) {
     inv_tau_sq = tau_max.array().square().inverse();
     inv_thrust_sq = thrust_max.array().square().inverse();
   }
@@ -105,10 +106,10 @@ struct MagmasFunctor {
 template <int NZ, int NF>
 std::unique_ptr<PointFunction> make_fixed(std::shared_ptr<const MagmasModel> m, const PlanWeights& w,
                                           const Eigen::VectorXd& tau_max, const Eigen::VectorXd& thrust_max,
-                                          const Eigen::VectorXd& fs) {
+                                          const Eigen::VectorXd& fs, HessianMethod method) {
   const int nx = 2 * m->nq();
   return std::make_unique<AdPointFunction<MagmasFunctor<NZ, NF>, NZ, NF>>(
-      MagmasFunctor<NZ, NF>(std::move(m), w, tau_max, thrust_max, fs), nx);
+      MagmasFunctor<NZ, NF>(std::move(m), w, tau_max, thrust_max, fs), nx, method);
 }
 
 double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
@@ -118,7 +119,8 @@ double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
 std::unique_ptr<PointFunction> make_magmas_point_function(const MagmasModel& model, const PlanWeights& w,
                                                           const Eigen::VectorXd& torque_max,
                                                           const Eigen::VectorXd& thrust_max,
-                                                          const Eigen::VectorXd& f_static) {
+                                                          const Eigen::VectorXd& f_static,
+                                                          HessianMethod method) {
   const int n = model.n(), m = model.m(), k = model.k();
   if (torque_max.size() != n || thrust_max.size() != k || f_static.size() != 2 * k)
     throw InputError("make_magmas_point_function: torque_max has size " + std::to_string(torque_max.size()) +
@@ -126,8 +128,8 @@ std::unique_ptr<PointFunction> make_magmas_point_function(const MagmasModel& mod
                      std::to_string(f_static.size()) + "; expected n = " + std::to_string(n) + ", k = " +
                      std::to_string(k) + ", 2k");
   auto shared = std::make_shared<const MagmasModel>(model);
-  if (n == 3 && k == 1 && m == 2) return make_fixed<15, 16>(shared, w, torque_max, thrust_max, f_static);
-  if (n == 3 && k == 1 && m == 1) return make_fixed<13, 14>(shared, w, torque_max, thrust_max, f_static);
+  if (n == 3 && k == 1 && m == 2) return make_fixed<15, 16>(shared, w, torque_max, thrust_max, f_static, method);
+  if (n == 3 && k == 1 && m == 1) return make_fixed<13, 14>(shared, w, torque_max, thrust_max, f_static, method);
   throw InputError("planning: the AD kernels are compiled for n = 3 joints, k = 1 aerial robot, m = 1 or 2 modes; "
                    "this system has n = " + std::to_string(n) + ", m = " + std::to_string(m) + ", k = " +
                    std::to_string(k) + " (add a make_fixed<NZ, NF> line in ocp/src/magmas_plan.cpp)");

@@ -48,23 +48,33 @@ BENCHMARK(BM_RestToRest)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
-/// Per-point cost of the AD kernels (n = 3, m = 2, k = 1: nz = 15, nf = 16).
+/// Per-point cost of the derivative kernels (n = 3, m = 2, k = 1: nz = 15, nf = 16):
+/// 0 value, 1 value+Jacobian (AD1), 2 + Hessian by the second-order adjoint (default),
+/// 3 + Hessian by nested forward AD, 4 + Hessian by central differences (the FD baseline).
 void BM_PointFunction(benchmark::State& state) {
   const SystemConfig cfg = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const MagmasModel model = MagmasModel::build(cfg);
-  auto pf = ocp::make_magmas_point_function(model, ocp::PlanWeights{}, Eigen::VectorXd::Constant(3, 200.0),
-                                            Eigen::VectorXd::Constant(1, 29.4), Eigen::Vector2d(0.0, 12.0));
+  const int what = static_cast<int>(state.range(0));
+  auto make = [&](ocp::HessianMethod m) {
+    return ocp::make_magmas_point_function(model, ocp::PlanWeights{}, Eigen::VectorXd::Constant(3, 200.0),
+                                           Eigen::VectorXd::Constant(1, 29.4), Eigen::Vector2d(0.0, 12.0), m);
+  };
+  std::unique_ptr<ocp::PointFunction> pf =
+      make(what == 3 ? ocp::HessianMethod::kForwardOverForward : ocp::HessianMethod::kSecondOrderAdjoint);
+  if (what == 4) pf = std::make_unique<ocp::NumDiffPointFunction>(std::move(pf));
   Eigen::VectorXd z = Eigen::VectorXd::Constant(15, 0.1), F(16), w = Eigen::VectorXd::Ones(16);
   Eigen::MatrixXd J(16, 15), H(15, 15);
-  const int what = static_cast<int>(state.range(0));
   for (auto _ : state) {
     if (what == 0) pf->eval(z.data(), F.data());
     if (what == 1) pf->jacobian(z.data(), F.data(), J.data());
-    if (what == 2) pf->hessian(z.data(), w.data(), F.data(), J.data(), H.data());
+    if (what >= 2) pf->hessian(z.data(), w.data(), F.data(), J.data(), H.data());
     benchmark::DoNotOptimize(F.data());
+    benchmark::DoNotOptimize(H.data());
   }
-  state.SetLabel(what == 0 ? "value" : what == 1 ? "value+jacobian (AD1)" : "value+jacobian+hessian (AD2)");
+  const char* labels[] = {"value", "value+jacobian (AD1)", "value+jacobian+hessian (second-order adjoint)",
+                          "value+jacobian+hessian (forward-over-forward)", "value+jacobian+hessian (central differences)"};
+  state.SetLabel(labels[what]);
 }
-BENCHMARK(BM_PointFunction)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PointFunction)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -119,11 +119,12 @@ Eigen::Vector3d rigid_tip_inverse_kinematics(const MagmasModel& model, const Eig
                                              int elbow = 1);
 
 /// The MAGMaS point function (outputs above). torque_max dim n, thrust_max dim k
-/// (cost scales), f_static dim 2k.
-std::unique_ptr<PointFunction> make_magmas_point_function(const MagmasModel& model, const PlanWeights& w,
-                                                          const Eigen::VectorXd& torque_max,
-                                                          const Eigen::VectorXd& thrust_max,
-                                                          const Eigen::VectorXd& f_static);
+/// (cost scales), f_static dim 2k. `method`: how the exact Hessian is computed
+/// (point_function.hpp; the default is the fast second-order adjoint).
+std::unique_ptr<PointFunction> make_magmas_point_function(
+    const MagmasModel& model, const PlanWeights& w, const Eigen::VectorXd& torque_max,
+    const Eigen::VectorXd& thrust_max, const Eigen::VectorXd& f_static,
+    HessianMethod method = HessianMethod::kSecondOrderAdjoint);
 
 /// Output indices of the MAGMaS point function.
 struct MagmasOutputs {

@@ -14,13 +14,17 @@
 /// "sparse finite differences / per-point structure").
 ///
 /// AdPointFunction<Functor, NZ, NF> differentiates a functor templated on its
-/// scalar with Eigen::AutoDiffScalar of fixed size NZ: first derivatives with
-/// AD1 = AutoDiffScalar<Matrix<double, NZ, 1>>, second derivatives by
-/// forward-over-forward AD2 = AutoDiffScalar<Matrix<AD1, NZ, 1>> (the full
-/// Hessian of every output in one pass, then contracted with w). Fixed sizes:
-/// no heap allocation inside the AD arithmetic.
+/// scalar: first derivatives with Eigen's AutoDiffScalar of fixed size NZ,
+/// AD1 = AutoDiffScalar<Matrix<double, NZ, 1>>; second derivatives, by default
+/// (HessianMethod::kSecondOrderAdjoint), by the taped forward-over-reverse sweep
+/// of second_order_adjoint.hpp, which gets the Hessian of the ONE scalar w^T F
+/// in O(NZ) flops per operation. HessianMethod::kForwardOverForward keeps the
+/// nested AD2 = AutoDiffScalar<Matrix<AD1, NZ, 1>> (the full Hessian of every
+/// output, O(NZ^2) per operation, ~10x slower on the MAGMaS point): an
+/// independent second method for the tests. Fixed sizes: no heap allocation
+/// inside the AD arithmetic (the tape grows once, then is reused).
 ///
-/// Functor contract:
+/// Functor contract (S in {double, AD1, AD2, AdjointScalar}):
 ///     template <class S> void operator()(const Eigen::Matrix<S, NZ, 1>& z, Eigen::Matrix<S, NF, 1>& F);
 /// (non-const allowed: the functor may own per-scalar workspaces). It must not
 /// branch on values in a way that changes the derivative structure.
@@ -30,7 +34,15 @@
 #include <memory>
 #include <unsupported/Eigen/AutoDiff>
 
+#include "magmas/ocp/second_order_adjoint.hpp"
+
 namespace magmas::ocp {
+
+/// How AdPointFunction computes second derivatives (both exact).
+enum class HessianMethod {
+  kSecondOrderAdjoint,  ///< taped forward-over-reverse (default, fast)
+  kForwardOverForward,  ///< nested forward AD (reference)
+};
 
 /// Abstract per-point function. Matrices are column-major raw buffers so that
 /// the transcription can keep them in one preallocated block per point.
@@ -59,7 +71,8 @@ class AdPointFunction final : public PointFunction {
   using AD2 = Eigen::AutoDiffScalar<Eigen::Matrix<AD1, NZ, 1>>;
 
   /// nx: state dimension (nu = NZ - nx).
-  AdPointFunction(Functor functor, int nx) : functor_(std::move(functor)), nx_(nx) {}
+  AdPointFunction(Functor functor, int nx, HessianMethod method = HessianMethod::kSecondOrderAdjoint)
+      : functor_(std::move(functor)), nx_(nx), method_(method) {}
 
   int nx() const override { return nx_; }
   int nu() const override { return NZ - nx_; }
@@ -83,6 +96,17 @@ class AdPointFunction final : public PointFunction {
   }
 
   void hessian(const double* z, const double* w, double* F, double* J, double* H) override {
+    if (method_ == HessianMethod::kSecondOrderAdjoint) {
+      adjoint_.record(z, za_, [&] { functor_(za_, Fa_); });
+      adjoint_.forward();
+      Eigen::Map<Eigen::Matrix<double, NF, NZ>> Jm(J);
+      for (int o = 0; o < NF; ++o) {
+        F[o] = Fa_(o).value();
+        Jm.row(o) = adjoint_.gradient(Fa_(o)).transpose();
+      }
+      adjoint_.hessian(Fa_, w, H);
+      return;
+    }
     for (int i = 0; i < NZ; ++i) {
       z2_(i).value() = AD1(z[i], NZ, i);
       z2_(i).derivatives().setConstant(AD1(0.0, Eigen::Matrix<double, NZ, 1>::Zero()));
@@ -101,14 +125,21 @@ class AdPointFunction final : public PointFunction {
   }
 
   std::unique_ptr<PointFunction> clone() const override {
-    return std::make_unique<AdPointFunction>(functor_, nx_);
+    return std::make_unique<AdPointFunction>(functor_, nx_, method_);
   }
 
   Functor& functor() { return functor_; }
+  HessianMethod hessian_method() const { return method_; }
+  /// Nodes of the last second-order-adjoint recording (0 before the first).
+  int tape_size() const { return adjoint_.tape_size(); }
 
  private:
   Functor functor_;
   int nx_;
+  HessianMethod method_;
+  SecondOrderAdjoint<NZ> adjoint_;
+  Eigen::Matrix<AdjointScalar, NZ, 1> za_;
+  Eigen::Matrix<AdjointScalar, NF, 1> Fa_;
   Eigen::Matrix<double, NZ, 1> zd_;
   Eigen::Matrix<double, NF, 1> Fd_;
   Eigen::Matrix<AD1, NZ, 1> z1_;
@@ -118,8 +149,12 @@ class AdPointFunction final : public PointFunction {
 };
 
 /// Finite-difference twin (the benchmark's baseline and the tests' reference):
-/// central differences of eval() for J (step h_j = 1e-6 max(1, |z_j|)) and of
-/// jacobian() contracted with w for H. Wraps any PointFunction.
+/// central differences of eval() for J (step h_j = 1e-6 max(1, |z_j|), 2 nz
+/// evaluations) and central second differences of w^T F for H (step
+/// 1e-4 max(1, |z_j|), 2 nz^2 evaluations). Wraps any PointFunction. It uses the
+/// per-point block structure like the exact path, so it is the strongest FD
+/// baseline (Ipopt's own jacobian_approximation finite-difference-values
+/// perturbs the whole decision vector instead and has no FD Hessian).
 class NumDiffPointFunction final : public PointFunction {
  public:
   explicit NumDiffPointFunction(std::unique_ptr<PointFunction> base, double step = 1e-6);
@@ -136,8 +171,7 @@ class NumDiffPointFunction final : public PointFunction {
  private:
   std::unique_ptr<PointFunction> base_;
   double step_;
-  Eigen::VectorXd z_, Fp_, Fm_;
-  Eigen::MatrixXd Jp_, Jm_;
+  Eigen::VectorXd z_, Fp_, Fm_, hs_;
 };
 
 }  // namespace magmas::ocp

@@ -1,0 +1,250 @@
+#pragma once
+/// \file second_order_adjoint.hpp
+/// Exact Hessian of a weighted sum of outputs, H = d^2 (w^T F) / dz^2, by a
+/// taped second-order adjoint ("forward-over-reverse", Griewank & Walther,
+/// Evaluating Derivatives, 2nd ed. 2008, Sec. 5.3 and 4.4, "second-order adjoints").
+///
+/// Why not nested forward AD (AutoDiffScalar<AutoDiffScalar>): forward-over-
+/// forward carries the full nz x nz Hessian of EVERY intermediate quantity,
+/// about nz^2 flops per operation (nz = 15 for the MAGMaS point: ~1700 flops a
+/// multiply, 450 us a point). The transcription only needs the Hessian of ONE
+/// scalar, the weighted sum w^T F of the outputs (the multipliers contract it),
+/// and reverse mode gets a scalar's gradient in a few times the cost of its
+/// value. With a tangent of nz directions carried along, the reverse sweep
+/// yields the derivative of that gradient, the Hessian, in O(nz) flops per
+/// operation (about 10x less here; see tests/ocp/bench_collocation.cpp).
+///
+/// How:
+///  1. record: run the functor on AdjointScalar. Each operation y = phi(a, b)
+///     on variables appends one node with its argument indices and its local
+///     first and second partials (phi_a, phi_b, phi_aa, phi_ab, phi_bb).
+///     Constants (double literals, model data) carry index -1 and never reach
+///     the tape.
+///  2. forward sweep: tangents t_i = dv_i/dz (nz-vectors), t_y = phi_a t_a + phi_b t_b
+///     (this also gives the Jacobian rows of the outputs).
+///  3. reverse sweep from abar(F_o) = w_o, with tangent adjoints adot = d abar / dz:
+///         abar_a += phi_a abar_y
+///         adot_a += phi_a adot_y + abar_y (phi_aa t_a + phi_ab t_b)   (and the same for b)
+///     then H(i, :) = adot of input i (symmetric by construction up to rounding).
+///
+/// Contract of the recorded function: it must not branch on values (as for any
+/// AD here, point_function.hpp); comparisons read values only. Only one tape is
+/// recorded at a time per thread (the active tape is thread_local); an
+/// operation on variables with no active tape, or with indices of an older
+/// recording, throws std::logic_error (a programming error, never user input).
+#include <Eigen/Core>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace magmas::ocp {
+
+/// One recorded operation: y = phi(v_a, v_b) (b = -1 for unary, a = -1 for an input).
+struct AdjointNode {
+  int a = -1, b = -1;
+  double da = 0.0, db = 0.0, daa = 0.0, dab = 0.0, dbb = 0.0;
+};
+
+/// The recording of one evaluation. Reused across evaluations (no allocation
+/// once it has grown to the function's size).
+class AdjointTape {
+ public:
+  std::vector<AdjointNode> nodes;
+  static AdjointTape*& active() {
+    thread_local AdjointTape* tape = nullptr;
+    return tape;
+  }
+};
+
+/// Scalar that records onto the active AdjointTape. index() = -1: a constant.
+class AdjointScalar {
+ public:
+  AdjointScalar() = default;
+  AdjointScalar(double v) : v_(v) {}  // NOLINT: implicit, constants mix with variables
+  AdjointScalar(int v) : v_(v) {}     // NOLINT
+
+  double value() const { return v_; }
+  int index() const { return i_; }
+
+  /// A new independent variable (an input node) on the active tape.
+  static AdjointScalar input(double v) { return make(v, AdjointNode{}); }
+
+  // --- recording primitives ------------------------------------------------
+  static AdjointScalar unary(double y, const AdjointScalar& a, double d, double dd) {
+    if (a.i_ < 0) return AdjointScalar(y);
+    check(a);
+    return make(y, AdjointNode{a.i_, -1, d, 0.0, dd, 0.0, 0.0});
+  }
+  static AdjointScalar binary(double y, const AdjointScalar& a, const AdjointScalar& b, double da, double db,
+                              double daa, double dab, double dbb) {
+    if (a.i_ < 0) return unary(y, b, db, dbb);
+    if (b.i_ < 0) return unary(y, a, da, daa);
+    check(a);
+    check(b);
+    return make(y, AdjointNode{a.i_, b.i_, da, db, daa, dab, dbb});
+  }
+
+  AdjointScalar& operator+=(const AdjointScalar& o) { return *this = *this + o; }
+  AdjointScalar& operator-=(const AdjointScalar& o) { return *this = *this - o; }
+  AdjointScalar& operator*=(const AdjointScalar& o) { return *this = *this * o; }
+  AdjointScalar& operator/=(const AdjointScalar& o) { return *this = *this / o; }
+
+  friend AdjointScalar operator+(const AdjointScalar& a, const AdjointScalar& b) {
+    return binary(a.v_ + b.v_, a, b, 1.0, 1.0, 0.0, 0.0, 0.0);
+  }
+  friend AdjointScalar operator-(const AdjointScalar& a, const AdjointScalar& b) {
+    return binary(a.v_ - b.v_, a, b, 1.0, -1.0, 0.0, 0.0, 0.0);
+  }
+  friend AdjointScalar operator*(const AdjointScalar& a, const AdjointScalar& b) {
+    return binary(a.v_ * b.v_, a, b, b.v_, a.v_, 0.0, 1.0, 0.0);
+  }
+  friend AdjointScalar operator/(const AdjointScalar& a, const AdjointScalar& b) {
+    const double ib = 1.0 / b.v_, y = a.v_ * ib;
+    return binary(y, a, b, ib, -y * ib, 0.0, -ib * ib, 2.0 * y * ib * ib);
+  }
+  friend AdjointScalar operator-(const AdjointScalar& a) { return unary(-a.v_, a, -1.0, 0.0); }
+  friend AdjointScalar operator+(const AdjointScalar& a) { return a; }
+
+  friend bool operator<(const AdjointScalar& a, const AdjointScalar& b) { return a.v_ < b.v_; }
+  friend bool operator>(const AdjointScalar& a, const AdjointScalar& b) { return a.v_ > b.v_; }
+  friend bool operator<=(const AdjointScalar& a, const AdjointScalar& b) { return a.v_ <= b.v_; }
+  friend bool operator>=(const AdjointScalar& a, const AdjointScalar& b) { return a.v_ >= b.v_; }
+  friend bool operator==(const AdjointScalar& a, const AdjointScalar& b) { return a.v_ == b.v_; }
+  friend bool operator!=(const AdjointScalar& a, const AdjointScalar& b) { return a.v_ != b.v_; }
+
+  friend AdjointScalar sin(const AdjointScalar& a) {
+    const double s = std::sin(a.v_);
+    return unary(s, a, std::cos(a.v_), -s);
+  }
+  friend AdjointScalar cos(const AdjointScalar& a) {
+    const double c = std::cos(a.v_);
+    return unary(c, a, -std::sin(a.v_), -c);
+  }
+  friend AdjointScalar sqrt(const AdjointScalar& a) {
+    const double y = std::sqrt(a.v_), d = 0.5 / y;
+    return unary(y, a, d, -d / (2.0 * a.v_));
+  }
+  friend AdjointScalar exp(const AdjointScalar& a) {
+    const double y = std::exp(a.v_);
+    return unary(y, a, y, y);
+  }
+  friend AdjointScalar log(const AdjointScalar& a) {
+    const double ia = 1.0 / a.v_;
+    return unary(std::log(a.v_), a, ia, -ia * ia);
+  }
+  friend AdjointScalar abs(const AdjointScalar& a) { return a.v_ < 0.0 ? -a : a; }
+  /// atan2(y, x): d/dy = x/r2, d/dx = -y/r2, d2/dy2 = -2xy/r2^2, d2/dx2 = 2xy/r2^2, d2/dydx = (y^2 - x^2)/r2^2.
+  friend AdjointScalar atan2(const AdjointScalar& y, const AdjointScalar& x) {
+    const double r2 = x.v_ * x.v_ + y.v_ * y.v_, i2 = 1.0 / (r2 * r2), xy = 2.0 * x.v_ * y.v_;
+    return binary(std::atan2(y.v_, x.v_), y, x, x.v_ / r2, -y.v_ / r2, -xy * i2, (y.v_ * y.v_ - x.v_ * x.v_) * i2,
+                  xy * i2);
+  }
+
+ private:
+  static AdjointScalar make(double y, const AdjointNode& node) {
+    AdjointTape* t = AdjointTape::active();
+    if (t == nullptr) throw std::logic_error("AdjointScalar: an operation on variables with no active tape");
+    AdjointScalar r(y);
+    r.i_ = static_cast<int>(t->nodes.size());
+    t->nodes.push_back(node);
+    return r;
+  }
+  static void check(const AdjointScalar& a) {
+    const AdjointTape* t = AdjointTape::active();
+    if (t == nullptr || a.i_ >= static_cast<int>(t->nodes.size()))
+      throw std::logic_error("AdjointScalar: a variable of another recording");
+  }
+  double v_ = 0.0;
+  int i_ = -1;
+};
+
+/// Sweeps of a recorded tape with NZ inputs (nodes 0..NZ-1): Jacobian rows
+/// (forward tangents) and the Hessian of w^T F (second-order adjoint).
+/// Workspaces are kept between calls (no allocation once grown).
+template <int NZ>
+class SecondOrderAdjoint {
+ public:
+  using Vec = Eigen::Matrix<double, NZ, 1>;
+
+  /// Records `fn(z_ad)` on this object's tape; z (dim NZ) becomes nodes 0..NZ-1.
+  template <typename Fn>
+  void record(const double* z, Eigen::Matrix<AdjointScalar, NZ, 1>& z_ad, Fn&& fn) {
+    tape_.nodes.clear();
+    AdjointTape*& active = AdjointTape::active();
+    AdjointTape* previous = active;
+    active = &tape_;
+    try {
+      for (int i = 0; i < NZ; ++i) z_ad(i) = AdjointScalar::input(z[i]);
+      fn();
+    } catch (...) {
+      active = previous;
+      throw;
+    }
+    active = previous;
+  }
+
+  /// Forward sweep: tangents of every node.
+  void forward() {
+    const int nn = static_cast<int>(tape_.nodes.size());
+    if (static_cast<int>(t_.size()) < nn) t_.resize(nn);
+    for (int i = 0; i < NZ; ++i) t_[i] = Vec::Unit(i);
+    for (int i = NZ; i < nn; ++i) {
+      const AdjointNode& e = tape_.nodes[i];
+      if (e.b >= 0)
+        t_[i] = e.da * t_[e.a] + e.db * t_[e.b];
+      else
+        t_[i] = e.da * t_[e.a];
+    }
+  }
+  /// Gradient of one recorded output (after forward()); zero for a constant.
+  Vec gradient(const AdjointScalar& y) const { return y.index() >= 0 ? t_[y.index()] : Vec::Zero(); }
+
+  /// Reverse sweep (after forward()) from abar(outputs[o]) = w[o]: H = d^2 (w^T F)/dz^2
+  /// into H (NZ x NZ, column-major).
+  template <int NF>
+  void hessian(const Eigen::Matrix<AdjointScalar, NF, 1>& outputs, const double* w, double* H) {
+    const int nn = static_cast<int>(tape_.nodes.size());
+    abar_.assign(nn, 0.0);
+    if (static_cast<int>(adot_.size()) < nn) adot_.resize(nn);
+    for (int i = 0; i < nn; ++i) adot_[i].setZero();
+    for (int o = 0; o < NF; ++o)
+      if (outputs(o).index() >= 0) abar_[outputs(o).index()] += w[o];
+    for (int i = nn - 1; i >= NZ; --i) {
+      const double ab = abar_[i];
+      const Vec& ad = adot_[i];
+      const AdjointNode& e = tape_.nodes[i];
+      if (ab == 0.0 && ad.isZero(0.0)) continue;  // does not reach the weighted outputs
+      if (e.b >= 0) {
+        abar_[e.a] += e.da * ab;
+        abar_[e.b] += e.db * ab;
+        adot_[e.a] += e.da * ad + ab * (e.daa * t_[e.a] + e.dab * t_[e.b]);
+        adot_[e.b] += e.db * ad + ab * (e.dab * t_[e.a] + e.dbb * t_[e.b]);
+      } else {
+        abar_[e.a] += e.da * ab;
+        adot_[e.a] += e.da * ad + (ab * e.daa) * t_[e.a];
+      }
+    }
+    Eigen::Map<Eigen::Matrix<double, NZ, NZ>> Hm(H);
+    for (int i = 0; i < NZ; ++i) Hm.col(i) = adot_[i];
+  }
+
+  int tape_size() const { return static_cast<int>(tape_.nodes.size()); }
+
+ private:
+  AdjointTape tape_;
+  std::vector<Vec, Eigen::aligned_allocator<Vec>> t_, adot_;
+  std::vector<double> abar_;
+};
+
+}  // namespace magmas::ocp
+
+namespace Eigen {
+template <>
+struct NumTraits<magmas::ocp::AdjointScalar> : NumTraits<double> {
+  using Real = magmas::ocp::AdjointScalar;
+  using NonInteger = magmas::ocp::AdjointScalar;
+  using Nested = magmas::ocp::AdjointScalar;
+  using Literal = double;
+  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1, ReadCost = 1, AddCost = 3, MulCost = 3 };
+};
+}  // namespace Eigen
