@@ -142,6 +142,22 @@ TEST_P(ModelBattery, CoriolisIsChristoffelOfMassMatrix) {
   }
 }
 
+TEST_P(ModelBattery, ForwardDynamicsCoriolisVectorEqualsMatrixTimesQdot) {
+  // forward_dynamics uses the O(n^2) C qdot; compute_coriolis builds C first.
+  std::mt19937 rng(15);
+  MagmasData<double> d1(model), d2(model);
+  const VectorXd u = VectorXd::Zero(model.nu());
+  const VectorXd th = theta_ar_for(model, 0.7);
+  for (int trial = 0; trial < 5; ++trial) {
+    const auto s = test::random_state(rng, model.n(), model.m());
+    compute_coriolis(model, d1, s.q, s.qd);
+    const VectorXd Cqd = d1.coriolis_matrix * s.qd;
+    forward_dynamics(model, d2, s.q, s.qd, u, th);
+    EXPECT_LT((d2.coriolis - Cqd).norm(), 1e-12 * (1.0 + Cqd.norm())) << d2.coriolis.transpose() << "\n"
+                                                                       << Cqd.transpose();
+  }
+}
+
 TEST_P(ModelBattery, MdotMinusTwoCSkewAlongTrajectory) {
   // A short RK4 trajectory under gravity and a constant input; at each sample
   // Mdot (central difference along the motion) - 2C must be skew.

@@ -80,34 +80,39 @@ inline void check_load_point(const MagmasModel& model, double x, const char* fun
 }
 
 /// Solves A x = b for symmetric positive definite A (dim N <= a few tens) by
-/// Cholesky A = L L^T written into the lower triangle of L (A untouched).
-/// Returns false if a pivot is not positive (or not finite).
-template <typename MatA, typename MatL, typename VecB, typename VecX>
-bool cholesky_solve_in_place(const MatA& A, MatL& L, const VecB& b, VecX& x) {
+/// Cholesky A = U^T U, U upper triangular, written into the upper triangle of
+/// `U` (A untouched; column-major, so every inner product runs over a
+/// contiguous column). Returns false if a pivot is not positive (or not finite).
+template <typename MatA, typename MatU, typename VecB, typename VecX>
+bool cholesky_solve_in_place(const MatA& A, MatU& U, const VecB& b, VecX& x) {
   using std::sqrt;
-  using Scalar = typename MatL::Scalar;
-  const Eigen::Index N = A.rows();
+  using Scalar = typename MatU::Scalar;
+  const Eigen::Index N = A.rows(), ldu = U.outerStride();
+  Scalar* u = U.data();
   for (Eigen::Index j = 0; j < N; ++j) {
-    Scalar d = A(j, j);
-    for (Eigen::Index p = 0; p < j; ++p) d = d - L(j, p) * L(j, p);
-    if (!(value_of(d) > 0.0)) return false;
-    const Scalar ljj = sqrt(d);
-    L(j, j) = ljj;
-    for (Eigen::Index i = j + 1; i < N; ++i) {
+    Scalar* uj = u + j * ldu;  // column j of U
+    for (Eigen::Index i = 0; i < j; ++i) {  // U(i, j) = (A(i, j) - U(:i, i) . U(:i, j)) / U(i, i)
+      const Scalar* ui = u + i * ldu;
       Scalar s = A(i, j);
-      for (Eigen::Index p = 0; p < j; ++p) s = s - L(i, p) * L(j, p);
-      L(i, j) = s / ljj;
+      for (Eigen::Index p = 0; p < i; ++p) s = s - ui[p] * uj[p];
+      uj[i] = s / ui[i];
     }
+    Scalar d = A(j, j);
+    for (Eigen::Index p = 0; p < j; ++p) d = d - uj[p] * uj[p];
+    if (!(value_of(d) > 0.0)) return false;
+    uj[j] = sqrt(d);
   }
-  for (Eigen::Index i = 0; i < N; ++i) {  // L y = b
+  for (Eigen::Index i = 0; i < N; ++i) {  // U^T y = b
+    const Scalar* ui = u + i * ldu;
     Scalar s = b(i);
-    for (Eigen::Index p = 0; p < i; ++p) s = s - L(i, p) * x(p);
-    x(i) = s / L(i, i);
+    for (Eigen::Index p = 0; p < i; ++p) s = s - ui[p] * x(p);
+    x(i) = s / ui[i];
   }
-  for (Eigen::Index i = N - 1; i >= 0; --i) {  // L^T x = y
-    Scalar s = x(i);
-    for (Eigen::Index p = i + 1; p < N; ++p) s = s - L(p, i) * x(p);
-    x(i) = s / L(i, i);
+  for (Eigen::Index i = N - 1; i >= 0; --i) {  // U x = y, by columns
+    const Scalar* ui = u + i * ldu;
+    x(i) = x(i) / ui[i];
+    const Scalar xi = x(i);
+    for (Eigen::Index p = 0; p < i; ++p) x(p) = x(p) - ui[p] * xi;
   }
   return true;
 }
@@ -286,6 +291,52 @@ void coriolis_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data
   }
 }
 
+/// The vector C(q, qdot) qdot alone into data.coriolis, in O(n^2 + n m + m^2)
+/// instead of the O(n^3) of building C first (same value as
+/// coriolis_from_kinematics, tested); requires forward_kinematics(q, qdot).
+/// Sums of C(j, kk) thetadot_kk over kk are regrouped by link i:
+/// sum_kk thetadot_kk (vc_i - vj_kk) = omega_i vc_i - V_i, V_i = sum_{kk<=i} thetadot_kk vj_kk.
+template <typename Scalar>
+void coriolis_vector_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data) {
+  const int n = model.n(), m = model.m();
+  const MassMoments& mo = model.moments();
+  const Scalar M0(mo.mass), F1(mo.first);
+  const auto& pj = data.joint_position;
+  const auto& pc = data.com_position;
+  const auto& vj = data.joint_velocity;
+  const auto& vc = data.com_velocity;
+  const Scalar w = data.omega(n - 1);
+  // U = sum_kk thetadot_kk u_load(:, kk) (load frame); ad_dd = a^T deltadot; pdd = (P delta)^T deltadot.
+  Scalar Ux(0.0), Uy(0.0);
+  for (int kk = 0; kk < n; ++kk) {
+    Ux = Ux + data.thetadot(kk) * data.u_load(0, kk);
+    Uy = Uy + data.thetadot(kk) * data.u_load(1, kk);
+  }
+  // rel_i = omega_i vc_i - V_i (world), accumulated over the links.
+  Scalar Vx(0.0), Vy(0.0);
+  for (int i = 0; i < n; ++i) {
+    Vx = Vx + data.thetadot(i) * vj(0, i);
+    Vy = Vy + data.thetadot(i) * vj(1, i);
+    data.com_velocity_rel(0, i) = data.omega(i) * vc(0, i) - Vx;
+    data.com_velocity_rel(1, i) = data.omega(i) * vc(1, i) - Vy;
+  }
+  for (int j = 0; j < n; ++j) {
+    const Scalar djx = data.d_load(0, j), djy = data.d_load(1, j);
+    Scalar s(0.0);
+    for (int i = j; i < n; ++i) {
+      const Scalar ex = pc(0, i) - pj(0, j), ey = pc(1, i) - pj(1, j);
+      s = s + Scalar(model.link_mass()(i)) * (ex * data.com_velocity_rel(0, i) + ey * data.com_velocity_rel(1, i));
+    }
+    // Load terms of C(j, kk) summed with thetadot_kk (sum_kk thetadot_kk = w).
+    s = s + M0 * (djx * Ux + djy * Uy) + w * (w * (F1 * djy - data.a_delta * djx) + djy * data.a_deltadot + data.dPdd) +
+        F1 * Ux + data.a_delta * Uy;
+    // Modal columns: sum_i C(j, n+i) deltadot_i = w (djy a^T deltadot + (P delta)^T deltadot).
+    s = s + w * (djy * data.a_deltadot + data.dPdd);
+    data.coriolis(j) = s;
+  }
+  for (int i = 0; i < m; ++i) data.coriolis(n + i) = data.a(i) * Ux - w * w * data.Pdelta(i);
+}
+
 /// g(q) = dU_g/dq into data.gravity (dim n+m, N m / N per modal unit);
 /// requires forward_kinematics(q).
 template <typename Scalar>
@@ -330,9 +381,7 @@ void input_matrix_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& 
   using std::cos;
   using std::sin;
   const int n = model.n(), m = model.m(), k = model.k();
-  auto& B = data.input_matrix;
-  for (int c = 0; c < n; ++c)
-    for (int r = 0; r < n + m; ++r) B(r, c) = Scalar(r == c ? 1.0 : 0.0);
+  auto& B = data.input_matrix;  // joint-torque columns: [I; 0], set once by MagmasData
   for (int j = 0; j < k; ++j) {
     // Thrust direction in the load frame: [-sin; cos](theta_ar - theta_bar_l).
     const Scalar ca = cos(theta_ar(j)), sa = sin(theta_ar(j));
@@ -393,7 +442,8 @@ void add_load_point_force(const MagmasModel& model, MagmasData<Scalar>& data, co
 }
 
 /// Forward dynamics: qddot = M^-1 (B u + tau_ext - C qdot - g - K q - D qdot)
-/// into data.qddot (dim n+m). Also leaves M, C, C qdot, g, B in data.
+/// into data.qddot (dim n+m). Also leaves M, C qdot, g, B in data (not the
+/// matrix C: compute_coriolis builds it).
 /// q, qdot: dim n+m; u = [tau (N m, n); lambda (N, k)]; theta_ar: dim k, rad;
 /// tau_ext: generalised external force, dim n+m (see add_load_point_force).
 /// Throws NumericalError if M is not positive definite (impossible for a
@@ -407,13 +457,14 @@ void forward_dynamics(const MagmasModel& model, MagmasData<Scalar>& data, const 
   detail::check_argument(theta_ar, model.k(), "forward_dynamics", "theta_ar");
   detail::check_argument(tau_ext, model.nq(), "forward_dynamics", "tau_ext");
   kin::mass_matrix_from_kinematics(model, data);
-  kin::coriolis_from_kinematics(model, data);
+  kin::coriolis_vector_from_kinematics(model, data);
   kin::gravity_from_kinematics(model, data);
   kin::input_matrix_from_kinematics(model, data, theta_ar);
   const int n = model.n(), m = model.m(), nq = model.nq(), nu = model.nu();
   for (int r = 0; r < nq; ++r) {
     Scalar s = tau_ext(r) - data.coriolis(r) - data.gravity(r);
-    for (int c = 0; c < nu; ++c) s = s + data.input_matrix(r, c) * u(c);
+    if (r < n) s = s + u(r);  // B = [[I; 0], thrust columns]
+    for (int c = n; c < nu; ++c) s = s + data.input_matrix(r, c) * u(c);
     data.rhs(r) = s;
   }
   for (int i = 0; i < m; ++i)

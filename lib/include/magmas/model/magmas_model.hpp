@@ -127,6 +127,7 @@ struct MagmasData {
     d_load.resize(2, n);
     joint_velocity.resize(2, n + 1);
     com_velocity.resize(2, n);
+    com_velocity_rel.resize(2, n);
     omega.resize(n);
     u_load.resize(2, n);
     deltadot.resize(m);
@@ -160,6 +161,7 @@ struct MagmasData {
     coriolis.setZero();
     gravity.setZero();
     input_matrix.setZero();
+    for (int i = 0; i < n; ++i) input_matrix(i, i) = Scalar(1.0);  // joint torques: [I; 0] (constant)
     qddot.setZero();
     rhs.setZero();
     delta.setZero();
@@ -183,6 +185,7 @@ struct MagmasData {
   // --- forward_kinematics(model, data, q, qdot) additionally ---
   Matrix2X joint_velocity;  ///< column i = d/dt p_{i+1}, world, m/s
   Matrix2X com_velocity;    ///< column i = d/dt p_{c,i+1}, world, m/s
+  Matrix2X com_velocity_rel;  ///< work of coriolis_vector_from_kinematics
   VectorX omega;            ///< absolute link angular rates, rad/s, dim n (omega(n-1) = load rate)
   Matrix2X u_load;          ///< column j = R^T (v_e - v_j) (load frame), m/s
   Scalar a_deltadot{};      ///< a^T deltadot
@@ -200,7 +203,7 @@ struct MagmasData {
   VectorX qddot;            ///< forward_dynamics result, dim n+m
   VectorX rhs;              ///< forward_dynamics right-hand side (work)
   VectorX zero_force;       ///< zeros, dim n+m: tau_ext of forward_dynamics without external force
-  MatrixX mass_factor;      ///< lower Cholesky factor L of M = L L^T (forward_dynamics; upper part unused)
+  MatrixX mass_factor;      ///< upper Cholesky factor U of M = U^T U (forward_dynamics; lower part unused)
 
   // --- constants as Scalar and work ---
   VectorX a, b;              ///< a = int phi dmu, b = int x phi dmu, dim m
