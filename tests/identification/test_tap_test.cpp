@@ -96,8 +96,8 @@ TEST(TapTest, SimulatorMatchesModalSuperposition) {
     max_amp_c = std::max(max_amp_c, std::abs(c));
   }
   EXPECT_GT(max_amp, 1e-3);  // a real tap: millimetres at the tip
-  EXPECT_LT(max_err, 1e-3 * max_amp);
-  EXPECT_LT(max_err_c, 1e-3 * max_amp_c);
+  EXPECT_LT(max_err, 2e-4 * max_amp);  // measured 4e-5
+  EXPECT_LT(max_err_c, 2e-4 * max_amp_c);  // measured 1e-5
 }
 
 TEST(TapTest, RoundTripTwoTipMassesWithinOnePercent) {
