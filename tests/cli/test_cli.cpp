@@ -11,27 +11,14 @@
 #include <string>
 
 #include "magmas/model/dynamics.hpp"
+#include "support/cli_run.hpp"
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out;  ///< stdout and stderr
-};
+using magmas::test::CliRun;
+using magmas::test::paper_yaml;
 
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(MAGMAS_CLI) + " " + args + " 2>&1";
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p)) r.out += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string paper_yaml() { return std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml"; }
+CliRun run(const std::string& args) { return magmas::test::run_cli(args); }
 
 TEST(Cli, EveryVerbHasHelp) {
   for (const char* verb : {"modes", "dynamics", "simulate", "controllability", "paper"}) {

@@ -13,28 +13,15 @@
 #include <unistd.h>
 
 #include "design_test_support.hpp"
+#include "support/cli_run.hpp"
 #include "magmas/design/attachment_design.hpp"
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out;  ///< stdout (and stderr when merged)
-};
+using magmas::test::CliRun;
+using magmas::test::paper_yaml;
 
-CliRun run(const std::string& args, bool merge_stderr = true) {
-  const std::string cmd = std::string(MAGMAS_CLI) + " attach " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p)) r.out += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string paper_yaml() { return std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml"; }
+CliRun run(const std::string& args, bool merge_stderr = true) { return magmas::test::run_cli("attach " + args, merge_stderr); }
 
 magmas::design::AttachmentProblem cli_default_problem(int k) {
   magmas::design::AttachmentProblem p;  // the verb's defaults on paper.yaml
