@@ -6,6 +6,9 @@ add_library(magmas_studies STATIC ${MAGMAS_STUDY_SOURCES})
 target_include_directories(magmas_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(magmas_studies PUBLIC magmas::core magmas::config nlohmann_json::nlohmann_json
                       PRIVATE magmas_warnings)
+if(TARGET magmas_ocp)
+  target_link_libraries(magmas_studies PUBLIC magmas_ocp)  # lqr_vs_mpc: the linear MPC of ocp/
+endif()
 
 file(GLOB MAGMAS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(magmas ${MAGMAS_CLI_SOURCES})

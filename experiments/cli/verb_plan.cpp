@@ -9,11 +9,16 @@
 // torques, thrust forces, thrust magnitudes and attitudes, tip pose, tip
 // deflection), DIR/solution.json and DIR/plan.png (tip path, tip deflection,
 // inputs); print a summary (human, or the solution.json object with --json).
+// 5. with --compare: the comparison study (experiments/studies/plan_compare.hpp):
+// the same manoeuvre the paper's way (minimum-jerk rigid reference + (12) + (19))
+// against the plan tracked by the same controllers, into DIR/compare/ (summary.md,
+// compare.json, compare.png) and a `compare` object in solution.json.
 // A failed solve prints its diagnosis, keeps solution.json and exits with code 1.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -26,6 +31,7 @@
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 #include "studies/gnuplot.hpp"
+#include "studies/plan_compare.hpp"
 
 namespace magmas::cli {
 
@@ -40,6 +46,7 @@ struct PlanOptions {
   std::string hessian;
   bool no_figure = false;
   bool json = false;
+  bool compare = false;
 };
 
 void write_trajectory_csv(const std::string& path, const MagmasModel& model, const ocp::CollocationResult& s) {
@@ -153,7 +160,16 @@ void run_plan(const PlanOptions& o) {
                        (task.solver.exact_hessian ? "exact" : "limited-memory") + " Hessian)");
   const ocp::PlanReport r = ocp::plan(model, task);
   const ocp::CollocationResult& s = r.solution;
-  const json j = solution_json(o, config_path, task, r);
+  json j = solution_json(o, config_path, task, r);
+  std::optional<studies::PlanCompareResult> cmp;
+  if (o.compare && s.success) {
+    studies::PlanCompareOptions co;
+    co.out_dir = o.out + "/compare";
+    co.figures = !o.no_figure;
+    co.progress = [](const std::string& line) { progress("plan", line); };
+    cmp = studies::run_plan_compare(cfg, task, co, &r);
+    j["compare"] = json::parse(studies::plan_compare_json(*cmp, co));
+  }
   write_file_atomic(o.out + "/solution.json", j.dump(2) + "\n");
   const std::string csv = o.out + "/trajectory.csv";
   write_trajectory_csv(csv, model, s);
@@ -180,6 +196,16 @@ void run_plan(const PlanOptions& o) {
       std::printf("open loop   final-state error %.3g (the arm holding the load is open-loop unstable)\n",
                   r.open_loop.final_state_error);
     }
+    if (cmp) {
+      std::printf("compare     residual vibration over %g s after T (RMS / peak w(L), mm), peak thrust (N), "
+                  "int tau^2 dt, int lambda^2 dt:\n", 2.0);
+      for (const studies::ApproachRun* a : {&cmp->paper, &cmp->reference_only, &cmp->optimal})
+        std::printf("  %-14s %.4g / %.4g mm, %.4g N, %.5g N^2 m^2 s, %.5g N^2 s (%s)\n", a->name.c_str(),
+                    1e3 * a->residual_rms_tip_deflection, 1e3 * a->residual_peak_tip_deflection, a->peak_thrust,
+                    a->torque_effort, a->thrust_effort, a->status.c_str());
+      std::printf("  wrote %s/compare/summary.md%s\n", o.out.c_str(), cmp->figure_note.empty() ? "" : "");
+      if (!cmp->figure_note.empty()) std::printf("  %s\n", cmp->figure_note.c_str());
+    }
     if (!r.diagnosis.empty()) std::printf("diagnosis   %s\n", r.diagnosis.c_str());
     std::printf("wrote %s/solution.json, %s%s%s\n", o.out.c_str(), csv.c_str(), figure.empty() ? "" : ", ",
                 figure.c_str());
@@ -201,6 +227,9 @@ void add_plan_verb(CLI::App& app) {
   cmd->add_option("--hessian", o->hessian, "exact or limited-memory (overrides the task)");
   cmd->add_flag("--no-figure", o->no_figure, "Do not draw plan.png (no gnuplot needed)");
   cmd->add_flag("--json", o->json, "Print solution.json to stdout instead of a summary");
+  cmd->add_flag("--compare", o->compare,
+                "Also run the comparison study (paper's min-jerk + (12) + (19) vs the plan tracked by them) "
+                "into DIR/compare/");
   cmd->callback([o]() { run_plan(*o); });
 }
 

@@ -11,12 +11,17 @@ initial:
   tip: [3.0, 0.2, 0.0]            # load tip x, y (m), load angle (rad); rigid IK gives the arm pose
 target:
   tip: [3.0, 0.7, 0.0]            # 0.5 m up, load horizontal again
+  tip_deflection: 0.0             # end at the equilibrium of the feedforward (15), which the
+                                  # paper's controllers hold after T (magmas plan --compare)
 weights:
   effort: 1.0                     # on (tau / tau_max)^2
   thrust_deviation: 1.0           # on |f - f_static|^2 / thrust_max^2
   vibration: 10.0                 # on the modal kinetic energy
   smoothness: 1.0e-3              # on control increments
 bounds:
+  joint_angle:                    # rad; joint 2 stays on the elbow-up branch (theta_2 < 0) of the
+    lower: [-3.1416, -3.1416, -3.1416]   # start: the plan never crosses the straight-elbow
+    upper: [3.1416, -0.5, 3.1416]        # singularity (det J_xi ~ sin theta_2), where (12) cannot track
   joint_velocity: 3.0             # rad/s, every joint
   torque: 200.0                   # N m, every joint
 solver:

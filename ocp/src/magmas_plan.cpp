@@ -277,6 +277,8 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
   pb.point_constraints.push_back({last, out.tip_y, task.target_tip(1), task.target_tip(1)});
   if (task.target_tip_angle)
     pb.point_constraints.push_back({last, out.tip_angle, *task.target_tip_angle, *task.target_tip_angle});
+  if (task.target_tip_deflection)
+    pb.point_constraints.push_back({last, out.tip_deflection, *task.target_tip_deflection, *task.target_tip_deflection});
   for (const TipWaypoint& wp : task.waypoints) {
     const int p = static_cast<int>(std::lround(wp.time / task.final_time * (P - 1)));
     pb.point_constraints.push_back({p, out.tip_x, wp.position(0), wp.position(0)});

@@ -70,10 +70,11 @@ PlanTask read_task(const config::Node& root, const SystemConfig& sys) {
     t.initial_tip = tip;
   }
   const config::Node tg = root["target"];
-  tg.reject_unknown({"tip"});
+  tg.reject_unknown({"tip", "tip_deflection"});
   const Eigen::VectorXd tip = fixed_list(tg["tip"], 2, 3, "[x, y] or [x, y, angle] (m, m, rad)");
   t.target_tip = tip.head<2>();
   if (tip.size() == 3) t.target_tip_angle = tip(2);
+  if (tg.has("tip_deflection")) t.target_tip_deflection = tg["tip_deflection"].in_range(-1.0, 1.0);
   if (auto wp = root.optional("waypoints")) {
     for (const config::Node& e : wp->elements()) {
       e.reject_unknown({"time", "tip"});

@@ -4,7 +4,7 @@ if(NOT TARGET magmas_ocp)
 endif()
 file(GLOB MAGMAS_OCP_COLLOCATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_collocation_*.cpp)
 if(MAGMAS_OCP_COLLOCATION_TESTS)
-  magmas_add_test(test_ocp_collocation SOURCES ${MAGMAS_OCP_COLLOCATION_TESTS} LIBS magmas::ocp)
+  magmas_add_test(test_ocp_collocation SOURCES ${MAGMAS_OCP_COLLOCATION_TESTS} LIBS magmas::ocp magmas_studies)  # plan_compare: studies/
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_collocation.cpp)
   magmas_add_benchmark(bench_collocation SOURCES bench_collocation.cpp LIBS magmas::ocp)

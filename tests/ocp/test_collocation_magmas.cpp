@@ -200,6 +200,12 @@ TEST(MagmasPlan, ShippedTaskSolvesRestToRest) {
   EXPECT_LT(s.states.col(last).tail(5).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT(s.outputs.col(last).segment(5, 5).cwiseAbs().maxCoeff(), 1e-7);
   EXPECT_LT(s.max_defect, 1e-7);
+  // target.tip_deflection: 0 (the equilibrium of (15)), and bounds.joint_angle keeps
+  // the elbow off the straight singularity.
+  ASSERT_TRUE(task.target_tip_deflection.has_value());
+  EXPECT_NEAR(s.outputs(out.tip_deflection, last), 0.0, 1e-8);
+  EXPECT_LE(s.states.row(1).maxCoeff(), task.joint_angle_upper(1) + 1e-7);
+  EXPECT_LT(task.joint_angle_upper(1), 0.0);
   EXPECT_GT(s.iterations, 0);
   EXPECT_GT(s.solve_time_s, 0.0);
   EXPECT_LE(r.peak_thrust, task.thrust_max(0) * (1 + 1e-6));

@@ -75,6 +75,10 @@ struct PlanTask {
   std::optional<Eigen::VectorXd> initial_joint_angles;    ///< overrides initial_tip if given (dim n)
   Eigen::Vector2d target_tip = Eigen::Vector2d::Zero();   ///< final tip position, m
   std::optional<double> target_tip_angle;                 ///< final tip angle, rad (free if absent)
+  /// Final tip deflection w(L), m (free if absent). 0: the final rest is the
+  /// equilibrium of the feedforward (15) (k = 1: the thrust normal to the load
+  /// that zeroes w(L) is unique), the one the paper's controllers hold after T.
+  std::optional<double> target_tip_deflection;
   std::vector<TipWaypoint> waypoints;
   PlanWeights weights;
   Eigen::VectorXd joint_angle_lower, joint_angle_upper;  ///< rad, dim n
@@ -92,7 +96,7 @@ struct PlanTask {
 ///   intervals: N                                         (default 50, 1..5000)
 ///   horizon: {final_time: T}  or  {free: true, min: a, max: b, guess: T, time_weight: w}
 ///   initial: {tip: [x, y, angle]}  or  {joint_angles: [..n..]}
-///   target: {tip: [x, y]}  or  {tip: [x, y, angle]}
+///   target: {tip: [x, y]}  or  {tip: [x, y, angle]}, optional tip_deflection: w (m)
 ///   waypoints: [{time: t, tip: [x, y]}, ...]             (optional, fixed horizon only)
 ///   weights: {effort, thrust_deviation, vibration, smoothness}   (optional, >= 0)
 ///   bounds: {joint_angle: {lower: .., upper: ..}, joint_velocity: .., torque: ..,
