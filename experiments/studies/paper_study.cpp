@@ -77,37 +77,6 @@ class Recorder final : public sim::Controller {
   double snapshot_period_, next_snapshot_ = 0.0, lo_ = 0.0, hi_ = 0.0;
 };
 
-double rms(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v) s += x * x;
-  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
-}
-
-double max_abs(const std::vector<double>& v) {
-  double m = 0.0;
-  for (double x : v) m = std::max(m, std::abs(x));
-  return m;
-}
-
-/// Initial state on the reference at t = 0 with the load at its feedforward equilibrium.
-sim::SimState initial_state(const MagmasModel& model, const control::PoseReference& ref0, int elbow) {
-  sim::SimState s = sim::SimState::zero(model);
-  const int n = model.n(), m = model.m(), k = model.k();
-  s.q.head(n) = control::inverse_kinematics_3link(model, ref0.pose, elbow);
-  MagmasData<double> data(model);
-  Eigen::MatrixXd J(3, n);
-  end_effector_jacobian(model, data, s.q, J);
-  s.qdot.head(n) = J.fullPivLu().solve(ref0.velocity);
-  s.theta_ar.setConstant(ref0.pose.z() + model.clamp_angle());
-  compute_gravity(model, data, s.q);
-  compute_input_matrix(model, data, s.q, s.theta_ar);
-  Eigen::VectorXd lambda(k), delta_e(m);
-  control::gravity_deflection_feedforward(model, data.gravity.tail(m), data.input_matrix.bottomRightCorner(m, k),
-                                          lambda, delta_e);
-  s.q.tail(m) = delta_e;
-  return s;
-}
-
 std::string fmt(double v, int prec = 4) {
   std::ostringstream os;
   os << std::setprecision(prec) << v;
@@ -236,6 +205,58 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
 
 }  // namespace
 
+double rms(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x * x;
+  return v.empty() ? 0.0 : std::sqrt(s / static_cast<double>(v.size()));
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+
+sim::SimState paper_initial_state(const MagmasModel& model, const control::PoseReference& ref0, int elbow) {
+  sim::SimState s = sim::SimState::zero(model);
+  const int n = model.n(), m = model.m(), k = model.k();
+  s.q.head(n) = control::inverse_kinematics_3link(model, ref0.pose, elbow);
+  MagmasData<double> data(model);
+  Eigen::MatrixXd J(3, n);
+  end_effector_jacobian(model, data, s.q, J);
+  s.qdot.head(n) = J.fullPivLu().solve(ref0.velocity);
+  s.theta_ar.setConstant(ref0.pose.z() + model.clamp_angle());
+  compute_gravity(model, data, s.q);
+  compute_input_matrix(model, data, s.q, s.theta_ar);
+  Eigen::VectorXd lambda(k), delta_e(m);
+  control::gravity_deflection_feedforward(model, data.gravity.tail(m), data.input_matrix.bottomRightCorner(m, k),
+                                          lambda, delta_e);
+  s.q.tail(m) = delta_e;
+  return s;
+}
+
+std::vector<std::optional<double>> settling_times(const std::vector<double>& t, const std::vector<double>& w_pulse,
+                                                  const std::vector<double>& w_base,
+                                                  const std::vector<double>& pulse_times, double duration, double band,
+                                                  bool run_ok, std::vector<double>* peaks) {
+  std::vector<std::optional<double>> out;
+  const std::size_t N = std::min({t.size(), w_pulse.size(), w_base.size()});
+  for (std::size_t p = 0; p < pulse_times.size(); ++p) {
+    const double start = pulse_times[p];
+    const double end = p + 1 < pulse_times.size() ? pulse_times[p + 1] : duration;
+    double peak = 0.0;
+    for (std::size_t i = 0; i < N; ++i)
+      if (t[i] >= start && t[i] < end) peak = std::max(peak, std::abs(w_pulse[i] - w_base[i]));
+    double last = start;
+    for (std::size_t i = 0; i < N; ++i)
+      if (t[i] >= start && t[i] < end && std::abs(w_pulse[i] - w_base[i]) > band * peak) last = t[i];
+    if (peaks) peaks->push_back(peak);
+    const bool settled = peak > 0.0 && last < end - 1.0 && run_ok;
+    out.push_back(settled ? std::optional<double>(last - start) : std::nullopt);
+  }
+  return out;
+}
+
 const RunMetrics& PaperStudyResult::get(int scenario, PaperController c) const {
   for (const auto& m : runs)
     if (m.scenario == scenario && m.controller == c) return m;
@@ -250,7 +271,7 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
   const bool write = !o.out_dir.empty();
   if (write) make_directories(o.out_dir);
   const control::EightShapedTrajectory reference(config.control.nominal_pose);
-  const sim::SimState x0 = initial_state(model, reference(0.0), config.control.elbow);
+  const sim::SimState x0 = paper_initial_state(model, reference(0.0), config.control.elbow);
 
   PaperStudyResult result;
   std::vector<std::vector<Trace>> traces(2, std::vector<Trace>(3));
@@ -301,21 +322,8 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
   for (int c = 0; c < 3; ++c) {
     const Trace &base = traces[0][c], &pert = traces[1][c];
     RunMetrics& m = result.runs[3 + c];
-    const std::size_t N = std::min(base.t.size(), pert.t.size());
-    for (std::size_t p = 0; p < o.pulse_times.size(); ++p) {
-      const double start = o.pulse_times[p];
-      const double end = p + 1 < o.pulse_times.size() ? o.pulse_times[p + 1] : o.duration;
-      double peak = 0.0;
-      for (std::size_t i = 0; i < N; ++i)
-        if (pert.t[i] >= start && pert.t[i] < end) peak = std::max(peak, std::abs(pert.w_tip[i] - base.w_tip[i]));
-      double last = start;
-      for (std::size_t i = 0; i < N; ++i)
-        if (pert.t[i] >= start && pert.t[i] < end && std::abs(pert.w_tip[i] - base.w_tip[i]) > o.settling_band * peak)
-          last = pert.t[i];
-      m.pulse_peak_response.push_back(peak);
-      const bool settled = peak > 0.0 && last < end - 1.0 && m.status == "success";
-      m.settling_time.push_back(settled ? std::optional<double>(last - start) : std::nullopt);
-    }
+    m.settling_time = settling_times(pert.t, pert.w_tip, base.w_tip, o.pulse_times, o.duration, o.settling_band,
+                                     m.status == "success", &m.pulse_peak_response);
   }
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (write) {

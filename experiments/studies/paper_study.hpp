@@ -29,6 +29,7 @@
 
 #include "magmas/control/magmas_controllers.hpp"
 #include "magmas/core/system_config.hpp"
+#include "magmas/sim/simulator.hpp"
 
 namespace magmas::studies {
 
@@ -77,6 +78,23 @@ struct PaperStudyResult {
 /// Runs the study. Throws InputError on a config the controllers cannot use
 /// (n != 3, m = 0, k = 0, unreachable nominal pose) or an unwritable out_dir.
 PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOptions& options);
+
+/// Initial state on the reference at t = 0 (step 3 above): the arm on ref0 by
+/// inverse kinematics (`elbow` branch), theta' = J^-1 xi_d', the load at the
+/// feedforward equilibrium delta_e (15), at rest in its modes, robots aligned.
+sim::SimState paper_initial_state(const MagmasModel& model, const control::PoseReference& ref0, int elbow);
+
+/// Settling times after each pulse as defined above, from the tip deflection of
+/// the run with pulses (w_pulse) and of its twin without (w_base) on the same
+/// times t; nullopt: not settled (or !run_ok). `peaks` (optional) receives
+/// max |dw| per pulse.
+std::vector<std::optional<double>> settling_times(const std::vector<double>& t, const std::vector<double>& w_pulse,
+                                                  const std::vector<double>& w_base,
+                                                  const std::vector<double>& pulse_times, double duration, double band,
+                                                  bool run_ok, std::vector<double>* peaks = nullptr);
+
+double rms(const std::vector<double>& v);      ///< root mean square (0 for empty)
+double max_abs(const std::vector<double>& v);  ///< max |v_i| (0 for empty)
 
 /// metrics.json content for a result.
 std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& options, const PaperStudyResult& r);

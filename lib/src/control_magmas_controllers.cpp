@@ -59,7 +59,7 @@ void gravity_deflection_feedforward(const MagmasModel& model, const Eigen::Ref<c
   }
 }
 
-LqrResult vibration_lqr(const MagmasModel& model, const ControlGains& gains) {
+VibrationLqrProblem vibration_lqr_problem(const MagmasModel& model, const ControlGains& gains) {
   std::vector<ThrustAttachment> robots;
   for (int j = 0; j < model.k(); ++j) robots.push_back({model.robot_position()(j), 0.0});
   Eigen::VectorXd zeta(model.m());
@@ -70,7 +70,12 @@ LqrResult vibration_lqr(const MagmasModel& model, const ControlGains& gains) {
   Q.topLeftCorner(m, m) = gains.lqr_q_velocity * Eigen::MatrixXd::Identity(m, m);
   Q.bottomRightCorner(m, m) = gains.lqr_q_deflection * 0.5 * (lin.Kbar + lin.Kbar.transpose());
   const Eigen::MatrixXd R = gains.lqr_r_thrust * Eigen::MatrixXd::Identity(model.k(), model.k());
-  return lqr(lin.F, lin.G, Q, R);
+  return {lin.F, lin.G, Q, R};
+}
+
+LqrResult vibration_lqr(const MagmasModel& model, const ControlGains& gains) {
+  const VibrationLqrProblem p = vibration_lqr_problem(model, gains);
+  return lqr(p.F, p.G, p.Q, p.R);
 }
 
 PaperMagmasController::PaperMagmasController(const MagmasModel& model, const ControlGains& gains,
@@ -114,6 +119,13 @@ PaperMagmasController::PaperMagmasController(const MagmasModel& model, const Con
   diag_.delta_e.resize(m);
 }
 
+void PaperMagmasController::set_vibration_law(VibrationLaw law) {
+  if (which_ != PaperController::kProposed && law)
+    throw InputError(std::string("paper controllers: a vibration law replaces (19) of controller 1; controller ") +
+                     to_string(which_) + " has no vibration feedback");
+  vibration_law_ = std::move(law);
+}
+
 void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Command& u) {
   const int n = model_.n(), m = model_.m(), k = model_.k();
   const PoseReference ref = reference_(t);
@@ -153,8 +165,18 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
   gravity_deflection_feedforward(model_, data_.gravity.tail(m), B_delta_, diag_.lambda_ff, diag_.delta_e);
   x_tilde_.head(m) = s.qdot.tail(m);
   x_tilde_.tail(m) = s.q.tail(m) - diag_.delta_e;
-  lambda_.noalias() = -K_lqr_ * x_tilde_;
-  lambda_ += diag_.lambda_ff;
+  if (vibration_law_) {
+    vibration_law_(t, x_tilde_, diag_.lambda_ff, lambda_min_, lambda_max_, lambda_);
+    if (lambda_.size() != k || !lambda_.allFinite()) {
+      std::ostringstream os;
+      os << "vibration law at t = " << t << " s returned " << lambda_.size() << " thrusts (expected " << k
+         << ", all finite)";
+      throw NumericalError(os.str());
+    }
+  } else {
+    lambda_.noalias() = -K_lqr_ * x_tilde_;
+    lambda_ += diag_.lambda_ff;
+  }
   for (int j = 0; j < k; ++j) {
     lambda_applied_(j) = std::clamp(lambda_(j), lambda_min_(j), lambda_max_(j));
     u.thrust(j) = lambda_(j);

@@ -11,7 +11,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_collocation.cpp)
 endif()
 file(GLOB MAGMAS_OCP_MPC_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_mpc_*.cpp)
 if(MAGMAS_OCP_MPC_TESTS)
-  magmas_add_test(test_ocp_mpc SOURCES ${MAGMAS_OCP_MPC_TESTS} LIBS magmas::ocp)
+  magmas_add_test(test_ocp_mpc SOURCES ${MAGMAS_OCP_MPC_TESTS} LIBS magmas::ocp magmas_studies)  # closed loop: studies/
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_mpc.cpp)
   magmas_add_benchmark(bench_mpc SOURCES bench_mpc.cpp LIBS magmas::ocp)

@@ -65,6 +65,14 @@ void gravity_deflection_feedforward(const MagmasModel& model, const Eigen::Ref<c
                                     const Eigen::Ref<const Eigen::MatrixXd>& B_delta,
                                     Eigen::Ref<Eigen::VectorXd> lambda_ff, Eigen::Ref<Eigen::VectorXd> delta_e);
 
+/// The continuous LQR problem of (19): (16) at theta_ar^L = 0 with the load's
+/// modal damping, x = [delta' ; delta - delta_e] (dim 2m), u = lambda - lambda_ff
+/// (dim k), weights Q = diag(q_v I, q_d Kbar) (2m x 2m), R = r I (k x k).
+struct VibrationLqrProblem {
+  Eigen::MatrixXd F, G, Q, R;
+};
+VibrationLqrProblem vibration_lqr_problem(const MagmasModel& model, const ControlGains& gains);
+
 /// LQR of the linearised deflection dynamics (16) with the weights of `gains`.
 LqrResult vibration_lqr(const MagmasModel& model, const ControlGains& gains);
 
@@ -76,6 +84,17 @@ struct ControllerDiagnostics {
   Eigen::VectorXd lambda_ff;                          ///< feedforward thrusts (15), N, dim k
   Eigen::VectorXd delta_e;                            ///< equilibrium deflection, dim m
 };
+
+/// Replaceable vibration-suppression law (the hook for MPC, ocp/linear_mpc.hpp).
+/// Arguments: t (s); x = [delta' ; delta - delta_e] (dim 2m, the state of (16)
+/// at the measured state); lambda_ff (15) (N, dim k); the thrust bounds
+/// lambda_min, lambda_max (N, dim k, config.aerial_robots); writes the thrusts
+/// lambda (N, dim k, arrives sized k). Without a law, (19):
+/// lambda = lambda_ff - K_lqr x. Whatever the law returns, the arm's thrust
+/// compensation uses it clamped to the bounds (as the simulator applies it).
+using VibrationLaw =
+    std::function<void(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& lambda_ff,
+                       const Eigen::VectorXd& lambda_min, const Eigen::VectorXd& lambda_max, Eigen::VectorXd& lambda)>;
 
 /// One of the paper's controllers as a sim::Controller, tracking the end-effector
 /// reference `reference(t)`.
@@ -91,12 +110,18 @@ class PaperMagmasController final : public sim::Controller {
   const ControllerDiagnostics& diagnostics() const { return diag_; }
   const Eigen::MatrixXd& lqr_gain() const { return K_lqr_; }  ///< k x 2m
   PaperController which() const { return which_; }
+  /// Replaces (19) by `law` (an empty function restores (19)). Only for
+  /// kProposed: throws InputError for the controllers without vibration feedback.
+  void set_vibration_law(VibrationLaw law);
+  const Eigen::VectorXd& thrust_min() const { return lambda_min_; }  ///< N, dim k
+  const Eigen::VectorXd& thrust_max() const { return lambda_max_; }  ///< N, dim k
 
  private:
   const MagmasModel& model_;
   ControlGains gains_;
   PaperController which_;
   Reference reference_;
+  VibrationLaw vibration_law_;  ///< empty: (19)
   MagmasData<double> data_;
   Eigen::MatrixXd K_lqr_;
   Eigen::VectorXd lambda_min_, lambda_max_;

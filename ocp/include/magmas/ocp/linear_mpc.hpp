@@ -25,7 +25,11 @@
 /// where an Ipopt solve of the same QP costs milliseconds (bench_mpc).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <memory>
 #include <string>
+#include <vector>
+
+#include "magmas/control/magmas_controllers.hpp"
 
 namespace magmas::ocp {
 
@@ -91,6 +95,75 @@ class LinearMpc {
   Eigen::MatrixXd H_, F_, Phi_, Gamma_, Qbar_;
   Eigen::VectorXd U_, lo_, hi_, g_;
   bool warm_ = false;
+};
+
+/// The same box QP solved by Ipopt (interior point, MUMPS), the reference
+/// solver of issue 7: bounds as variable bounds, no constraints, dense lower
+/// triangle of H as the constant Hessian (`hessian_constant`, `jac_c_constant`,
+/// `jac_d_constant`), `tol` = `tolerance`, output silenced. z0 is the starting
+/// point (Ipopt pushes it into the interior). Status kSolved only when Ipopt
+/// reports Solve_Succeeded; `iterations` = Ipopt's iteration count.
+BoxQpResult solve_box_qp_ipopt(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
+                               const Eigen::VectorXd& hi, const Eigen::VectorXd& z0, double tolerance = 1e-10);
+
+/// A vibration law of (16) sampled at its own rate: the move u = lambda - lambda_ff
+/// is computed at the ticks t_j = j / rate and held until the next (ZOH),
+/// lambda = clamp(lambda_ff(t) + u_held, lambda_min, lambda_max) in between for
+/// MPC (lambda_ff moves between ticks), unclamped for the LQR gain (the
+/// simulator saturates it: "LQR with saturation").
+///  - kMpc: LinearMpc on (16) discretised at the rate (ZOH), weights Q dt, R dt
+///    (the Riemann sum of the continuous cost of (19)), DARE terminal cost,
+///    move bounds [lambda_min - lambda_ff, lambda_max - lambda_ff] at the tick.
+///  - kLqr: u = -K x, K = the continuous LQR gain of (19) (at rate 1 kHz this
+///    is exactly the paper's controller 1, tested against the built-in path).
+///  - kDiscreteLqr: u = -K_d x, the discrete LQR of the MPC's problem (what
+///    MPC reproduces without active bounds), at the rate.
+/// delay_steps = 1 applies the move computed at tick j at tick j + 1 (one step
+/// of computation/measurement delay); the first tick then applies u = 0.
+/// Not implemented (said so in the README): rate limits on lambda (a box on the
+/// increments is not a box on U) and soft bounds on the tip deflection (need
+/// slack variables and general constraints, not a box QP).
+/// Solve time of every tick is kept (steady_clock, s) for the benchmark.
+struct SampledLawSettings {
+  enum class Kind { kMpc, kLqr, kDiscreteLqr };
+  Kind kind = Kind::kMpc;
+  double rate = 100.0;       ///< Hz, > 0
+  int horizon = 50;          ///< MPC horizon N, steps
+  int max_iterations = 200;  ///< active-set changes per MPC solve
+  int delay_steps = 0;       ///< 0 or 1
+};
+const char* to_string(SampledLawSettings::Kind kind);
+
+class SampledVibrationLaw {
+ public:
+  /// Throws InputError on a bad rate/horizon/delay (names the field and value),
+  /// NumericalError if the LQR/DARE fails.
+  SampledVibrationLaw(const MagmasModel& model, const control::ControlGains& gains, const SampledLawSettings& s);
+  /// The control::VibrationLaw signature. Ticks are detected from t (the first
+  /// call is a tick; then every 1/rate s, to 1e-9 s).
+  void operator()(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& lambda_ff,
+                  const Eigen::VectorXd& lambda_min, const Eigen::VectorXd& lambda_max, Eigen::VectorXd& lambda);
+  /// A control::VibrationLaw calling this object (which must outlive it).
+  control::VibrationLaw as_law();
+
+  const SampledLawSettings& settings() const { return settings_; }
+  const std::vector<double>& solve_seconds() const { return solve_seconds_; }  ///< per tick
+  long qp_iterations() const { return qp_iterations_; }  ///< summed over ticks (MPC)
+  int failures() const { return failures_; }              ///< MPC ticks that fell back to saturated LQR
+  const Eigen::MatrixXd& gain() const { return K_; }      ///< the LQR gain in use (kLqr, kDiscreteLqr)
+  const LinearMpc* mpc() const { return mpc_.get(); }
+
+ private:
+  SampledLawSettings settings_;
+  std::unique_ptr<LinearMpc> mpc_;
+  Eigen::MatrixXd K_;
+  Eigen::VectorXd u_held_, u_next_, lo_, hi_;
+  double next_tick_ = 0.0;
+  long tick_ = 0;
+  bool started_ = false;
+  std::vector<double> solve_seconds_;
+  long qp_iterations_ = 0;
+  int failures_ = 0;
 };
 
 }  // namespace magmas::ocp

@@ -1,0 +1,117 @@
+// `magmas bench lqr-vs-mpc`: LQR with saturation against linear MPC as the
+// vibration law of the paper's controller 1, on the full model (issue 7).
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "cli/common.hpp"
+#include "cli/verbs.hpp"
+#include "magmas/config/yaml_config.hpp"
+#include "studies/lqr_vs_mpc.hpp"
+
+namespace magmas::cli {
+
+namespace {
+
+struct BenchOptions {
+  std::string config;
+  std::string out = "results/lqr_vs_mpc";
+  double duration = 30.0;
+  double mpc_rate = 100.0;
+  int horizon = 50;
+  double bound_margin = 1.0;
+  std::string scenarios, controllers;
+  bool no_figures = false;
+  bool json = false;
+};
+
+std::vector<std::string> split_names(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::string settle(const std::vector<std::optional<double>>& s) {
+  if (s.empty()) return "-";
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    char b[32];
+    if (s[i]) std::snprintf(b, sizeof b, "%.2f", *s[i]);
+    else std::snprintf(b, sizeof b, "n.s.");
+    if (i) out += '/';
+    out += b;
+  }
+  return out;
+}
+
+void run_bench(const BenchOptions& o) {
+  const std::string path = o.config.empty() ? default_config_path() : o.config;
+  const SystemConfig config = config::load_system(path);
+  studies::LqrVsMpcOptions so;
+  so.out_dir = o.out;
+  so.duration = o.duration;
+  so.mpc_rate = o.mpc_rate;
+  so.horizon = o.horizon;
+  so.bound_margin = o.bound_margin;
+  so.scenarios = split_names(o.scenarios);
+  so.controllers = split_names(o.controllers);
+  so.figures = !o.no_figures;
+  so.progress = [](const std::string& m) { progress("bench lqr-vs-mpc", m); };
+  const auto r = studies::run_lqr_vs_mpc(config, so);
+  if (o.json) {
+    std::cout << studies::lqr_vs_mpc_json(config, so, r);
+    return;
+  }
+  std::printf("LQR vs MPC on %s, %g s per run, binding bounds [%.3f, %.3f] N, %zu runs in %.2f s\n\n", path.c_str(),
+              o.duration, r.thrust_lo, r.thrust_hi, r.runs.size(), r.wall_time);
+  std::printf("%-14s %-5s %9s %10s %13s %9s %9s %22s %9s\n", "scenario", "ctrl", "RMS w(mm)", "peak w(mm)",
+              "settle (s)", "viol.(s)", "effort(N)", "solve med/p99/max (us)", "missed");
+  for (const auto& m : r.runs) {
+    char solve[64];
+    std::snprintf(solve, sizeof solve, "%.1f/%.1f/%.1f", 1e6 * m.solve_median, 1e6 * m.solve_p99, 1e6 * m.solve_max);
+    std::printf("%-14s %-5s %9.3f %10.3f %13s %9.3f %9.3f %22s %9ld%s\n", m.scenario.c_str(), m.controller.c_str(),
+                1e3 * m.rms_tip_deflection, 1e3 * m.peak_tip_deflection, settle(m.settling_time).c_str(),
+                m.bound_violation_time, m.rms_effort, solve, m.missed_deadlines,
+                m.status == "success" ? "" : ("  [" + m.status + ": " + m.message + "]").c_str());
+  }
+  if (!o.out.empty())
+    std::printf("\nWrote %zu files to %s (summary.md explains every column).\n", r.files.size(), o.out.c_str());
+}
+
+}  // namespace
+
+void add_bench_verb(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks of the toolkit's controllers on the full model");
+  bench->require_subcommand(1);
+  auto o = std::make_shared<BenchOptions>();
+  std::string names;
+  for (const auto& [n, d] : studies::lqr_vs_mpc_scenarios()) {
+    if (!names.empty()) names += ", ";
+    names += n;
+  }
+  CLI::App* cmd = bench->add_subcommand(
+      "lqr-vs-mpc",
+      "LQR with saturation vs linear MPC as the vibration law of controller 1 (12)+(19): RMS/peak tip deflection, "
+      "settling, bound violations, effort, solve time per step, missed deadlines");
+  cmd->add_option("--config", o->config, "System file (default: experiments/configs/paper.yaml)");
+  cmd->add_option("--out", o->out, "Output directory: results.json, summary.md, figures (default: results/lqr_vs_mpc)");
+  cmd->add_option("--duration", o->duration, "Simulated time per run, s (default 30)")->check(CLI::Range(0.1, 3600.0));
+  cmd->add_option("--mpc-rate", o->mpc_rate, "Rate of MPC and discrete LQR, Hz (default 100)")
+      ->check(CLI::Range(1.0, 1000.0));
+  cmd->add_option("--horizon", o->horizon, "MPC horizon, steps (default 50)")->check(CLI::Range(1, 1000));
+  cmd->add_option("--bound-margin", o->bound_margin,
+                  "Half width of the binding thrust bounds around lambda_ff(0), N (default 1)")
+      ->check(CLI::Range(1e-3, 1e3));
+  cmd->add_option("--scenarios", o->scenarios, "Comma-separated subset of: " + names + " (default all)");
+  cmd->add_option("--controllers", o->controllers, "Comma-separated subset of: lqr, dlqr, mpc (default all)");
+  cmd->add_flag("--no-figures", o->no_figures, "Do not draw the PNG figures (no gnuplot needed)");
+  cmd->add_flag("--json", o->json, "Print results.json to stdout instead of a table");
+  cmd->callback([o]() { run_bench(*o); });
+}
+
+}  // namespace magmas::cli

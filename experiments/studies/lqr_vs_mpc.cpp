@@ -1,0 +1,455 @@
+#include "studies/lqr_vs_mpc.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+
+#include "magmas/control/magmas_controllers.hpp"
+#include "magmas/core/atomic_file.hpp"
+#include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
+#include "magmas/model/dynamics.hpp"
+#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/sim/simulator.hpp"
+#include "studies/gnuplot.hpp"
+#include "studies/paper_study.hpp"
+
+namespace magmas::studies {
+
+namespace {
+
+struct Scenario {
+  std::string name, description;
+  bool pulses = true, bounded = true, noise = false, delay = false;
+  double ei_scale = 1.0, rhoa_scale = 1.0;
+  int extra_modes = 0;
+};
+
+const std::vector<Scenario>& all_scenarios() {
+  static const std::vector<Scenario> s = {
+      {"tracking", "paper scenario 1: eight-shaped tracking, nominal thrust bounds", false, false},
+      {"pulse", "paper scenario 2: tracking + tip pulses, nominal thrust bounds", true, false},
+      {"pulse-bounded", "scenario 2 with thrust bounds that bind", true, true},
+      {"ei+20", "pulse-bounded, plant EI +20 %", true, true, false, false, 1.2, 1.0},
+      {"ei-20", "pulse-bounded, plant EI -20 %", true, true, false, false, 0.8, 1.0},
+      {"rhoa+10", "pulse-bounded, plant rhoA +10 %", true, true, false, false, 1.0, 1.1},
+      {"rhoa-10", "pulse-bounded, plant rhoA -10 %", true, true, false, false, 1.0, 0.9},
+      {"mode3", "pulse-bounded, plant with an unmodelled 3rd mode", true, true, false, false, 1.0, 1.0, 1},
+      {"noise", "pulse-bounded, noise on the measured deflections", true, true, true, false},
+      {"delay", "pulse-bounded, one step of delay of the vibration law", true, true, false, true},
+  };
+  return s;
+}
+
+const std::vector<std::string>& all_controllers() {
+  static const std::vector<std::string> c = {"lqr", "dlqr", "mpc"};
+  return c;
+}
+
+std::string describe_controller(const std::string& c, const LqrVsMpcOptions& o) {
+  if (c == "lqr") return "LQR (19) at " + format_number(o.control_rate, 4) + " Hz, saturated";
+  if (c == "dlqr") return "discrete LQR at " + format_number(o.mpc_rate, 4) + " Hz, saturated";
+  return "linear MPC at " + format_number(o.mpc_rate, 4) + " Hz, N = " + std::to_string(o.horizon);
+}
+
+struct Trace {
+  std::vector<double> t, w_tip, thrust, effort;
+};
+
+/// The plant's state as the controller measures it: its first m modes (model
+/// mismatch), plus noise on delta and delta' (fixed seed).
+class Harness final : public sim::Controller {
+ public:
+  Harness(const MagmasModel& plant, const MagmasModel& ctrl_model, control::PaperMagmasController& inner,
+          const control::ControlGains& gains, const Scenario& sc, const LqrVsMpcOptions& o, Trace& trace)
+      : plant_(plant), inner_(inner), trace_(trace), noise_(sc.noise), o_(o), rng_(o.seed),
+        meas_(sim::SimState::zero(ctrl_model)),
+        problem_(control::vibration_lqr_problem(ctrl_model, gains)) {
+    x_.resize(problem_.Q.rows());
+    du_.resize(problem_.R.rows());
+    const std::size_t n = static_cast<std::size_t>(o.duration * o.control_rate) + 8;
+    for (auto* v : {&trace.t, &trace.w_tip, &trace.thrust, &trace.effort}) v->reserve(n);
+  }
+  void compute(double t, const sim::SimState& s, sim::Command& u) override {
+    const int n = plant_.n(), mc = static_cast<int>(meas_.q.size()) - n;
+    meas_.t = t;
+    meas_.q.head(n) = s.q.head(n);
+    meas_.qdot.head(n) = s.qdot.head(n);
+    meas_.q.tail(mc) = s.q.segment(n, mc);
+    meas_.qdot.tail(mc) = s.qdot.segment(n, mc);
+    meas_.theta_ar = s.theta_ar;
+    if (noise_)
+      for (int i = 0; i < mc; ++i) {
+        meas_.q(n + i) += o_.noise_deflection * normal_(rng_);
+        meas_.qdot(n + i) += o_.noise_rate * normal_(rng_);
+      }
+    inner_.compute(t, meas_, u);
+    const auto& lo = inner_.thrust_min();
+    const auto& hi = inner_.thrust_max();
+    double e2 = 0.0;
+    for (Eigen::Index j = 0; j < u.thrust.size(); ++j) {
+      const double applied = std::clamp(u.thrust(j), lo(j), hi(j));
+      du_(j) = applied - inner_.diagnostics().lambda_ff(j);
+      e2 += du_(j) * du_(j);
+    }
+    x_.head(mc) = s.qdot.segment(n, mc);
+    x_.tail(mc) = s.q.segment(n, mc) - inner_.diagnostics().delta_e;
+    cost_ += (x_.dot(problem_.Q * x_) + du_.dot(problem_.R * du_)) / o_.control_rate;
+    trace_.t.push_back(t);
+    trace_.w_tip.push_back(tip_deflection(plant_, s.q));
+    trace_.thrust.push_back(std::clamp(u.thrust(0), lo(0), hi(0)));
+    trace_.effort.push_back(std::sqrt(e2));
+  }
+  double cost() const { return cost_; }
+
+ private:
+  const MagmasModel& plant_;
+  control::PaperMagmasController& inner_;
+  Trace& trace_;
+  bool noise_;
+  const LqrVsMpcOptions& o_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> normal_;
+  sim::SimState meas_;
+  control::VibrationLqrProblem problem_;
+  Eigen::VectorXd x_, du_;
+  double cost_ = 0.0;
+};
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+  return v[std::min(i, v.size() - 1)];
+}
+
+SystemConfig with_bounds(SystemConfig c, double lo, double hi) {
+  for (auto& r : c.aerial_robots) r.thrust_min = lo, r.thrust_max = hi;
+  return c;
+}
+
+struct RunOut {
+  LqrVsMpcRun run;
+  Trace trace;
+};
+
+RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::string& controller, bool pulses,
+               const LqrVsMpcOptions& o, double lo, double hi) {
+  const auto w0 = std::chrono::steady_clock::now();
+  SystemConfig ctrl_cfg = sc.bounded ? with_bounds(nominal, lo, hi) : nominal;
+  SystemConfig plant_cfg = ctrl_cfg;
+  plant_cfg.load.EI *= sc.ei_scale;
+  plant_cfg.load.rhoA *= sc.rhoa_scale;
+  for (int e = 0; e < sc.extra_modes; ++e) {
+    plant_cfg.load.modes += 1;
+    plant_cfg.load.damping_ratio.push_back(plant_cfg.load.damping_ratio.empty() ? 0.0
+                                                                                : plant_cfg.load.damping_ratio.back());
+  }
+  const MagmasModel plant = MagmasModel::build(plant_cfg);
+  const MagmasModel ctrl_model = MagmasModel::build(ctrl_cfg);
+  const control::EightShapedTrajectory reference(nominal.control.nominal_pose);
+  control::PaperMagmasController ctrl(ctrl_model, nominal.control, control::PaperController::kProposed, reference);
+  ocp::SampledLawSettings ls;
+  ls.kind = controller == "lqr"    ? ocp::SampledLawSettings::Kind::kLqr
+            : controller == "dlqr" ? ocp::SampledLawSettings::Kind::kDiscreteLqr
+                                   : ocp::SampledLawSettings::Kind::kMpc;
+  ls.rate = controller == "lqr" ? o.control_rate : o.mpc_rate;
+  ls.horizon = o.horizon;
+  ls.delay_steps = sc.delay ? 1 : 0;
+  ocp::SampledVibrationLaw law(ctrl_model, nominal.control, ls);
+  ctrl.set_vibration_law(law.as_law());
+
+  RunOut out;
+  Harness harness(plant, ctrl_model, ctrl, nominal.control, sc, o, out.trace);
+  sim::SimulationOptions so;
+  so.duration = o.duration;
+  so.dt = o.dt;
+  so.control_rate = o.control_rate;
+  if (pulses)
+    for (double tp : o.pulse_times)
+      so.pulses.push_back({plant.load_length(), Eigen::Vector2d(o.pulse_force_x, o.pulse_force_y), tp, o.pulse_duration});
+  sim::Simulator simulator(plant, so);
+  const sim::SimState x0 = paper_initial_state(plant, reference(0.0), nominal.control.elbow);
+  const sim::SimulationResult sr = simulator.run(x0, harness);
+
+  LqrVsMpcRun& r = out.run;
+  r.scenario = sc.name;
+  r.controller = controller;
+  r.status = sim::to_string(sr.status);
+  r.message = sr.message;
+  r.rms_tip_deflection = rms(out.trace.w_tip);
+  r.peak_tip_deflection = max_abs(out.trace.w_tip);
+  for (double v : sr.saturation.thrust_time) r.bound_violation_time += v;
+  for (long v : sr.saturation.thrust_ticks) r.bound_violation_ticks += v;
+  if (!out.trace.thrust.empty()) {
+    r.thrust_min = *std::min_element(out.trace.thrust.begin(), out.trace.thrust.end());
+    r.thrust_max = *std::max_element(out.trace.thrust.begin(), out.trace.thrust.end());
+  }
+  r.rms_effort = rms(out.trace.effort);
+  r.lqr_cost = harness.cost();
+  r.law_rate = ls.rate;
+  const auto& st = law.solve_seconds();
+  r.solves = static_cast<long>(st.size());
+  r.solve_median = quantile(st, 0.5);
+  r.solve_p99 = quantile(st, 0.99);
+  r.solve_max = st.empty() ? 0.0 : *std::max_element(st.begin(), st.end());
+  r.missed_deadlines = std::count_if(st.begin(), st.end(), [&](double s) { return s > 1.0 / ls.rate; });
+  r.qp_iterations_mean = st.empty() ? 0.0 : static_cast<double>(law.qp_iterations()) / static_cast<double>(st.size());
+  r.qp_failures = law.failures();
+  r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  return out;
+}
+
+std::string fmt(double v, int prec = 4) {
+  std::ostringstream os;
+  os << std::setprecision(prec) << v;
+  return os.str();
+}
+
+std::string fmt_settle(const std::vector<std::optional<double>>& s) {
+  if (s.empty()) return "-";
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (i) out += " / ";
+    out += s[i] ? fmt(*s[i], 3) + " s" : std::string("not settled");
+  }
+  return out;
+}
+
+void write_figures(const std::string& dir, const std::vector<std::string>& controllers,
+                   const std::vector<std::pair<std::string, std::vector<const Trace*>>>& shown, double lo, double hi,
+                   std::vector<std::string>& files) {
+  static const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"};
+  for (const auto& [scenario, traces] : shown)
+    for (std::size_t c = 0; c < controllers.size(); ++c) {
+      const Trace& tr = *traces[c];
+      std::ostringstream os;
+      os << "# t (s)  w_tip (mm)  thrust (N)\n";
+      for (std::size_t i = 0; i < tr.t.size(); i += 5) os << tr.t[i] << ' ' << 1e3 * tr.w_tip[i] << ' ' << tr.thrust[i] << '\n';
+      const std::string path = dir + "/trace_" + scenario + "_" + controllers[c] + ".dat";
+      write_file_atomic(path, os.str());
+      files.push_back(path);
+    }
+  auto plot = [&](const std::string& scenario, int column) {
+    std::ostringstream gp;
+    gp << "plot ";
+    for (std::size_t c = 0; c < controllers.size(); ++c)
+      gp << (c ? ", \\\n     " : "") << "'" << dir << "/trace_" << scenario << "_" << controllers[c] << ".dat' u 1:"
+         << column << " w l lw 1.5 lc rgb '" << colours[c % 4] << "' t '" << controllers[c] << "'";
+    return gp.str();
+  };
+  for (const auto& [scenario, traces] : shown) {
+    (void)traces;
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 1200,800 font 'Sans,11'\nset output '@OUT@'\n"
+       << "set multiplot layout 2,1 title 'Scenario " << scenario << ": LQR vs MPC on the full model'\n"
+       << "set grid\nset xlabel 't (s)'\nset key top right\nset ylabel 'w(L) (mm)'\n"
+       << "set title 'tip deflection'\n" << plot(scenario, 2) << "\n"
+       << "set title 'applied thrust (dashed: bounds)'\nset ylabel 'thrust (N)'\n";
+    if (scenario != "pulse")
+      gp << "set arrow from graph 0, first " << lo << " to graph 1, first " << lo << " nohead dt 2 lc rgb 'gray'\n"
+         << "set arrow from graph 0, first " << hi << " to graph 1, first " << hi << " nohead dt 2 lc rgb 'gray'\n";
+    gp << plot(scenario, 3) << "\nunset multiplot\n";
+    const std::string png = dir + "/" + scenario + ".png";
+    render_png(png, gp.str());
+    files.push_back(png);
+  }
+}
+
+std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, const LqrVsMpcResult& r,
+                             const std::vector<std::string>& controllers) {
+  std::ostringstream md;
+  md << "# LQR vs MPC: vibration suppression on the full MAGMaS model\n\n"
+     << "System `" << c.source << "`; every run is the paper's controller 1 (workspace control (12) at "
+     << o.control_rate << " Hz, eight-shaped reference, RK4 at dt = " << o.dt << " s, " << o.duration
+     << " s) with only its vibration law replaced. Controllers:\n\n";
+  for (const auto& k : controllers) md << "- `" << k << "`: " << describe_controller(k, o) << "\n";
+  md << "\nBinding thrust bounds (all scenarios but tracking and pulse): [" << fmt(r.thrust_lo) << ", "
+     << fmt(r.thrust_hi) << "] N = lambda_ff(0) -+ " << o.bound_margin << " N. Pulses (" << o.pulse_force_x << ", "
+     << o.pulse_force_y << ") N for " << o.pulse_duration << " s at t =";
+  for (double t : o.pulse_times) md << " " << t;
+  md << " s. Noise: std " << o.noise_deflection << " on delta_i, " << o.noise_rate << " /s on delta'_i (seed " << o.seed
+     << "). Delay: the move of a tick is applied at the next tick of the law.\n\n"
+     << "Columns: RMS/peak of the plant's tip deflection w(L); settling after each pulse (last time the difference "
+        "to a twin run without pulses exceeds "
+     << 100 * o.settling_band
+     << " % of its peak); bound violation = time the commanded thrust lay outside the bounds (the simulator clamps "
+        "it); effort = RMS of applied thrust - lambda_ff; cost (19) = int x^T Q x + u^T R u dt on the plant (what "
+        "MPC minimises); solve = time of the law per tick (median / p99 / max); "
+        "missed = ticks slower than the law's period.\n\n"
+     << "| scenario | controller | RMS w (mm) | peak w (mm) | settling | violation (s) | thrust (N) | effort (N) | cost (19) | "
+        "solve median / p99 / max (us) | missed | QP it. |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : r.runs) {
+    md << "| " << m.scenario << " | " << m.controller << " | " << fmt(1e3 * m.rms_tip_deflection) << " | "
+       << fmt(1e3 * m.peak_tip_deflection) << " | " << fmt_settle(m.settling_time) << " | "
+       << fmt(m.bound_violation_time, 3) << " | " << fmt(m.thrust_min, 4) << "..." << fmt(m.thrust_max, 4) << " | "
+       << fmt(m.rms_effort, 3) << " | " << fmt(m.lqr_cost, 4) << " | " << fmt(1e6 * m.solve_median, 3) << " / " << fmt(1e6 * m.solve_p99, 3) << " / "
+       << fmt(1e6 * m.solve_max, 3) << " | " << m.missed_deadlines << " / " << m.solves << " | "
+       << fmt(m.qp_iterations_mean, 3) << (m.status == "success" ? "" : " | " + m.status + ": " + m.message) << " |\n";
+  }
+  md << "\nFigures: `<scenario>.png` (tip deflection and applied thrust) for pulse and pulse-bounded. Numbers: "
+        "`results.json`. Whole benchmark: "
+     << fmt(r.wall_time, 3) << " s wall time.\n";
+  return md.str();
+}
+
+template <typename T>
+std::vector<T> select(const std::vector<T>& all, const std::vector<std::string>& wanted,
+                      const std::function<std::string(const T&)>& name, const std::string& what) {
+  if (wanted.empty()) return all;
+  std::vector<T> out;
+  for (const auto& w : wanted) {
+    auto it = std::find_if(all.begin(), all.end(), [&](const T& x) { return name(x) == w; });
+    if (it == all.end()) {
+      std::string valid;
+      for (const auto& x : all) {
+        if (!valid.empty()) valid += ", ";
+        valid += name(x);
+      }
+      throw InputError("lqr-vs-mpc: unknown " + what + " '" + w + "', expected one of " + valid);
+    }
+    out.push_back(*it);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> lqr_vs_mpc_scenarios() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& s : all_scenarios()) out.emplace_back(s.name, s.description);
+  return out;
+}
+
+const LqrVsMpcRun& LqrVsMpcResult::get(const std::string& scenario, const std::string& controller) const {
+  for (const auto& r : runs)
+    if (r.scenario == scenario && r.controller == controller) return r;
+  throw InputError("lqr-vs-mpc: no run for scenario " + scenario + ", controller " + controller);
+}
+
+LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto check = [](bool ok, const std::string& what) {
+    if (!ok) throw InputError("lqr-vs-mpc: " + what);
+  };
+  check(std::isfinite(o.duration) && o.duration > 0.0, "duration = " + format_number(o.duration) + " s, expected > 0");
+  check(std::isfinite(o.mpc_rate) && o.mpc_rate > 0.0 && o.mpc_rate <= o.control_rate,
+        "mpc rate = " + format_number(o.mpc_rate) + " Hz, expected in (0, control rate = " +
+            format_number(o.control_rate) + "]");
+  check(o.horizon >= 1 && o.horizon <= 1000, "horizon = " + std::to_string(o.horizon) + ", expected 1..1000");
+  check(std::isfinite(o.bound_margin) && o.bound_margin > 0.0,
+        "bound margin = " + format_number(o.bound_margin) + " N, expected > 0");
+  check(o.noise_deflection >= 0.0 && o.noise_rate >= 0.0, "noise levels must be >= 0");
+  const auto scenarios =
+      select<Scenario>(all_scenarios(), o.scenarios, [](const Scenario& s) { return s.name; }, "scenario");
+  const auto controllers =
+      select<std::string>(all_controllers(), o.controllers, [](const std::string& s) { return s; }, "controller");
+  const MagmasModel model = MagmasModel::build(config);
+  if (model.n() != 3 || model.m() < 1 || model.k() < 1)
+    throw InputError(config.source + ": the benchmark needs a 3-link arm, load.modes >= 1 and an aerial robot");
+  const bool write = !o.out_dir.empty();
+  if (write) make_directories(o.out_dir);
+
+  // The binding bounds: lambda_ff at t = 0 -+ margin (robot 0's feedforward for all robots).
+  LqrVsMpcResult result;
+  {
+    const control::EightShapedTrajectory reference(config.control.nominal_pose);
+    control::PaperMagmasController probe(model, config.control, control::PaperController::kProposed, reference);
+    sim::Command u = sim::Command::zero(model);
+    probe.compute(0.0, paper_initial_state(model, reference(0.0), config.control.elbow), u);
+    const double ff = probe.diagnostics().lambda_ff(0);
+    result.thrust_lo = std::max(ff - o.bound_margin, config.aerial_robots[0].thrust_min);
+    result.thrust_hi = std::min(ff + o.bound_margin, config.aerial_robots[0].thrust_max);
+    check(result.thrust_hi > result.thrust_lo, "the bound margin leaves no thrust range");
+  }
+  std::vector<std::pair<std::string, std::vector<const Trace*>>> shown;
+  std::vector<std::unique_ptr<Trace>> kept;
+  const std::size_t total = scenarios.size() * controllers.size();
+  std::size_t done = 0;
+  for (const auto& sc : scenarios) {
+    std::vector<const Trace*> traces;
+    for (const auto& c : controllers) {
+      if (o.progress)
+        o.progress("[" + std::to_string(++done) + "/" + std::to_string(total) + "] " + sc.name + ", " + c);
+      RunOut run = run_one(config, sc, c, sc.pulses, o, result.thrust_lo, result.thrust_hi);
+      if (sc.pulses) {
+        const RunOut twin = run_one(config, sc, c, false, o, result.thrust_lo, result.thrust_hi);
+        run.run.settling_time = settling_times(run.trace.t, run.trace.w_tip, twin.trace.w_tip, o.pulse_times,
+                                               o.duration, o.settling_band, run.run.status == "success");
+      }
+      result.runs.push_back(run.run);
+      if (sc.name == "pulse" || sc.name == "pulse-bounded") {
+        kept.push_back(std::make_unique<Trace>(std::move(run.trace)));
+        traces.push_back(kept.back().get());
+      }
+    }
+    if (!traces.empty()) shown.emplace_back(sc.name, traces);
+  }
+  result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (write) {
+    if (o.figures && !shown.empty()) {
+      if (o.progress) o.progress("figures");
+      write_figures(o.out_dir, controllers, shown, result.thrust_lo, result.thrust_hi, result.files);
+    }
+    const std::string js = o.out_dir + "/results.json", md = o.out_dir + "/summary.md";
+    write_file_atomic(js, lqr_vs_mpc_json(config, o, result));
+    write_file_atomic(md, summary_markdown(config, o, result, controllers));
+    result.files.push_back(js);
+    result.files.push_back(md);
+  }
+  return result;
+}
+
+std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o, const LqrVsMpcResult& r) {
+  using nlohmann::json;
+  json j;
+  j["config"] = config.source;
+  j["duration_s"] = o.duration;
+  j["dt_s"] = o.dt;
+  j["control_rate_hz"] = o.control_rate;
+  j["mpc_rate_hz"] = o.mpc_rate;
+  j["horizon"] = o.horizon;
+  j["binding_thrust_bounds_n"] = {r.thrust_lo, r.thrust_hi};
+  j["noise"] = {{"deflection", o.noise_deflection}, {"rate", o.noise_rate}, {"seed", o.seed}};
+  j["settling_band"] = o.settling_band;
+  j["scenarios"] = json::object();
+  for (const auto& [name, d] : lqr_vs_mpc_scenarios()) j["scenarios"][name] = d;
+  j["runs"] = json::array();
+  for (const auto& m : r.runs) {
+    json s = json::array();
+    for (const auto& v : m.settling_time) s.push_back(v ? json(*v) : json(nullptr));
+    j["runs"].push_back({{"scenario", m.scenario},
+                         {"controller", m.controller},
+                         {"controller_description", describe_controller(m.controller, o)},
+                         {"status", m.status},
+                         {"message", m.message},
+                         {"rms_tip_deflection_m", m.rms_tip_deflection},
+                         {"peak_tip_deflection_m", m.peak_tip_deflection},
+                         {"settling_time_s", s},
+                         {"bound_violation_time_s", m.bound_violation_time},
+                         {"bound_violation_ticks", m.bound_violation_ticks},
+                         {"thrust_min_n", m.thrust_min},
+                         {"thrust_max_n", m.thrust_max},
+                         {"rms_effort_n", m.rms_effort},
+                         {"lqr_cost", m.lqr_cost},
+                         {"law_rate_hz", m.law_rate},
+                         {"solves", m.solves},
+                         {"solve_time_median_s", m.solve_median},
+                         {"solve_time_p99_s", m.solve_p99},
+                         {"solve_time_max_s", m.solve_max},
+                         {"missed_deadlines", m.missed_deadlines},
+                         {"qp_iterations_mean", m.qp_iterations_mean},
+                         {"qp_failures", m.qp_failures},
+                         {"wall_time_s", m.wall_time}});
+  }
+  j["wall_time_s"] = r.wall_time;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace magmas::studies

@@ -1,0 +1,107 @@
+#pragma once
+/// \file lqr_vs_mpc.hpp
+/// Benchmark of the vibration laws of controller 1 (the paper's (12) + (19)) on
+/// the full nonlinear model: LQR with saturation against linear MPC
+/// (ocp/linear_mpc.hpp), over scenarios where thrust bounds bind, the model is
+/// wrong, the measurement is noisy or late (issue 7).
+///
+/// Every run is the paper's closed loop (paper_study.hpp: eight-shaped
+/// reference, initial state, RK4 at dt, arm control (12) at control_rate) with
+/// only the vibration law replaced (PaperMagmasController::set_vibration_law):
+///  - lqr:  (19), u = -K x with the continuous LQR gain, at control_rate
+///          (exactly the paper's controller 1), saturated by the simulator;
+///  - dlqr: the discrete LQR of the MPC's problem at mpc_rate (ZOH), saturated:
+///          what MPC reproduces when no bound binds (same rate as MPC);
+///  - mpc:  linear MPC at mpc_rate, horizon N, thrust bounds.
+/// Nonlinear MPC is not part of the benchmark (README, "Benchmark LQR vs MPC").
+///
+/// Scenarios (plant = the simulated system; the controller always uses the
+/// nominal config): tracking (paper scenario 1), pulse (scenario 2), and, all
+/// with thrust bounds that bind ([lambda_ff0 - bound_margin, lambda_ff0 +
+/// bound_margin], lambda_ff0 the feedforward (15) at t = 0, in both plant and
+/// controller) and the pulses of scenario 2: pulse-bounded; ei+20, ei-20,
+/// rhoa+10, rhoa-10 (plant EI or rhoA scaled); mode3 (plant with 3 modes, the
+/// controller with 2); noise (Gaussian noise on the measured delta and delta',
+/// fixed seed); delay (the move computed at a tick of the law is applied at
+/// its next tick). With model mismatch the controller reads the plant's first m
+/// modal coordinates as its own (an ideal modal filter of the nominal model).
+///
+/// Metrics per (scenario, controller): RMS and peak tip deflection w(L) of the
+/// plant; settling time after each pulse (paper_study.hpp's definition, against
+/// a twin run without pulses); thrust bound violations (time the commanded
+/// thrust lay outside the bounds, clamped by the simulator); control effort
+/// (RMS of the applied thrust minus lambda_ff); solve time of the law per tick
+/// (median, p99, max) and missed deadlines (ticks whose solve took longer than
+/// the period 1/rate of the law).
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "magmas/core/system_config.hpp"
+
+namespace magmas::studies {
+
+struct LqrVsMpcOptions {
+  std::string out_dir = "results/lqr_vs_mpc";  ///< created if missing; empty: write nothing
+  double duration = 30.0;                      ///< s per run
+  double dt = 1e-3;                            ///< RK4 step, s
+  double control_rate = 1000.0;                ///< arm control (12) and lqr, Hz
+  double mpc_rate = 100.0;                     ///< mpc and dlqr, Hz
+  int horizon = 50;                            ///< MPC horizon, steps
+  double bound_margin = 1.0;                   ///< N, half width of the binding thrust bounds
+  double noise_deflection = 5e-4;              ///< std of the noise on each measured delta_i (modal units)
+  double noise_rate = 5e-3;                    ///< std on each measured delta'_i (modal units / s)
+  unsigned seed = 7;                           ///< noise seed
+  std::vector<double> pulse_times{8.0, 16.0};  ///< s
+  double pulse_duration = 0.05;                ///< s
+  double pulse_force_x = 5.0, pulse_force_y = 15.0;  ///< N, world frame, at the tip
+  double settling_band = 0.05;
+  std::vector<std::string> scenarios;    ///< subset by name; empty: all
+  std::vector<std::string> controllers;  ///< subset of lqr, dlqr, mpc; empty: all
+  bool figures = true;
+  std::function<void(const std::string&)> progress;
+};
+
+struct LqrVsMpcRun {
+  std::string scenario, controller, status, message;
+  double rms_tip_deflection = 0.0;   ///< m
+  double peak_tip_deflection = 0.0;  ///< m
+  std::vector<std::optional<double>> settling_time;  ///< s per pulse; nullopt: not settled
+  double bound_violation_time = 0.0; ///< s, commanded thrust outside the bounds (summed over robots)
+  long bound_violation_ticks = 0;
+  double thrust_min = 0.0, thrust_max = 0.0;  ///< N, applied, over the run
+  double rms_effort = 0.0;           ///< N, RMS of applied thrust - lambda_ff
+  /// The cost (19) optimises, int (x^T Q x + u^T R u) dt over the run (nominal Q, R; x from the
+  /// plant's first m modes, u = applied thrust - lambda_ff), what MPC minimises.
+  double lqr_cost = 0.0;
+  double law_rate = 0.0;             ///< Hz
+  long solves = 0;                   ///< ticks of the law
+  double solve_median = 0.0, solve_p99 = 0.0, solve_max = 0.0;  ///< s per tick
+  long missed_deadlines = 0;         ///< ticks with a solve longer than 1 / law_rate
+  double qp_iterations_mean = 0.0;   ///< active-set changes per tick (mpc)
+  int qp_failures = 0;               ///< ticks where the QP failed (fell back to saturated LQR)
+  double wall_time = 0.0;            ///< s
+};
+
+struct LqrVsMpcResult {
+  std::vector<LqrVsMpcRun> runs;  ///< scenario-major
+  double thrust_lo = 0.0, thrust_hi = 0.0;  ///< N, the binding bounds used
+  double wall_time = 0.0;
+  std::vector<std::string> files;
+  /// Throws InputError if there is no such run.
+  const LqrVsMpcRun& get(const std::string& scenario, const std::string& controller) const;
+};
+
+/// Names and one-line descriptions of the scenarios, in run order.
+std::vector<std::pair<std::string, std::string>> lqr_vs_mpc_scenarios();
+
+/// Runs the benchmark. Throws InputError on an unknown scenario/controller name
+/// (naming it and listing the valid ones), bad options, a config the paper's
+/// controllers cannot use, or an unwritable out_dir.
+LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions& options);
+
+/// results.json content.
+std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& options, const LqrVsMpcResult& r);
+
+}  // namespace magmas::studies

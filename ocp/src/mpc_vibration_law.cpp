@@ -1,0 +1,100 @@
+// SampledVibrationLaw: linear MPC (or its LQR limits) of (16) as the vibration
+// law of the paper's controller 1, at its own rate with zero-order hold.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "magmas/control/linear_system.hpp"
+#include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
+#include "magmas/ocp/linear_mpc.hpp"
+
+namespace magmas::ocp {
+
+const char* to_string(SampledLawSettings::Kind kind) {
+  switch (kind) {
+    case SampledLawSettings::Kind::kMpc: return "linear MPC";
+    case SampledLawSettings::Kind::kLqr: return "LQR (19), saturated";
+    case SampledLawSettings::Kind::kDiscreteLqr: return "discrete LQR, saturated";
+  }
+  return "?";
+}
+
+SampledVibrationLaw::SampledVibrationLaw(const MagmasModel& model, const control::ControlGains& gains,
+                                         const SampledLawSettings& s)
+    : settings_(s) {
+  if (!(std::isfinite(s.rate) && s.rate > 0.0))
+    throw InputError("vibration law: rate = " + format_number(s.rate) + " Hz, expected a finite rate > 0");
+  if (s.horizon < 1) throw InputError("vibration law: horizon = " + std::to_string(s.horizon) + ", expected >= 1");
+  if (s.delay_steps != 0 && s.delay_steps != 1)
+    throw InputError("vibration law: delay_steps = " + std::to_string(s.delay_steps) + ", expected 0 or 1");
+  if (s.max_iterations < 1)
+    throw InputError("vibration law: max_iterations = " + std::to_string(s.max_iterations) + ", expected >= 1");
+  const control::VibrationLqrProblem p = control::vibration_lqr_problem(model, gains);
+  if (s.kind == SampledLawSettings::Kind::kLqr) {
+    const control::LqrResult r = control::lqr(p.F, p.G, p.Q, p.R);
+    if (!r.ok()) throw NumericalError("vibration law: LQR of (16) failed: " + r.message);
+    K_ = r.K;
+  } else {
+    const double dt = 1.0 / s.rate;
+    const control::DiscreteSystem d = control::zoh_discretise(p.F, p.G, dt);
+    mpc_ = std::make_unique<LinearMpc>(d.Ad, d.Bd, p.Q * dt, p.R * dt, LinearMpcSettings{s.horizon, s.max_iterations});
+    K_ = mpc_->lqr_gain();
+    if (s.kind == SampledLawSettings::Kind::kDiscreteLqr) mpc_.reset();
+  }
+  const Eigen::Index k = p.G.cols();
+  u_held_ = Eigen::VectorXd::Zero(k);
+  u_next_ = Eigen::VectorXd::Zero(k);
+  lo_.resize(k);
+  hi_.resize(k);
+  solve_seconds_.reserve(1 << 14);
+}
+
+void SampledVibrationLaw::operator()(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& lambda_ff,
+                                     const Eigen::VectorXd& lambda_min, const Eigen::VectorXd& lambda_max,
+                                     Eigen::VectorXd& lambda) {
+  if (x.size() != K_.cols() || lambda_ff.size() != K_.rows())
+    throw NumericalError("vibration law: x has size " + std::to_string(x.size()) + ", lambda_ff " +
+                         std::to_string(lambda_ff.size()) + "; expected " + std::to_string(K_.cols()) + " and " +
+                         std::to_string(K_.rows()));
+  if (!started_) {
+    started_ = true;
+    next_tick_ = t;
+    tick_ = 0;
+  }
+  const double t0 = next_tick_ - static_cast<double>(tick_) / settings_.rate;
+  if (t >= next_tick_ - 1e-9) {
+    const auto c0 = std::chrono::steady_clock::now();
+    Eigen::VectorXd u;
+    if (mpc_) {
+      lo_ = lambda_min - lambda_ff;
+      hi_ = lambda_max - lambda_ff;
+      // lambda_ff outside the bounds (a bound below the feedforward): the nearest feasible move box.
+      lo_ = lo_.cwiseMin(hi_);
+      const LinearMpcStep st = mpc_->step(x, lo_, hi_);
+      qp_iterations_ += st.iterations;
+      if (!st.ok()) ++failures_;
+      u = st.u0;
+    } else {
+      u = -K_ * x;
+    }
+    solve_seconds_.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count());
+    if (settings_.delay_steps == 1) {
+      u_held_ = u_next_;
+      u_next_ = u;
+    } else {
+      u_held_ = u;
+    }
+    ++tick_;
+    next_tick_ = t0 + static_cast<double>(tick_) / settings_.rate;
+  }
+  lambda = lambda_ff + u_held_;
+  if (mpc_) lambda = lambda.cwiseMax(lambda_min).cwiseMin(lambda_max);
+}
+
+control::VibrationLaw SampledVibrationLaw::as_law() {
+  return [this](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& lff, const Eigen::VectorXd& lo,
+                const Eigen::VectorXd& hi, Eigen::VectorXd& lambda) { (*this)(t, x, lff, lo, hi, lambda); };
+}
+
+}  // namespace magmas::ocp
