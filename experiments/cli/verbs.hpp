@@ -15,5 +15,6 @@ void add_controllability_verb(CLI::App& app);
 void add_plan_verb(CLI::App& app);
 void add_attach_verb(CLI::App& app);
 void add_identify_verb(CLI::App& app);
+void add_bench_verb(CLI::App& app);
 
 }  // namespace magmas::cli
