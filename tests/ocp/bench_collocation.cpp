@@ -3,7 +3,12 @@
 //   exact   : exact AD Jacobian and exact AD Hessian of the Lagrangian (default),
 //   lbfgs   : exact AD Jacobian, Ipopt's limited-memory Hessian,
 //   fd      : central finite differences of the point function for both
-//             (NumDiffPointFunction), the baseline.
+//             (NumDiffPointFunction: 2 nz evaluations for J, 2 nz^2 for the
+//             Hessian of w^T F), the baseline. It keeps the per-point block
+//             structure, so it is a STRONGER baseline than Ipopt's own
+//             jacobian_approximation finite-difference-values (which perturbs
+//             all P nz variables, P nz full constraint evaluations per Jacobian,
+//             and has no FD Hessian: it forces limited memory).
 // Counters: iterations, time per iteration (ms), success (1/0).
 // Run: build-*/tests/ocp/bench_collocation --benchmark_min_time=0.05
 #include <benchmark/benchmark.h>
@@ -27,7 +32,10 @@ void BM_RestToRest(benchmark::State& state) {
   ocp::PlanTask task = ocp::load_task(std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml", cfg);
   task.intervals = N;
   task.solver.exact_hessian = mode != kLbfgs;
-  task.solver.max_iterations = mode == kLbfgs ? 300 : 200;
+  // Limited memory does not converge on this task: at N = 100 with a cap of 3000
+  // it stopped after 1906 iterations (41 s) with Restoration_Failed. The cap of
+  // 500 keeps the benchmark short; its `success` counter reports the outcome.
+  task.solver.max_iterations = mode == kLbfgs ? 500 : 200;
   ocp::TranscribedTask tt = ocp::transcribe(model, task);
   std::unique_ptr<ocp::PointFunction> fd;
   if (mode == kFd) fd = std::make_unique<ocp::NumDiffPointFunction>(tt.point_function->clone());
