@@ -62,8 +62,8 @@ class PlanReference {
 /// reference, with the plan's thrust fed forward and the LQR gain of (19)
 /// acting on the deviation of the modal state from the plan's:
 ///     lambda = |f_plan(t)| - K_lqr [delta' - delta'_plan ; delta - delta_plan],
-/// clamped to the robot's limits. The committed PaperMagmasController has no
-/// thrust hook, so this wrapper replaces its thrust AFTER compute() and
+/// clamped to the robot's limits. This wrapper (written before the controller's
+/// set_vibration_law hook existed) replaces its thrust AFTER compute() and
 /// corrects its arm torque for the thrust actually applied: (12) cancels the
 /// thrust's effect on the reduced arm dynamics, (B_t - M_td M_dd^-1 B_d) lambda,
 /// computed with its own lambda, so tau -= (B_t - M_td M_dd^-1 B_d)(lambda - lambda_12).

@@ -19,10 +19,11 @@
 ///     controller's own (15) + (19).
 ///  3. "plan": the same reference and the plan's thrust fed forward, with the
 ///     LQR gain of (19) on the deviation of the modal state from the plan's:
-///     lambda = |f_plan| - K_lqr [delta' - delta'_plan; delta - delta_plan]. The
-///     committed controller has no thrust hook: a wrapper replaces its thrust
-///     after compute() and corrects its arm torque for the applied thrust
-///     (plan_compare.cpp, PlanThrustFeedforward); the controller is unchanged.
+///     lambda = |f_plan| - K_lqr [delta' - delta'_plan; delta - delta_plan]. A
+///     wrapper replaces the controller's thrust after compute() and corrects its
+///     arm torque for the applied thrust (plan_compare.cpp, PlanThrustFeedforward);
+///     the controller is unchanged. (Written before PaperMagmasController got
+///     set_vibration_law, which could now carry the same law.)
 ///     Why both 2 and 3: the plan's zero residual vibration needs its thrust
 ///     profile too; tracking its arm motion alone is not enough (the table
 ///     shows it).
