@@ -105,7 +105,9 @@ PaperMagmasController::PaperMagmasController(const MagmasModel& model, const Con
   Mdd_inv_Mdt_.resize(m, n);
   Mbar_.resize(n, n);
   B_delta_.resize(m, k);
-  Mdd_llt_ = Eigen::LLT<Eigen::MatrixXd>(m);
+  // Sizes the factorisation (and sets its info: Eigen::LLT(Index) leaves it
+  // uninitialised, which UBSan reports on a later copy).
+  Mdd_llt_.compute(Eigen::MatrixXd::Identity(m, m));
   h_t_.resize(n);
   h_d_.resize(m);
   b_t_.resize(n);
