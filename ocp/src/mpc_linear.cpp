@@ -1,9 +1,9 @@
 #include "magmas/ocp/linear_mpc.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <vector>
 
 #include "magmas/control/riccati.hpp"
 #include "magmas/core/error.hpp"
@@ -21,8 +21,18 @@ std::string dims(const Eigen::MatrixXd& a) { return std::to_string(a.rows()) + "
 
 }  // namespace
 
-BoxQpResult solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
-                         const Eigen::VectorXd& hi, const Eigen::VectorXd& z0, int max_iterations) {
+void BoxQpWorkspace::resize(Eigen::Index n) {
+  if (state.size() == n) return;
+  state.resize(n);
+  free_idx.resize(n);
+  HFF.resize(n, n);
+  rhs.resize(n);
+  zF.resize(n);
+}
+
+void solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
+                  const Eigen::VectorXd& hi, const Eigen::VectorXd& z0, int max_iterations, BoxQpWorkspace& ws,
+                  BoxQpResult& r) {
   const Eigen::Index n = H.rows();
   require(H.cols() == n && g.size() == n && lo.size() == n && hi.size() == n && z0.size() == n,
           "solve_box_qp: sizes H " + dims(H) + ", g " + std::to_string(g.size()) + ", lo " +
@@ -33,70 +43,71 @@ BoxQpResult solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
     require(!std::isnan(lo(i)) && !std::isnan(hi(i)) && lo(i) <= hi(i),
             "solve_box_qp: bound " + std::to_string(i) + " has lo = " + format_number(lo(i)) +
                 " > hi = " + format_number(hi(i)));
+  ws.resize(n);
+  if (r.z.size() != n) r.z.resize(n);
+  r.active = 0;
+  r.message.clear();
 
-  BoxQpResult r;
   // state: 0 free, -1 at lo, +1 at hi. Start from the projection of z0.
-  std::vector<int> state(static_cast<std::size_t>(n), 0);
+  auto& state = ws.state;
   r.z = z0.cwiseMax(lo).cwiseMin(hi);
   for (Eigen::Index i = 0; i < n; ++i) {
-    if (lo(i) == hi(i) || r.z(i) <= lo(i)) state[i] = -1, r.z(i) = lo(i);
-    else if (r.z(i) >= hi(i)) state[i] = 1, r.z(i) = hi(i);
+    state(i) = 0;
+    if (lo(i) == hi(i) || r.z(i) <= lo(i)) state(i) = -1, r.z(i) = lo(i);
+    else if (r.z(i) >= hi(i)) state(i) = 1, r.z(i) = hi(i);
   }
   const double scale = H.cwiseAbs().maxCoeff() * (1.0 + r.z.lpNorm<Eigen::Infinity>()) + g.lpNorm<Eigen::Infinity>() + 1.0;
   const double tol = 1e-11 * scale;
-  std::vector<Eigen::Index> free_idx;
-  free_idx.reserve(static_cast<std::size_t>(n));
-  Eigen::MatrixXd HFF;
-  Eigen::VectorXd rhs, zF;
-  Eigen::LLT<Eigen::MatrixXd> llt;
 
   for (r.iterations = 0; r.iterations <= max_iterations; ++r.iterations) {
-    free_idx.clear();
+    Eigen::Index nf = 0;
     for (Eigen::Index i = 0; i < n; ++i)
-      if (state[i] == 0) free_idx.push_back(i);
-    const Eigen::Index nf = static_cast<Eigen::Index>(free_idx.size());
+      if (state(i) == 0) ws.free_idx(nf++) = static_cast<int>(i);
     bool moved = false;
     if (nf > 0) {
       // Minimise over the free variables with the active ones fixed.
-      HFF.resize(nf, nf);
-      rhs.resize(nf);
       for (Eigen::Index a = 0; a < nf; ++a) {
-        const Eigen::Index i = free_idx[a];
+        const Eigen::Index i = ws.free_idx(a);
         double s = -g(i);
         for (Eigen::Index j = 0; j < n; ++j)
-          if (state[j] != 0) s -= H(i, j) * r.z(j);
-        rhs(a) = s;
-        for (Eigen::Index b = 0; b < nf; ++b) HFF(a, b) = H(i, free_idx[b]);
+          if (state(j) != 0) s -= H(i, j) * r.z(j);
+        ws.rhs(a) = s;
+        for (Eigen::Index b = 0; b < nf; ++b) ws.HFF(a, b) = H(i, ws.free_idx(b));
       }
-      llt.compute(HFF);
-      if (llt.info() != Eigen::Success) {
+      // In-place LLT on the top-left block of the preallocated HFF (Eigen's
+      // Ref-based in-place decomposition: no allocation, blocked and
+      // vectorised, faster than an unblocked loop at nf ~ 50).
+      Eigen::Ref<Eigen::MatrixXd> block(ws.HFF.topLeftCorner(nf, nf));
+      Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(block);
+      ws.zF.head(nf) = ws.rhs.head(nf);
+      if (llt.info() == Eigen::Success) llt.solveInPlace(ws.zF.head(nf));
+      if (llt.info() != Eigen::Success || !ws.zF.head(nf).allFinite()) {
         r.status = BoxQpResult::Status::kNotConvex;
         r.message = "solve_box_qp: H is not positive definite on the free variables";
-        return r;
+        return;
       }
-      zF = llt.solve(rhs);
       // Step from the current (feasible) point towards zF; stop at the first bound.
       double alpha = 1.0;
       Eigen::Index blocking = -1;
       int blocking_side = 0;
       for (Eigen::Index a = 0; a < nf; ++a) {
-        const Eigen::Index i = free_idx[a];
-        const double d = zF(a) - r.z(i);
-        if (d < 0.0 && zF(a) < lo(i)) {
+        const Eigen::Index i = ws.free_idx(a);
+        const double d = ws.zF(a) - r.z(i);
+        if (d < 0.0 && ws.zF(a) < lo(i)) {
           const double t = (lo(i) - r.z(i)) / d;
           if (t < alpha) alpha = t, blocking = i, blocking_side = -1;
-        } else if (d > 0.0 && zF(a) > hi(i)) {
+        } else if (d > 0.0 && ws.zF(a) > hi(i)) {
           const double t = (hi(i) - r.z(i)) / d;
           if (t < alpha) alpha = t, blocking = i, blocking_side = 1;
         }
       }
       alpha = std::max(alpha, 0.0);
       for (Eigen::Index a = 0; a < nf; ++a) {
-        const Eigen::Index i = free_idx[a];
-        r.z(i) = std::clamp(r.z(i) + alpha * (zF(a) - r.z(i)), lo(i), hi(i));
+        const Eigen::Index i = ws.free_idx(a);
+        r.z(i) = std::clamp(r.z(i) + alpha * (ws.zF(a) - r.z(i)), lo(i), hi(i));
       }
       if (blocking >= 0) {
-        state[blocking] = blocking_side;
+        state(blocking) = blocking_side;
         r.z(blocking) = blocking_side < 0 ? lo(blocking) : hi(blocking);
         moved = true;
       }
@@ -106,21 +117,29 @@ BoxQpResult solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
     Eigen::Index release = -1;
     double worst = -tol;
     for (Eigen::Index i = 0; i < n; ++i) {
-      if (state[i] == 0 || lo(i) == hi(i)) continue;
+      if (state(i) == 0 || lo(i) == hi(i)) continue;
       const double grad = H.row(i).dot(r.z) + g(i);
-      const double mult = state[i] < 0 ? grad : -grad;  // >= 0 at the optimum
+      const double mult = state(i) < 0 ? grad : -grad;  // >= 0 at the optimum
       if (mult < worst) worst = mult, release = i;
     }
     if (release < 0) {
       r.status = BoxQpResult::Status::kSolved;
-      r.active = static_cast<int>(std::count_if(state.begin(), state.end(), [](int s) { return s != 0; }));
+      r.active = static_cast<int>((state.array() != 0).count());
       r.message = "solved";
-      return r;
+      return;
     }
-    state[release] = 0;
+    state(release) = 0;
   }
   r.status = BoxQpResult::Status::kMaxIterations;
   r.message = "solve_box_qp: no optimum after " + std::to_string(max_iterations) + " active-set changes";
+}
+
+BoxQpResult solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
+                         const Eigen::VectorXd& hi, const Eigen::VectorXd& z0, int max_iterations) {
+  BoxQpWorkspace ws(H.rows());
+  BoxQpResult r;
+  r.z.resize(H.rows());
+  solve_box_qp(H, g, lo, hi, z0, max_iterations, ws, r);
   return r;
 }
 
@@ -163,6 +182,11 @@ LinearMpc::LinearMpc(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const E
   lo_.resize(N * nu);
   hi_.resize(N * nu);
   g_.resize(N * nu);
+  z0_.resize(N * nu);
+  Phix_.resize(N * nx);
+  HU_.resize(N * nu);
+  ws_.resize(N * nu);
+  qp_.z.resize(N * nu);
 }
 
 void LinearMpc::reset_warm_start() {
@@ -183,28 +207,29 @@ LinearMpcStep LinearMpc::step(const Eigen::VectorXd& x0, const Eigen::VectorXd& 
   }
   g_.noalias() = F_ * x0;
   // Warm start: the previous plan shifted by one step, last move repeated.
-  Eigen::VectorXd z0(N * nuv);
   if (warm_) {
-    z0.head((N - 1) * nuv) = U_.tail((N - 1) * nuv);
-    z0.tail(nuv) = U_.tail(nuv);
+    z0_.head((N - 1) * nuv) = U_.tail((N - 1) * nuv);
+    z0_.tail(nuv) = U_.tail(nuv);
   } else {
-    z0.setZero();
+    z0_.setZero();
   }
-  const BoxQpResult qp = solve_box_qp(H_, g_, lo_, hi_, z0, settings_.max_iterations);
+  solve_box_qp(H_, g_, lo_, hi_, z0_, settings_.max_iterations, ws_, qp_);
   LinearMpcStep s;
-  s.status = qp.status;
-  s.message = qp.message;
-  s.iterations = qp.iterations;
-  s.active = qp.active;
-  if (!qp.ok()) {
+  s.status = qp_.status;
+  s.message = qp_.message;
+  s.iterations = qp_.iterations;
+  s.active = qp_.active;
+  if (!qp_.ok()) {
     warm_ = false;
     s.u0 = (-K_ * x0).cwiseMax(u_lo).cwiseMin(u_hi);  // a safe move: saturated LQR
     return s;
   }
-  U_ = qp.z;
+  U_ = qp_.z;
   warm_ = true;
   s.u0 = U_.head(nuv);
-  s.objective = 0.5 * U_.dot(H_ * U_) + g_.dot(U_) + x0.dot(Q_ * x0) + (Phi_ * x0).dot(Qbar_ * (Phi_ * x0));
+  Phix_.noalias() = Phi_ * x0;
+  HU_.noalias() = H_ * U_;
+  s.objective = 0.5 * U_.dot(HU_) + g_.dot(U_) + x0.dot(Q_ * x0) + Phix_.dot(Qbar_ * Phix_);
   return s;
 }
 

@@ -47,6 +47,7 @@
 #include <string>
 #include <type_traits>
 
+#include "magmas/core/cholesky.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/model/scalar.hpp"
@@ -77,44 +78,6 @@ inline void check_load_point(const MagmasModel& model, double x, const char* fun
   if (!(x >= 0.0 && x <= model.load_length()))
     throw NumericalError(std::string(function) + ": load point x = " + std::to_string(x) +
                          " m outside [0, L = " + std::to_string(model.load_length()) + "]");
-}
-
-/// Solves A x = b for symmetric positive definite A (dim N <= a few tens) by
-/// Cholesky A = U^T U, U upper triangular, written into the upper triangle of
-/// `U` (A untouched; column-major, so every inner product runs over a
-/// contiguous column). Returns false if a pivot is not positive (or not finite).
-template <typename MatA, typename MatU, typename VecB, typename VecX>
-bool cholesky_solve_in_place(const MatA& A, MatU& U, const VecB& b, VecX& x) {
-  using std::sqrt;
-  using Scalar = typename MatU::Scalar;
-  const Eigen::Index N = A.rows(), ldu = U.outerStride();
-  Scalar* u = U.data();
-  for (Eigen::Index j = 0; j < N; ++j) {
-    Scalar* uj = u + j * ldu;  // column j of U
-    for (Eigen::Index i = 0; i < j; ++i) {  // U(i, j) = (A(i, j) - U(:i, i) . U(:i, j)) / U(i, i)
-      const Scalar* ui = u + i * ldu;
-      Scalar s = A(i, j);
-      for (Eigen::Index p = 0; p < i; ++p) s = s - ui[p] * uj[p];
-      uj[i] = s / ui[i];
-    }
-    Scalar d = A(j, j);
-    for (Eigen::Index p = 0; p < j; ++p) d = d - uj[p] * uj[p];
-    if (!(value_of(d) > 0.0)) return false;
-    uj[j] = sqrt(d);
-  }
-  for (Eigen::Index i = 0; i < N; ++i) {  // U^T y = b
-    const Scalar* ui = u + i * ldu;
-    Scalar s = b(i);
-    for (Eigen::Index p = 0; p < i; ++p) s = s - ui[p] * x(p);
-    x(i) = s / ui[i];
-  }
-  for (Eigen::Index i = N - 1; i >= 0; --i) {  // U x = y, by columns
-    const Scalar* ui = u + i * ldu;
-    x(i) = x(i) / ui[i];
-    const Scalar xi = x(i);
-    for (Eigen::Index p = 0; p < i; ++p) x(p) = x(p) - ui[p] * xi;
-  }
-  return true;
 }
 
 }  // namespace detail
@@ -473,7 +436,7 @@ void forward_dynamics(const MagmasModel& model, MagmasData<Scalar>& data, const 
   // M qddot = rhs by an unblocked in-place Cholesky: for (n+m) <= ~10 it is
   // several times cheaper than Eigen::LLT's blocked dynamic-size path, and it
   // works for every Scalar (Jet, AutoDiffScalar) through sqrt.
-  if (!detail::cholesky_solve_in_place(data.mass_matrix, data.mass_factor, data.rhs, data.qddot))
+  if (!cholesky_solve_in_place(data.mass_matrix, data.mass_factor, data.rhs, data.qddot))
     throw NumericalError("forward_dynamics: the mass matrix M(q) is not positive definite");
 }
 

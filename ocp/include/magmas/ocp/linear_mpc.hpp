@@ -44,9 +44,25 @@ struct BoxQpResult {
   bool ok() const { return status == Status::kSolved; }
 };
 
+/// Work buffers of solve_box_qp, sized for n variables once; reusing one makes
+/// a solve allocation-free (the free block is factored in place).
+struct BoxQpWorkspace {
+  explicit BoxQpWorkspace(Eigen::Index n = 0) { resize(n); }
+  void resize(Eigen::Index n);
+  Eigen::VectorXi state;      ///< 0 free, -1 at lo, +1 at hi
+  Eigen::VectorXi free_idx;   ///< indices of the free variables (first nf entries)
+  Eigen::MatrixXd HFF;        ///< free block of H, factored in place (top-left nf x nf)
+  Eigen::VectorXd rhs, zF;
+};
+
 /// Primal active-set solver of the box QP, warm-started from `z0` (projected
 /// onto the box). Dimensions: H n x n symmetric positive definite, g, lo, hi,
 /// z0 dim n, lo <= hi. Throws NumericalError on bad sizes, NaN or lo > hi.
+/// `result.z` must have size n (it is overwritten); `ws` is resized if needed.
+void solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
+                  const Eigen::VectorXd& hi, const Eigen::VectorXd& z0, int max_iterations, BoxQpWorkspace& ws,
+                  BoxQpResult& result);
+/// Convenience form with its own (allocated) workspace.
 BoxQpResult solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
                          const Eigen::VectorXd& hi, const Eigen::VectorXd& z0, int max_iterations = 200);
 
@@ -93,7 +109,9 @@ class LinearMpc {
   Eigen::MatrixXd A_, B_, Q_, R_, P_, K_;
   LinearMpcSettings settings_;
   Eigen::MatrixXd H_, F_, Phi_, Gamma_, Qbar_;
-  Eigen::VectorXd U_, lo_, hi_, g_;
+  Eigen::VectorXd U_, lo_, hi_, g_, z0_, Phix_, HU_;
+  BoxQpWorkspace ws_;
+  BoxQpResult qp_;
   bool warm_ = false;
 };
 
