@@ -10,18 +10,13 @@
 #include "magmas/core/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/linear_mpc.hpp"
+#include "mpc_test_support.hpp"
 
 namespace {
 
 void BM_LinearMpcStep(benchmark::State& state) {
-  const magmas::MagmasModel model = magmas::MagmasModel::build(magmas::paper_system());
-  const auto dyn = magmas::control::linearised_deflection_dynamics(model.beam(), {{2.5, 0.0}});
-  const auto d = magmas::control::zoh_discretise(dyn.F, dyn.G, 0.01);
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(4, 4);
-  Q.topLeftCorner(2, 2).setIdentity();
-  Q.bottomRightCorner(2, 2) = dyn.Kbar;
-  const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, 1e-3);
-  magmas::ocp::LinearMpc mpc(d.Ad, d.Bd, Q, R, {static_cast<int>(state.range(0)), 400});
+  const magmas::test::VibrationPlant p(0.01);
+  magmas::ocp::LinearMpc mpc(p.A, p.B, p.Q, p.R, {static_cast<int>(state.range(0)), 400});
   const double bound = static_cast<double>(state.range(1));
   const Eigen::VectorXd lo = Eigen::VectorXd::Constant(1, -bound), hi = Eigen::VectorXd::Constant(1, bound);
   Eigen::VectorXd x(4);
@@ -30,7 +25,7 @@ void BM_LinearMpcStep(benchmark::State& state) {
   long it = 0, steps = 0;
   for (auto _ : state) {
     const auto s = mpc.step(x, lo, hi);
-    x = d.Ad * x + d.Bd * s.u0;
+    x = p.A * x + p.B * s.u0;
     it += s.iterations;
     if (++steps % 300 == 0) x = x0;  // keep the bounds binding part of the time
     benchmark::DoNotOptimize(x.data());
@@ -44,15 +39,9 @@ BENCHMARK(BM_LinearMpcStep)->Args({50, 1})->Args({50, 1000})->Args({100, 1})->Un
 // our own active-set solver. Ipopt cannot warm-start an interior point
 // usefully, so each solve starts from U = 0, as the cold active-set solve does.
 void BM_BoxQpIpoptVsActiveSet(benchmark::State& state) {
-  const magmas::MagmasModel model = magmas::MagmasModel::build(magmas::paper_system());
-  const auto dyn = magmas::control::linearised_deflection_dynamics(model.beam(), {{2.5, 0.0}});
-  const auto d = magmas::control::zoh_discretise(dyn.F, dyn.G, 0.01);
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(4, 4);
-  Q.topLeftCorner(2, 2).setIdentity();
-  Q.bottomRightCorner(2, 2) = dyn.Kbar;
-  const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, 1e-3);
+  const magmas::test::VibrationPlant p(0.01);
   const int N = 50;
-  magmas::ocp::LinearMpc free_mpc(d.Ad, d.Bd, Q, R, {N, 400});
+  magmas::ocp::LinearMpc free_mpc(p.A, p.B, p.Q, p.R, {N, 400});
   Eigen::VectorXd x0(4);
   x0 << 0.6, -0.4, 0.05, 0.01;
   const Eigen::VectorXd inf = Eigen::VectorXd::Constant(1, std::numeric_limits<double>::infinity());

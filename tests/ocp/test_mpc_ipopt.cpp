@@ -10,6 +10,7 @@
 #include "magmas/core/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/linear_mpc.hpp"
+#include "mpc_test_support.hpp"
 
 namespace {
 
@@ -43,13 +44,8 @@ TEST(BoxQpIpopt, RandomQpsAgreeWithTheActiveSetSolution) {
 }
 
 TEST(BoxQpIpopt, MpcQpOfTheVibrationDynamicsAgrees) {
-  const magmas::MagmasModel model = magmas::MagmasModel::build(magmas::paper_system());
-  const auto dyn = magmas::control::linearised_deflection_dynamics(model.beam(), {{2.5, 0.0}});
-  const auto d = magmas::control::zoh_discretise(dyn.F, dyn.G, 0.01);
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(4, 4);
-  Q.topLeftCorner(2, 2).setIdentity();
-  Q.bottomRightCorner(2, 2) = dyn.Kbar;
-  magmas::ocp::LinearMpc mpc(d.Ad, d.Bd, Q, Eigen::MatrixXd::Constant(1, 1, 1e-3), {50, 400});
+  const magmas::test::VibrationPlant p(0.01);
+  magmas::ocp::LinearMpc mpc(p.A, p.B, p.Q, p.R, {50, 400});
   Eigen::VectorXd x0(4);
   x0 << 0.6, -0.4, 0.05, 0.01;
   const Eigen::VectorXd lo = Eigen::VectorXd::Constant(1, -1.0), hi = Eigen::VectorXd::Constant(1, 1.0);
@@ -60,7 +56,7 @@ TEST(BoxQpIpopt, MpcQpOfTheVibrationDynamicsAgrees) {
   // of an identical MPC without bounds.
   const Eigen::MatrixXd& H = mpc.hessian();
   const Eigen::VectorXd U = mpc.plan();
-  magmas::ocp::LinearMpc free_mpc(d.Ad, d.Bd, Q, Eigen::MatrixXd::Constant(1, 1, 1e-3), {50, 400});
+  magmas::ocp::LinearMpc free_mpc(p.A, p.B, p.Q, p.R, {50, 400});
   const Eigen::VectorXd inf = Eigen::VectorXd::Constant(1, std::numeric_limits<double>::infinity());
   ASSERT_TRUE(free_mpc.step(x0, -inf, inf).ok());
   const Eigen::VectorXd g = -(H * free_mpc.plan());

@@ -13,6 +13,7 @@
 #include "magmas/core/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/linear_mpc.hpp"
+#include "mpc_test_support.hpp"
 
 namespace {
 
@@ -92,24 +93,7 @@ TEST(BoxQp, BadInputThrows) {
   EXPECT_THROW(solve_box_qp(H, Eigen::Vector2d(NAN, 0.0), z, Eigen::Vector2d(1.0, 1.0), z), magmas::NumericalError);
 }
 
-/// (16) of the paper's load and robot at the MPC rate, with the LQR weights
-/// Q = diag(I, Kbar), R = 1e-3 (magmas/control/control_gains.hpp defaults).
-struct VibrationPlant {
-  Eigen::MatrixXd A, B, Q, R;
-  explicit VibrationPlant(double dt) {
-    const magmas::MagmasModel model = magmas::MagmasModel::build(magmas::paper_system());
-    const auto dyn = magmas::control::linearised_deflection_dynamics(model.beam(), {{2.5, 0.0}});
-    const auto d = magmas::control::zoh_discretise(dyn.F, dyn.G, dt);
-    A = d.Ad;
-    B = d.Bd;
-    const int m = static_cast<int>(dyn.Kbar.rows());
-    Q = Eigen::MatrixXd::Zero(2 * m, 2 * m);
-    Q.topLeftCorner(m, m).setIdentity();
-    Q.bottomRightCorner(m, m) = dyn.Kbar;
-    R = Eigen::MatrixXd::Constant(1, 1, 1e-3);
-  }
-  double stage(const Eigen::VectorXd& x, const Eigen::VectorXd& u) const { return x.dot(Q * x) + u.dot(R * u); }
-};
+using magmas::test::VibrationPlant;
 
 TEST(LinearMpc, UnconstrainedEqualsDiscreteLqr) {
   const VibrationPlant p(0.01);
