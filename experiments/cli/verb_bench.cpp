@@ -1,5 +1,6 @@
 // `magmas bench lqr-vs-mpc`: LQR with saturation against linear MPC as the
-// vibration law of the paper's controller 1, on the full model (issue 7).
+// vibration law of the paper's controller 1, and nonlinear MPC of the whole
+// system, on the full model (issue 7).
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -21,6 +22,8 @@ struct BenchOptions {
   double duration = 30.0;
   double mpc_rate = 100.0;
   int horizon = 50;
+  double nmpc_rate = 50.0, nmpc_horizon = 1.0;
+  int nmpc_intervals = 20;
   double bound_margin = 1.0;
   std::string scenarios, controllers;
   bool no_figures = false;
@@ -57,6 +60,9 @@ void run_bench(const BenchOptions& o) {
   so.duration = o.duration;
   so.mpc_rate = o.mpc_rate;
   so.horizon = o.horizon;
+  so.nmpc_rate = o.nmpc_rate;
+  so.nmpc_horizon = o.nmpc_horizon;
+  so.nmpc_intervals = o.nmpc_intervals;
   so.bound_margin = o.bound_margin;
   so.scenarios = split_names(o.scenarios);
   so.controllers = split_names(o.controllers);
@@ -69,14 +75,17 @@ void run_bench(const BenchOptions& o) {
   }
   std::printf("LQR vs MPC on %s, %g s per run, binding bounds [%.3f, %.3f] N, %zu runs in %.2f s\n\n", path.c_str(),
               o.duration, r.thrust_lo, r.thrust_hi, r.runs.size(), r.wall_time);
-  std::printf("%-14s %-5s %9s %10s %13s %9s %9s %22s %9s\n", "scenario", "ctrl", "RMS w(mm)", "peak w(mm)",
-              "settle (s)", "viol.(s)", "effort(N)", "solve med/p99/max (us)", "missed");
+  std::printf("%-14s %-5s %9s %10s %13s %9s %9s %22s %11s %6s\n", "scenario", "ctrl", "RMS w(mm)", "peak w(mm)",
+              "settle (s)", "viol.(s)", "effort(N)", "solve med/p99/max (us)", "missed", "RTF");
   for (const auto& m : r.runs) {
     char solve[64];
     std::snprintf(solve, sizeof solve, "%.1f/%.1f/%.1f", 1e6 * m.solve_median, 1e6 * m.solve_p99, 1e6 * m.solve_max);
-    std::printf("%-14s %-5s %9.3f %10.3f %13s %9.3f %9.3f %22s %9ld%s\n", m.scenario.c_str(), m.controller.c_str(),
-                1e3 * m.rms_tip_deflection, 1e3 * m.peak_tip_deflection, settle(m.settling_time).c_str(),
-                m.bound_violation_time, m.rms_effort, solve, m.missed_deadlines,
+    char missed[32];
+    std::snprintf(missed, sizeof missed, "%ld/%ld", m.missed_deadlines, m.solves);
+    std::printf("%-14s %-5s %9.3f %10.3f %13s %9.3f %9.3f %22s %11s %6.3f%s\n", m.scenario.c_str(),
+                m.controller.c_str(), 1e3 * m.rms_tip_deflection, 1e3 * m.peak_tip_deflection,
+                settle(m.settling_time).c_str(), m.bound_violation_time, m.rms_effort, solve, missed,
+                m.real_time_factor,
                 m.status == "success" ? "" : ("  [" + m.status + ": " + m.message + "]").c_str());
   }
   if (!o.out.empty())
@@ -96,19 +105,28 @@ void add_bench_verb(CLI::App& app) {
   }
   CLI::App* cmd = bench->add_subcommand(
       "lqr-vs-mpc",
-      "LQR with saturation vs linear MPC as the vibration law of controller 1 (12)+(19): RMS/peak tip deflection, "
-      "settling, bound violations, effort, solve time per step, missed deadlines");
+      "LQR with saturation vs linear MPC as the vibration law of controller 1 (12)+(19), and nonlinear MPC of the "
+      "full model: RMS/peak tip deflection, settling, bound violations, effort, solve time per step, missed "
+      "deadlines, real-time factor. All scenarios x 4 controllers take several minutes (nmpc dominates; progress "
+      "on stderr); --controllers lqr,dlqr,mpc runs in seconds");
   cmd->add_option("--config", o->config, "System file (default: experiments/configs/paper.yaml)");
   cmd->add_option("--out", o->out, "Output directory: results.json, summary.md, figures (default: results/lqr_vs_mpc)");
   cmd->add_option("--duration", o->duration, "Simulated time per run, s (default 30)")->check(CLI::Range(0.1, 3600.0));
   cmd->add_option("--mpc-rate", o->mpc_rate, "Rate of MPC and discrete LQR, Hz (default 100)")
       ->check(CLI::Range(1.0, 1000.0));
   cmd->add_option("--horizon", o->horizon, "MPC horizon, steps (default 50)")->check(CLI::Range(1, 1000));
+  cmd->add_option("--nmpc-rate", o->nmpc_rate, "Rate of the nonlinear MPC, Hz (default 50)")
+      ->check(CLI::Range(1.0, 1000.0));
+  cmd->add_option("--nmpc-horizon", o->nmpc_horizon, "Nonlinear MPC horizon, s (default 1)")
+      ->check(CLI::Range(0.05, 20.0));
+  cmd->add_option("--nmpc-intervals", o->nmpc_intervals,
+                  "Nonlinear MPC collocation intervals, Hermite-Simpson (default 20)")
+      ->check(CLI::Range(2, 500));
   cmd->add_option("--bound-margin", o->bound_margin,
                   "Half width of the binding thrust bounds around lambda_ff(0), N (default 1)")
       ->check(CLI::Range(1e-3, 1e3));
   cmd->add_option("--scenarios", o->scenarios, "Comma-separated subset of: " + names + " (default all)");
-  cmd->add_option("--controllers", o->controllers, "Comma-separated subset of: lqr, dlqr, mpc (default all)");
+  cmd->add_option("--controllers", o->controllers, "Comma-separated subset of: lqr, dlqr, mpc, nmpc (default all)");
   cmd->add_flag("--no-figures", o->no_figures, "Do not draw the PNG figures (no gnuplot needed)");
   cmd->add_flag("--json", o->json, "Print results.json to stdout instead of a table");
   cmd->callback([o]() { run_bench(*o); });

@@ -15,6 +15,7 @@
 #include "magmas/core/format.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/ocp/nonlinear_mpc.hpp"
 #include "magmas/sim/simulator.hpp"
 #include "studies/gnuplot.hpp"
 #include "studies/paper_study.hpp"
@@ -47,13 +48,17 @@ const std::vector<Scenario>& all_scenarios() {
 }
 
 const std::vector<std::string>& all_controllers() {
-  static const std::vector<std::string> c = {"lqr", "dlqr", "mpc"};
+  static const std::vector<std::string> c = {"lqr", "dlqr", "mpc", "nmpc"};
   return c;
 }
 
 std::string describe_controller(const std::string& c, const LqrVsMpcOptions& o) {
   if (c == "lqr") return "LQR (19) at " + format_number(o.control_rate, 4) + " Hz, saturated";
   if (c == "dlqr") return "discrete LQR at " + format_number(o.mpc_rate, 4) + " Hz, saturated";
+  if (c == "nmpc")
+    return "nonlinear MPC of the full model at " + format_number(o.nmpc_rate, 4) + " Hz, horizon " +
+           format_number(o.nmpc_horizon, 4) + " s, " + std::to_string(o.nmpc_intervals) +
+           " Hermite-Simpson intervals (arm and thrust)";
   return "linear MPC at " + format_number(o.mpc_rate, 4) + " Hz, N = " + std::to_string(o.horizon);
 }
 
@@ -65,9 +70,12 @@ struct Trace {
 /// mismatch), plus noise on delta and delta' (fixed seed).
 class Harness final : public sim::Controller {
  public:
+  /// `replacement` (optional): a controller whose command replaces the paper
+  /// controller's (nmpc); `inner` still runs for lambda_ff and delta_e.
   Harness(const MagmasModel& plant, const MagmasModel& ctrl_model, control::PaperMagmasController& inner,
-          const control::ControlGains& gains, const Scenario& sc, const LqrVsMpcOptions& o, Trace& trace)
-      : plant_(plant), inner_(inner), trace_(trace), noise_(sc.noise), o_(o), rng_(o.seed),
+          const control::ControlGains& gains, const Scenario& sc, const LqrVsMpcOptions& o, Trace& trace,
+          sim::Controller* replacement = nullptr)
+      : plant_(plant), inner_(inner), replacement_(replacement), trace_(trace), noise_(sc.noise), o_(o), rng_(o.seed),
         meas_(sim::SimState::zero(ctrl_model)),
         problem_(control::vibration_lqr_problem(ctrl_model, gains)) {
     x_.resize(problem_.Q.rows());
@@ -89,6 +97,7 @@ class Harness final : public sim::Controller {
         meas_.qdot(n + i) += o_.noise_rate * normal_(rng_);
       }
     inner_.compute(t, meas_, u);
+    if (replacement_) replacement_->compute(t, meas_, u);
     const auto& lo = inner_.thrust_min();
     const auto& hi = inner_.thrust_max();
     double e2 = 0.0;
@@ -110,6 +119,7 @@ class Harness final : public sim::Controller {
  private:
   const MagmasModel& plant_;
   control::PaperMagmasController& inner_;
+  sim::Controller* replacement_;
   Trace& trace_;
   bool noise_;
   const LqrVsMpcOptions& o_;
@@ -162,10 +172,22 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   ls.horizon = o.horizon;
   ls.delay_steps = sc.delay ? 1 : 0;
   ocp::SampledVibrationLaw law(ctrl_model, nominal.control, ls);
-  ctrl.set_vibration_law(law.as_law());
+  std::unique_ptr<ocp::NonlinearMpc> nmpc;
+  if (controller == "nmpc") {
+    ocp::NmpcSettings ns;
+    ns.rate = o.nmpc_rate;
+    ns.control_rate = o.control_rate;
+    ns.horizon = o.nmpc_horizon;
+    ns.intervals = o.nmpc_intervals;
+    ns.elbow = nominal.control.elbow;
+    ns.delay_ticks = sc.delay ? 1 : 0;
+    nmpc = std::make_unique<ocp::NonlinearMpc>(ctrl_model, nominal.control, reference, ns);
+  } else {
+    ctrl.set_vibration_law(law.as_law());
+  }
 
   RunOut out;
-  Harness harness(plant, ctrl_model, ctrl, nominal.control, sc, o, out.trace);
+  Harness harness(plant, ctrl_model, ctrl, nominal.control, sc, o, out.trace, nmpc.get());
   sim::SimulationOptions so;
   so.duration = o.duration;
   so.dt = o.dt;
@@ -192,15 +214,21 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   }
   r.rms_effort = rms(out.trace.effort);
   r.lqr_cost = harness.cost();
-  r.law_rate = ls.rate;
-  const auto& st = law.solve_seconds();
+  r.law_rate = nmpc ? o.nmpc_rate : ls.rate;
+  const std::vector<double> st = nmpc ? nmpc->solve_seconds() : law.solve_seconds();
   r.solves = static_cast<long>(st.size());
   r.solve_median = quantile(st, 0.5);
   r.solve_p99 = quantile(st, 0.99);
   r.solve_max = st.empty() ? 0.0 : *std::max_element(st.begin(), st.end());
-  r.missed_deadlines = std::count_if(st.begin(), st.end(), [&](double s) { return s > 1.0 / ls.rate; });
-  r.qp_iterations_mean = st.empty() ? 0.0 : static_cast<double>(law.qp_iterations()) / static_cast<double>(st.size());
-  r.qp_failures = law.failures();
+  r.missed_deadlines = std::count_if(st.begin(), st.end(), [&](double s) { return s > 1.0 / r.law_rate; });
+  long iterations = law.qp_iterations();
+  if (nmpc) {
+    iterations = 0;
+    for (const auto& tick : nmpc->ticks()) iterations += tick.iterations;
+  }
+  r.qp_iterations_mean = st.empty() ? 0.0 : static_cast<double>(iterations) / static_cast<double>(st.size());
+  r.qp_failures = nmpc ? nmpc->failures() : law.failures();
+  r.real_time_factor = r.solve_median * r.law_rate;
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return out;
 }
@@ -267,7 +295,8 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
   md << "# LQR vs MPC: vibration suppression on the full MAGMaS model\n\n"
      << "System `" << c.source << "`; every run is the paper's controller 1 (workspace control (12) at "
      << o.control_rate << " Hz, eight-shaped reference, RK4 at dt = " << o.dt << " s, " << o.duration
-     << " s) with only its vibration law replaced. Controllers:\n\n";
+     << " s) with only its vibration law replaced, except nmpc, which replaces the whole controller. "
+        "Controllers:\n\n";
   for (const auto& k : controllers) md << "- `" << k << "`: " << describe_controller(k, o) << "\n";
   md << "\nBinding thrust bounds (all scenarios but tracking and pulse): [" << fmt(r.thrust_lo) << ", "
      << fmt(r.thrust_hi) << "] N = lambda_ff(0) -+ " << o.bound_margin << " N. Pulses (" << o.pulse_force_x << ", "
@@ -281,17 +310,19 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
      << " % of its peak); bound violation = time the commanded thrust lay outside the bounds (the simulator clamps "
         "it); effort = RMS of applied thrust - lambda_ff; cost (19) = int x^T Q x + u^T R u dt on the plant (what "
         "MPC minimises); solve = time of the law per tick (median / p99 / max); "
-        "missed = ticks slower than the law's period.\n\n"
+        "missed = ticks slower than the law's period; RTF = real-time factor, median solve time x rate (> 1: "
+        "slower than real time, the loop is simulated as if the solve were instantaneous); it./tick = QP "
+        "active-set changes (mpc) or Ipopt iterations (nmpc) per tick.\n\n"
      << "| scenario | controller | RMS w (mm) | peak w (mm) | settling | violation (s) | thrust (N) | effort (N) | cost (19) | "
-        "solve median / p99 / max (us) | missed | QP it. |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "solve median / p99 / max (us) | missed | RTF | it./tick |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : r.runs) {
     md << "| " << m.scenario << " | " << m.controller << " | " << fmt(1e3 * m.rms_tip_deflection) << " | "
        << fmt(1e3 * m.peak_tip_deflection) << " | " << fmt_settle(m.settling_time) << " | "
        << fmt(m.bound_violation_time, 3) << " | " << fmt(m.thrust_min, 4) << "..." << fmt(m.thrust_max, 4) << " | "
        << fmt(m.rms_effort, 3) << " | " << fmt(m.lqr_cost, 4) << " | " << fmt(1e6 * m.solve_median, 3) << " / " << fmt(1e6 * m.solve_p99, 3) << " / "
        << fmt(1e6 * m.solve_max, 3) << " | " << m.missed_deadlines << " / " << m.solves << " | "
-       << fmt(m.qp_iterations_mean, 3) << (m.status == "success" ? "" : " | " + m.status + ": " + m.message) << " |\n";
+       << fmt(m.real_time_factor, 3) << " | " << fmt(m.qp_iterations_mean, 3) << (m.status == "success" ? "" : " | " + m.status + ": " + m.message) << " |\n";
   }
   md << "\nFigures: `<scenario>.png` (tip deflection and applied thrust) for pulse and pulse-bounded. Numbers: "
         "`results.json`. Whole benchmark: "
@@ -343,6 +374,13 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
         "mpc rate = " + format_number(o.mpc_rate) + " Hz, expected in (0, control rate = " +
             format_number(o.control_rate) + "]");
   check(o.horizon >= 1 && o.horizon <= 1000, "horizon = " + std::to_string(o.horizon) + ", expected 1..1000");
+  check(std::isfinite(o.nmpc_rate) && o.nmpc_rate > 0.0 && o.nmpc_rate <= o.control_rate,
+        "nmpc rate = " + format_number(o.nmpc_rate) + " Hz, expected in (0, control rate = " +
+            format_number(o.control_rate) + "]");
+  check(std::isfinite(o.nmpc_horizon) && o.nmpc_horizon > 0.0,
+        "nmpc horizon = " + format_number(o.nmpc_horizon) + " s, expected > 0");
+  check(o.nmpc_intervals >= 2 && o.nmpc_intervals <= 500,
+        "nmpc intervals = " + std::to_string(o.nmpc_intervals) + ", expected 2..500");
   check(std::isfinite(o.bound_margin) && o.bound_margin > 0.0,
         "bound margin = " + format_number(o.bound_margin) + " N, expected > 0");
   check(o.noise_deflection >= 0.0 && o.noise_rate >= 0.0, "noise levels must be >= 0");
@@ -375,8 +413,14 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
   for (const auto& sc : scenarios) {
     std::vector<const Trace*> traces;
     for (const auto& c : controllers) {
-      if (o.progress)
-        o.progress("[" + std::to_string(++done) + "/" + std::to_string(total) + "] " + sc.name + ", " + c);
+      if (o.progress) {
+        // Appended piecewise: "literal" + std::string trips gcc 12's -Wrestrict false positive here.
+        std::string m = "[";
+        m.append(std::to_string(++done)).append("/").append(std::to_string(total)).append("] ");
+        m.append(sc.name).append(", ").append(c);
+        if (c == "nmpc") m.append(" (slow: one Ipopt solve per tick)");
+        o.progress(m);
+      }
       RunOut run = run_one(config, sc, c, sc.pulses, o, result.thrust_lo, result.thrust_hi);
       if (sc.pulses) {
         const RunOut twin = run_one(config, sc, c, false, o, result.thrust_lo, result.thrust_hi);
@@ -415,6 +459,7 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
   j["control_rate_hz"] = o.control_rate;
   j["mpc_rate_hz"] = o.mpc_rate;
   j["horizon"] = o.horizon;
+  j["nmpc"] = {{"rate_hz", o.nmpc_rate}, {"horizon_s", o.nmpc_horizon}, {"intervals", o.nmpc_intervals}};
   j["binding_thrust_bounds_n"] = {r.thrust_lo, r.thrust_hi};
   j["noise"] = {{"deflection", o.noise_deflection}, {"rate", o.noise_rate}, {"seed", o.seed}};
   j["settling_band"] = o.settling_band;
@@ -446,6 +491,7 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
                          {"missed_deadlines", m.missed_deadlines},
                          {"qp_iterations_mean", m.qp_iterations_mean},
                          {"qp_failures", m.qp_failures},
+                         {"real_time_factor", m.real_time_factor},
                          {"wall_time_s", m.wall_time}});
   }
   j["wall_time_s"] = r.wall_time;

@@ -12,8 +12,12 @@
 ///          (exactly the paper's controller 1), saturated by the simulator;
 ///  - dlqr: the discrete LQR of the MPC's problem at mpc_rate (ZOH), saturated:
 ///          what MPC reproduces when no bound binds (same rate as MPC);
-///  - mpc:  linear MPC at mpc_rate, horizon N, thrust bounds.
-/// Nonlinear MPC is not part of the benchmark (README, "Benchmark LQR vs MPC").
+///  - mpc:  linear MPC at mpc_rate, horizon N, thrust bounds;
+///  - nmpc: nonlinear MPC on the full model (ocp/nonlinear_mpc.hpp) at nmpc_rate,
+///          which replaces the whole controller (arm and thrust); the paper's
+///          controller still runs beside it, unused, for the metrics' lambda_ff
+///          and delta_e. Its solve time is wall time of a non-real-time solve:
+///          real_time_factor = median solve time x rate (> 1: slower than real time).
 ///
 /// Scenarios (plant = the simulated system; the controller always uses the
 /// nominal config): tracking (paper scenario 1), pulse (scenario 2), and, all
@@ -49,6 +53,9 @@ struct LqrVsMpcOptions {
   double control_rate = 1000.0;                ///< arm control (12) and lqr, Hz
   double mpc_rate = 100.0;                     ///< mpc and dlqr, Hz
   int horizon = 50;                            ///< MPC horizon, steps
+  double nmpc_rate = 50.0;                     ///< nmpc, Hz
+  double nmpc_horizon = 1.0;                   ///< nmpc horizon, s
+  int nmpc_intervals = 20;                     ///< nmpc collocation intervals (Hermite-Simpson)
   double bound_margin = 1.0;                   ///< N, half width of the binding thrust bounds
   double noise_deflection = 5e-4;              ///< std of the noise on each measured delta_i (modal units)
   double noise_rate = 5e-3;                    ///< std on each measured delta'_i (modal units / s)
@@ -58,7 +65,7 @@ struct LqrVsMpcOptions {
   double pulse_force_x = 5.0, pulse_force_y = 15.0;  ///< N, world frame, at the tip
   double settling_band = 0.05;
   std::vector<std::string> scenarios;    ///< subset by name; empty: all
-  std::vector<std::string> controllers;  ///< subset of lqr, dlqr, mpc; empty: all
+  std::vector<std::string> controllers;  ///< subset of lqr, dlqr, mpc, nmpc; empty: all
   bool figures = true;
   std::function<void(const std::string&)> progress;
 };
@@ -79,8 +86,9 @@ struct LqrVsMpcRun {
   long solves = 0;                   ///< ticks of the law
   double solve_median = 0.0, solve_p99 = 0.0, solve_max = 0.0;  ///< s per tick
   long missed_deadlines = 0;         ///< ticks with a solve longer than 1 / law_rate
-  double qp_iterations_mean = 0.0;   ///< active-set changes per tick (mpc)
-  int qp_failures = 0;               ///< ticks where the QP failed (fell back to saturated LQR)
+  double qp_iterations_mean = 0.0;   ///< active-set changes per tick (mpc), Ipopt iterations per tick (nmpc)
+  int qp_failures = 0;               ///< ticks where the QP failed (mpc: fell back to saturated LQR; nmpc: kept its last plan)
+  double real_time_factor = 0.0;     ///< median solve time x law rate (> 1: slower than real time)
   double wall_time = 0.0;            ///< s
 };
 

@@ -323,6 +323,19 @@ struct CollocationNlpStructure::Impl {
           hc.push_back({hslot(m, b, a), -c});
         }
     }
+    const TrackingCost& tc = pb.tracking;
+    const double h = pb.final_time / N;
+    for (int p = 0; p < P; ++p) {
+      for (int i = 0; i < nx; ++i) {
+        double c = tc.state_weight.size() == nx ? 2.0 * h * beta[p] * tc.state_weight(i) : 0.0;
+        if (p == P - 1 && tc.terminal_weight.size() == nx) c += 2.0 * tc.terminal_weight(i);
+        if (c != 0.0) hc.push_back({hslot(m, var(p, i), var(p, i)), c});
+      }
+      if (tc.control_weight.size() == nu)
+        for (int i = 0; i < nu; ++i)
+          if (tc.control_weight(i) != 0.0)
+            hc.push_back({hslot(m, var(p, nx + i), var(p, nx + i)), 2.0 * h * beta[p] * tc.control_weight(i)});
+    }
     if (hrow.empty()) hslot(m, 0, 0);  // Ipopt wants at least the structure; a zero entry
   }
 
@@ -392,7 +405,29 @@ struct CollocationNlpStructure::Impl {
           const double du = w[var(p + 1, nx + i)] - w[var(p, nx + i)];
           obj += pb.smoothness(i) * du * du / dt0;
         }
+    if (!pb.tracking.empty()) tracking_terms(w, &obj, nullptr);
     return obj;
+  }
+
+  // Tracking term (TrackingCost): adds its value to *obj and/or its gradient to grad.
+  void tracking_terms(const double* w, double* obj, double* grad) const {
+    const TrackingCost& tc = pb.tracking;
+    const double h = pb.final_time / N;
+    auto ref = [](const Eigen::MatrixXd& r, int i, int p) { return r.size() ? r(i, p) : 0.0; };
+    auto add = [&](int v, double weight, double r) {
+      const double e = w[v] - r;
+      if (obj) *obj += weight * e * e;
+      if (grad) grad[v] += 2.0 * weight * e;
+    };
+    for (int p = 0; p < P; ++p) {
+      if (tc.state_weight.size() == nx)
+        for (int i = 0; i < nx; ++i) add(var(p, i), h * beta[p] * tc.state_weight(i), ref(tc.state_reference, i, p));
+      if (tc.control_weight.size() == nu)
+        for (int i = 0; i < nu; ++i)
+          add(var(p, nx + i), h * beta[p] * tc.control_weight(i), ref(tc.control_reference, i, p));
+    }
+    if (tc.terminal_weight.size() == nx)
+      for (int i = 0; i < nx; ++i) add(var(P - 1, i), tc.terminal_weight(i), ref(tc.state_reference, i, P - 1));
   }
 
   void objective_gradient(const double* w, double* grad) {
@@ -413,6 +448,7 @@ struct CollocationNlpStructure::Impl {
           grad[var(p + 1, nx + i)] += g;
           grad[var(p, nx + i)] -= g;
         }
+    if (!pb.tracking.empty()) tracking_terms(w, nullptr, grad);
   }
 
   void constraints(const double* w, double* g) {
@@ -538,6 +574,21 @@ void validate(const CollocationProblem& pb, const PointFunction& f) {
   for (Eigen::Index i = 0; i < pb.smoothness.size(); ++i)
     if (!(pb.smoothness(i) >= 0.0)) fail("smoothness[" + std::to_string(i) + "] must be >= 0");
   const int P = pb.points();
+  const TrackingCost& tc = pb.tracking;
+  check_size(tc.state_weight, nx, "tracking.state_weight");
+  check_size(tc.control_weight, nu, "tracking.control_weight");
+  check_size(tc.terminal_weight, nx, "tracking.terminal_weight");
+  for (const Eigen::VectorXd* v : {&tc.state_weight, &tc.control_weight, &tc.terminal_weight})
+    for (Eigen::Index i = 0; i < v->size(); ++i)
+      if (!((*v)(i) >= 0.0) || !std::isfinite((*v)(i))) fail("tracking weights must be finite and >= 0");
+  auto check_ref = [&](const Eigen::MatrixXd& r, int rows, const char* name) {
+    if (r.size() != 0 && (r.rows() != rows || r.cols() != P || !r.allFinite()))
+      fail(std::string(name) + " is " + std::to_string(r.rows()) + " x " + std::to_string(r.cols()) +
+           ", expected " + std::to_string(rows) + " x " + std::to_string(P) + " finite values (or empty)");
+  };
+  check_ref(tc.state_reference, nx, "tracking.state_reference");
+  check_ref(tc.control_reference, nu, "tracking.control_reference");
+  if (!tc.empty() && pb.free_final_time) fail("a tracking cost needs a fixed final time");
   for (size_t i = 0; i < pb.point_constraints.size(); ++i) {
     const PointConstraint& c = pb.point_constraints[i];
     if (c.point < 0 || c.point >= P || c.output < 0 || c.output >= nf || !(c.lower <= c.upper))

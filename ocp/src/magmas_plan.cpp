@@ -357,10 +357,13 @@ double PlannedControls::planned_attitude(double t, int j) {
   return std::atan2(-u_next_(n + 2 * j), u_next_(n + 2 * j + 1));
 }
 
-void PlannedControls::compute(double t, const sim::SimState& s, sim::Command& u) {
+void PlannedControls::compute(double t_sim, const sim::SimState& s, sim::Command& u) {
   const int n = model_.n(), k = model_.k();
-  tick_t_.push_back(t);
-  tick_w_.push_back(tip_deflection(model_, s.q));
+  if (record_) {
+    tick_t_.push_back(t_sim);
+    tick_w_.push_back(tip_deflection(model_, s.q));
+  }
+  const double t = t_sim - t0_;  // plan time
   interpolate_control(plan_, t + 0.5 * h_, u_);
   u.tau = u_.head(n);
   if (fb_.kp != 0.0 || fb_.kd != 0.0) {

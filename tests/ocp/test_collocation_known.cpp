@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "magmas/core/error.hpp"
 #include "magmas/ocp/collocation.hpp"
@@ -146,6 +147,76 @@ TEST_P(KnownSolution, FreeFinalTimeMinimumTimeDoubleIntegrator) {
   EXPECT_NEAR(r.controls(0, 0), 1.0, hs ? 1e-3 : 0.05);
 }
 
+/// xdot = u and no running cost of its own: the cost is all in the tracking term.
+struct SingleIntegrator {
+  template <class S>
+  void operator()(const Eigen::Matrix<S, 2, 1>& z, Eigen::Matrix<S, 2, 1>& F) const {
+    F(0) = z(1);
+    F(1) = S(0.0) * z(0);
+  }
+};
+
+TEST_P(KnownSolution, TrackingCostMatchesClosedFormLq) {
+  // min int_0^T (x - r)^2 + u^2 dt, xdot = u, x(0) = x0, x(T) free, r constant:
+  // y = x - r obeys y' = u, the optimum is u = -tanh(T - t) y,
+  // y(t) = y0 cosh(T - t) / cosh T, J* = tanh(T) y0^2 (Riccati, free end).
+  const double T = 2.0, r = 0.5, x0 = 1.5;
+  const AdPointFunction<SingleIntegrator, 2, 2> f(SingleIntegrator{}, 1);
+  CollocationProblem pb;
+  pb.transcription = GetParam();
+  pb.intervals = 40;
+  pb.final_time = T;
+  pb.x_initial = Eigen::VectorXd::Constant(1, x0);
+  pb.tracking.state_weight = Eigen::VectorXd::Ones(1);
+  pb.tracking.control_weight = Eigen::VectorXd::Ones(1);
+  pb.tracking.state_reference = Eigen::MatrixXd::Constant(1, pb.points(), r);
+  const CollocationResult sol = solve_collocation(pb, f, zero_guess(pb, 1, 1));
+  ASSERT_TRUE(sol.success) << sol.status;
+  const bool hs = GetParam() == Transcription::kHermiteSimpson;
+  const double y0 = x0 - r;
+  EXPECT_NEAR(sol.objective, std::tanh(T) * y0 * y0, hs ? 1e-6 : 1.5e-3);  // trapezoidal: O(h^2), h = 0.05
+  for (int p = 0; p < pb.points(); ++p)
+    EXPECT_NEAR(sol.states(0, p) - r, y0 * std::cosh(T - sol.time(p)) / std::cosh(T), hs ? 1e-6 : 1e-3)
+        << "t = " << sol.time(p);
+  // A terminal weight Wf adds Wf y(T)^2: the Riccati end value becomes P(T) = Wf,
+  // P(0) = (Wf + tanh T) / (1 + Wf tanh T).
+  pb.tracking.terminal_weight = Eigen::VectorXd::Constant(1, 3.0);
+  const CollocationResult sol2 = solve_collocation(pb, f, zero_guess(pb, 1, 1));
+  ASSERT_TRUE(sol2.success) << sol2.status;
+  EXPECT_NEAR(sol2.objective, (3.0 + std::tanh(T)) / (1.0 + 3.0 * std::tanh(T)) * y0 * y0, hs ? 1e-6 : 1.5e-3);
+}
+
+TEST_P(KnownSolution, TrackingCostDerivativesMatchFiniteDifferences) {
+  const AdPointFunction<Pendulum, 3, 3> f(Pendulum{}, 2);
+  CollocationProblem pb = double_integrator_problem(GetParam(), 6, 1.5);
+  pb.tracking.state_weight = Eigen::Vector2d(2.0, 0.5);
+  pb.tracking.control_weight = Eigen::VectorXd::Constant(1, 0.3);
+  pb.tracking.terminal_weight = Eigen::Vector2d(4.0, 1.0);
+  std::srand(7);  // Eigen's Random draws from std::rand: fixed seed
+  pb.tracking.state_reference = Eigen::MatrixXd::Random(2, pb.points());
+  pb.tracking.control_reference = Eigen::MatrixXd::Random(1, pb.points());
+  CollocationNlpStructure s(pb, f);
+  const Eigen::VectorXd w = Eigen::VectorXd::Random(s.variables());
+  const Eigen::VectorXd g = s.objective_gradient(w);
+  const Eigen::VectorXd lambda = Eigen::VectorXd::Zero(s.constraints());
+  const Eigen::VectorXd hv = s.hessian_values(w, 1.0, lambda);
+  Eigen::MatrixXd Hfd = Eigen::MatrixXd::Zero(s.variables(), s.variables());
+  const double e = 1e-6;
+  for (int i = 0; i < s.variables(); ++i) {
+    Eigen::VectorXd wp = w, wm = w;
+    wp(i) += e;
+    wm(i) -= e;
+    EXPECT_NEAR(g(i), (s.objective(wp) - s.objective(wm)) / (2 * e), 1e-6) << "gradient " << i;
+    Hfd.col(i) = (s.objective_gradient(wp) - s.objective_gradient(wm)) / (2 * e);
+  }
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(s.variables(), s.variables());
+  for (int k = 0; k < s.hessian_nonzeros(); ++k) {
+    H(s.hessian_rows()[k], s.hessian_cols()[k]) += hv(k);
+    if (s.hessian_rows()[k] != s.hessian_cols()[k]) H(s.hessian_cols()[k], s.hessian_rows()[k]) += hv(k);
+  }
+  EXPECT_LT((H - Hfd).cwiseAbs().maxCoeff(), 1e-5);
+}
+
 INSTANTIATE_TEST_SUITE_P(Transcriptions, KnownSolution,
                          ::testing::Values(Transcription::kTrapezoidal, Transcription::kHermiteSimpson),
                          [](const ::testing::TestParamInfo<Transcription>& pi) { return pi.param == Transcription::kTrapezoidal ? "Trapezoidal" : "HermiteSimpson"; });
@@ -162,6 +233,17 @@ TEST(CollocationInput, BadProblemThrowsNamingTheField) {
   pb.intervals = 4;
   pb.x_lower = Eigen::VectorXd::Zero(3);
   EXPECT_THROW(solve_collocation(pb, f, zero_guess(pb, 2, 1)), InputError);
+  pb.x_lower.resize(0);
+  pb.tracking.state_weight = Eigen::Vector2d(1.0, -1.0);
+  EXPECT_THROW(solve_collocation(pb, f, zero_guess(pb, 2, 1)), InputError);
+  pb.tracking.state_weight = Eigen::Vector2d(1.0, 1.0);
+  pb.tracking.state_reference = Eigen::MatrixXd::Zero(2, 3);  // 5 points expected
+  try {
+    solve_collocation(pb, f, zero_guess(pb, 2, 1));
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tracking.state_reference"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -35,6 +35,7 @@ const magmas::studies::LqrVsMpcResult& short_bench() {
     o.duration = 5.0;
     o.pulse_times = {1.0, 3.0};
     o.scenarios = {"pulse-bounded"};
+    o.controllers = {"lqr", "dlqr", "mpc"};  // nmpc: test_mpc_nonlinear.cpp and below
     return magmas::studies::run_lqr_vs_mpc(paper_config(), o);
   }();
   return r;
@@ -123,6 +124,7 @@ TEST(LqrVsMpcHarness, RunsAndWritesItsFiles) {
   o.duration = 1.5;
   o.pulse_times = {0.5};
   o.scenarios = {"pulse", "mode3", "noise", "delay"};
+  o.controllers = {"lqr", "dlqr", "mpc"};
   o.figures = magmas::studies::gnuplot_available();
   const auto r = magmas::studies::run_lqr_vs_mpc(paper_config(), o);
   ASSERT_EQ(r.runs.size(), 12u);
@@ -138,13 +140,31 @@ TEST(LqrVsMpcHarness, RunsAndWritesItsFiles) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(LqrVsMpcHarness, NonlinearMpcRunsInTheHarnessWithDelay) {
+  magmas::studies::LqrVsMpcOptions o;
+  o.out_dir = "";
+  o.duration = 0.6;
+  o.pulse_times = {0.2};
+  o.nmpc_rate = 25.0;
+  o.scenarios = {"delay"};
+  o.controllers = {"nmpc"};
+  const auto r = magmas::studies::run_lqr_vs_mpc(paper_config(), o);
+  ASSERT_EQ(r.runs.size(), 1u);
+  const auto& run = r.runs[0];
+  EXPECT_EQ(run.status, "success") << run.message;
+  EXPECT_EQ(run.solves, 15);  // 0.6 s at 25 Hz
+  EXPECT_GT(run.real_time_factor, 0.0);
+  EXPECT_GT(run.qp_iterations_mean, 0.0);
+  EXPECT_EQ(run.bound_violation_time, 0.0);  // the NMPC clamps to the bounds it plans with
+}
+
 TEST(LqrVsMpcHarness, UnknownNamesAreInputErrors) {
   magmas::studies::LqrVsMpcOptions o;
   o.out_dir = "";
   o.scenarios = {"pulse-bounded", "typo"};
   EXPECT_THROW(magmas::studies::run_lqr_vs_mpc(paper_config(), o), magmas::InputError);
   o.scenarios = {};
-  o.controllers = {"nmpc"};
+  o.controllers = {"ilqr"};
   EXPECT_THROW(magmas::studies::run_lqr_vs_mpc(paper_config(), o), magmas::InputError);
 }
 

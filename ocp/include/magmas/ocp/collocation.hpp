@@ -21,7 +21,8 @@
 /// Decision vector: [z_0, ..., z_{P-1}, T] (T only with free final time),
 /// nz = nx + nu per point.
 ///
-/// Objective: w_T T + (T/N) sum_p beta_p l(z_p) + sum_p sum_i s_i (u_{p+1,i} - u_{p,i})^2 / dt0,
+/// Objective: w_T T + (T/N) sum_p beta_p l(z_p) + sum_p sum_i s_i (u_{p+1,i} - u_{p,i})^2 / dt0
+///            + the optional least-squares tracking term (TrackingCost, fixed T only),
 /// with beta_p the quadrature weights of the transcription, dt0 = T_guess/(P-1)
 /// a FIXED nominal spacing (so that the smoothness term is quadratic and
 /// independent of T; with free final time it is a penalty on control increments).
@@ -55,6 +56,20 @@ struct PointConstraint {
   double lower = 0.0, upper = 0.0;
 };
 
+/// Least-squares tracking of a reference, quadratic in the decision variables
+/// (so its derivatives are exact constants; used by the nonlinear MPC):
+///     (T/N) sum_p beta_p [ sum_i Wx_i (x_p,i - xr_p,i)^2 + sum_i Wu_i (u_p,i - ur_p,i)^2 ]
+///   + sum_i Wf_i (x_{P-1},i - xr_{P-1},i)^2,
+/// beta_p the transcription's quadrature weights (the integral of the weighted
+/// squared error). Diagonal weights >= 0: state_weight dim nx, control_weight
+/// dim nu, terminal_weight dim nx (empty = 0); references nx x P and nu x P at the
+/// time-ordered points (empty = 0). Fixed final time only.
+struct TrackingCost {
+  Eigen::VectorXd state_weight, control_weight, terminal_weight;
+  Eigen::MatrixXd state_reference, control_reference;
+  bool empty() const { return state_weight.size() == 0 && control_weight.size() == 0 && terminal_weight.size() == 0; }
+};
+
 /// Everything that defines the NLP except the point function.
 struct CollocationProblem {
   Transcription transcription = Transcription::kHermiteSimpson;
@@ -77,6 +92,8 @@ struct CollocationProblem {
   Eigen::VectorXd smoothness;
 
   std::vector<PointConstraint> point_constraints;
+
+  TrackingCost tracking;  ///< optional, see TrackingCost
 
   /// Number of points P for the transcription and N.
   int points() const { return transcription == Transcription::kTrapezoidal ? intervals + 1 : 2 * intervals + 1; }

@@ -178,6 +178,11 @@ class PlannedControls final : public sim::Controller {
   PlannedControls(const MagmasModel& model, const CollocationResult& plan, double control_rate,
                   ReplayFeedback feedback = {});
   void compute(double t, const sim::SimState& state, sim::Command& u) override;
+  /// Simulation time t0 (s) at which the plan's time 0 starts (default 0): compute(t)
+  /// then reads the plan at t - t0 (the receding-horizon plans of the NMPC).
+  void set_time_origin(double t0) { t0_ = t0; }
+  /// Stop recording tick_time / tick_tip_deflection (long closed-loop runs).
+  void set_recording(bool on) { record_ = on; }
   const std::vector<double>& tick_time() const { return tick_t_; }
   const std::vector<double>& tick_tip_deflection() const { return tick_w_; }
   /// Planned attitude of robot j at time t (rad).
@@ -188,6 +193,8 @@ class PlannedControls final : public sim::Controller {
   const CollocationResult& plan_;
   double h_;
   ReplayFeedback fb_;
+  double t0_ = 0.0;
+  bool record_ = true;
   Eigen::VectorXd u_, u_next_, x_;
   std::vector<double> tick_t_, tick_w_;
 };

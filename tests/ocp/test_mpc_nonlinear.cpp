@@ -1,0 +1,193 @@
+// Nonlinear MPC (ocp/nonlinear_mpc.hpp) on the full model in closed loop:
+// an equilibrium is kept exactly, a pulse is damped far better than by the
+// paper's controller without vibration feedback, the plans respect the thrust
+// bounds that bind, warm-started multipliers cut the iterations, a tick of
+// delay applies the previous plan, and bad settings are named.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "magmas/config/yaml_config.hpp"
+#include "magmas/core/error.hpp"
+#include "magmas/model/dynamics.hpp"
+#include "magmas/ocp/nonlinear_mpc.hpp"
+#include "studies/paper_study.hpp"
+
+namespace {
+
+using namespace magmas;
+
+const SystemConfig& paper_config() {
+  static const SystemConfig cfg =
+      config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  return cfg;
+}
+
+/// Records the tip deflection and the commanded thrust at every controller tick.
+class Recorder final : public sim::Controller {
+ public:
+  Recorder(const MagmasModel& m, sim::Controller& inner) : m_(m), inner_(inner) {}
+  void compute(double t, const sim::SimState& s, sim::Command& u) override {
+    inner_.compute(t, s, u);
+    t_.push_back(t);
+    w_.push_back(tip_deflection(m_, s.q));
+    thrust_.push_back(u.thrust(0));
+  }
+  std::vector<double> t_, w_, thrust_;
+
+ private:
+  const MagmasModel& m_;
+  sim::Controller& inner_;
+};
+
+struct LoopRun {
+  sim::SimulationResult result;
+  std::vector<double> t, w, thrust;
+  double rms(double a, double b) const {
+    double s = 0.0;
+    int n = 0;
+    for (size_t i = 0; i < t.size(); ++i)
+      if (t[i] >= a && t[i] < b) s += w[i] * w[i], ++n;
+    return n ? std::sqrt(s / n) : 0.0;
+  }
+};
+
+LoopRun run_loop(const MagmasModel& model, sim::Controller& ctrl, const control::EightShapedTrajectory& reference,
+                 double duration, double pulse_time) {
+  sim::SimulationOptions so;
+  so.duration = duration;
+  if (pulse_time >= 0.0) so.pulses.push_back({model.load_length(), Eigen::Vector2d(5.0, 15.0), pulse_time, 0.05});
+  sim::Simulator sim(model, so);
+  Recorder rec(model, ctrl);
+  LoopRun r;
+  r.result = sim.run(studies::paper_initial_state(model, reference(0.0), 1), rec);
+  r.t = rec.t_;
+  r.w = rec.w_;
+  r.thrust = rec.thrust_;
+  return r;
+}
+
+/// The paper's system with thrust bounds lambda_ff(0) -+ 1 N (they bind after a pulse).
+SystemConfig bounded_config(double& lo, double& hi) {
+  SystemConfig c = paper_config();
+  const MagmasModel model = MagmasModel::build(c);
+  const control::EightShapedTrajectory reference(c.control.nominal_pose);
+  const ocp::StaticEquilibrium eq = ocp::static_equilibrium(
+      model, control::inverse_kinematics_3link(model, reference(0.0).pose, c.control.elbow));
+  const double ff = eq.u.tail(2).norm();
+  lo = ff - 1.0;
+  hi = ff + 1.0;
+  for (auto& r : c.aerial_robots) r.thrust_min = lo, r.thrust_max = hi;
+  return c;
+}
+
+TEST(NonlinearMpc, KeepsAStaticEquilibriumExactly) {
+  // Constant reference (amplitude 0), start at its static equilibrium (15): the
+  // optimum is to stay, so the plan is the reference and the load stays at rest.
+  const MagmasModel model = MagmasModel::build(paper_config());
+  const control::EightShapedTrajectory still(paper_config().control.nominal_pose, 0.0);
+  ocp::NmpcSettings s;
+  s.rate = 25.0;
+  ocp::NonlinearMpc nmpc(model, paper_config().control, still, s);
+  const LoopRun r = run_loop(model, nmpc, still, 0.3, -1.0);
+  ASSERT_TRUE(r.result.ok()) << r.result.message;
+  EXPECT_EQ(nmpc.failures(), 0);
+  Eigen::VectorXd xr(2 * model.nq()), ur(model.n() + 2 * model.k());
+  nmpc.reference_at(0.0, xr, ur);
+  const ocp::CollocationResult& plan = nmpc.plan();
+  for (Eigen::Index p = 0; p < plan.states.cols(); ++p) {
+    EXPECT_LT((plan.states.col(p) - xr).cwiseAbs().maxCoeff(), 1e-6) << "point " << p;
+    // Relative to the holding torques (~50 N m): Ipopt stops at tol 1e-6 on the scaled NLP.
+    EXPECT_LT((plan.controls.col(p) - ur).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + ur.norm())) << "point " << p;
+  }
+  for (double w : r.w) EXPECT_LT(std::abs(w), 1e-6);
+}
+
+TEST(NonlinearMpc, DampsAPulseWithinBindingThrustBounds) {
+  double lo = 0.0, hi = 0.0;
+  const SystemConfig cfg = bounded_config(lo, hi);
+  const MagmasModel model = MagmasModel::build(cfg);
+  const control::EightShapedTrajectory reference(cfg.control.nominal_pose);
+  ocp::NmpcSettings s;
+  s.rate = 25.0;
+  ocp::NonlinearMpc nmpc(model, cfg.control, reference, s);
+  const LoopRun r = run_loop(model, nmpc, reference, 2.0, 0.3);
+  ASSERT_TRUE(r.result.ok()) << r.result.message;
+  // The paper's controller 2, (12) + (15): the same arm loop, no vibration feedback.
+  control::PaperMagmasController c2(model, cfg.control, control::PaperController::kFeedforwardOnly, reference);
+  const LoopRun r2 = run_loop(model, c2, reference, 2.0, 0.3);
+  ASSERT_TRUE(r2.result.ok()) << r2.result.message;
+  std::printf("RMS w(L) after the pulse [1, 2) s: nmpc %.3f mm, controller 2 %.3f mm; RTF %.3g, %d failures\n",
+              1e3 * r.rms(1.0, 2.0), 1e3 * r2.rms(1.0, 2.0), nmpc.real_time_factor(), nmpc.failures());
+  EXPECT_LT(r.rms(1.0, 2.0), 0.1 * r2.rms(1.0, 2.0));  // measured 1.5 vs 151 mm
+  EXPECT_LE(nmpc.failures(), 1);
+  // The plans keep |f| within the bounds at their points, and the bounds bind.
+  double top = 0.0;
+  for (const auto& tick : nmpc.ticks())
+    if (tick.success) {
+      EXPECT_LT(tick.thrust_bound_violation, 1e-6) << "tick at " << tick.time;
+    }
+  for (double f : r.thrust) {
+    EXPECT_GE(f, lo - 1e-12);
+    EXPECT_LE(f, hi + 1e-12);
+    top = std::max(top, f);
+  }
+  EXPECT_GT(top, hi - 1e-3) << "the bounds should bind after the pulse";
+}
+
+TEST(NonlinearMpc, WarmStartedMultipliersLowerTheIterationCount) {
+  const MagmasModel model = MagmasModel::build(paper_config());
+  const control::EightShapedTrajectory reference(paper_config().control.nominal_pose);
+  double mean[2];
+  for (int warm = 0; warm < 2; ++warm) {
+    ocp::NmpcSettings s;
+    s.rate = 25.0;
+    s.warm_duals = warm == 1;
+    ocp::NonlinearMpc nmpc(model, paper_config().control, reference, s);
+    const LoopRun r = run_loop(model, nmpc, reference, 0.3, 0.1);
+    ASSERT_TRUE(r.result.ok()) << r.result.message;
+    double it = 0.0;
+    for (size_t i = 1; i < nmpc.ticks().size(); ++i) it += nmpc.ticks()[i].iterations;  // after the cold start
+    mean[warm] = it / static_cast<double>(nmpc.ticks().size() - 1);
+  }
+  std::printf("Ipopt iterations per tick: primal shift only %.2f, with multipliers %.2f\n", mean[0], mean[1]);
+  EXPECT_LT(mean[1], 0.75 * mean[0]);
+}
+
+TEST(NonlinearMpc, OneTickOfDelayAppliesThePreviousPlan) {
+  const MagmasModel model = MagmasModel::build(paper_config());
+  const control::EightShapedTrajectory reference(paper_config().control.nominal_pose);
+  for (int delay = 0; delay < 2; ++delay) {
+    ocp::NmpcSettings s;
+    s.rate = 50.0;
+    s.delay_ticks = delay;
+    ocp::NonlinearMpc nmpc(model, paper_config().control, reference, s);
+    const LoopRun r = run_loop(model, nmpc, reference, 0.1, -1.0);  // ticks at 0, 0.02, ..., 0.08
+    ASSERT_TRUE(r.result.ok()) << r.result.message;
+    ASSERT_EQ(nmpc.ticks().size(), 5u);
+    EXPECT_NEAR(nmpc.plan_origin(), delay ? 0.06 : 0.08, 1e-9);
+  }
+}
+
+TEST(NonlinearMpc, BadSettingsNameTheField) {
+  const MagmasModel model = MagmasModel::build(paper_config());
+  const control::EightShapedTrajectory reference(paper_config().control.nominal_pose);
+  auto message = [&](auto edit) {
+    ocp::NmpcSettings s;
+    edit(s);
+    try {
+      ocp::NonlinearMpc nmpc(model, paper_config().control, reference, s);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([](ocp::NmpcSettings& s) { s.rate = 0.0; }).find("rate"), std::string::npos);
+  EXPECT_NE(message([](ocp::NmpcSettings& s) { s.intervals = 1; }).find("intervals"), std::string::npos);
+  EXPECT_NE(message([](ocp::NmpcSettings& s) { s.delay_ticks = 2; }).find("delay_ticks"), std::string::npos);
+  EXPECT_NE(message([](ocp::NmpcSettings& s) { s.horizon = std::nan(""); }).find("horizon"), std::string::npos);
+  EXPECT_NE(message([](ocp::NmpcSettings& s) { s.weights.joint_angle = -1.0; }).find("weights.joint_angle"),
+            std::string::npos);
+}
+
+}  // namespace
