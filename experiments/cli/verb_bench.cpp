@@ -22,7 +22,7 @@ struct BenchOptions {
   double duration = 30.0;
   double mpc_rate = 100.0;
   int horizon = 50;
-  double nmpc_rate = 50.0, nmpc_horizon = 1.0;
+  double nmpc_rate = 20.0, nmpc_horizon = 1.0;
   int nmpc_intervals = 20;
   double bound_margin = 1.0;
   std::string scenarios, controllers;
@@ -115,7 +115,7 @@ void add_bench_verb(CLI::App& app) {
   cmd->add_option("--mpc-rate", o->mpc_rate, "Rate of MPC and discrete LQR, Hz (default 100)")
       ->check(CLI::Range(1.0, 1000.0));
   cmd->add_option("--horizon", o->horizon, "MPC horizon, steps (default 50)")->check(CLI::Range(1, 1000));
-  cmd->add_option("--nmpc-rate", o->nmpc_rate, "Rate of the nonlinear MPC, Hz (default 50)")
+  cmd->add_option("--nmpc-rate", o->nmpc_rate, "Rate of the nonlinear MPC, Hz (default 20)")
       ->check(CLI::Range(1.0, 1000.0));
   cmd->add_option("--nmpc-horizon", o->nmpc_horizon, "Nonlinear MPC horizon, s (default 1)")
       ->check(CLI::Range(0.05, 20.0));

@@ -38,6 +38,7 @@ const std::vector<Scenario>& all_scenarios() {
       {"pulse-bounded", "scenario 2 with thrust bounds that bind", true, true},
       {"ei+20", "pulse-bounded, plant EI +20 %", true, true, false, false, 1.2, 1.0},
       {"ei-20", "pulse-bounded, plant EI -20 %", true, true, false, false, 0.8, 1.0},
+      {"ei-20-wide", "pulse, nominal (non-binding) thrust bounds, plant EI -20 %", true, false, false, false, 0.8, 1.0},
       {"rhoa+10", "pulse-bounded, plant rhoA +10 %", true, true, false, false, 1.0, 1.1},
       {"rhoa-10", "pulse-bounded, plant rhoA -10 %", true, true, false, false, 1.0, 0.9},
       {"mode3", "pulse-bounded, plant with an unmodelled 3rd mode", true, true, false, false, 1.0, 1.0, 1},
@@ -70,16 +71,23 @@ struct Trace {
 /// mismatch), plus noise on delta and delta' (fixed seed).
 class Harness final : public sim::Controller {
  public:
-  /// `replacement` (optional): a controller whose command replaces the paper
-  /// controller's (nmpc); `inner` still runs for lambda_ff and delta_e.
+  /// `nmpc` (optional): replaces the paper controller `inner`, which then does
+  /// not run. The metrics' lambda_ff and delta_e are then those of the static
+  /// equilibrium (15) at the NMPC's reference pose (NonlinearMpc::reference_at):
+  /// its thrust direction is free, so the paper's feedforward at the measured
+  /// attitude is not its reference (and may not exist).
   Harness(const MagmasModel& plant, const MagmasModel& ctrl_model, control::PaperMagmasController& inner,
           const control::ControlGains& gains, const Scenario& sc, const LqrVsMpcOptions& o, Trace& trace,
-          sim::Controller* replacement = nullptr)
-      : plant_(plant), inner_(inner), replacement_(replacement), trace_(trace), noise_(sc.noise), o_(o), rng_(o.seed),
+          ocp::NonlinearMpc* nmpc = nullptr)
+      : plant_(plant), inner_(inner), nmpc_(nmpc), trace_(trace), noise_(sc.noise), o_(o), rng_(o.seed),
         meas_(sim::SimState::zero(ctrl_model)),
         problem_(control::vibration_lqr_problem(ctrl_model, gains)) {
     x_.resize(problem_.Q.rows());
     du_.resize(problem_.R.rows());
+    xr_.resize(2 * ctrl_model.nq());
+    ur_.resize(ctrl_model.n() + 2 * ctrl_model.k());
+    lambda_ref_.resize(ctrl_model.k());
+    delta_ref_.resize(ctrl_model.m());
     const std::size_t n = static_cast<std::size_t>(o.duration * o.control_rate) + 8;
     for (auto* v : {&trace.t, &trace.w_tip, &trace.thrust, &trace.effort}) v->reserve(n);
   }
@@ -96,30 +104,41 @@ class Harness final : public sim::Controller {
         meas_.q(n + i) += o_.noise_deflection * normal_(rng_);
         meas_.qdot(n + i) += o_.noise_rate * normal_(rng_);
       }
-    inner_.compute(t, meas_, u);
-    if (replacement_) replacement_->compute(t, meas_, u);
+    if (nmpc_) {
+      nmpc_->compute(t, meas_, u);
+      nmpc_->reference_at(t, xr_, ur_);
+      for (Eigen::Index j = 0; j < u.thrust.size(); ++j) lambda_ref_(j) = ur_.segment(n + 2 * j, 2).norm();
+      delta_ref_ = xr_.segment(n, mc);
+    } else {
+      inner_.compute(t, meas_, u);
+      lambda_ref_ = inner_.diagnostics().lambda_ff;
+      delta_ref_ = inner_.diagnostics().delta_e;
+    }
     const auto& lo = inner_.thrust_min();
     const auto& hi = inner_.thrust_max();
     double e2 = 0.0;
     for (Eigen::Index j = 0; j < u.thrust.size(); ++j) {
       const double applied = std::clamp(u.thrust(j), lo(j), hi(j));
-      du_(j) = applied - inner_.diagnostics().lambda_ff(j);
+      du_(j) = applied - lambda_ref_(j);
       e2 += du_(j) * du_(j);
     }
     x_.head(mc) = s.qdot.segment(n, mc);
-    x_.tail(mc) = s.q.segment(n, mc) - inner_.diagnostics().delta_e;
+    x_.tail(mc) = s.q.segment(n, mc) - delta_ref_;
     cost_ += (x_.dot(problem_.Q * x_) + du_.dot(problem_.R * du_)) / o_.control_rate;
     trace_.t.push_back(t);
     trace_.w_tip.push_back(tip_deflection(plant_, s.q));
     trace_.thrust.push_back(std::clamp(u.thrust(0), lo(0), hi(0)));
     trace_.effort.push_back(std::sqrt(e2));
+    peak_torque_ = std::max(peak_torque_, u.tau.cwiseAbs().maxCoeff());
   }
   double cost() const { return cost_; }
+  double peak_torque() const { return peak_torque_; }
 
  private:
   const MagmasModel& plant_;
   control::PaperMagmasController& inner_;
-  sim::Controller* replacement_;
+  ocp::NonlinearMpc* nmpc_;
+  Eigen::VectorXd xr_, ur_, lambda_ref_, delta_ref_;
   Trace& trace_;
   bool noise_;
   const LqrVsMpcOptions& o_;
@@ -129,6 +148,7 @@ class Harness final : public sim::Controller {
   control::VibrationLqrProblem problem_;
   Eigen::VectorXd x_, du_;
   double cost_ = 0.0;
+  double peak_torque_ = 0.0;
 };
 
 double quantile(std::vector<double> v, double q) {
@@ -213,6 +233,7 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
     r.thrust_max = *std::max_element(out.trace.thrust.begin(), out.trace.thrust.end());
   }
   r.rms_effort = rms(out.trace.effort);
+  r.peak_torque = harness.peak_torque();
   r.lqr_cost = harness.cost();
   r.law_rate = nmpc ? o.nmpc_rate : ls.rate;
   const std::vector<double> st = nmpc ? nmpc->solve_seconds() : law.solve_seconds();
@@ -308,19 +329,19 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
         "to a twin run without pulses exceeds "
      << 100 * o.settling_band
      << " % of its peak); bound violation = time the commanded thrust lay outside the bounds (the simulator clamps "
-        "it); effort = RMS of applied thrust - lambda_ff; cost (19) = int x^T Q x + u^T R u dt on the plant (what "
+        "it); effort = RMS of applied thrust - lambda_ff (nmpc: - the thrust of the static equilibrium (15) at its reference pose); peak torque = max |tau_i| of the arm; cost (19) = int x^T Q x + u^T R u dt on the plant (what "
         "MPC minimises); solve = time of the law per tick (median / p99 / max); "
         "missed = ticks slower than the law's period; RTF = real-time factor, median solve time x rate (> 1: "
         "slower than real time, the loop is simulated as if the solve were instantaneous); it./tick = QP "
         "active-set changes (mpc) or Ipopt iterations (nmpc) per tick.\n\n"
-     << "| scenario | controller | RMS w (mm) | peak w (mm) | settling | violation (s) | thrust (N) | effort (N) | cost (19) | "
+     << "| scenario | controller | RMS w (mm) | peak w (mm) | settling | violation (s) | thrust (N) | effort (N) | peak torque (N m) | cost (19) | "
         "solve median / p99 / max (us) | missed | RTF | it./tick |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& m : r.runs) {
     md << "| " << m.scenario << " | " << m.controller << " | " << fmt(1e3 * m.rms_tip_deflection) << " | "
        << fmt(1e3 * m.peak_tip_deflection) << " | " << fmt_settle(m.settling_time) << " | "
        << fmt(m.bound_violation_time, 3) << " | " << fmt(m.thrust_min, 4) << "..." << fmt(m.thrust_max, 4) << " | "
-       << fmt(m.rms_effort, 3) << " | " << fmt(m.lqr_cost, 4) << " | " << fmt(1e6 * m.solve_median, 3) << " / " << fmt(1e6 * m.solve_p99, 3) << " / "
+       << fmt(m.rms_effort, 3) << " | " << fmt(m.peak_torque, 4) << " | " << fmt(m.lqr_cost, 4) << " | " << fmt(1e6 * m.solve_median, 3) << " / " << fmt(1e6 * m.solve_p99, 3) << " / "
        << fmt(1e6 * m.solve_max, 3) << " | " << m.missed_deadlines << " / " << m.solves << " | "
        << fmt(m.real_time_factor, 3) << " | " << fmt(m.qp_iterations_mean, 3) << (m.status == "success" ? "" : " | " + m.status + ": " + m.message) << " |\n";
   }
@@ -482,6 +503,7 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
                          {"thrust_min_n", m.thrust_min},
                          {"thrust_max_n", m.thrust_max},
                          {"rms_effort_n", m.rms_effort},
+                         {"peak_torque_nm", m.peak_torque},
                          {"lqr_cost", m.lqr_cost},
                          {"law_rate_hz", m.law_rate},
                          {"solves", m.solves},

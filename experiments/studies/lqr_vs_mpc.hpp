@@ -27,8 +27,10 @@
 /// rhoa+10, rhoa-10 (plant EI or rhoA scaled); mode3 (plant with 3 modes, the
 /// controller with 2); noise (Gaussian noise on the measured delta and delta',
 /// fixed seed); delay (the move computed at a tick of the law is applied at
-/// its next tick). With model mismatch the controller reads the plant's first m
-/// modal coordinates as its own (an ideal modal filter of the nominal model).
+/// its next tick); and ei-20-wide: the pulses with the nominal (non-binding)
+/// bounds and plant EI -20 % (the mismatch alone, without saturation). With
+/// model mismatch the controller reads the plant's first m modal coordinates
+/// as its own (an ideal modal filter of the nominal model).
 ///
 /// Metrics per (scenario, controller): RMS and peak tip deflection w(L) of the
 /// plant; settling time after each pulse (paper_study.hpp's definition, against
@@ -53,7 +55,7 @@ struct LqrVsMpcOptions {
   double control_rate = 1000.0;                ///< arm control (12) and lqr, Hz
   double mpc_rate = 100.0;                     ///< mpc and dlqr, Hz
   int horizon = 50;                            ///< MPC horizon, steps
-  double nmpc_rate = 50.0;                     ///< nmpc, Hz
+  double nmpc_rate = 20.0;                     ///< nmpc, Hz (measured real time: RTF ~0.5)
   double nmpc_horizon = 1.0;                   ///< nmpc horizon, s
   int nmpc_intervals = 20;                     ///< nmpc collocation intervals (Hermite-Simpson)
   double bound_margin = 1.0;                   ///< N, half width of the binding thrust bounds
@@ -79,6 +81,7 @@ struct LqrVsMpcRun {
   long bound_violation_ticks = 0;
   double thrust_min = 0.0, thrust_max = 0.0;  ///< N, applied, over the run
   double rms_effort = 0.0;           ///< N, RMS of applied thrust - lambda_ff
+  double peak_torque = 0.0;          ///< N m, max over the run and the joints of |tau_i| (the arm's effort)
   /// The cost (19) optimises, int (x^T Q x + u^T R u) dt over the run (nominal Q, R; x from the
   /// plant's first m modes, u = applied thrust - lambda_ff), what MPC minimises.
   double lqr_cost = 0.0;

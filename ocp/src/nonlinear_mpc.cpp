@@ -146,6 +146,7 @@ void NonlinearMpc::solve(double t, const sim::SimState& state) {
   NmpcTick tick;
   tick.time = t;
   tick.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  tick.ipopt_seconds = r.solve_time_s;
   tick.iterations = r.iterations;
   tick.status = r.status;
   // An iterate stopped by the iteration cap is still a usable plan if it is

@@ -13,10 +13,14 @@
 // Run: build-*/tests/ocp/bench_collocation --benchmark_min_time=0.05
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "magmas/config/yaml_config.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/ocp/nonlinear_mpc.hpp"
+#include "magmas/control/trajectory.hpp"
 
 namespace {
 
@@ -86,3 +90,57 @@ void BM_PointFunction(benchmark::State& state) {
 BENCHMARK(BM_PointFunction)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
+
+/// Nonlinear MPC (nonlinear_mpc.hpp) in closed loop on the paper's scenario 2
+/// with thrust bounds lambda_ff(0) -+ 1 N: 2 s, a tip pulse at 0.5 s, ticks at
+/// `rate` Hz (range 0), Hermite-Simpson N = 20 over 1 s. Counters per tick:
+/// median and max solve time (ms), mean Ipopt iterations, the share of the
+/// solve spent outside Ipopt (NLP set-up), and the real-time factor.
+void BM_NmpcClosedLoop(benchmark::State& state) {
+  const SystemConfig cfg0 = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const MagmasModel model0 = MagmasModel::build(cfg0);
+  const control::EightShapedTrajectory reference(cfg0.control.nominal_pose);
+  const Eigen::Vector3d theta0 = control::inverse_kinematics_3link(model0, reference(0.0).pose, cfg0.control.elbow);
+  const double ff = ocp::static_equilibrium(model0, theta0).u.tail(2).norm();
+  SystemConfig cfg = cfg0;
+  for (auto& r : cfg.aerial_robots) r.thrust_min = ff - 1.0, r.thrust_max = ff + 1.0;
+  const MagmasModel model = MagmasModel::build(cfg);
+  ocp::NmpcSettings s;
+  s.rate = static_cast<double>(state.range(0));
+  std::vector<double> solve, outside;
+  double iterations = 0.0;
+  for (auto _ : state) {
+    ocp::NonlinearMpc nmpc(model, cfg.control, reference, s);
+    sim::SimulationOptions so;
+    so.duration = 2.0;
+    so.pulses.push_back({model.load_length(), Eigen::Vector2d(5.0, 15.0), 0.5, 0.05});
+    sim::Simulator sim(model, so);
+    sim::SimState x0 = sim::SimState::zero(model);
+    const ocp::StaticEquilibrium eq = ocp::static_equilibrium(model, theta0);
+    x0.q = eq.q;
+    x0.theta_ar.setConstant(reference(0.0).pose.z() + model.clamp_angle());
+    const sim::SimulationResult r = sim.run(x0, nmpc);
+    if (!r.ok()) state.SkipWithError(r.message.c_str());
+    solve.clear();
+    outside.clear();
+    iterations = 0.0;
+    for (std::size_t i = 1; i < nmpc.ticks().size(); ++i) {  // after the cold start
+      const auto& t = nmpc.ticks()[i];
+      solve.push_back(t.solve_seconds);
+      outside.push_back(t.solve_seconds - t.ipopt_seconds);
+      iterations += t.iterations;
+    }
+  }
+  if (solve.empty()) return;
+  const double n = static_cast<double>(solve.size());
+  double total = 0.0, total_outside = 0.0;
+  for (std::size_t i = 0; i < solve.size(); ++i) total += solve[i], total_outside += outside[i];
+  std::nth_element(solve.begin(), solve.begin() + static_cast<std::ptrdiff_t>(solve.size() / 2), solve.end());
+  const double median = solve[solve.size() / 2];
+  state.counters["median_ms"] = 1e3 * median;
+  state.counters["max_ms"] = 1e3 * *std::max_element(solve.begin(), solve.end());
+  state.counters["iterations"] = iterations / n;
+  state.counters["setup_share"] = total_outside / total;
+  state.counters["rtf"] = median * s.rate;
+}
+BENCHMARK(BM_NmpcClosedLoop)->Arg(20)->Arg(50)->Unit(benchmark::kSecond)->Iterations(1);

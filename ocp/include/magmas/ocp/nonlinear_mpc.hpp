@@ -64,7 +64,7 @@ struct NmpcWeights {
 };
 
 struct NmpcSettings {
-  double rate = 50.0;                  ///< Hz, solves per second (> 0)
+  double rate = 20.0;                  ///< Hz, solves per second (> 0); measured real time at 20 Hz (RTF ~0.5)
   double control_rate = 1000.0;        ///< Hz, the rate compute() is called at (>= rate)
   double horizon = 1.0;                ///< s, Th (> 0)
   int intervals = 20;                  ///< N (>= 2)
@@ -83,7 +83,8 @@ struct NmpcSettings {
 /// One NMPC solve, for the statistics.
 struct NmpcTick {
   double time = 0.0;         ///< s, simulation time of the tick
-  double solve_seconds = 0.0;
+  double solve_seconds = 0.0;  ///< wall time of the whole tick's solve (set-up + Ipopt)
+  double ipopt_seconds = 0.0;  ///< of which Ipopt's OptimizeTNLP
   int iterations = 0;
   bool success = false;
   double thrust_bound_violation = 0.0;  ///< N, max over the plan's points (0 if within)
