@@ -207,6 +207,7 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   }
 
   RunOut out;
+  bool controller_error = false;
   Harness harness(plant, ctrl_model, ctrl, nominal.control, sc, o, out.trace, nmpc.get());
   sim::SimulationOptions so;
   so.duration = o.duration;
@@ -217,12 +218,21 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
       so.pulses.push_back({plant.load_length(), Eigen::Vector2d(o.pulse_force_x, o.pulse_force_y), tp, o.pulse_duration});
   sim::Simulator simulator(plant, so);
   const sim::SimState x0 = paper_initial_state(plant, reference(0.0), nominal.control.elbow);
-  const sim::SimulationResult sr = simulator.run(x0, harness);
+  // A controller that throws (e.g. the arm control (12) at a singular pose, an NMPC
+  // whose plant diverged) ends this run, not the benchmark: its metrics cover the
+  // time simulated so far and its status says why.
+  sim::SimulationResult sr;
+  try {
+    sr = simulator.run(x0, harness);
+  } catch (const std::exception& e) {
+    sr.message = e.what();
+    controller_error = true;
+  }
 
   LqrVsMpcRun& r = out.run;
   r.scenario = sc.name;
   r.controller = controller;
-  r.status = sim::to_string(sr.status);
+  r.status = controller_error ? "controller error" : sim::to_string(sr.status);
   r.message = sr.message;
   r.rms_tip_deflection = rms(out.trace.w_tip);
   r.peak_tip_deflection = max_abs(out.trace.w_tip);

@@ -821,6 +821,11 @@ CollocationResult solve_collocation(const CollocationProblem& problem, const Poi
   set_option(app, "sb", std::string("yes"));
   set_option(app, "print_level", options.print_level);
   set_option(app, "linear_solver", std::string("mumps"));  // the only working solver of the Debian build
+  // MUMPS workspace: Ipopt's default over-allocates 1000 % of MUMPS's estimate,
+  // and the page faults of that allocation at every factorisation cost 40 % of
+  // the CPU time at N = 200 (measured: 2.9 -> 1.8 s, user + sys, shipped task);
+  // neutral at N <= 100. Ipopt enlarges it by itself if MUMPS runs short.
+  set_option(app, "mumps_mem_percent", 100);
   set_option(app, "hessian_approximation", std::string(options.exact_hessian ? "exact" : "limited-memory"));
   set_option(app, "tol", options.tolerance);
   set_option(app, "constr_viol_tol", options.constraint_tolerance);

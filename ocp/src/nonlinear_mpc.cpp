@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
@@ -87,8 +88,8 @@ NonlinearMpc::NonlinearMpc(const MagmasModel& model, const control::ControlGains
   tc.control_weight.head(n).setConstant(w.torque);
   tc.control_weight.tail(2 * k).setConstant(gains.lqr_r_thrust);
   tc.terminal_weight = w.terminal_factor * tc.state_weight;
-  tc.state_reference.resize(nx, P);
-  tc.control_reference.resize(nu, P);
+  tc.state_reference.setZero(nx, P);  // filled at every tick; zero, not garbage, for validate()
+  tc.control_reference.setZero(nu, P);
   guess_.states.resize(nx, P);
   guess_.controls.resize(nu, P);
   validate(pb, *fn_);
@@ -112,8 +113,18 @@ void NonlinearMpc::solve(double t, const sim::SimState& state) {
   const int nq = model_.nq(), P = problem_.points();
   CollocationProblem& pb = problem_;
   const double h = pb.final_time / (P - 1);
-  for (int p = 0; p < P; ++p)
+  for (int p = 0; p < P; ++p) {
     reference_at(t + p * h, pb.tracking.state_reference.col(p), pb.tracking.control_reference.col(p));
+    if (!pb.tracking.state_reference.col(p).allFinite() || !pb.tracking.control_reference.col(p).allFinite()) {
+      std::ostringstream os;
+      os << "nmpc: the reference at t = " << format_number(t + p * h) << " s is not finite: x_ref = ["
+         << pb.tracking.state_reference.col(p).transpose() << "], u_ref = ["
+         << pb.tracking.control_reference.col(p).transpose() << "]";
+      throw NumericalError(os.str());
+    }
+  }
+  if (!state.q.allFinite() || !state.qdot.allFinite())
+    throw NumericalError("nmpc: the measured state at t = " + format_number(t) + " s is not finite");
   pb.x_initial.head(nq) = state.q;
   pb.x_initial.tail(nq) = state.qdot;
   // Guess: the previous plan shifted to this tick (its last point held), or the reference.
