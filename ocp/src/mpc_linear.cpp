@@ -144,7 +144,7 @@ BoxQpResult solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
 }
 
 LinearMpc::LinearMpc(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
-                     const Eigen::MatrixXd& R, const LinearMpcSettings& settings)
+                     const Eigen::MatrixXd& R, const LinearMpcSettings& settings, const Eigen::MatrixXd& output)
     : A_(A), B_(B), Q_(Q), R_(R), settings_(settings) {
   const Eigen::Index nx = A.rows(), nu = B.cols();
   require(A.cols() == nx && B.rows() == nx && Q.rows() == nx && Q.cols() == nx && R.rows() == nu && R.cols() == nu,
@@ -187,11 +187,169 @@ LinearMpc::LinearMpc(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const E
   HU_.resize(N * nu);
   ws_.resize(N * nu);
   qp_.z.resize(N * nu);
+  u_prev_ = Eigen::VectorXd::Zero(nu);
+  build_general(output);
+}
+
+void LinearMpc::build_general(const Eigen::MatrixXd& output) {
+  const LinearMpcSettings& st = settings_;
+  const int N = st.horizon, nxv = nx(), nuv = nu();
+  if (std::isnan(st.rate_limit) || st.rate_limit < 0.0)
+    throw InputError("LinearMpc: rate_limit = " + format_number(st.rate_limit) +
+                     ", expected >= 0 (units of u per s; +inf = off)");
+  const bool rate = std::isfinite(st.rate_limit);
+  if (rate && !(std::isfinite(st.dt) && st.dt > 0.0))
+    throw InputError("LinearMpc: dt = " + format_number(st.dt) + " s, expected the MPC period > 0 with a rate_limit");
+  if (std::isnan(st.output_max) || st.output_max < 0.0)
+    throw InputError("LinearMpc: output_max = " + format_number(st.output_max) + ", expected >= 0 (+inf = off)");
+  const bool soft = std::isfinite(st.output_max);
+  if (soft) {
+    if (output.rows() != 1 || output.cols() != nxv || !output.allFinite())
+      throw InputError("LinearMpc: the output row c of the soft bound is " + dims(output) + ", expected 1x" +
+                       std::to_string(nxv) + " and finite (output_max = " + format_number(st.output_max) + ")");
+    if (!(std::isfinite(st.soft_linear_weight) && st.soft_linear_weight >= 0.0))
+      throw InputError("LinearMpc: soft_linear_weight = " + format_number(st.soft_linear_weight) + ", expected >= 0");
+    if (!(std::isfinite(st.soft_quadratic_weight) && st.soft_quadratic_weight > 0.0))
+      throw InputError("LinearMpc: soft_quadratic_weight = " + format_number(st.soft_quadratic_weight) +
+                       ", expected > 0 (keeps the QP strictly convex)");
+  }
+  general_ = rate || soft;
+  if (!general_) return;
+  ns_ = soft ? N : 0;
+  nrate_ = rate ? (N - 1) * nuv : 0;
+  const int nU = N * nuv, nz = ns_ + nU, mrow = nrate_ + 2 * ns_;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(nz, nz);
+  H.topLeftCorner(ns_, ns_).diagonal().setConstant(2.0 * st.soft_quadratic_weight);
+  H.bottomRightCorner(nU, nU) = H_;
+  Hg_ = DenseQpHessian(H);
+  Ag_ = Eigen::MatrixXd::Zero(mrow, nz);
+  bl_.resize(mrow);
+  bu_.resize(mrow);
+  // Rate rows: -rate dt <= u_i - u_{i-1} <= rate dt, i = 1..N-1 (i = 0 is in the box of u_0).
+  for (int i = 1; i < N; ++i)
+    for (int a = 0; a < nuv; ++a) {
+      const int r = (i - 1) * nuv + a;
+      Ag_(r, ns_ + i * nuv + a) = 1.0;
+      Ag_(r, ns_ + (i - 1) * nuv + a) = -1.0;
+      bl_(r) = -st.rate_limit * st.dt;
+      bu_(r) = st.rate_limit * st.dt;
+    }
+  // Soft rows for x_i, i = 1..N: c Gamma_i U - s_i <= w_max - c A^i x0 and
+  // c Gamma_i U + s_i >= -w_max - c A^i x0 (the x0 parts set per step).
+  cPhi_.resize(ns_, nxv);
+  for (int i = 1; i <= ns_; ++i) {
+    const int t = nrate_ + 2 * (i - 1);
+    const Eigen::RowVectorXd W = output * Gamma_.middleRows((i - 1) * nxv, nxv);
+    cPhi_.row(i - 1) = output * Phi_.middleRows((i - 1) * nxv, nxv);
+    Ag_(t, i - 1) = -1.0;
+    Ag_.row(t).tail(nU) = W;
+    Ag_(t + 1, i - 1) = 1.0;
+    Ag_.row(t + 1).tail(nU) = W;
+    bl_(t) = -std::numeric_limits<double>::infinity();
+    bu_(t + 1) = std::numeric_limits<double>::infinity();
+  }
+  gg_.resize(nz);
+  lo_g_.resize(nz);
+  hi_g_.resize(nz);
+  S_ = Eigen::VectorXd::Zero(ns_);
+  slack_was_active_ = Eigen::VectorXi::Zero(ns_);
+  gws_.resize(nz, mrow);
+  gqp_.z.resize(nz);
+  gqp_.active.reserve(static_cast<std::size_t>(nz));
+  warm_set_.reserve(static_cast<std::size_t>(nz + ns_));
 }
 
 void LinearMpc::reset_warm_start() {
   U_.setZero();
+  S_.setZero();
   warm_ = false;
+}
+
+void LinearMpc::set_previous_move(const Eigen::VectorXd& u) {
+  require(u.size() == nu() && u.allFinite(), "LinearMpc::set_previous_move: u has size " + std::to_string(u.size()) +
+                                                 " (expected " + std::to_string(nu()) + ") or is not finite");
+  u_prev_ = u;
+}
+
+void LinearMpc::solve_general(const Eigen::VectorXd& x0, const Eigen::VectorXd& u_lo, const Eigen::VectorXd& u_hi,
+                              LinearMpcStep& s) {
+  const int N = settings_.horizon, nuv = nu(), ns = ns_, nU = N * nuv, nz = ns + nU;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  gg_.head(ns).setConstant(settings_.soft_linear_weight);
+  gg_.tail(nU) = g_;
+  lo_g_.head(ns).setZero();
+  hi_g_.head(ns).setConstant(inf);
+  for (int i = 0; i < N; ++i) {
+    lo_g_.segment(ns + i * nuv, nuv) = u_lo;
+    hi_g_.segment(ns + i * nuv, nuv) = u_hi;
+  }
+  if (nrate_ > 0) {  // the window of u_0 around the previous move, inside the box
+    const double w = settings_.rate_limit * settings_.dt;
+    for (int a = 0; a < nuv; ++a) {
+      double lo = std::max(u_lo(a), u_prev_(a) - w), hi = std::min(u_hi(a), u_prev_(a) + w);
+      if (lo > hi) {  // the window misses the box: the nearest box edge
+        lo = hi = u_prev_(a) + w < u_lo(a) ? u_lo(a) : u_hi(a);
+        s.rate_relaxed = true;
+      }
+      lo_g_(ns + a) = lo;
+      hi_g_(ns + a) = hi;
+    }
+  }
+  for (int i = 0; i < ns; ++i) {
+    const double y = cPhi_.row(i).dot(x0);
+    bu_(nrate_ + 2 * i) = settings_.output_max - y;
+    bl_(nrate_ + 2 * i + 1) = -settings_.output_max - y;
+  }
+  // Warm start: the slack bounds s_i >= 0 first (free to add: the slacks come
+  // first in z), then the previous active set shifted by one step, the last
+  // step's constraints kept for the new last step too (as the box path repeats
+  // the last move): the shifted plan with its last move repeated is then a
+  // vertex of the guess, and in closed loop on the model it is the new optimum
+  // or near it. Cold: every s_i >= 0 (dual feasible: multiplier rho1).
+  warm_set_.clear();
+  if (warm_) {
+    slack_was_active_.setZero();
+    for (const QpConstraint& c : gqp_.active)
+      if (c.index < ns) slack_was_active_(c.index) = 1;
+    for (int i = 0; i < ns; ++i)
+      if (slack_was_active_(std::min(i + 1, ns - 1))) warm_set_.push_back({i, false});
+    for (const QpConstraint& c : gqp_.active) {
+      const int idx = c.index;
+      if (idx < ns) continue;
+      // Constraint of plan step `step` (0..N-1; soft rows: predicted state step + 1), its
+      // index shifted one step earlier (`stride` = index distance between steps).
+      int step = 0, stride = nuv;
+      if (idx < nz) step = (idx - ns) / nuv;
+      else if (idx < nz + nrate_) step = (idx - nz) / nuv + 1;
+      else step = (idx - nz - nrate_) / 2, stride = 2;
+      if (idx >= nz && idx < nz + nrate_ && step == 1) warm_set_.push_back({ns + (idx - nz), c.upper});  // -> u_0 window
+      else if (step >= 1) warm_set_.push_back({idx - stride, c.upper});
+      if (step == N - 1) warm_set_.push_back(c);
+    }
+  } else {
+    for (int i = 0; i < ns; ++i) warm_set_.push_back({i, false});
+  }
+  // Each of the n + m constraints may enter and leave: the general QP gets at least 4 (n + m).
+  gopt_.max_iterations = std::max(settings_.max_iterations, 4 * (nz + static_cast<int>(Ag_.rows())));
+  gopt_.warm_start = &warm_set_;
+  solve_dense_qp(Hg_, gg_, lo_g_, hi_g_, Ag_, bl_, bu_, gopt_, gws_, gqp_);
+  s.status = gqp_.status;
+  s.message = gqp_.message;
+  s.iterations = gqp_.iterations;
+  s.active = static_cast<int>(gqp_.active.size());
+  if (!gqp_.ok()) {
+    warm_ = false;
+    // A safe move: saturated LQR, inside the rate window.
+    s.u0 = (-K_ * x0).cwiseMax(lo_g_.segment(ns, nuv)).cwiseMin(hi_g_.segment(ns, nuv));
+    return;
+  }
+  U_ = gqp_.z.tail(nU);
+  S_ = gqp_.z.head(ns);
+  s.max_slack = ns > 0 ? S_.maxCoeff() : 0.0;
+  warm_ = true;
+  // Within the box and rate window exactly (the QP holds them to ~1e-10 relative).
+  s.u0 = U_.head(nuv).cwiseMax(lo_g_.segment(ns, nuv)).cwiseMin(hi_g_.segment(ns, nuv));
+  s.objective = gqp_.objective;
 }
 
 LinearMpcStep LinearMpc::step(const Eigen::VectorXd& x0, const Eigen::VectorXd& u_lo, const Eigen::VectorXd& u_hi) {
@@ -206,6 +364,16 @@ LinearMpcStep LinearMpc::step(const Eigen::VectorXd& x0, const Eigen::VectorXd& 
     hi_.segment(i * nuv, nuv) = u_hi;
   }
   g_.noalias() = F_ * x0;
+  if (general_) {
+    LinearMpcStep s;
+    solve_general(x0, u_lo, u_hi, s);
+    if (s.ok()) {
+      Phix_.noalias() = Phi_ * x0;
+      s.objective += x0.dot(Q_ * x0) + Phix_.dot(Qbar_ * Phix_);
+    }
+    u_prev_ = s.u0;
+    return s;
+  }
   // Warm start: the previous plan shifted by one step, last move repeated.
   if (warm_) {
     z0_.head((N - 1) * nuv) = U_.tail((N - 1) * nuv);
@@ -222,6 +390,7 @@ LinearMpcStep LinearMpc::step(const Eigen::VectorXd& x0, const Eigen::VectorXd& 
   if (!qp_.ok()) {
     warm_ = false;
     s.u0 = (-K_ * x0).cwiseMax(u_lo).cwiseMin(u_hi);  // a safe move: saturated LQR
+    u_prev_ = s.u0;
     return s;
   }
   U_ = qp_.z;
@@ -230,6 +399,7 @@ LinearMpcStep LinearMpc::step(const Eigen::VectorXd& x0, const Eigen::VectorXd& 
   Phix_.noalias() = Phi_ * x0;
   HU_.noalias() = H_ * U_;
   s.objective = 0.5 * U_.dot(HU_) + g_.dot(U_) + x0.dot(Q_ * x0) + Phix_.dot(Qbar_ * Phix_);
+  u_prev_ = s.u0;
   return s;
 }
 

@@ -30,6 +30,17 @@ SampledVibrationLaw::SampledVibrationLaw(const MagmasModel& model, const control
     throw InputError("vibration law: delay_steps = " + std::to_string(s.delay_steps) + ", expected 0 or 1");
   if (s.max_iterations < 1)
     throw InputError("vibration law: max_iterations = " + std::to_string(s.max_iterations) + ", expected >= 1");
+  if (std::isnan(s.rate_limit) || s.rate_limit < 0.0)
+    throw InputError("vibration law: rate_limit = " + format_number(s.rate_limit) +
+                     " N/s, expected >= 0 (+inf = off)");
+  if (std::isnan(s.tip_deflection_max) || s.tip_deflection_max < 0.0)
+    throw InputError("vibration law: tip_deflection_max = " + format_number(s.tip_deflection_max) +
+                     " m, expected >= 0 (+inf = off)");
+  if (!(std::isfinite(s.soft_linear_weight) && s.soft_linear_weight >= 0.0))
+    throw InputError("vibration law: soft_linear_weight = " + format_number(s.soft_linear_weight) + ", expected >= 0");
+  if (!(std::isfinite(s.soft_quadratic_weight) && s.soft_quadratic_weight > 0.0))
+    throw InputError("vibration law: soft_quadratic_weight = " + format_number(s.soft_quadratic_weight) +
+                     ", expected > 0");
   const control::VibrationLqrProblem p = control::vibration_lqr_problem(model, gains);
   if (s.kind == SampledLawSettings::Kind::kLqr) {
     const control::LqrResult r = control::lqr(p.F, p.G, p.Q, p.R);
@@ -38,7 +49,21 @@ SampledVibrationLaw::SampledVibrationLaw(const MagmasModel& model, const control
   } else {
     const double dt = 1.0 / s.rate;
     const control::DiscreteSystem d = control::zoh_discretise(p.F, p.G, dt);
-    mpc_ = std::make_unique<LinearMpc>(d.Ad, d.Bd, p.Q * dt, p.R * dt, LinearMpcSettings{s.horizon, s.max_iterations});
+    LinearMpcSettings ms;
+    ms.horizon = s.horizon;
+    ms.max_iterations = s.max_iterations;
+    if (s.kind == SampledLawSettings::Kind::kMpc) {
+      ms.rate_limit = s.rate_limit;
+      ms.dt = dt;
+      ms.output_max = s.tip_deflection_max;
+      ms.soft_linear_weight = s.soft_linear_weight;
+      ms.soft_quadratic_weight = s.soft_quadratic_weight;
+    }
+    // The tip deflection w(L) = Phi(L)^T (delta - delta_e) = [0, Phi(L)^T] x.
+    const int m = static_cast<int>(model.phi_tip().size());
+    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(1, 2 * m);
+    c.rightCols(m) = model.phi_tip().transpose();
+    mpc_ = std::make_unique<LinearMpc>(d.Ad, d.Bd, p.Q * dt, p.R * dt, ms, c);
     K_ = mpc_->lqr_gain();
     if (s.kind == SampledLawSettings::Kind::kDiscreteLqr) mpc_.reset();
   }
@@ -74,6 +99,8 @@ void SampledVibrationLaw::operator()(double t, const Eigen::VectorXd& x, const E
       const LinearMpcStep st = mpc_->step(x, lo_, hi_);
       qp_iterations_ += st.iterations;
       if (!st.ok()) ++failures_;
+      max_slack_ = std::max(max_slack_, st.max_slack);
+      if (st.rate_relaxed) ++rate_relaxed_;
       u = st.u0;
     } else {
       u = -K_ * x;

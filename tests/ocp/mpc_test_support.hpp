@@ -14,6 +14,7 @@ namespace magmas::test {
 
 struct VibrationPlant {
   Eigen::MatrixXd A, B, Q, R;
+  Eigen::MatrixXd C;  ///< tip deflection w(L) = C x = Phi(L)^T (delta - delta_e), 1 x 2m
   explicit VibrationPlant(double dt) {
     const MagmasModel model = MagmasModel::build(paper_system());
     const control::VibrationLqrProblem p = control::vibration_lqr_problem(model, control::ControlGains{});
@@ -22,6 +23,9 @@ struct VibrationPlant {
     B = d.Bd;
     Q = p.Q;
     R = p.R;
+    const Eigen::Index m = model.phi_tip().size();
+    C = Eigen::MatrixXd::Zero(1, 2 * m);
+    C.rightCols(m) = model.phi_tip().transpose();
   }
   /// x^T Q x + u^T R u.
   double stage(const Eigen::VectorXd& x, const Eigen::VectorXd& u) const { return x.dot(Q * x) + u.dot(R * u); }

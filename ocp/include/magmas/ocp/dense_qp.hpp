@@ -1,0 +1,121 @@
+#pragma once
+/// \file dense_qp.hpp
+/// Dense strictly convex quadratic program with general linear inequalities:
+///     min_z  1/2 z^T H z + g^T z
+///     s.t.   lo <= z <= hi          (bounds, dim n)
+///            bl <= A z <= bu        (rows, A is m x n)
+/// H n x n symmetric positive definite; any bound may be +-inf; lo_i = hi_i
+/// (bl_j = bu_j) is an equality. Used by the linear MPC (linear_mpc.hpp) for
+/// thrust rate limits and soft tip-deflection bounds, which are not boxes.
+///
+/// Method: the dual active-set method of D. Goldfarb and A. Idnani, "A
+/// numerically stable dual method for solving strictly convex quadratic
+/// programs", Math. Programming 27 (1983) 1-33. It starts from the
+/// unconstrained minimiser -H^-1 g, adds the most violated constraint (scaled
+/// by its row norm) with a primal-dual step, dropping active constraints whose
+/// multiplier would turn negative, and keeps J = L^-T Q and the triangular R
+/// of the QR factors of the active normals by Givens rotations (numerically
+/// stable; O(n^2) per change). Finite termination; an infeasible constraint set
+/// is detected (a violated constraint that no step can satisfy), not looped on.
+/// The Cholesky-type factor of H is computed once (DenseQpHessian): an MPC whose
+/// H is constant pays it at construction, not per step.
+///
+/// Factor: H = U U^T with U upper triangular (the reversed Cholesky), so that
+/// J0 = U^-T is LOWER triangular. Then the bound of variable i, added when the
+/// bounds of variables 0..i-1 are the active set, needs no rotation at all:
+/// bounds on the leading variables (e.g. the slacks of an MPC, put first) are
+/// almost free to start from.
+///
+/// Warm start (optional): a guessed active set (e.g. the previous solution's,
+/// shifted). Its constraints are imposed as equalities (skipping linearly
+/// dependent ones), the minimiser on that manifold and its multipliers are
+/// computed, and constraints with negative multipliers are dropped one at a
+/// time until all are >= 0: a valid starting pair of the dual method (Goldfarb
+/// and Idnani's "S-pair"), whatever the guess; a bad guess costs iterations,
+/// never correctness (tested against cold solves and Ipopt).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace magmas::ocp {
+
+/// Outcome of a QP solve (shared with BoxQpResult of linear_mpc.hpp).
+enum class QpStatus { kSolved, kMaxIterations, kNotConvex, kInfeasible };
+
+/// One constraint of the QP: index < n is the bound of z(index), index >= n is
+/// row index - n of A; `upper` selects the hi / bu side (ignored for equalities).
+struct QpConstraint {
+  int index = 0;
+  bool upper = false;
+};
+
+/// H and its inverse factor, computed once. Throws NumericalError if H is not
+/// square, not finite, not symmetric (to 1e-10 relative) or not positive definite.
+class DenseQpHessian {
+ public:
+  DenseQpHessian() = default;
+  explicit DenseQpHessian(const Eigen::MatrixXd& H);
+  const Eigen::MatrixXd& matrix() const { return H_; }       ///< H, n x n
+  const Eigen::MatrixXd& inverse_factor() const { return J0_; }  ///< J0 lower triangular, H^-1 = J0 J0^T
+  Eigen::Index size() const { return H_.rows(); }
+
+ private:
+  Eigen::MatrixXd H_, J0_;
+};
+
+struct DenseQpResult {
+  using Status = QpStatus;
+  Status status = Status::kMaxIterations;
+  std::string message;
+  Eigen::VectorXd z;         ///< solution, dim n (the last iterate if not solved)
+  /// Signed multipliers, KKT: H z + g = y_bounds + A^T y_rows, with y >= 0 at a
+  /// lower bound, y <= 0 at an upper bound, 0 when inactive (dims n and m).
+  Eigen::VectorXd y_bounds, y_rows;
+  std::vector<QpConstraint> active;  ///< active set at the solution (a warm start for the next solve)
+  double objective = 0.0;    ///< 1/2 z^T H z + g^T z
+  int iterations = 0;        ///< steps of the method (adds and drops; the warm start's imposed set not counted, its drops are)
+  bool ok() const { return status == Status::kSolved; }
+};
+
+/// Buffers of solve_dense_qp, sized for (n, m) once: with a reused workspace
+/// and result a solve does not allocate.
+struct DenseQpWorkspace {
+  explicit DenseQpWorkspace(Eigen::Index n = 0, Eigen::Index m = 0) { resize(n, m); }
+  void resize(Eigen::Index n, Eigen::Index m);
+  Eigen::MatrixXd J, R;      ///< J = L^-T Q (n x n), R upper triangular (top-left q x q)
+  Eigen::VectorXd d, zdir, rdir, u, x, Az, rownorm, work, work2;
+  Eigen::VectorXi is_active;  ///< per constraint (n + m): 0 no, 1 yes
+  std::vector<QpConstraint> act;
+};
+
+struct DenseQpOptions {
+  int max_iterations = 0;  ///< 0: 10 (n + m) + 10
+  const std::vector<QpConstraint>* warm_start = nullptr;  ///< guessed active set; entries naming no finite bound are ignored
+};
+
+/// Solve the QP. Dimensions: g, lo, hi dim n = H.size(); A m x n (m may be 0),
+/// bl, bu dim m. Throws NumericalError on bad sizes, NaN in g, A or a bound, or
+/// an infinite equality (lo = hi = +-inf). Inconsistent constraints (lo > hi,
+/// a zero row outside [bl, bu], or a set no point satisfies) give
+/// status kInfeasible with a message naming a constraint. `ws` is resized if needed.
+void solve_dense_qp(const DenseQpHessian& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
+                    const Eigen::VectorXd& hi, const Eigen::MatrixXd& A, const Eigen::VectorXd& bl,
+                    const Eigen::VectorXd& bu, const DenseQpOptions& options, DenseQpWorkspace& ws,
+                    DenseQpResult& result);
+/// Convenience form: factors H and allocates its own workspace.
+DenseQpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
+                             const Eigen::VectorXd& hi, const Eigen::MatrixXd& A, const Eigen::VectorXd& bl,
+                             const Eigen::VectorXd& bu, const DenseQpOptions& options = {});
+
+/// The same QP by Ipopt (interior point, MUMPS; ocp/src/mpc_ipopt_qp.cpp), the
+/// reference solver: bounds as variable bounds, rows as constraints with the
+/// constant sparse Jacobian A, the constant lower triangle of H as Hessian
+/// (`jac_c_constant`, `jac_d_constant`, `hessian_constant`), `tol` = tolerance,
+/// `bound_relax_factor` 0 (Ipopt's default relaxes every bound by 1e-8).
+/// z0 is the starting point. Multipliers converted to the signs above; `active`
+/// = the constraints within 1e-9 (1 + |z|) of a finite bound.
+DenseQpResult solve_dense_qp_ipopt(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
+                                   const Eigen::VectorXd& hi, const Eigen::MatrixXd& A, const Eigen::VectorXd& bl,
+                                   const Eigen::VectorXd& bu, const Eigen::VectorXd& z0, double tolerance = 1e-10);
+
+}  // namespace magmas::ocp
