@@ -329,8 +329,10 @@ void LinearMpc::solve_general(const Eigen::VectorXd& x0, const Eigen::VectorXd& 
   } else {
     for (int i = 0; i < ns; ++i) warm_set_.push_back({i, false});
   }
-  // Each of the n + m constraints may enter and leave: the general QP gets at least 4 (n + m).
-  gopt_.max_iterations = std::max(settings_.max_iterations, 4 * (nz + static_cast<int>(Ag_.rows())));
+  // A cold start with binding soft rows exchanges slack bounds and rows many times
+  // (measured: up to ~1900 changes at N = 50, n + m = 249; a warm one 0-40): the
+  // general QP gets at least 10 (n + m).
+  gopt_.max_iterations = std::max(settings_.max_iterations, 10 * (nz + static_cast<int>(Ag_.rows())));
   gopt_.warm_start = &warm_set_;
   solve_dense_qp(Hg_, gg_, lo_g_, hi_g_, Ag_, bl_, bu_, gopt_, gws_, gqp_);
   s.status = gqp_.status;

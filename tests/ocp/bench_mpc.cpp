@@ -4,11 +4,13 @@
 #include <benchmark/benchmark.h>
 
 #include <limits>
+#include <vector>
 
 #include "magmas/control/controllability.hpp"
 #include "magmas/control/linear_system.hpp"
 #include "magmas/core/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
+#include "magmas/ocp/dense_qp.hpp"
 #include "magmas/ocp/linear_mpc.hpp"
 #include "mpc_test_support.hpp"
 
@@ -62,5 +64,90 @@ void BM_BoxQpIpoptVsActiveSet(benchmark::State& state) {
   state.SetLabel(ipopt ? "Ipopt (MUMPS, constant derivatives)" : "solve_box_qp (active set, cold)");
 }
 BENCHMARK(BM_BoxQpIpoptVsActiveSet)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+namespace {
+
+/// The MPC with thrust rate limits (20 N/s: 0.2 N per 10 ms step) and the soft
+/// tip-deflection bound (|w(L)| <= 30 mm: it binds after the kick, and the
+/// slacks are used where -+1 N cannot meet it): the general QP, n = 100
+/// (50 slacks + 50 moves), 149 rows.
+magmas::ocp::LinearMpcSettings general_settings() {
+  magmas::ocp::LinearMpcSettings s;
+  s.horizon = 50;
+  s.rate_limit = 20.0;
+  s.dt = 0.01;
+  s.output_max = 0.03;
+  return s;
+}
+
+/// One step in closed loop on the linear plant (as BM_LinearMpcStep), warm
+/// (range 1: the shifted active set) or cold (range 0: only s >= 0).
+void BM_LinearMpcGeneralStep(benchmark::State& state) {
+  const magmas::test::VibrationPlant p(0.01);
+  magmas::ocp::LinearMpc mpc(p.A, p.B, p.Q, p.R, general_settings(), p.C);
+  const bool warm = state.range(0) == 1;
+  const Eigen::VectorXd lo = Eigen::VectorXd::Constant(1, -1.0), hi = Eigen::VectorXd::Constant(1, 1.0);
+  Eigen::VectorXd x(4);
+  x << 0.6, -0.4, 0.05, 0.01;
+  const Eigen::VectorXd x0 = x;
+  long it = 0, steps = 0, failures = 0;
+  for (auto _ : state) {
+    if (!warm) mpc.reset_warm_start();
+    const auto s = mpc.step(x, lo, hi);
+    x = p.A * x + p.B * s.u0;
+    it += s.iterations;
+    failures += s.ok() ? 0 : 1;
+    if (++steps % 300 == 0) {
+      x = x0;
+      mpc.set_previous_move(Eigen::VectorXd::Zero(1));
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["qp_iterations_per_step"] = static_cast<double>(it) / static_cast<double>(steps);
+  state.counters["failures"] = static_cast<double>(failures);
+  state.SetLabel(warm ? "rate limit + soft tip bound, warm" : "rate limit + soft tip bound, cold");
+}
+BENCHMARK(BM_LinearMpcGeneralStep)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+
+/// The general QP of the first (hardest) step after the kick, by Ipopt and by
+/// solve_dense_qp cold (H factored once, as in the MPC).
+void BM_GeneralQpIpoptVsDualActiveSet(benchmark::State& state) {
+  const magmas::test::VibrationPlant p(0.01);
+  magmas::ocp::LinearMpc mpc(p.A, p.B, p.Q, p.R, general_settings(), p.C);
+  Eigen::VectorXd x0(4);
+  x0 << 0.6, -0.4, 0.05, 0.01;
+  mpc.step(x0, Eigen::VectorXd::Constant(1, -1.0), Eigen::VectorXd::Constant(1, 1.0));
+  const Eigen::MatrixXd& H = mpc.general_hessian().matrix();
+  const Eigen::VectorXd z0 = Eigen::VectorXd::Zero(H.rows());
+  const bool ipopt = state.range(0) == 1;
+  magmas::ocp::DenseQpWorkspace ws;
+  magmas::ocp::DenseQpResult r;
+  const std::vector<magmas::ocp::QpConstraint> slacks = [&] {
+    std::vector<magmas::ocp::QpConstraint> v;
+    for (int i = 0; i < 50; ++i) v.push_back({i, false});
+    return v;
+  }();
+  magmas::ocp::DenseQpOptions o;
+  o.warm_start = &slacks;
+  long it = 0, n = 0;
+  for (auto _ : state) {
+    if (ipopt) {
+      r = magmas::ocp::solve_dense_qp_ipopt(H, mpc.general_gradient(), mpc.general_lower(), mpc.general_upper(),
+                                            mpc.general_rows(), mpc.general_row_lower(), mpc.general_row_upper(), z0);
+    } else {
+      magmas::ocp::solve_dense_qp(mpc.general_hessian(), mpc.general_gradient(), mpc.general_lower(),
+                                  mpc.general_upper(), mpc.general_rows(), mpc.general_row_lower(),
+                                  mpc.general_row_upper(), o, ws, r);
+    }
+    it += r.iterations;
+    ++n;
+    benchmark::DoNotOptimize(r.z.data());
+  }
+  state.counters["iterations"] = static_cast<double>(it) / static_cast<double>(n);
+  state.SetLabel(ipopt ? "Ipopt (MUMPS, constant derivatives)" : "solve_dense_qp (dual active set, cold)");
+}
+BENCHMARK(BM_GeneralQpIpoptVsDualActiveSet)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -93,7 +93,7 @@ BoxQpResult solve_box_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, con
 /// Data of the linear MPC. Q nx x nx symmetric PSD, R nu x nu symmetric PD.
 struct LinearMpcSettings {
   int horizon = 50;           ///< N, steps
-  int max_iterations = 200;   ///< active-set changes per solve (the general QP: at least 4 (n + m))
+  int max_iterations = 200;   ///< active-set changes per solve (the general QP: at least 10 (n + m))
   /// Rate limit on each move channel, units of u per s (N/s for thrust); +inf = off.
   double rate_limit = std::numeric_limits<double>::infinity();
   double dt = 0.0;            ///< s, the MPC period (the plant's sampling time); > 0 when rate_limit is finite
