@@ -40,6 +40,7 @@ struct Problem {
   const Eigen::MatrixXd& A;
   const Eigen::VectorXd &bl, &bu;
   Eigen::Index n, m;
+  const Eigen::MatrixXd& At;  // A^T (n x m): the rows of A contiguous
 
   bool is_bound(const QpConstraint& c) const { return c.index < n; }
   bool is_equality(int index) const {
@@ -55,14 +56,14 @@ struct Problem {
   double b(const QpConstraint& c) const { return sign(c) * side_value(c); }
   /// a^T v (a = e_i or the row of A).
   double a_dot(const QpConstraint& c, const Eigen::VectorXd& v) const {
-    return c.index < n ? v(c.index) : A.row(c.index - n).dot(v);
+    return c.index < n ? v(c.index) : At.col(c.index - n).dot(v);
   }
   /// s = n^T x - b (< 0: violated).
   double slack(const QpConstraint& c, const Eigen::VectorXd& x) const { return sign(c) * a_dot(c, x) - b(c); }
   /// d = J^T n.
   void jt_normal(const QpConstraint& c, const Eigen::MatrixXd& J, Eigen::VectorXd& d) const {
     if (c.index < n) d = sign(c) * J.row(c.index).transpose();
-    else d.noalias() = sign(c) * (J.transpose() * A.row(c.index - n).transpose());
+    else d.noalias() = sign(c) * (J.transpose() * At.col(c.index - n));
   }
 };
 
@@ -227,6 +228,7 @@ void DenseQpWorkspace::resize(Eigen::Index n, Eigen::Index m) {
   work2.resize(n);
   Az.resize(m);
   rownorm.resize(m);
+  At.resize(n, m);
   is_active.resize(n + m);
   act.resize(static_cast<std::size_t>(n));
 }
@@ -273,17 +275,18 @@ void solve_dense_qp(const DenseQpHessian& Hf, const Eigen::VectorXd& g, const Ei
     if (lo(i) > hi(i))
       return infeasible("bound " + std::to_string(i) + " has lo = " + format_number(lo(i)) + " > hi = " +
                         format_number(hi(i)));
+  ws.At = A.transpose();
+  ws.rownorm.noalias() = ws.At.colwise().norm().transpose();
   for (Eigen::Index j = 0; j < m; ++j) {
     if (bl(j) > bu(j))
       return infeasible("row " + std::to_string(j) + " has bl = " + format_number(bl(j)) + " > bu = " +
                         format_number(bu(j)));
-    ws.rownorm(j) = A.row(j).norm();
     if (ws.rownorm(j) == 0.0 && (bl(j) > 0.0 || bu(j) < 0.0))
       return infeasible("row " + std::to_string(j) + " of A is zero and 0 is outside [" + format_number(bl(j)) +
                         ", " + format_number(bu(j)) + "]");
   }
 
-  const Problem p{Hf.matrix(), g, lo, hi, A, bl, bu, n, m};
+  const Problem p{Hf.matrix(), g, lo, hi, A, bl, bu, n, m, ws.At};
   Solver s{p, ws, n};
   ws.is_active.setZero();
   ws.J = Hf.inverse_factor();

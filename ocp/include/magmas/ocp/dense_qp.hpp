@@ -83,6 +83,7 @@ struct DenseQpWorkspace {
   explicit DenseQpWorkspace(Eigen::Index n = 0, Eigen::Index m = 0) { resize(n, m); }
   void resize(Eigen::Index n, Eigen::Index m);
   Eigen::MatrixXd J, R;      ///< J = L^-T Q (n x n), R upper triangular (top-left q x q)
+  Eigen::MatrixXd At;        ///< A^T, n x m (rows of A contiguous)
   Eigen::VectorXd d, zdir, rdir, u, x, Az, rownorm, work, work2;
   Eigen::VectorXi is_active;  ///< per constraint (n + m): 0 no, 1 yes
   std::vector<QpConstraint> act;
