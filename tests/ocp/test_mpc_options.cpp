@@ -185,9 +185,9 @@ TEST(MpcOptions, LooseConstraintsOnTheGeneralPathEqualTheLqr) {
 }
 
 /// The constraints of the MPC's general QP within 1e-9 (1 + |z|) of a finite bound at z.
-std::set<std::pair<int, bool>> geometric_active(const LinearMpc& mpc, const Eigen::VectorXd& z) {
+std::set<std::pair<int, bool>> geometric_active(const LinearMpc& mpc, const Eigen::VectorXd& z, double rel = 1e-9) {
   std::set<std::pair<int, bool>> s;
-  const double tol = 1e-9 * (1.0 + z.lpNorm<Eigen::Infinity>());
+  const double tol = rel * (1.0 + z.lpNorm<Eigen::Infinity>());
   const int n = static_cast<int>(z.size());
   auto near = [](double v, double b, double t) { return std::isfinite(b) && std::abs(v - b) <= t; };
   for (int i = 0; i < n; ++i) {
@@ -201,6 +201,33 @@ std::set<std::pair<int, bool>> geometric_active(const LinearMpc& mpc, const Eige
     else if (near(Az(j), mpc.general_row_upper()(j), t)) s.insert({n + j, true});
   }
   return s;
+}
+
+/// KKT conditions of the last general QP of `mpc`, from its data only: primal
+/// feasibility, H z + g = y_b + A^T y_r (relative to |g|), signs and complementarity.
+void expect_kkt(const LinearMpc& mpc) {
+  const auto& r = mpc.general_result();
+  const Eigen::VectorXd& z = r.z;
+  const double tol = 1e-9 * (1.0 + z.lpNorm<Eigen::Infinity>());
+  const Eigen::VectorXd Az = mpc.general_rows() * z;
+  for (int i = 0; i < z.size(); ++i) {
+    EXPECT_GE(z(i), mpc.general_lower()(i) - tol);
+    EXPECT_LE(z(i), mpc.general_upper()(i) + tol);
+    if (r.y_bounds(i) != 0.0) {
+      EXPECT_NEAR(z(i), r.y_bounds(i) > 0 ? mpc.general_lower()(i) : mpc.general_upper()(i), tol) << i;
+    }
+  }
+  for (int j = 0; j < Az.size(); ++j) {
+    const double t = tol * (1.0 + mpc.general_rows().row(j).norm());
+    EXPECT_GE(Az(j), mpc.general_row_lower()(j) - t);
+    EXPECT_LE(Az(j), mpc.general_row_upper()(j) + t);
+    if (r.y_rows(j) != 0.0) {
+      EXPECT_NEAR(Az(j), r.y_rows(j) > 0 ? mpc.general_row_lower()(j) : mpc.general_row_upper()(j), t) << j;
+    }
+  }
+  const Eigen::VectorXd res = mpc.general_hessian().matrix() * z + mpc.general_gradient() - r.y_bounds -
+                              mpc.general_rows().transpose() * r.y_rows;
+  EXPECT_LT(res.lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + mpc.general_gradient().lpNorm<Eigen::Infinity>()));
 }
 
 /// The constraints in one set only, with our multiplier (for a failure message).
@@ -228,7 +255,6 @@ TEST(MpcOptions, GeneralQpOfAStepAgreesWithIpopt) {
       const auto st = mpc.step(x, lo, hi);
       ASSERT_TRUE(st.ok()) << st.message;
       const auto& r = mpc.general_result();
-      std::printf("soft %d step %d: %d iterations, %zu active, max slack %.3g\n", soft, k, r.iterations, r.active.size(), st.max_slack);
       const auto b = magmas::ocp::solve_dense_qp_ipopt(
           mpc.general_hessian().matrix(), mpc.general_gradient(), mpc.general_lower(), mpc.general_upper(),
           mpc.general_rows(), mpc.general_row_lower(), mpc.general_row_upper(), Eigen::VectorXd::Zero(r.z.size()),
@@ -244,12 +270,55 @@ TEST(MpcOptions, GeneralQpOfAStepAgreesWithIpopt) {
       EXPECT_EQ(sa, sb) << "soft " << soft << " step " << k << ": " << difference(sa, sb, r.y_bounds, r.y_rows,
                                                                                  r.z.size());
       EXPECT_NEAR(r.objective, b.objective, 1e-8 * (1.0 + std::abs(r.objective)));
+      expect_kkt(mpc);
       if (k == 0) {
         EXPECT_GT(r.active.size(), 10u);
       }
       x = p.A * x + p.B * st.u0;
     }
   }
+}
+
+TEST(MpcOptions, TwoInputsAgreeWithIpoptAndHoldTheRateLimitPerChannel) {
+  // Two move channels (the second a robot that excites mode 2 with the opposite sign,
+  // as one inboard of its node would), so that the warm start's shift by nu = 2 and
+  // the per-channel rate rows are exercised.
+  const VibrationPlant p(kDt);
+  Eigen::MatrixXd B2(4, 2);
+  B2.col(0) = p.B;
+  B2.col(1) = 0.7 * p.B.cwiseProduct(Eigen::Vector4d(1.0, -1.0, 1.0, -1.0));
+  const Eigen::MatrixXd R2 = p.R(0, 0) * Eigen::MatrixXd::Identity(2, 2);
+  LinearMpcSettings s = rate_limited(20.0);
+  s.horizon = 30;
+  s.output_max = 0.04;
+  LinearMpc mpc(p.A, B2, p.Q, R2, s, p.C);
+  Eigen::VectorXd x = kick(), prev = Eigen::VectorXd::Zero(2);
+  const Eigen::VectorXd lo = Eigen::Vector2d(-1.0, -0.5), hi = Eigen::Vector2d(1.0, 0.5);
+  int total_iterations = 0;
+  for (int k = 0; k < 40; ++k) {
+    const auto st = mpc.step(x, lo, hi);
+    ASSERT_TRUE(st.ok()) << st.message;
+    EXPECT_LE((st.u0 - prev).lpNorm<Eigen::Infinity>(), 20.0 * kDt + 1e-9) << "step " << k;
+    EXPECT_TRUE((st.u0.array() >= lo.array()).all() && (st.u0.array() <= hi.array()).all());
+    if (k % 10 == 0) {
+      const auto& r = mpc.general_result();
+      const auto b = magmas::ocp::solve_dense_qp_ipopt(
+          mpc.general_hessian().matrix(), mpc.general_gradient(), mpc.general_lower(), mpc.general_upper(),
+          mpc.general_rows(), mpc.general_row_lower(), mpc.general_row_upper(), Eigen::VectorXd::Zero(r.z.size()),
+          1e-12);
+      ASSERT_TRUE(b.ok()) << b.message;
+      EXPECT_LT((r.z - b.z).lpNorm<Eigen::Infinity>(), 1e-6) << "step " << k;
+      // Ipopt's point is within ~1e-7 of the rows whose multipliers are small next to
+      // the slacks' (~1e6, which set its scaled tolerance): compare at 1e-6 for it.
+      const auto sa = geometric_active(mpc, r.z), sb = geometric_active(mpc, b.z, 1e-6);
+      EXPECT_EQ(sa, sb) << "step " << k << ": " << difference(sa, sb, r.y_bounds, r.y_rows, r.z.size());
+      expect_kkt(mpc);
+    }
+    if (k > 0) total_iterations += st.iterations;
+    prev = st.u0;
+    x = p.A * x + B2 * st.u0;
+  }
+  std::printf("two inputs: %d warm active-set changes over 39 steps\n", total_iterations);
 }
 
 TEST(MpcOptions, SampledLawPassesTheOptionsThrough) {
