@@ -18,7 +18,12 @@
 /// stable; O(n^2) per change). Finite termination; an infeasible constraint set
 /// is detected (a violated constraint that no step can satisfy), not looped on.
 /// The Cholesky-type factor of H is computed once (DenseQpHessian): an MPC whose
-/// H is constant pays it at construction, not per step.
+/// H is constant pays it at construction, not per step. Why this method: it
+/// needs no feasible starting point (the MPC's rate rows and soft rows have no
+/// obvious one, a primal method would need a phase 1), its factor updates are
+/// stable, and a correct warm start costs only the factor updates of the guess
+/// (0 iterations in closed loop, test_mpc_options.cpp). Measured against Ipopt
+/// on the MPC's QP (n = 100, 149 rows, bench_mpc): 2 ms cold, 40-50 ms Ipopt.
 ///
 /// Factor: H = U U^T with U upper triangular (the reversed Cholesky), so that
 /// J0 = U^-T is LOWER triangular. Then the bound of variable i, added when the

@@ -44,7 +44,10 @@
 /// active at the start, then cost no factor update, dense_qp.hpp) has general
 /// rows and is solved by the Goldfarb-Idnani dual active-set method
 /// (solve_dense_qp), with H factored once here and the previous active set,
-/// shifted by one step, as the warm start.
+/// shifted by one step (the last step's constraints repeated, the first rate
+/// row becoming the window of u_0), as the warm start. Measured (bench_mpc,
+/// N = 50, m = 2, 20 N/s and |w(L)| <= 30 mm after a kick): 0.2 ms per step warm
+/// (7.5 active-set changes), 2-4 ms cold, Ipopt on the same QP 40-50 ms.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <limits>
