@@ -283,7 +283,7 @@ void LinearMpc::solve_general(const Eigen::VectorXd& x0, const Eigen::VectorXd& 
     lo_g_.segment(ns + i * nuv, nuv) = u_lo;
     hi_g_.segment(ns + i * nuv, nuv) = u_hi;
   }
-  if (nrate_ > 0) {  // the window of u_0 around the previous move, inside the box
+  if (std::isfinite(settings_.rate_limit)) {  // the window of u_0 around the previous move, inside the box
     const double w = settings_.rate_limit * settings_.dt;
     for (int a = 0; a < nuv; ++a) {
       double lo = std::max(u_lo(a), u_prev_(a) - w), hi = std::min(u_hi(a), u_prev_(a) + w);

@@ -121,6 +121,15 @@ TEST(MpcOptions, RateWindowOutsideTheBoxYieldsToTheBounds) {
   // The rest of the plan respects the rate from there.
   const Eigen::VectorXd& U = mpc.plan();
   for (int i = 1; i < U.size(); ++i) EXPECT_LE(std::abs(U(i) - U(i - 1)), 0.1 + 1e-9);
+  // Horizon 1: no rate rows, only the window of u_0.
+  LinearMpcSettings one = rate_limited(10.0);
+  one.horizon = 1;
+  LinearMpc short_mpc(p.A, p.B, p.Q, p.R, one);
+  const Eigen::VectorXd inf = Eigen::VectorXd::Constant(1, kInf);
+  const auto s1 = short_mpc.step(kick(), -inf, inf);
+  ASSERT_TRUE(s1.ok()) << s1.message;
+  EXPECT_LE(std::abs(s1.u0(0)), 0.1 + 1e-12);
+  ASSERT_GT(std::abs((short_mpc.lqr_gain() * kick())(0)), 0.2) << "the window must bind";
 }
 
 TEST(MpcOptions, SoftTipBoundThatCanBeMetHolds) {
