@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "magmas/control/controllability.hpp"
@@ -73,20 +74,22 @@ namespace {
 /// tip-deflection bound (|w(L)| <= 30 mm: it binds after the kick, and the
 /// slacks are used where -+1 N cannot meet it): the general QP, n = 100
 /// (50 slacks + 50 moves), 149 rows.
-magmas::ocp::LinearMpcSettings general_settings() {
+magmas::ocp::LinearMpcSettings general_settings(bool soft = true) {
   magmas::ocp::LinearMpcSettings s;
   s.horizon = 50;
   s.rate_limit = 20.0;
   s.dt = 0.01;
-  s.output_max = 0.03;
+  if (soft) s.output_max = 0.03;
   return s;
 }
 
 /// One step in closed loop on the linear plant (as BM_LinearMpcStep), warm
-/// (range 1: the shifted active set) or cold (range 0: only s >= 0).
+/// (range 0 = 1: the shifted active set) or cold (0: only s >= 0); range 1 = 1:
+/// rate limit + soft bound (n = 100, 149 rows), 0: rate limit only (n = 50, 49 rows).
 void BM_LinearMpcGeneralStep(benchmark::State& state) {
   const magmas::test::VibrationPlant p(0.01);
-  magmas::ocp::LinearMpc mpc(p.A, p.B, p.Q, p.R, general_settings(), p.C);
+  const bool soft = state.range(1) == 1;
+  magmas::ocp::LinearMpc mpc(p.A, p.B, p.Q, p.R, general_settings(soft), p.C);
   const bool warm = state.range(0) == 1;
   const Eigen::VectorXd lo = Eigen::VectorXd::Constant(1, -1.0), hi = Eigen::VectorXd::Constant(1, 1.0);
   Eigen::VectorXd x(4);
@@ -107,9 +110,9 @@ void BM_LinearMpcGeneralStep(benchmark::State& state) {
   }
   state.counters["qp_iterations_per_step"] = static_cast<double>(it) / static_cast<double>(steps);
   state.counters["failures"] = static_cast<double>(failures);
-  state.SetLabel(warm ? "rate limit + soft tip bound, warm" : "rate limit + soft tip bound, cold");
+  state.SetLabel(std::string(soft ? "rate limit + soft tip bound" : "rate limit only") + (warm ? ", warm" : ", cold"));
 }
-BENCHMARK(BM_LinearMpcGeneralStep)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LinearMpcGeneralStep)->Args({1, 1})->Args({0, 1})->Args({1, 0})->Args({0, 0})->Unit(benchmark::kMicrosecond);
 
 /// The general QP of the first (hardest) step after the kick, by Ipopt and by
 /// solve_dense_qp cold (H factored once, as in the MPC).
