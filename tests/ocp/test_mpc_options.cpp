@@ -212,6 +212,14 @@ std::set<std::pair<int, bool>> geometric_active(const LinearMpc& mpc, const Eige
   return s;
 }
 
+/// The last general QP of `mpc` solved by the reference solver.
+magmas::ocp::DenseQpResult ipopt_reference(const LinearMpc& mpc) {
+  return magmas::ocp::solve_dense_qp_ipopt(mpc.general_hessian().matrix(), mpc.general_gradient(),
+                                           mpc.general_lower(), mpc.general_upper(), mpc.general_rows(),
+                                           mpc.general_row_lower(), mpc.general_row_upper(),
+                                           Eigen::VectorXd::Zero(mpc.general_gradient().size()), 1e-12);
+}
+
 /// KKT conditions of the last general QP of `mpc`, from its data only: primal
 /// feasibility, H z + g = y_b + A^T y_r (relative to |g|), signs and complementarity.
 void expect_kkt(const LinearMpc& mpc) {
@@ -264,10 +272,7 @@ TEST(MpcOptions, GeneralQpOfAStepAgreesWithIpopt) {
       const auto st = mpc.step(x, lo, hi);
       ASSERT_TRUE(st.ok()) << st.message;
       const auto& r = mpc.general_result();
-      const auto b = magmas::ocp::solve_dense_qp_ipopt(
-          mpc.general_hessian().matrix(), mpc.general_gradient(), mpc.general_lower(), mpc.general_upper(),
-          mpc.general_rows(), mpc.general_row_lower(), mpc.general_row_upper(), Eigen::VectorXd::Zero(r.z.size()),
-          1e-12);
+      const auto b = ipopt_reference(mpc);
       ASSERT_TRUE(b.ok()) << b.message;
       EXPECT_LT((r.z - b.z).lpNorm<Eigen::Infinity>(), 1e-6) << "soft " << soft << " step " << k;
       // The MPC's QP is primal degenerate (a ramp at the rate limit that reaches a
@@ -311,10 +316,7 @@ TEST(MpcOptions, TwoInputsAgreeWithIpoptAndHoldTheRateLimitPerChannel) {
     EXPECT_TRUE((st.u0.array() >= lo.array()).all() && (st.u0.array() <= hi.array()).all());
     if (k % 10 == 0) {
       const auto& r = mpc.general_result();
-      const auto b = magmas::ocp::solve_dense_qp_ipopt(
-          mpc.general_hessian().matrix(), mpc.general_gradient(), mpc.general_lower(), mpc.general_upper(),
-          mpc.general_rows(), mpc.general_row_lower(), mpc.general_row_upper(), Eigen::VectorXd::Zero(r.z.size()),
-          1e-12);
+      const auto b = ipopt_reference(mpc);
       ASSERT_TRUE(b.ok()) << b.message;
       EXPECT_LT((r.z - b.z).lpNorm<Eigen::Infinity>(), 1e-6) << "step " << k;
       // Ipopt's point is within ~1e-7 of the rows whose multipliers are small next to
