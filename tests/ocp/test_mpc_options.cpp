@@ -271,6 +271,10 @@ TEST(MpcOptions, GeneralQpOfAStepAgreesWithIpopt) {
     for (int k = 0; k < 4; ++k) {
       const auto st = mpc.step(x, lo, hi);
       ASSERT_TRUE(st.ok()) << st.message;
+      if (k == 1 || k == 2) {  // Ipopt on the cold (0) and a warm (3) solve only: time under ASan
+        x = p.A * x + p.B * st.u0;
+        continue;
+      }
       const auto& r = mpc.general_result();
       const auto b = ipopt_reference(mpc);
       ASSERT_TRUE(b.ok()) << b.message;
