@@ -25,6 +25,7 @@ struct BenchOptions {
   double nmpc_rate = 20.0, nmpc_horizon = 1.0;
   int nmpc_intervals = 20;
   double bound_margin = 1.0;
+  double rate_limit = 20.0, tip_bound = 0.015;
   std::string scenarios, controllers;
   bool no_figures = false;
   bool json = false;
@@ -64,6 +65,8 @@ void run_bench(const BenchOptions& o) {
   so.nmpc_horizon = o.nmpc_horizon;
   so.nmpc_intervals = o.nmpc_intervals;
   so.bound_margin = o.bound_margin;
+  so.rate_limit = o.rate_limit;
+  so.tip_deflection_max = o.tip_bound;
   so.scenarios = split_names(o.scenarios);
   so.controllers = split_names(o.controllers);
   so.figures = !o.no_figures;
@@ -125,6 +128,10 @@ void add_bench_verb(CLI::App& app) {
   cmd->add_option("--bound-margin", o->bound_margin,
                   "Half width of the binding thrust bounds around lambda_ff(0), N (default 1)")
       ->check(CLI::Range(1e-3, 1e3));
+  cmd->add_option("--rate-limit", o->rate_limit, "Thrust rate limit of the rate-limited scenario, N/s (default 20)")
+      ->check(CLI::Range(1e-3, 1e6));
+  cmd->add_option("--tip-bound", o->tip_bound, "Soft bound on |w(L)| of the tip-bound scenario, m (default 0.015)")
+      ->check(CLI::Range(1e-5, 10.0));
   cmd->add_option("--scenarios", o->scenarios, "Comma-separated subset of: " + names + " (default all)");
   cmd->add_option("--controllers", o->controllers, "Comma-separated subset of: lqr, dlqr, mpc, nmpc (default all)");
   cmd->add_flag("--no-figures", o->no_figures, "Do not draw the PNG figures (no gnuplot needed)");

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -29,6 +30,7 @@ struct Scenario {
   bool pulses = true, bounded = true, noise = false, delay = false;
   double ei_scale = 1.0, rhoa_scale = 1.0;
   int extra_modes = 0;
+  bool rate_limited = false, tip_bounded = false;  ///< options.rate_limit / options.tip_deflection_max apply
 };
 
 const std::vector<Scenario>& all_scenarios() {
@@ -44,6 +46,12 @@ const std::vector<Scenario>& all_scenarios() {
       {"mode3", "pulse-bounded, plant with an unmodelled 3rd mode", true, true, false, false, 1.0, 1.0, 1},
       {"noise", "pulse-bounded, noise on the measured deflections", true, true, true, false},
       {"delay", "pulse-bounded, one step of delay of the vibration law", true, true, false, true},
+      {"rate-limited", "pulse, nominal thrust bounds, thrust rate limit (every law's command is rate-limited; mpc "
+                       "plans with it)",
+       true, false, false, false, 1.0, 1.0, 0, true, false},
+      {"tip-bound", "pulse, nominal thrust bounds, soft bound on |w(L)| (mpc plans with it; the metric is the time "
+                    "above it)",
+       true, false, false, false, 1.0, 1.0, 0, false, true},
   };
   return s;
 }
@@ -88,6 +96,8 @@ class Harness final : public sim::Controller {
     ur_.resize(ctrl_model.n() + 2 * ctrl_model.k());
     lambda_ref_.resize(ctrl_model.k());
     delta_ref_.resize(ctrl_model.m());
+    if (sc.rate_limited) rate_step_ = o.rate_limit / o.control_rate;
+    if (sc.tip_bounded) tip_max_ = o.tip_deflection_max;
     const std::size_t n = static_cast<std::size_t>(o.duration * o.control_rate) + 8;
     for (auto* v : {&trace.t, &trace.w_tip, &trace.thrust, &trace.effort}) v->reserve(n);
   }
@@ -114,6 +124,18 @@ class Harness final : public sim::Controller {
       lambda_ref_ = inner_.diagnostics().lambda_ff;
       delta_ref_ = inner_.diagnostics().delta_e;
     }
+    if (rate_step_ < std::numeric_limits<double>::infinity()) {
+      // The actuator's rate limit, for every law: the command moves at most
+      // rate_limit / control_rate per tick from the last applied one.
+      if (!started_) prev_thrust_ = u.thrust;
+      for (Eigen::Index j = 0; j < u.thrust.size(); ++j) {
+        const double c = std::clamp(u.thrust(j), prev_thrust_(j) - rate_step_, prev_thrust_(j) + rate_step_);
+        if (c != u.thrust(j)) rate_clipped_ += 1.0 / o_.control_rate;
+        u.thrust(j) = c;
+      }
+      prev_thrust_ = u.thrust;
+    }
+    started_ = true;
     const auto& lo = inner_.thrust_min();
     const auto& hi = inner_.thrust_max();
     double e2 = 0.0;
@@ -127,12 +149,15 @@ class Harness final : public sim::Controller {
     cost_ += (x_.dot(problem_.Q * x_) + du_.dot(problem_.R * du_)) / o_.control_rate;
     trace_.t.push_back(t);
     trace_.w_tip.push_back(tip_deflection(plant_, s.q));
+    if (std::abs(trace_.w_tip.back()) > tip_max_) above_tip_ += 1.0 / o_.control_rate;
     trace_.thrust.push_back(std::clamp(u.thrust(0), lo(0), hi(0)));
     trace_.effort.push_back(std::sqrt(e2));
     peak_torque_ = std::max(peak_torque_, u.tau.cwiseAbs().maxCoeff());
   }
   double cost() const { return cost_; }
   double peak_torque() const { return peak_torque_; }
+  double rate_clipped_time() const { return rate_clipped_; }
+  double time_above_tip_bound() const { return above_tip_; }
 
  private:
   const MagmasModel& plant_;
@@ -149,6 +174,11 @@ class Harness final : public sim::Controller {
   Eigen::VectorXd x_, du_;
   double cost_ = 0.0;
   double peak_torque_ = 0.0;
+  double rate_step_ = std::numeric_limits<double>::infinity();  ///< N per control tick
+  double tip_max_ = std::numeric_limits<double>::infinity();    ///< m
+  bool started_ = false;
+  Eigen::VectorXd prev_thrust_;
+  double rate_clipped_ = 0.0, above_tip_ = 0.0;
 };
 
 double quantile(std::vector<double> v, double q) {
@@ -191,6 +221,8 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   ls.rate = controller == "lqr" ? o.control_rate : o.mpc_rate;
   ls.horizon = o.horizon;
   ls.delay_steps = sc.delay ? 1 : 0;
+  if (sc.rate_limited) ls.rate_limit = o.rate_limit;
+  if (sc.tip_bounded) ls.tip_deflection_max = o.tip_deflection_max;
   ocp::SampledVibrationLaw law(ctrl_model, nominal.control, ls);
   std::unique_ptr<ocp::NonlinearMpc> nmpc;
   if (controller == "nmpc") {
@@ -244,6 +276,9 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   }
   r.rms_effort = rms(out.trace.effort);
   r.peak_torque = harness.peak_torque();
+  r.rate_clipped_time = harness.rate_clipped_time();
+  r.time_above_tip_bound = harness.time_above_tip_bound();
+  r.max_slack = nmpc ? 0.0 : law.max_slack();
   r.lqr_cost = harness.cost();
   r.law_rate = nmpc ? o.nmpc_rate : ls.rate;
   const std::vector<double> st = nmpc ? nmpc->solve_seconds() : law.solve_seconds();
@@ -355,6 +390,18 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
        << fmt(1e6 * m.solve_max, 3) << " | " << m.missed_deadlines << " / " << m.solves << " | "
        << fmt(m.real_time_factor, 3) << " | " << fmt(m.qp_iterations_mean, 3) << (m.status == "success" ? "" : " | " + m.status + ": " + m.message) << " |\n";
   }
+  bool extra = false;
+  for (const auto& m : r.runs) extra = extra || m.scenario == "rate-limited" || m.scenario == "tip-bound";
+  if (extra) {
+    md << "\nRate limit " << o.rate_limit << " N/s (rate-limited) and soft tip bound " << 1e3 * o.tip_deflection_max
+       << " mm (tip-bound): rate-clipped = time the harness had to rate-limit the law's command (as the "
+          "actuator would); above bound = time with |w(L)| over the bound; slack = mpc's largest slack.\n\n"
+       << "| scenario | controller | rate-clipped (s) | above bound (s) | slack (mm) |\n|---|---|---|---|---|\n";
+    for (const auto& m : r.runs)
+      if (m.scenario == "rate-limited" || m.scenario == "tip-bound")
+        md << "| " << m.scenario << " | " << m.controller << " | " << fmt(m.rate_clipped_time, 3) << " | "
+           << fmt(m.time_above_tip_bound, 3) << " | " << fmt(1e3 * m.max_slack, 3) << " |\n";
+  }
   md << "\nFigures: `<scenario>.png` (tip deflection and applied thrust) for pulse and pulse-bounded. Numbers: "
         "`results.json`. Whole benchmark: "
      << fmt(r.wall_time, 3) << " s wall time.\n";
@@ -415,6 +462,10 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
   check(std::isfinite(o.bound_margin) && o.bound_margin > 0.0,
         "bound margin = " + format_number(o.bound_margin) + " N, expected > 0");
   check(o.noise_deflection >= 0.0 && o.noise_rate >= 0.0, "noise levels must be >= 0");
+  check(std::isfinite(o.rate_limit) && o.rate_limit > 0.0,
+        "rate limit = " + format_number(o.rate_limit) + " N/s, expected > 0");
+  check(std::isfinite(o.tip_deflection_max) && o.tip_deflection_max > 0.0,
+        "tip deflection bound = " + format_number(o.tip_deflection_max) + " m, expected > 0");
   const auto scenarios =
       select<Scenario>(all_scenarios(), o.scenarios, [](const Scenario& s) { return s.name; }, "scenario");
   const auto controllers =
@@ -490,6 +541,8 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
   j["control_rate_hz"] = o.control_rate;
   j["mpc_rate_hz"] = o.mpc_rate;
   j["horizon"] = o.horizon;
+  j["rate_limit_n_per_s"] = o.rate_limit;
+  j["tip_deflection_max_m"] = o.tip_deflection_max;
   j["nmpc"] = {{"rate_hz", o.nmpc_rate}, {"horizon_s", o.nmpc_horizon}, {"intervals", o.nmpc_intervals}};
   j["binding_thrust_bounds_n"] = {r.thrust_lo, r.thrust_hi};
   j["noise"] = {{"deflection", o.noise_deflection}, {"rate", o.noise_rate}, {"seed", o.seed}};
@@ -514,6 +567,9 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
                          {"thrust_max_n", m.thrust_max},
                          {"rms_effort_n", m.rms_effort},
                          {"peak_torque_nm", m.peak_torque},
+                         {"rate_clipped_time_s", m.rate_clipped_time},
+                         {"time_above_tip_bound_s", m.time_above_tip_bound},
+                         {"max_tip_bound_slack_m", m.max_slack},
                          {"lqr_cost", m.lqr_cost},
                          {"law_rate_hz", m.law_rate},
                          {"solves", m.solves},

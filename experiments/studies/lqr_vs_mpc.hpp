@@ -27,7 +27,9 @@
 /// rhoa+10, rhoa-10 (plant EI or rhoA scaled); mode3 (plant with 3 modes, the
 /// controller with 2); noise (Gaussian noise on the measured delta and delta',
 /// fixed seed); delay (the move computed at a tick of the law is applied at
-/// its next tick); and ei-20-wide: the pulses with the nominal (non-binding)
+/// its next tick); rate-limited (pulse, every command rate-limited to
+/// rate_limit, mpc plans with it); tip-bound (pulse, mpc with a soft bound
+/// |w(L)| <= tip_deflection_max); and ei-20-wide: the pulses with the nominal (non-binding)
 /// bounds and plant EI -20 % (the mismatch alone, without saturation). With
 /// model mismatch the controller reads the plant's first m modal coordinates
 /// as its own (an ideal modal filter of the nominal model).
@@ -61,6 +63,12 @@ struct LqrVsMpcOptions {
   double bound_margin = 1.0;                   ///< N, half width of the binding thrust bounds
   double noise_deflection = 5e-4;              ///< std of the noise on each measured delta_i (modal units)
   double noise_rate = 5e-3;                    ///< std on each measured delta'_i (modal units / s)
+  /// Thrust rate limit of the rate-limited scenario, N/s (every law's command is
+  /// rate-limited by the harness, as an actuator would; mpc also plans with it).
+  double rate_limit = 20.0;
+  /// Soft bound on |w(L)| of the tip-bound scenario, m (mpc plans with it; the
+  /// metric is the time above it). 15 mm: below the 18.7 mm peak of the LQR on `pulse`.
+  double tip_deflection_max = 0.015;
   unsigned seed = 7;                           ///< noise seed
   std::vector<double> pulse_times{8.0, 16.0};  ///< s
   double pulse_duration = 0.05;                ///< s
@@ -82,6 +90,9 @@ struct LqrVsMpcRun {
   double thrust_min = 0.0, thrust_max = 0.0;  ///< N, applied, over the run
   double rms_effort = 0.0;           ///< N, RMS of applied thrust - lambda_ff
   double peak_torque = 0.0;          ///< N m, max over the run and the joints of |tau_i| (the arm's effort)
+  double rate_clipped_time = 0.0;    ///< s the harness had to rate-limit the command (rate-limited scenario)
+  double time_above_tip_bound = 0.0; ///< s with |w(L)| > tip_deflection_max (tip-bound scenario)
+  double max_slack = 0.0;            ///< m, largest slack of mpc's soft tip bound
   /// The cost (19) optimises, int (x^T Q x + u^T R u) dt over the run (nominal Q, R; x from the
   /// plant's first m modes, u = applied thrust - lambda_ff), what MPC minimises.
   double lqr_cost = 0.0;

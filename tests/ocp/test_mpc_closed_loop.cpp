@@ -116,6 +116,38 @@ TEST(MpcClosedLoop, MpcBeatsSaturatedLqrOnThePulseScenarioWithBindingBounds) {
   EXPECT_LT(mpc.lqr_cost, 0.995 * lqr.lqr_cost);
 }
 
+TEST(MpcClosedLoop, RateLimitAndSoftTipBoundArePlannedFor) {
+  // 5 s, pulses at 1 and 3 s, nominal thrust bounds; every law's command is
+  // rate-limited by the harness (20 N/s) in rate-limited, and mpc alone knows
+  // the soft bound |w(L)| <= 15 mm in tip-bound.
+  magmas::studies::LqrVsMpcOptions o;
+  o.out_dir = "";
+  o.duration = 5.0;
+  o.pulse_times = {1.0, 3.0};
+  o.scenarios = {"rate-limited", "tip-bound"};
+  o.controllers = {"lqr", "mpc"};
+  const auto r = magmas::studies::run_lqr_vs_mpc(paper_config(), o);
+  const auto& rl_lqr = r.get("rate-limited", "lqr");
+  const auto& rl_mpc = r.get("rate-limited", "mpc");
+  const auto& tb_lqr = r.get("tip-bound", "lqr");
+  const auto& tb_mpc = r.get("tip-bound", "mpc");
+  std::printf("rate-limited: clipped lqr %.3f s, mpc %.3f s; RMS w %.3f / %.3f mm\n", rl_lqr.rate_clipped_time,
+              rl_mpc.rate_clipped_time, 1e3 * rl_lqr.rms_tip_deflection, 1e3 * rl_mpc.rms_tip_deflection);
+  std::printf("tip-bound: above 15 mm lqr %.3f s, mpc %.3f s; peak %.3f / %.3f mm; mpc slack %.3f mm\n",
+              tb_lqr.time_above_tip_bound, tb_mpc.time_above_tip_bound, 1e3 * tb_lqr.peak_tip_deflection,
+              1e3 * tb_mpc.peak_tip_deflection, 1e3 * tb_mpc.max_slack);
+  EXPECT_EQ(rl_mpc.status, "success") << rl_mpc.message;
+  EXPECT_EQ(tb_mpc.status, "success") << tb_mpc.message;
+  // Rate-limited, the saturated LQR's loop loses its phase and the load's swing grows (it
+  // blows up at 22 s in the 30 s benchmark); MPC, which plans the ramps, stays bounded.
+  // Measured: RMS w(L) 437 vs 36.7 mm. (Both are clipped by the actuator a similar time:
+  // MPC's 0.2 N move steps at its 100 Hz ticks become 10 ms ramps.)
+  EXPECT_LT(rl_mpc.rms_tip_deflection, 0.2 * rl_lqr.rms_tip_deflection);
+  EXPECT_LT(tb_mpc.time_above_tip_bound, 0.5 * tb_lqr.time_above_tip_bound);  // measured 0.088 vs 0.254 s
+  EXPECT_LT(tb_mpc.peak_tip_deflection, tb_lqr.peak_tip_deflection);
+  EXPECT_GT(tb_mpc.max_slack, 0.0);  // the pulse makes the bound unmeetable for a while: the slack is used
+}
+
 TEST(LqrVsMpcHarness, RunsAndWritesItsFiles) {
   const std::string dir = (std::filesystem::temp_directory_path() / "magmas_test_lqr_vs_mpc").string();
   std::filesystem::remove_all(dir);
