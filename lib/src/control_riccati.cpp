@@ -1,13 +1,14 @@
 // Riccati equations and LQR: see magmas/control/riccati.hpp for the methods and references.
-#include "magmas/core/format.hpp"
+// The Lyapunov solver is in control_lyapunov.cpp, the PBH test in control_stabilisability.cpp
+// (split for build time: see control_riccati_detail.hpp).
 #include "magmas/control/riccati.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <complex>
 #include <limits>
-#include <sstream>
 
+#include "control_riccati_detail.hpp"
 #include "magmas/core/error.hpp"
 
 namespace magmas::control {
@@ -17,23 +18,10 @@ namespace {
 using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using Eigen::VectorXcd;
-
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-
-std::string num(double v) { return magmas::format_number(v, 6); }
-
-std::string num(std::complex<double> z) {
-  std::ostringstream os;
-  os.precision(6);
-  os << z.real() << (z.imag() < 0 ? " - " : " + ") << std::abs(z.imag()) << "i";
-  return os.str();
-}
-
-std::string dims(const MatrixXd& M) { return std::to_string(M.rows()) + "x" + std::to_string(M.cols()); }
-
-void require(bool ok, const std::string& where, const std::string& what) {
-  if (!ok) throw NumericalError(where + ": " + what);
-}
+using detail::dims;
+using detail::kEps;
+using detail::num;
+using detail::require;
 
 // Dimension, finiteness, symmetry and definiteness preconditions of an LQR problem.
 void check_problem(const char* where, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R) {
@@ -57,7 +45,7 @@ void check_problem(const char* where, const MatrixXd& A, const MatrixXd& B, cons
 
 MatrixXd sym(const MatrixXd& M) { return 0.5 * (M + M.transpose()); }
 
-VectorXcd eigenvalues(const MatrixXd& M) { return Eigen::EigenSolver<MatrixXd>(M, false).eigenvalues(); }
+using detail::eigenvalues;
 
 // Fills K-derived fields, the closed-loop eigenvalues and the final status check.
 void finish(LqrResult& r, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R, bool discrete) {
@@ -115,6 +103,10 @@ void refine_newton_kleinman(LqrResult& r, const MatrixXd& A, const MatrixXd& B, 
 
 }  // namespace
 
+namespace detail {
+VectorXcd eigenvalues(const MatrixXd& M) { return Eigen::EigenSolver<MatrixXd>(M, false).eigenvalues(); }
+}  // namespace detail
+
 const char* to_string(RiccatiStatus s) {
   switch (s) {
     case RiccatiStatus::kSuccess: return "success";
@@ -140,62 +132,6 @@ double dare_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, co
   const MatrixXd AtPA = A.transpose() * P * A, F = BtPA.transpose() * S.ldlt().solve(BtPA);
   if (scale) *scale = Q.norm() + AtPA.norm() + P.norm() + F.norm();
   return (AtPA - P - F + Q).norm();
-}
-
-MatrixXd solve_continuous_lyapunov(const MatrixXd& A, const MatrixXd& C) {
-  const auto n = A.rows();
-  require(A.cols() == n && C.rows() == n && C.cols() == n, "solve_continuous_lyapunov",
-          "A and C must be square of one size, found " + dims(A) + " and " + dims(C));
-  require(A.allFinite() && C.allFinite(), "solve_continuous_lyapunov", "A and C must be finite");
-  // A = U T U^H (complex Schur), Y = U^H X U: T^H Y + Y T = -U^H C U, solved column by column,
-  // each column a lower-triangular system (T^H + t_jj I) y_j = rhs_j.
-  const Eigen::ComplexSchur<MatrixXcd> schur(A.cast<std::complex<double>>());
-  const MatrixXcd& T = schur.matrixT();
-  const MatrixXcd& U = schur.matrixU();
-  const MatrixXcd Ct = -(U.adjoint() * C.cast<std::complex<double>>() * U);
-  const MatrixXcd Th = T.adjoint();
-  const double scale = std::max(A.norm(), std::numeric_limits<double>::min());
-  MatrixXcd Y(n, n);
-  MatrixXcd L(n, n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    Eigen::VectorXcd rhs = Ct.col(j);
-    if (j > 0) rhs.noalias() -= Y.leftCols(j) * T.col(j).head(j);
-    L = Th;
-    L.diagonal().array() += T(j, j);
-    const double dmin = L.diagonal().cwiseAbs().minCoeff();
-    if (!(dmin > 1e3 * kEps * scale))
-      throw NumericalError("solve_continuous_lyapunov: A has eigenvalues lambda_i, lambda_j with lambda_i + "
-                           "conj(lambda_j) = " + num(dmin) + " ~ 0 (e.g. on the imaginary axis): no unique solution");
-    Y.col(j) = L.triangularView<Eigen::Lower>().solve(rhs);
-  }
-  return (U * Y * U.adjoint()).real();
-}
-
-bool is_stabilisable(const MatrixXd& A, const MatrixXd& B, bool discrete_time, double pbh_tolerance,
-                     std::string* why) {
-  const auto n = A.rows();
-  require(A.cols() == n && B.rows() == n, "is_stabilisable", "A must be nxn and B nxm, found " + dims(A) + ", " +
-                                                                 dims(B));
-  MatrixXd AB(n, n + B.cols());
-  AB << A, B;
-  const double scale = AB.norm();
-  const VectorXcd lam = eigenvalues(A);
-  MatrixXcd M(n, n + B.cols());
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const bool unstable = discrete_time ? std::abs(lam(i)) >= 1.0 - 1e-12 : lam(i).real() >= -1e-12 * std::max(1.0, scale);
-    if (!unstable) continue;
-    M = AB.cast<std::complex<double>>();
-    M.leftCols(n).diagonal().array() -= lam(i);
-    const Eigen::JacobiSVD<MatrixXcd> svd(M);
-    const double smin = svd.singularValues()(n - 1);
-    if (!(smin > pbh_tolerance * scale)) {
-      if (why)
-        *why = "eigenvalue " + num(lam(i)) + " of A is not stable and not controllable (PBH: sigma_min[A - lambda I, B] = " +
-               num(smin) + " <= " + num(pbh_tolerance) + " * ||[A B]||)";
-      return false;
-    }
-  }
-  return true;
 }
 
 LqrResult lqr(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
