@@ -23,7 +23,21 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)  # a user launcher wins
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  # The tests' precompiled header (tests/CMakeLists.txt) is cacheable only with this sloppiness
+  # (none of our headers uses __TIME__ or __DATE__; the PCH's macros are the tests' own).
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_SLOPPINESS=pch_defines,time_macros
+      ${CCACHE_PROGRAM})
+endif()
+
+# Build time: link with GNU gold (binutils, installed with g++) when it works; it links the
+# tests and tools in about half the CPU time of ld.bfd. MAGMAS_LINKER=bfd (or lld) overrides.
+set(MAGMAS_LINKER "gold" CACHE STRING "Linker passed as -fuse-ld=<value> (empty: the compiler's default)")
+if(MAGMAS_LINKER)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=${MAGMAS_LINKER}" MAGMAS_LINKER_${MAGMAS_LINKER}_WORKS)
+  if(MAGMAS_LINKER_${MAGMAS_LINKER}_WORKS)
+    add_link_options("-fuse-ld=${MAGMAS_LINKER}")
+  endif()
 endif()
 
 # Warnings for the project's own targets only (not for imported ones).
