@@ -57,7 +57,7 @@ struct LqrVsMpcOptions {
   double control_rate = 1000.0;                ///< arm control (12) and lqr, Hz
   double mpc_rate = 100.0;                     ///< mpc and dlqr, Hz
   int horizon = 50;                            ///< MPC horizon, steps
-  double nmpc_rate = 20.0;                     ///< nmpc, Hz (measured real time: RTF ~0.5)
+  double nmpc_rate = 20.0;                     ///< nmpc, Hz (measured RTF 0.62 on a quiet core)
   double nmpc_horizon = 1.0;                   ///< nmpc horizon, s
   int nmpc_intervals = 20;                     ///< nmpc collocation intervals (Hermite-Simpson)
   double bound_margin = 1.0;                   ///< N, half width of the binding thrust bounds

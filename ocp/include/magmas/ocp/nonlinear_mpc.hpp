@@ -64,7 +64,7 @@ struct NmpcWeights {
 };
 
 struct NmpcSettings {
-  double rate = 20.0;                  ///< Hz, solves per second (> 0); measured real time at 20 Hz (RTF ~0.5)
+  double rate = 20.0;                  ///< Hz, solves per second (> 0); measured RTF 0.62 at 20 Hz on a quiet core (bench_collocation)
   double control_rate = 1000.0;        ///< Hz, the rate compute() is called at (>= rate)
   double horizon = 1.0;                ///< s, Th (> 0)
   int intervals = 20;                  ///< N (>= 2)
