@@ -18,14 +18,37 @@ namespace {
 using magmas::test::CliRun;
 using magmas::test::paper_yaml;
 
-CliRun run(const std::string& args) { return magmas::test::run_cli(args); }
+CliRun run(const std::string& args, bool merge_stderr = true) { return magmas::test::run_cli(args, merge_stderr); }
 
 TEST(Cli, EveryVerbHasHelp) {
-  for (const char* verb : {"modes", "dynamics", "simulate", "controllability", "paper"}) {
+  for (const char* verb :
+       {"modes", "dynamics", "simulate", "controllability", "paper", "identify", "attach", "plan", "bench lqr-vs-mpc"}) {
     const CliRun r = run(std::string(verb) + " --help");
     EXPECT_EQ(r.code, 0) << verb;
     EXPECT_NE(r.out.find("--json"), std::string::npos) << verb << ": " << r.out;
   }
+}
+
+TEST(Cli, BenchLqrVsMpcJsonAndBadNames) {
+  // 0.5 s of the tip-bound scenario (no pulse yet) for mpc and nmpc: the JSON contract.
+  const CliRun r = run("bench lqr-vs-mpc --config " + paper_yaml() +
+                           " --scenarios tip-bound --controllers mpc,nmpc --duration 0.5 --no-figures --out '' --json",
+                       false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["runs"].size(), 2u);
+  for (const auto& run : j["runs"]) {
+    EXPECT_EQ(run["status"], "success") << run.dump();
+    for (const char* key : {"rms_tip_deflection_m", "solve_time_median_s", "missed_deadlines", "real_time_factor",
+                            "peak_torque_nm", "time_above_tip_bound_s"})
+      EXPECT_TRUE(run.contains(key)) << key;
+  }
+  EXPECT_EQ(j["runs"][1]["controller"], "nmpc");
+  EXPECT_EQ(j["runs"][1]["solves"], 10);  // 0.5 s at 20 Hz
+  const CliRun bad = run("bench lqr-vs-mpc --config " + paper_yaml() + " --controllers ilqr --out ''");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("unknown controller 'ilqr'"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("nmpc"), std::string::npos) << bad.out;  // the valid names are listed
 }
 
 TEST(Cli, DynamicsJsonMatchesTheLibrary) {
