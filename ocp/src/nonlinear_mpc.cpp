@@ -23,7 +23,7 @@ void check_setting(bool ok, const std::string& name, double value, const std::st
 
 NonlinearMpc::NonlinearMpc(const MagmasModel& model, const control::ControlGains& gains, Reference reference,
                            const NmpcSettings& s)
-    : model_(model), reference_(std::move(reference)), settings_(s) {
+    : model_(model), reference_(std::move(reference)), settings_(s), ref_data_(model), ref_J_(3, model.n()) {
   check_setting(std::isfinite(s.rate) && s.rate > 0.0, "rate", s.rate, "> 0 Hz");
   check_setting(std::isfinite(s.control_rate) && s.control_rate >= s.rate, "control_rate", s.control_rate,
                 ">= rate = " + format_number(s.rate) + " Hz");
@@ -100,12 +100,10 @@ void NonlinearMpc::reference_at(double t, Eigen::Ref<Eigen::VectorXd> x, Eigen::
   const control::PoseReference ref = reference_(t);
   const Eigen::Vector3d theta = control::inverse_kinematics_3link(model_, ref.pose, settings_.elbow);
   const StaticEquilibrium eq = static_equilibrium(model_, theta);
-  MagmasData<double> data(model_);
-  Eigen::MatrixXd J(3, n);
-  end_effector_jacobian(model_, data, ConstVectorRef<double>(eq.q), J);
+  end_effector_jacobian(model_, ref_data_, ConstVectorRef<double>(eq.q), ref_J_);
   x.head(nq) = eq.q;
   x.tail(nq).setZero();
-  x.segment(nq, n) = J.partialPivLu().solve(ref.velocity);
+  x.segment(nq, n) = ref_J_.partialPivLu().solve(ref.velocity);
   u = eq.u;
 }
 

@@ -171,24 +171,19 @@ TEST(RigidLimit, StiffLoadSimulationMatchesRigidReference) {
     return VectorXd(ref.mass(x).llt().solve(-ref.bias(x, v) - ref.gravity_vector(x)));
   };
   const double dt_flex = 2e-5, dt_rigid = 1e-3, T = 0.3;
-  for (int step = 0; step < static_cast<int>(std::lround(T / dt_flex)); ++step) {
-    const double dt = dt_flex;
-    const VectorXd k1v = f(q, qd), k1x = qd;
-    const VectorXd k2v = f(q + 0.5 * dt * k1x, qd + 0.5 * dt * k1v), k2x = qd + 0.5 * dt * k1v;
-    const VectorXd k3v = f(q + 0.5 * dt * k2x, qd + 0.5 * dt * k2v), k3x = qd + 0.5 * dt * k2v;
-    const VectorXd k4v = f(q + dt * k3x, qd + dt * k3v), k4x = qd + dt * k3v;
-    q += dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-    qd += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
-  }
-  for (int step = 0; step < static_cast<int>(std::lround(T / dt_rigid)); ++step) {
-    const double dt = dt_rigid;
-    const VectorXd k1v = fr(qr, qdr), k1x = qdr;
-    const VectorXd k2v = fr(qr + 0.5 * dt * k1x, qdr + 0.5 * dt * k1v), k2x = qdr + 0.5 * dt * k1v;
-    const VectorXd k3v = fr(qr + 0.5 * dt * k2x, qdr + 0.5 * dt * k2v), k3x = qdr + 0.5 * dt * k2v;
-    const VectorXd k4v = fr(qr + dt * k3x, qdr + dt * k3v), k4x = qdr + dt * k3v;
-    qr += dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
-    qdr += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
-  }
+  // Classical RK4 on (x, v), v' = acc(x, v), over T (the same scheme for both models).
+  auto rk4 = [T](auto&& acc, VectorXd& x, VectorXd& v, double dt) {
+    for (int step = 0; step < static_cast<int>(std::lround(T / dt)); ++step) {
+      const VectorXd k1v = acc(x, v), k1x = v;
+      const VectorXd k2v = acc(x + 0.5 * dt * k1x, v + 0.5 * dt * k1v), k2x = v + 0.5 * dt * k1v;
+      const VectorXd k3v = acc(x + 0.5 * dt * k2x, v + 0.5 * dt * k2v), k3x = v + 0.5 * dt * k2v;
+      const VectorXd k4v = acc(x + dt * k3x, v + dt * k3v), k4x = v + dt * k3v;
+      x += dt / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+      v += dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    }
+  };
+  rk4(f, q, qd, dt_flex);
+  rk4(fr, qr, qdr, dt_rigid);
   EXPECT_GT((qr - Eigen::Vector3d(0.6, -0.4, -0.3)).norm(), 0.1);  // it fell noticeably
   EXPECT_LT((q.head(n) - qr).norm(), 1e-3) << "flexible " << q.head(n).transpose() << " rigid " << qr.transpose();
   EXPECT_LT(std::abs(tip_deflection(model, q)), 1e-3);

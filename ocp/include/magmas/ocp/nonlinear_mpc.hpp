@@ -127,6 +127,8 @@ class NonlinearMpc final : public sim::Controller {
   CollocationGuess guess_;
   std::unique_ptr<PlannedControls> apply_;
   Eigen::VectorXd thrust_min_, thrust_max_;
+  mutable MagmasData<double> ref_data_;  ///< workspace of reference_at (kinematics of J_xi)
+  mutable Eigen::MatrixXd ref_J_;        ///< 3 x n
   double first_tick_ = 0.0;
   long tick_count_ = 0;
   bool started_ = false, have_plan_ = false;
