@@ -54,11 +54,13 @@ json report_json(const control::ControllabilityReport& r, const SystemConfig& c,
   j["rank"] = r.rank;
   j["state_dimension"] = 2 * r.modes;
   j["controllable"] = r.controllable;
+  j["rank_method"] = "PBH test in energy coordinates";
   j["rank_threshold"] = r.rank_threshold;
-  j["singular_values_scaled"] = vec_json(r.singular_values);
+  j["uncontrollable_dimension"] = r.uncontrollable_dimension;
+  j["singular_values"] = vec_json(r.singular_values);
   j["condition_number"] = finite_or_null(r.condition_number);  // null: singular (infinite)
-  j["det_Cs"] = r.det_Cs(0);                                   // robot 1
-  j["det_Cs_vandermonde"] = r.det_Cs_vandermonde(0);
+  j["det_Cs"] = finite_or_null(r.det_Cs(0));  // robot 1; null: overflows a double (many modes)
+  j["det_Cs_vandermonde"] = finite_or_null(r.det_Cs_vandermonde(0));
   j["det_Cs_per_robot"] = vec_json(r.det_Cs);
   j["det_Cs_vandermonde_per_robot"] = vec_json(r.det_Cs_vandermonde);
   j["conditions"] = {{"design", condition_json(r.design)},
@@ -67,6 +69,8 @@ json report_json(const control::ControllabilityReport& r, const SystemConfig& c,
   j["horizon"] = r.horizon;
   j["gramian_min_eig"] = r.gramian_min_eig;
   j["gramian_max_eig"] = r.gramian_max_eig;
+  j["gramian_energy_min_eig"] = r.gramian_energy_min_eig;
+  j["gramian_energy_reference_max_eig"] = r.gramian_reference_max_eig;
   j["gramian_positive_definite"] = r.gramian_positive_definite;
   j["F"] = mat_json(r.dynamics.F);
   j["G"] = mat_json(r.dynamics.G);
@@ -136,7 +140,7 @@ void run_controllability(const ControllabilityCliOptions& o) {
   std::printf("Controllability of the linearised deflection dynamics (16), %s\n", c.source.c_str());
   std::printf("modes m = %d, aerial robots k = %d, theta_ar^L = %g rad, robot 1 at x = %g m\n", rep.modes,
               rep.inputs, o.theta, c.aerial_robots[0].position);
-  std::printf("rank C = %d of %d  -> %s\n", rep.rank, 2 * rep.modes,
+  std::printf("rank C = %d of %d (PBH test in energy coordinates) -> %s\n", rep.rank, 2 * rep.modes,
               rep.controllable ? "controllable" : "NOT controllable");
   std::printf("condition number of C = %g\n", rep.condition_number);
   std::printf("det(C_s) = %.10g   Vandermonde closed form = %.10g\n", rep.det_Cs(0), rep.det_Cs_vandermonde(0));

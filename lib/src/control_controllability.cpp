@@ -3,6 +3,7 @@
 #include "magmas/control/controllability.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -21,6 +22,9 @@ using Eigen::VectorXd;
 std::string num(double v) { return magmas::format_number(v); }
 
 constexpr int kPeakGrid = 2001;  // grid for max_x |phi_i(x)|, see the header
+// Eigenvalues of F closer than this (relative to the largest) are one repeated eigenvalue:
+// below the physical condition's default tolerance in omega^2 (1e-8), i.e. ~5e-9 in omega.
+constexpr double kClusterTolerance = 1e-9;
 
 // [G, F G, ..., F^(2m-1) G].
 MatrixXd krylov(const MatrixXd& F, const MatrixXd& G) {
@@ -41,12 +45,23 @@ MatrixXd deflection_F(const MatrixXd& Kbar, const MatrixXd& Dbar) {
   return F;
 }
 
-// The time- and state-scaled pair of the header: z = [delta_dot / w; delta], t' = w t.
-MatrixXd scaled_krylov(const MatrixXd& Kbar, const MatrixXd& Dbar, const MatrixXd& Bbar, double w) {
-  const auto m = Kbar.rows();
-  MatrixXd G = MatrixXd::Zero(2 * m, Bbar.cols());
-  G.topRows(m) = Bbar;
-  return krylov(deflection_F(Kbar / (w * w), Dbar / w), G);
+// Energy coordinates z = [delta_dot; Omega delta], Omega = diag(sqrt(Kbar_ii)): each mode's
+// energy is |z_i|^2 / 2 and its block of F is [-2 zeta w, -w; w, 0]. Returns (S F S^-1, G).
+MatrixXd energy_F(const MatrixXd& F, const VectorXd& Omega) {
+  const auto m = Omega.size();
+  VectorXd s(2 * m);
+  s << VectorXd::Ones(m), Omega;
+  return s.asDiagonal() * F * s.cwiseInverse().asDiagonal();
+}
+
+// Dimension of the uncontrollable subspace by the PBH test in energy coordinates, an input
+// direction counted as absent below tolerance * ||Bref|| (see the header).
+int uncontrollable_dimension(const MatrixXd& Fe, const MatrixXd& G, double bref_norm, double tolerance,
+                             double* threshold) {
+  *threshold = tolerance * bref_norm;
+  int lost = 0;
+  for (const PbhEigenvalue& e : pbh_test(Fe, G, *threshold, kClusterTolerance)) lost += e.uncontrollable;
+  return lost;
 }
 
 }  // namespace
@@ -114,23 +129,24 @@ ControllabilityReport analyse_controllability(const ModalBeam& beam, const std::
   const double L = beam.properties().length;
   const VectorXd& omega = beam.omega();
 
-  // Controllability matrix (ERRATA 11), its conditioning and its rank on the scaled pair.
+  // Controllability matrix (ERRATA 11) and its conditioning; its rank by the PBH test in
+  // energy coordinates (see the header: the Krylov matrix itself is useless for a rank from
+  // about 8 modes on).
   rep.controllability_matrix = krylov(dyn.F, dyn.G);
-  const double w = omega.maxCoeff();
   VectorXd peak = VectorXd::Zero(m), row(m);
   for (int s = 0; s < kPeakGrid; ++s) {
     beam.shape_row(L * s / (kPeakGrid - 1), row);
     peak = peak.cwiseMax(row.cwiseAbs());
   }
   const MatrixXd Bref = Eigen::LLT<MatrixXd>(beam.modal_mass()).solve(peak);
-  const MatrixXd Cs_scaled = scaled_krylov(dyn.Kbar, dyn.Dbar, dyn.Bbar, w);
-  const MatrixXd Cref = scaled_krylov(dyn.Kbar, dyn.Dbar, Bref, w);
-  rep.singular_values = Eigen::JacobiSVD<MatrixXd>(Cs_scaled).singularValues();
-  const double ref = Eigen::JacobiSVD<MatrixXd>(Cref).singularValues()(0);
-  rep.rank_threshold = options.rank_tolerance * ref;
-  rep.rank = static_cast<int>((rep.singular_values.array() > rep.rank_threshold).count());
+  const VectorXd Omega = dyn.Kbar.diagonal().cwiseSqrt();
+  const MatrixXd Fe = energy_F(dyn.F, Omega);
+  rep.uncontrollable_dimension =
+      uncontrollable_dimension(Fe, dyn.G, Bref.norm(), options.rank_tolerance, &rep.rank_threshold);
+  rep.rank = n - rep.uncontrollable_dimension;
   rep.controllable = rep.rank == n;
   const VectorXd sv = Eigen::JacobiSVD<MatrixXd>(rep.controllability_matrix).singularValues();
+  rep.singular_values = sv;
   rep.condition_number = rep.controllable && sv(n - 1) > 0.0 ? sv(0) / sv(n - 1)
                                                              : std::numeric_limits<double>::infinity();
 
@@ -166,17 +182,22 @@ ControllabilityReport analyse_controllability(const ModalBeam& beam, const std::
   rep.control = {control > options.condition_tolerance, control};
   rep.physical = {physical > options.condition_tolerance, physical};
 
-  // Finite-horizon Gramian (Van Loan).
+  // Finite-horizon Gramian (Van Loan), decided in energy coordinates: W_e = S W S^T is the
+  // Gramian of (Fe, G), whose modes all have entries of one size.
   rep.horizon = options.horizon > 0.0 ? options.horizon : 3.0 * 2.0 * std::numbers::pi / omega(0);
   rep.gramian = finite_horizon_gramian(dyn.F, dyn.G, rep.horizon);
   const VectorXd ev = Eigen::SelfAdjointEigenSolver<MatrixXd>(rep.gramian, Eigen::EigenvaluesOnly).eigenvalues();
   rep.gramian_min_eig = ev(0);
   rep.gramian_max_eig = ev(n - 1);
+  const MatrixXd We = finite_horizon_gramian(Fe, dyn.G, rep.horizon);
+  rep.gramian_energy_min_eig =
+      Eigen::SelfAdjointEigenSolver<MatrixXd>(We, Eigen::EigenvaluesOnly).eigenvalues()(0);
   MatrixXd Gref = MatrixXd::Zero(n, 1);
   Gref.topRows(m) = Bref;
   rep.gramian_reference_max_eig = Eigen::SelfAdjointEigenSolver<MatrixXd>(
-      finite_horizon_gramian(dyn.F, Gref, rep.horizon), Eigen::EigenvaluesOnly).eigenvalues()(n - 1);
-  rep.gramian_positive_definite = rep.gramian_min_eig > options.gramian_tolerance * rep.gramian_reference_max_eig;
+      finite_horizon_gramian(Fe, Gref, rep.horizon), Eigen::EigenvaluesOnly).eigenvalues()(n - 1);
+  rep.gramian_positive_definite =
+      rep.gramian_energy_min_eig > options.gramian_tolerance * rep.gramian_reference_max_eig;
   return rep;
 }
 

@@ -18,6 +18,7 @@ namespace {
 using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using Eigen::VectorXcd;
+using Eigen::VectorXd;
 using detail::dims;
 using detail::kEps;
 using detail::num;
@@ -134,9 +135,10 @@ double dare_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, co
   return (AtPA - P - F + Q).norm();
 }
 
-LqrResult lqr(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
-              const RiccatiOptions& options) {
-  check_problem("lqr", A, B, Q, R);
+namespace {
+
+LqrResult lqr_in_given_coordinates(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                                   const RiccatiOptions& options) {
   LqrResult r;
   std::string why;
   if (!is_stabilisable(A, B, false, options.pbh_tolerance, &why)) {
@@ -219,6 +221,8 @@ LqrResult lqr(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const Mat
   return r;
 }
 
+}  // namespace
+
 LqrResult newton_kleinman(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                           const MatrixXd& K0, const RiccatiOptions& options) {
   check_problem("newton_kleinman", A, B, Q, R);
@@ -244,9 +248,10 @@ LqrResult newton_kleinman(const MatrixXd& A, const MatrixXd& B, const MatrixXd& 
   return r;
 }
 
-LqrResult dlqr(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
-               const RiccatiOptions& options) {
-  check_problem("dlqr", A, B, Q, R);
+namespace {
+
+LqrResult dlqr_in_given_coordinates(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+                                    const RiccatiOptions& options) {
   LqrResult r;
   std::string why;
   if (!is_stabilisable(A, B, true, options.pbh_tolerance, &why)) {
@@ -287,6 +292,80 @@ LqrResult dlqr(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const Ma
   r.K = S.ldlt().solve(B.transpose() * r.P * A);
   finish(r, A, B, Q, R, true);
   return r;
+}
+
+// Symplectic balancing (after Benner 2000): x = D z with D = diag(d), d_i powers of two (an
+// exact transformation), chosen by Parlett-Reinsch sweeps on the Hamiltonian
+// [A, -G; -Q, -A^T], G = B R^-1 B^T, scaling each pair (i, n + i) by (d_i, 1 / d_i) so that
+// the result is again a Hamiltonian, [D^-1 A D, -D^-1 G D^-1; -D Q D, -(D^-1 A D)^T].
+// Why: a modal system's Hamiltonian has entries from 1 to omega_max^2 (and its Q, from an
+// energy weight, as large), which the sign function's singularity test and the Newton
+// steps cannot resolve from ~20 beam modes on.
+VectorXd symplectic_balance(const MatrixXd& A, const MatrixXd& G, const MatrixXd& Q) {
+  const auto n = A.rows();
+  VectorXd d = VectorXd::Ones(n);
+  MatrixXd Ab = A, Gb = G, Qb = Q;
+  for (int sweep = 0; sweep < 200; ++sweep) {
+    bool changed = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      // Grows with d_i: column i of A, row i of Q (= column n+i of the lower-left block's
+      // transpose); shrinks: row i of A, row i of G. Diagonals excluded where unchanged.
+      double c = Ab.col(i).lpNorm<1>() - std::abs(Ab(i, i)) + Qb.row(i).lpNorm<1>();
+      double r = Ab.row(i).lpNorm<1>() - std::abs(Ab(i, i)) + Gb.row(i).lpNorm<1>();
+      if (!(c > 0.0 && r > 0.0)) continue;
+      const double s = c + r;
+      double f = 1.0;
+      while (c < r / 2.0) f *= 2.0, c *= 4.0;
+      while (c >= r * 2.0) f /= 2.0, c /= 4.0;
+      if ((c + r) / f < 0.95 * s) {
+        changed = true;
+        d(i) *= f;
+        Ab.row(i) /= f;
+        Ab.col(i) *= f;
+        Gb.row(i) /= f;
+        Gb.col(i) /= f;
+        Qb.row(i) *= f;
+        Qb.col(i) *= f;
+      }
+    }
+    if (!changed) break;
+  }
+  return d;
+}
+
+// Both Riccati solvers run in the coordinates of symplectic_balance() and transform back,
+// P = D^-1 P_b D^-1, K = K_b D^-1 (closed-loop eigenvalues are unchanged); the residual and
+// the status are decided again in the caller's coordinates.
+template <typename Solve>
+LqrResult solve_balanced(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R, bool discrete,
+                         Solve&& solve) {
+  const VectorXd d = symplectic_balance(A, B * R.llt().solve(B.transpose()), Q);
+  if ((d.array() == 1.0).all()) return solve(A, B, Q, R);
+  const VectorXd dinv = d.cwiseInverse();
+  const MatrixXd Ab = dinv.asDiagonal() * A * d.asDiagonal();
+  const MatrixXd Bb = dinv.asDiagonal() * B;
+  const MatrixXd Qb = d.asDiagonal() * Q * d.asDiagonal();
+  LqrResult r = solve(Ab, Bb, Qb, R);
+  if (r.P.size() == A.size()) r.P = sym(dinv.asDiagonal() * r.P * dinv.asDiagonal());
+  if (r.K.rows() == B.cols() && r.K.cols() == A.rows()) r.K = r.K * dinv.asDiagonal();
+  if (r.status == RiccatiStatus::kSuccess) finish(r, A, B, Q, R, discrete);
+  return r;
+}
+
+}  // namespace
+
+LqrResult lqr(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+              const RiccatiOptions& options) {
+  check_problem("lqr", A, B, Q, R);
+  return solve_balanced(A, B, Q, R, false, [&](const MatrixXd& a, const MatrixXd& b, const MatrixXd& q,
+                                               const MatrixXd& r) { return lqr_in_given_coordinates(a, b, q, r, options); });
+}
+
+LqrResult dlqr(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
+               const RiccatiOptions& options) {
+  check_problem("dlqr", A, B, Q, R);
+  return solve_balanced(A, B, Q, R, true, [&](const MatrixXd& a, const MatrixXd& b, const MatrixXd& q,
+                                              const MatrixXd& r) { return dlqr_in_given_coordinates(a, b, q, r, options); });
 }
 
 }  // namespace magmas::control

@@ -20,17 +20,22 @@
 /// taking a SystemConfig do that; those taking a ModalBeam trust the caller.
 ///
 /// Measures (all for the 2m-dimensional (F, G)):
-///  - controllability matrix C = [G, F G, ..., F^(2m-1) G] (ERRATA 11), its rank
-///    and condition number (SVD). The rank is decided on the time-scaled pair
-///    (F / w, G / w), w = omega_m (the largest modal frequency), whose matrix
-///    has the same rank but columns of comparable size; a singular value counts
-///    when it exceeds rank_tolerance * sigma_max(C_ref), where C_ref is the
-///    scaled matrix for the best possible actuation (every robot at the peak
-///    |phi_i| of every mode, cos theta = 1). Relative to C_ref, an input that
-///    is merely weak is not declared absent, and one that vanishes (a node, a
-///    thrust along the load) is, even though then C itself is all tiny.
-///    condition_number is sigma_max / sigma_min of the unscaled C (the paper's
-///    matrix; +inf when sigma_min = 0).
+///  - controllability matrix C = [G, F G, ..., F^(2m-1) G] (ERRATA 11) and its
+///    condition number sigma_max / sigma_min (SVD; +inf when not controllable). C is
+///    reported but its rank is NOT computed from it: its columns grow as omega^j
+///    (omega_max / omega_1 ~ (2m - 1)^2 for a beam), so from about 8 modes on an SVD
+///    rank of C is meaningless in floating point.
+///  - rank C, by the PBH (Hautus) test (linear_system.hpp, pbh_test) in energy
+///    coordinates z = [delta_dot; Omega delta], Omega = diag(omega_i) = Kbar^(1/2), where
+///    each mode's block of F is [-2 zeta_i w_i, -w_i; w_i, 0] and its energy |z_i|^2 / 2.
+///    An eigenvalue lambda (or a cluster of numerically repeated ones, relative gap
+///    < 1e-9) loses each direction w of its left eigenspace with
+///    |w^H G| <= rank_tolerance * ||Bref||, Bref the best possible actuation (every mode
+///    at its peak |phi_i|, cos theta = 1), and rank C = 2m minus the directions lost (F
+///    is diagonalisable). For one undamped mode i this declares it uncontrollable when
+///    |Bbar_i| / ||Bref|| < ~1.4 rank_tolerance: scale-invariant (same answer for EI x 100
+///    and for 20 modes), consistent with Theorem 1's design condition (relative 1e-8), and
+///    a repeated frequency with fewer robots than its multiplicity is rank deficient.
 ///  - Lemma 1 (single input, per robot r): C_s = [b, Kbar b, ..., Kbar^(m-1) b],
 ///    b = Bbar(:, r); det(C_s) by LU and by the Vandermonde closed form
 ///    prod_i b_i prod_{i<j} (a_j - a_i), a_i = Kbar_ii = omega_i^2 (ERRATA 12-13).
@@ -43,10 +48,16 @@
 ///    With one robot the three together are equivalent to rank C = 2m (for
 ///    Dbar = 0). With several robots they are sufficient, not necessary.
 ///  - Gramian W(T) = int_0^T e^{F s} G G^T e^{F^T s} ds (Van Loan, see
-///    linear_system.hpp) and its eigenvalues. It is declared positive definite
-///    when lambda_min(W) > gramian_tolerance * lambda_max(W_ref), W_ref the
-///    Gramian of the best actuation (as C_ref above): relative to W itself a
-///    vanishing input (cos theta = 1e-17) would still look definite. Default horizon: 3 periods of the
+///    linear_system.hpp) and its eigenvalues, in the paper's coordinates. It is
+///    declared positive definite when the Gramian of the same system in energy
+///    coordinates (as the rank) has lambda_min(W_e) > gramian_tolerance *
+///    lambda_max(W_e,ref), W_e,ref the Gramian of the best actuation: relative to W itself a
+///    vanishing input (cos theta = 1e-17) would still look definite, and in the paper's
+///    coordinates lambda_min shrinks as 1 / omega_max^2 with the number of modes. With
+///    the defaults, the rank, Theorem 1 and the Gramian agree except for actuation
+///    between ~1e-8 and ~1e-6 of the best (|Bbar_i| / ||Bref||), where the Gramian's
+///    eigenvalues (quadratic in the input) reach the floating-point floor first.
+///    Default horizon: 3 periods of the
 ///    first mode, T = 3 * 2 pi / omega_1 (long enough for every mode to be
 ///    excited, short enough not to be dominated by the undamped growth of W).
 /// SI units; angles in rad.
@@ -87,7 +98,7 @@ struct TheoremCondition {
 
 struct ControllabilityOptions {
   double horizon = 0.0;               ///< Gramian horizon T, s; <= 0 means 3 periods of mode 1
-  double rank_tolerance = 1e-9;       ///< relative to sigma_max(C_ref), see the file comment
+  double rank_tolerance = 1e-9;       ///< PBH threshold relative to ||Bref||, see the file comment
   double condition_tolerance = 1e-8;  ///< threshold of Theorem 1's condition values
   double gramian_tolerance = 1e-12;   ///< relative to lambda_max(W_ref), see the file comment
   Eigen::VectorXd damping_ratio;      ///< empty: undamped (the paper); else one per mode
@@ -98,9 +109,10 @@ struct ControllabilityReport {
   int inputs = 0;  ///< k
   DeflectionDynamics dynamics;
   Eigen::MatrixXd controllability_matrix;  ///< C, 2m x 2mk
-  Eigen::VectorXd singular_values;         ///< of the time-scaled C, decreasing
-  double rank_threshold = 0.0;             ///< the singular-value threshold actually used
-  int rank = 0;
+  Eigen::VectorXd singular_values;         ///< of C, decreasing (not used for the rank)
+  double rank_threshold = 0.0;             ///< the PBH threshold on |w^H G| used, rank_tolerance * ||Bref||
+  int uncontrollable_dimension = 0;        ///< dimension of the uncontrollable subspace (PBH)
+  int rank = 0;                            ///< rank C = 2m - uncontrollable_dimension
   bool controllable = false;               ///< rank == 2m
   double condition_number = 0.0;           ///< of the unscaled C; +inf if singular
   Eigen::VectorXd det_Cs;                  ///< per robot, det(C_s) by LU
@@ -110,7 +122,8 @@ struct ControllabilityReport {
   Eigen::MatrixXd gramian;                 ///< W(T), 2m x 2m
   double gramian_min_eig = 0.0;
   double gramian_max_eig = 0.0;
-  double gramian_reference_max_eig = 0.0;  ///< lambda_max(W_ref)
+  double gramian_energy_min_eig = 0.0;     ///< lambda_min(W_e), energy coordinates
+  double gramian_reference_max_eig = 0.0;  ///< lambda_max(W_e,ref), energy coordinates
   bool gramian_positive_definite = false;
 };
 
