@@ -8,9 +8,9 @@ intervals: 50
 horizon:
   final_time: 3.0                 # s
 initial:
-  tip: [3.0, 0.2, 0.0]            # load tip x, y (m), load angle (rad); rigid IK gives the arm pose
+  tip: [3.0, 0.2, 0.0]            # load tip x, y (m), rigid load angle (rad); rigid IK gives the arm pose
 target:
-  tip: [3.0, 0.7, 0.0]            # 0.5 m up, load horizontal again
+  tip: [3.0, 0.7, 0.0]            # 0.5 m up, load horizontal again (rigid load angle, as initial.tip)
   tip_deflection: 0.0             # end at the equilibrium of the feedforward (15), which the
                                   # paper's controllers hold after T (magmas plan --compare)
 weights:

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -113,6 +114,8 @@ struct CollocationNlpStructure::Impl {
   // One linear-plus-f block of nx defect rows: sum_lin a x_q + (T/N) sum_f c f(z_q).
   struct Defect {
     int row0 = 0;
+    int interval = 0;
+    const char* label = "defect";  // for diagnoses: "defect", "midpoint defect", "Simpson defect"
     std::vector<std::pair<int, double>> lin, fterm;
   };
   std::vector<Defect> defects;
@@ -196,6 +199,7 @@ struct CollocationNlpStructure::Impl {
       if (pb.transcription == Transcription::kTrapezoidal) {
         Defect d;
         d.row0 = row;
+        d.interval = k;
         d.lin = {{k + 1, 1.0}, {k, -1.0}};
         d.fterm = {{k, -0.5}, {k + 1, -0.5}};
         defects.push_back(d);
@@ -204,12 +208,16 @@ struct CollocationNlpStructure::Impl {
         const int a = 2 * k, c = 2 * k + 1, b = 2 * k + 2;
         Defect mid;
         mid.row0 = row;
+        mid.interval = k;
+        mid.label = "midpoint defect";
         mid.lin = {{c, 1.0}, {a, -0.5}, {b, -0.5}};
         mid.fterm = {{a, -1.0 / 8.0}, {b, 1.0 / 8.0}};
         defects.push_back(mid);
         row += nx;
         Defect simpson;
         simpson.row0 = row;
+        simpson.interval = k;
+        simpson.label = "Simpson defect";
         simpson.lin = {{b, 1.0}, {a, -1.0}};
         simpson.fterm = {{a, -1.0 / 6.0}, {c, -4.0 / 6.0}, {b, -1.0 / 6.0}};
         defects.push_back(simpson);
@@ -530,6 +538,83 @@ struct CollocationNlpStructure::Impl {
     return m;
   }
 
+  std::string state_name(int i) const {
+    return static_cast<int>(pb.state_names.size()) == nx ? pb.state_names[i] : "x_" + std::to_string(i + 1);
+  }
+  std::string control_name(int i) const {
+    return static_cast<int>(pb.control_names.size()) == nu ? pb.control_names[i] : "u_" + std::to_string(i + 1);
+  }
+
+  // Every violation of w above `threshold` (scaled), largest first, at most `count`.
+  std::vector<ConstraintViolation> violations(const double* w, int count, double threshold) {
+    std::vector<double> g(ncon);
+    constraints(w, g.data());
+    const double Tv = T(w), h = Tv / N;
+    auto time_of = [&](int p) { return Tv * p / (P - 1); };
+    std::vector<ConstraintViolation> all;
+    // slack: what the solver itself tolerates (Ipopt relaxes variable bounds by
+    // bound_relax_factor = 1e-8 relative), so that it is not reported as a violation.
+    auto add = [&](ConstraintViolation v, double scale, double slack = 0.0) {
+      v.amount = std::max(v.lower - v.value, v.value - v.upper);
+      v.scaled = v.amount / scale;
+      if (v.scaled > threshold && v.amount > slack) all.push_back(std::move(v));
+    };
+    for (const Defect& d : defects)
+      for (int r = 0; r < nx; ++r) {
+        ConstraintViolation v;
+        v.kind = "defect";
+        v.name = std::string(d.label) + " of " + state_name(r);
+        v.time_begin = d.interval * h;
+        v.time_end = (d.interval + 1) * h;
+        v.value = g[d.row0 + r];
+        v.lower = v.upper = 0.0;
+        add(std::move(v), 1.0);
+      }
+    for (size_t i = 0; i < pb.point_constraints.size(); ++i) {
+      const PointConstraint& pc = pb.point_constraints[i];
+      ConstraintViolation v;
+      v.kind = "path";
+      v.name = pc.name.empty() ? "output " + std::to_string(pc.output) : pc.name;
+      v.time_begin = v.time_end = time_of(pc.point);
+      v.value = g[pc_row0 + i];
+      v.lower = pc.lower;
+      v.upper = pc.upper;
+      add(std::move(v), pc.scale > 0.0 ? pc.scale : 1.0);
+    }
+    for (int p = 0; p < P; ++p)
+      for (int c = 0; c < nz; ++c) {
+        const int iv = var(p, c);
+        ConstraintViolation v;
+        v.kind = "bound";
+        const std::string what = c < nx ? state_name(c) : control_name(c - nx);
+        const bool fixed = x_lo[iv] == x_hi[iv];
+        if (fixed)
+          v.name = (p == 0 ? "initial condition " : p == P - 1 ? "terminal condition " : "fixed value of ") + what;
+        else
+          v.name = (w[iv] < x_lo[iv] ? "lower bound of " : "upper bound of ") + what;
+        v.time_begin = v.time_end = time_of(p);
+        v.value = w[iv];
+        v.lower = x_lo[iv];
+        v.upper = x_hi[iv];
+        const double b = w[iv] < x_lo[iv] ? x_lo[iv] : x_hi[iv];
+        add(std::move(v), 1.0, 2e-8 * std::max(1.0, std::abs(b)));
+      }
+    if (iT >= 0) {
+      ConstraintViolation v;
+      v.kind = "bound";
+      v.name = "final time bound";
+      v.time_begin = v.time_end = Tv;
+      v.value = Tv;
+      v.lower = x_lo[iT];
+      v.upper = x_hi[iT];
+      add(std::move(v), 1.0);
+    }
+    std::stable_sort(all.begin(), all.end(),
+                     [](const ConstraintViolation& a, const ConstraintViolation& b) { return a.scaled > b.scaled; });
+    if (static_cast<int>(all.size()) > count) all.resize(std::max(0, count));
+    return all;
+  }
+
   Eigen::VectorXd pack(const CollocationGuess& guess) const {
     if (guess.states.rows() != nx || guess.states.cols() != P || guess.controls.rows() != nu ||
         guess.controls.cols() != P)
@@ -596,6 +681,29 @@ void validate(const CollocationProblem& pb, const PointFunction& f) {
            std::to_string(c.output) + ", [" + std::to_string(c.lower) + ", " + std::to_string(c.upper) +
            "]) expected point < " + std::to_string(P) + ", output < " + std::to_string(nf) + ", lower <= upper");
   }
+}
+
+std::string ConstraintViolation::describe() const {
+  char buf[96];
+  if (time_end > time_begin)
+    std::snprintf(buf, sizeof buf, " on [%.3f, %.3f] s", time_begin, time_end);
+  else
+    std::snprintf(buf, sizeof buf, " at t = %.3f s", time_begin);
+  char val[160];
+  if (kind == "defect")
+    std::snprintf(val, sizeof val, ": residual %.3g", value);
+  else
+    std::snprintf(val, sizeof val, ": %.6g outside [%.6g, %.6g] by %.3g", value, lower, upper, amount);
+  return name + buf + val;
+}
+
+std::vector<ConstraintViolation> rank_violations(const CollocationProblem& problem, const PointFunction& f,
+                                                 const Eigen::VectorXd& w, int count, double threshold) {
+  CollocationNlpStructure structure(problem, f);
+  if (w.size() != structure.variables())
+    throw InputError("rank_violations: the decision vector has " + std::to_string(w.size()) +
+                     " entries, expected " + std::to_string(structure.variables()));
+  return structure.impl().violations(w.data(), count, threshold);
 }
 
 // ---------------------------------------------------------------------------
@@ -870,6 +978,8 @@ CollocationResult solve_collocation(const CollocationProblem& problem, const Poi
     r.objective = s.objective(x.data());
     r.max_defect = s.max_defect(x.data());
     r.constraint_violation = s.constraint_violation(x.data());
+    // A failed solve names what it could not satisfy (above Ipopt's own tolerance).
+    if (!r.success) r.largest_violations = s.violations(x.data(), 5, options.constraint_tolerance);
   } catch (const std::exception& e) {
     r.success = false;
     r.status += " (final point not evaluable: " + std::string(e.what()) + ")";

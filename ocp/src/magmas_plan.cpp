@@ -43,6 +43,10 @@ struct MagmasFunctor {
   std::shared_ptr<const MagmasModel> model;
   PlanWeights w;
   Eigen::VectorXd inv_tau_sq, inv_thrust_sq, f_static;
+  // Load points of the height outputs (height_points after the n joints): x (m)
+  // and the mode-shape rows Phi(x) (m x count), constants of the point function.
+  Eigen::VectorXd height_x;
+  Eigen::MatrixXd height_phi;
   std::tuple<MagmasWork<double>, MagmasWork<AD1>, MagmasWork<AD2>, MagmasWork<AdjointScalar>> work;
 
   MagmasFunctor(std::shared_ptr<const MagmasModel> m, const PlanWeights& weights, const Eigen::VectorXd& tau_max,
@@ -51,6 +55,14 @@ struct MagmasFunctor {
         work(MagmasWork<double>(*m), MagmasWork<AD1>(*m), MagmasWork<AD2>(*m), MagmasWork<AdjointScalar>(*m)) {
     inv_tau_sq = tau_max.array().square().inverse();
     inv_thrust_sq = thrust_max.array().square().inverse();
+    const std::vector<HeightPoint> hp = height_points(*m);
+    const int nload = static_cast<int>(hp.size()) - m->n();
+    height_x.resize(nload);
+    height_phi.resize(m->m(), nload);
+    for (int i = 0; i < nload; ++i) {
+      height_x(i) = hp[m->n() + i].x;
+      height_phi.col(i) = m->beam().shape_row(height_x(i));
+    }
   }
 
   template <class S>
@@ -100,6 +112,15 @@ struct MagmasFunctor {
       F(nx + 4 + j) = fx * fx + fy * fy;
     }
     F(nx + 4 + k) = wl;
+    F(nx + 5 + k) = d.theta_bar_l;
+    // Heights (height_points): the arm joints, then the deflected load points.
+    const int h0 = nx + 6 + k;
+    for (int i = 1; i <= n; ++i) F(h0 + i - 1) = d.joint_position(1, i);
+    for (Eigen::Index c = 0; c < height_x.size(); ++c) {
+      S wx(0.0);
+      for (int i = 0; i < m; ++i) wx = wx + S(height_phi(i, c)) * z(n + i);
+      F(h0 + n + c) = d.joint_position(1, n) + d.sin_l * S(height_x(c)) + d.cos_l * wx;
+    }
   }
 };
 
@@ -108,11 +129,37 @@ std::unique_ptr<PointFunction> make_fixed(std::shared_ptr<const MagmasModel> m, 
                                           const Eigen::VectorXd& tau_max, const Eigen::VectorXd& thrust_max,
                                           const Eigen::VectorXd& fs, HessianMethod method) {
   const int nx = 2 * m->nq();
+  if (MagmasOutputs(*m).size() != NF)
+    throw InputError("make_magmas_point_function: the kernel has " + std::to_string(NF) + " outputs, the layout " +
+                     std::to_string(MagmasOutputs(*m).size()));
   return std::make_unique<AdPointFunction<MagmasFunctor<NZ, NF>, NZ, NF>>(
       MagmasFunctor<NZ, NF>(std::move(m), w, tau_max, thrust_max, fs), nx, method);
 }
 
 double wrap_angle(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+/// The representative of angle a (mod 2 pi) closest to ref, moved by whole turns
+/// into [lo, hi] if one fits there (rad). Otherwise the one closest to ref.
+double wrap_into(double a, double ref, double lo, double hi) {
+  const double turn = 2.0 * M_PI;
+  double c = ref + wrap_angle(a - ref);
+  if (c < lo) {
+    const double up = c + turn * std::ceil((lo - c) / turn);
+    if (up <= hi) c = up;
+  } else if (c > hi) {
+    const double down = c - turn * std::ceil((c - hi) / turn);
+    if (down >= lo) c = down;
+  }
+  return c;
+}
+
+void check_plan_sizes(const MagmasModel& model, const std::string& what) {
+  const int n = model.n(), m = model.m(), k = model.k();
+  if (n == 3 && k == 1 && (m == 1 || m == 2)) return;
+  throw InputError(what + ": the planner supports n = 3 joints, k = 1 aerial robot and m = 1 or 2 modes "
+                   "(its AD kernels and the 3-link inverse kinematics of its guess); this system has n = " +
+                   std::to_string(n) + ", k = " + std::to_string(k) + ", m = " + std::to_string(m));
+}
 
 }  // namespace
 
@@ -127,12 +174,74 @@ std::unique_ptr<PointFunction> make_magmas_point_function(const MagmasModel& mod
                      ", thrust_max " + std::to_string(thrust_max.size()) + ", f_static " +
                      std::to_string(f_static.size()) + "; expected n = " + std::to_string(n) + ", k = " +
                      std::to_string(k) + ", 2k");
+  check_plan_sizes(model, "make_magmas_point_function");
   auto shared = std::make_shared<const MagmasModel>(model);
-  if (n == 3 && k == 1 && m == 2) return make_fixed<15, 16>(shared, w, torque_max, thrust_max, f_static, method);
-  if (n == 3 && k == 1 && m == 1) return make_fixed<13, 14>(shared, w, torque_max, thrust_max, f_static, method);
+  if (n == 3 && k == 1 && m == 2) return make_fixed<15, 25>(shared, w, torque_max, thrust_max, f_static, method);
+  if (n == 3 && k == 1 && m == 1) return make_fixed<13, 23>(shared, w, torque_max, thrust_max, f_static, method);
   throw InputError("planning: the AD kernels are compiled for n = 3 joints, k = 1 aerial robot, m = 1 or 2 modes; "
                    "this system has n = " + std::to_string(n) + ", m = " + std::to_string(m) + ", k = " +
                    std::to_string(k) + " (add a make_fixed<NZ, NF> line in ocp/src/magmas_plan.cpp)");
+}
+
+std::vector<HeightPoint> height_points(const MagmasModel& model) {
+  static const char* const kJoint[] = {"elbow", "wrist"};
+  std::vector<HeightPoint> hp;
+  const int n = model.n();
+  for (int i = 1; i <= n; ++i)
+    hp.push_back({i == n ? std::string("end effector (clamp)")
+                         : n == 3 ? std::string(kJoint[i - 1]) : "joint " + std::to_string(i + 1),
+                  i, 0.0});
+  const double L = model.load_length();
+  for (int q = 1; q <= 4; ++q)
+    hp.push_back({q == 4 ? std::string("load tip") : "load at x = " + format_number(q * L / 4.0, 4) + " m", -1,
+                  q * L / 4.0});
+  for (int j = 0; j < model.k(); ++j)
+    hp.push_back({"robot " + std::to_string(j + 1) + " attachment (x = " + format_number(model.robot_position()(j), 4) +
+                      " m)",
+                  -1, model.robot_position()(j)});
+  return hp;
+}
+
+double grid_omega_h(const MagmasModel& model, const PlanTask& task) {
+  if (model.m() == 0) return 0.0;
+  const double spacing = task.transcription == Transcription::kTrapezoidal ? task.final_time / task.intervals
+                                                                          : task.final_time / (2.0 * task.intervals);
+  return spacing * model.omega().maxCoeff();
+}
+
+std::vector<PlanWarning> plan_warnings(const MagmasModel& model, const PlanTask& task, const CollocationResult& s) {
+  std::vector<PlanWarning> w;
+  // The grid of the solved horizon (a free T changes it).
+  PlanTask solved = task;
+  if (s.final_time > 0.0) solved.final_time = s.final_time;
+  const double oh = grid_omega_h(model, solved);
+  if (oh > 2.0) {
+    const int need = static_cast<int>(std::ceil(
+        solved.final_time * model.omega().maxCoeff() / (task.transcription == Transcription::kTrapezoidal ? 2.0 : 4.0)));
+    w.push_back({"grid_resolution",
+                 "the grid cannot resolve mode " + std::to_string(model.m()) + " (omega = " +
+                     format_number(model.omega().maxCoeff(), 4) + " rad/s): h omega = " + format_number(oh, 3) +
+                     " > 2 with h = " + format_number(oh / model.omega().maxCoeff(), 4) +
+                     " s between collocation points; intervals >= " + std::to_string(need) + " resolve it"});
+  }
+  if (task.free_final_time && s.final_time > 0.0) {
+    const double tol = 1e-5 * std::max(1.0, s.final_time);
+    for (auto [bound, key] : {std::pair<double, const char*>{task.final_time_min, "horizon.min"},
+                              std::pair<double, const char*>{task.final_time_max, "horizon.max"}})
+      if (std::abs(s.final_time - bound) <= tol)
+        w.push_back({"final_time_on_bound", "the free final time ended on its bound " + std::string(key) + " = " +
+                                                format_number(bound, 6) + " s: the optimum may lie beyond it"});
+  }
+  const MagmasOutputs out(model);
+  if (!task.target_tip_deflection && s.outputs.rows() == out.size() && s.outputs.cols() > 0) {
+    const double wT = s.outputs(out.tip_deflection, s.outputs.cols() - 1), lim = 0.05 * model.load_length();
+    if (!(std::abs(wT) <= lim))
+      w.push_back({"large_final_deflection",
+                   "the plan ends with a tip deflection w(L) = " + format_number(1e3 * wT, 4) + " mm, above 0.05 L = " +
+                       format_number(1e3 * lim, 4) + " mm, where the small-deflection beam model is no longer "
+                       "accurate; set target.tip_deflection (e.g. 0) to fix it"});
+  }
+  return w;
 }
 
 StaticEquilibrium static_equilibrium(const MagmasModel& model, const Eigen::VectorXd& theta) {
@@ -181,6 +290,7 @@ Eigen::Vector3d rigid_tip_inverse_kinematics(const MagmasModel& model, const Eig
 TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
   const int n = model.n(), m = model.m(), k = model.k(), nq = n + m, nx = 2 * nq, nu = n + 2 * k;
   const std::string& src = task.source;
+  check_plan_sizes(model, "task " + src);
   if (task.torque_max.size() != n || task.joint_angle_lower.size() != n || task.joint_angle_upper.size() != n ||
       task.joint_velocity_max.size() != n || task.thrust_max.size() != k || task.thrust_min.size() != k)
     throw InputError("task " + src + ": bounds do not match the system (n = " + std::to_string(n) +
@@ -212,6 +322,8 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
     }
   }
   for (int i = 0; i < n; ++i)
+    theta0(i) = wrap_into(theta0(i), theta0(i), task.joint_angle_lower(i), task.joint_angle_upper(i));
+  for (int i = 0; i < n; ++i)
     if (theta0(i) < task.joint_angle_lower(i) || theta0(i) > task.joint_angle_upper(i))
       throw InputError("task " + src + ": the initial joint angle " + std::to_string(i + 1) + " = " +
                        format_number(theta0(i), 6) + " rad is outside bounds.joint_angle [" +
@@ -231,9 +343,29 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
       throw InputError("task " + src + ": key `bounds.torque`: joint " + std::to_string(i + 1) + " needs " +
                        format_number(std::abs(tt.initial.u(i)), 5) + " N m to hold the initial pose, but the "
                        "bound is " + format_number(task.torque_max(i), 5) + " N m");
+  const std::vector<HeightPoint> hpts = height_points(model);
+  if (task.min_height) {
+    if (task.target_tip(1) < *task.min_height)
+      throw InputError("task " + src + ": key `target.tip`: y = " + format_number(task.target_tip(1)) +
+                       " m is below bounds.min_height = " + format_number(*task.min_height) + " m");
+    for (const TipWaypoint& wp : task.waypoints)
+      if (wp.position(1) < *task.min_height)
+        throw InputError("task " + src + ": key `waypoints.tip`: y = " + format_number(wp.position(1)) +
+                         " m is below bounds.min_height = " + format_number(*task.min_height) + " m");
+  }
   const Eigen::VectorXd fs = tt.initial.u.tail(2 * k);
   tt.point_function = make_magmas_point_function(model, task.weights, task.torque_max, task.thrust_max, fs);
   const MagmasOutputs out(model);
+  if (task.min_height) {  // the start pose itself (its equilibrium deflection included)
+    Eigen::VectorXd z0(out.nx + nu), F0(out.size());
+    z0 << tt.initial.q, Eigen::VectorXd::Zero(nq), tt.initial.u;
+    tt.point_function->eval(z0.data(), F0.data());
+    for (int c = 0; c < out.heights; ++c)
+      if (F0(out.height0 + c) < *task.min_height)
+        throw InputError("task " + src + ": the start pose has the " + hpts[c].name + " at y = " +
+                         format_number(F0(out.height0 + c), 4) + " m, below bounds.min_height = " +
+                         format_number(*task.min_height) + " m");
+  }
 
   CollocationProblem& pb = tt.problem;
   pb.transcription = task.transcription;
@@ -267,27 +399,53 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
   for (int j = 0; j < k; ++j)
     pb.smoothness.segment(n + 2 * j, 2).setConstant(task.weights.smoothness / (task.thrust_max(j) * task.thrust_max(j)));
 
+  // Names for diagnoses (ConstraintViolation).
+  for (int i = 0; i < n; ++i) pb.state_names.push_back("theta_" + std::to_string(i + 1));
+  for (int i = 0; i < m; ++i) pb.state_names.push_back("delta_" + std::to_string(i + 1));
+  for (int i = 0; i < n; ++i) pb.state_names.push_back("thetadot_" + std::to_string(i + 1));
+  for (int i = 0; i < m; ++i) pb.state_names.push_back("deltadot_" + std::to_string(i + 1));
+  for (int i = 0; i < n; ++i) pb.control_names.push_back("tau_" + std::to_string(i + 1));
+  for (int j = 0; j < k; ++j) {
+    pb.control_names.push_back("fx_" + std::to_string(j + 1));
+    pb.control_names.push_back("fy_" + std::to_string(j + 1));
+  }
+
   const int P = pb.points(), last = P - 1;
+  auto equal = [&](int point, int output, double v, std::string name) {
+    pb.point_constraints.push_back({point, output, v, v, std::move(name), 1.0});
+  };
   // u_0 at the static feedforward: the system was holding still before t = 0
   // (a fixed variable, which Ipopt removes; no constraint row).
   pb.u_initial = tt.initial.u;
   // Final rest with zero residual vibration: qddot(x_N, u_N) = 0.
-  for (int r = 0; r < nq; ++r) pb.point_constraints.push_back({last, nq + r, 0.0, 0.0});
-  pb.point_constraints.push_back({last, out.tip_x, task.target_tip(0), task.target_tip(0)});
-  pb.point_constraints.push_back({last, out.tip_y, task.target_tip(1), task.target_tip(1)});
-  if (task.target_tip_angle)
-    pb.point_constraints.push_back({last, out.tip_angle, *task.target_tip_angle, *task.target_tip_angle});
-  if (task.target_tip_deflection)
-    pb.point_constraints.push_back({last, out.tip_deflection, *task.target_tip_deflection, *task.target_tip_deflection});
-  for (const TipWaypoint& wp : task.waypoints) {
+  for (int r = 0; r < nq; ++r)
+    equal(last, nq + r, 0.0, "terminal rest condition qddot_" + std::to_string(r + 1) + " (" +
+                                 pb.state_names[nq + r] + " rate)");
+  equal(last, out.tip_x, task.target_tip(0), "target tip x");
+  equal(last, out.tip_y, task.target_tip(1), "target tip y");
+  int angle_row = -1;  // its value is set modulo 2 pi once the guess is known
+  if (task.target_tip_angle) {
+    angle_row = static_cast<int>(pb.point_constraints.size());
+    equal(last, out.load_angle, *task.target_tip_angle, "target load angle");
+  }
+  if (task.target_tip_deflection) equal(last, out.tip_deflection, *task.target_tip_deflection, "target tip deflection");
+  for (size_t i = 0; i < task.waypoints.size(); ++i) {
+    const TipWaypoint& wp = task.waypoints[i];
     const int p = static_cast<int>(std::lround(wp.time / task.final_time * (P - 1)));
-    pb.point_constraints.push_back({p, out.tip_x, wp.position(0), wp.position(0)});
-    pb.point_constraints.push_back({p, out.tip_y, wp.position(1), wp.position(1)});
+    equal(p, out.tip_x, wp.position(0), "waypoint " + std::to_string(i + 1) + " tip x");
+    equal(p, out.tip_y, wp.position(1), "waypoint " + std::to_string(i + 1) + " tip y");
   }
   for (int p = 0; p < P; ++p)
     for (int j = 0; j < k; ++j)
       pb.point_constraints.push_back({p, out.thrust_sq0 + j, task.thrust_min(j) * task.thrust_min(j),
-                                      task.thrust_max(j) * task.thrust_max(j)});
+                                      task.thrust_max(j) * task.thrust_max(j),
+                                      "thrust bound of robot " + std::to_string(j + 1), 2.0 * task.thrust_max(j)});
+  if (task.min_height) {
+    for (int p = 1; p < P; ++p)  // point 0 is the fixed start pose, checked above
+      for (int c = 0; c < out.heights; ++c)
+        pb.point_constraints.push_back(
+            {p, out.height0 + c, *task.min_height, inf, "min height of the " + hpts[c].name, 1.0});
+  }
 
   // Initial guess: rigid-load IK of a minimum-jerk tip path, joint rates
   // J_xi^-1 xi_dot, static-equilibrium deflection and feedforward at every point.
@@ -305,13 +463,16 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
   const control::MinimumJerkTrajectory path(rigid0, tip1, task.final_time);
   Eigen::VectorXd theta_prev = theta0;
   Eigen::Matrix3d J;
+  Eigen::MatrixXd Jx(3, n);
   for (int p = 0; p < P; ++p) {
     const double t = task.final_time * p / (P - 1);
     const control::PoseReference ee = control::end_effector_from_rigid_tip(model, path(t));
     Eigen::VectorXd theta = theta_prev, thetadot = Eigen::VectorXd::Zero(n);
     try {
       theta = control::inverse_kinematics_3link(model, ee.pose, task.elbow);
-      Eigen::MatrixXd Jx(3, n);
+      // Continuous along the path, and inside the joint bounds where a whole turn allows.
+      for (int i = 0; i < n; ++i)
+        theta(i) = wrap_into(theta(i), theta_prev(i), task.joint_angle_lower(i), task.joint_angle_upper(i));
       Eigen::VectorXd qq = tt.initial.q;
       qq.head(n) = theta;
       end_effector_jacobian(model, d, ConstVectorRef<double>(qq), Jx);
@@ -331,6 +492,15 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
   g.states.col(0).head(nq) = tt.initial.q;
   g.states.col(0).tail(nq).setZero();
   g.states.col(P - 1).tail(nq).setZero();
+  // The target load angle counts modulo 2 pi: the sum of the joint angles is
+  // unbounded, and the joint bounds (with the wrapping above) decide which turn
+  // is reachable. The representative nearest the guess's final pose (the wrapped
+  // inverse kinematics of the target itself when it is reachable).
+  if (angle_row >= 0) {
+    const double a_guess = g.states.col(P - 1).head(n).sum() + model.clamp_angle();
+    const double a = a_guess + wrap_angle(*task.target_tip_angle - a_guess);
+    pb.point_constraints[angle_row].lower = pb.point_constraints[angle_row].upper = a;
+  }
   return tt;
 }
 
@@ -447,8 +617,17 @@ PlanReport plan(const MagmasModel& model, const PlanTask& task, const Collocatio
     rep.peak_thrust = std::max(rep.peak_thrust, std::sqrt(s.outputs.row(out.thrust_sq0 + j).maxCoeff()));
   rep.peak_torque = s.controls.topRows(model.n()).cwiseAbs().maxCoeff();
   if (!s.success) {
+    rep.outcome = "failure";
     rep.diagnosis = "no plan: " + s.status + "; constraint violation " + format_number(s.constraint_violation, 3) +
                     ", largest defect " + format_number(s.max_defect, 3);
+    if (s.largest_violations.empty()) {
+      rep.diagnosis += "; the returned point satisfies every constraint (to " +
+                       format_number(task.solver.constraint_tolerance, 2) + "): the solver stopped before optimality";
+    } else {
+      rep.diagnosis += "; largest violations: ";
+      for (size_t i = 0; i < s.largest_violations.size(); ++i)
+        rep.diagnosis += (i ? "; " : "") + s.largest_violations[i].describe();
+    }
     const double tip_err = std::hypot(s.outputs(out.tip_x, s.time.size() - 1) - task.target_tip(0),
                                       s.outputs(out.tip_y, s.time.size() - 1) - task.target_tip(1));
     if (tip_err > 1e-3) rep.diagnosis += "; the final tip misses the target by " + format_number(tip_err, 3) + " m";
@@ -461,6 +640,8 @@ PlanReport plan(const MagmasModel& model, const PlanTask& task, const Collocatio
   rep.replay = replay_in_simulator(model, s, replay_control_rate, ReplayFeedback::stabilising());
   rep.open_loop = replay_in_simulator(model, s, replay_control_rate);
   rep.replayed = true;
+  rep.warnings = plan_warnings(model, task, s);
+  rep.outcome = rep.warnings.empty() ? "success" : "success_with_warnings";
   return rep;
 }
 

@@ -106,7 +106,8 @@ PlanTask read_task(const config::Node& root, const SystemConfig& sys) {
     t.thrust_min(j) = std::max(0.0, sys.aerial_robots[j].thrust_min);
   }
   if (auto b = root.optional("bounds")) {
-    b->reject_unknown({"joint_angle", "joint_velocity", "torque", "thrust_max", "thrust_min"});
+    b->reject_unknown({"joint_angle", "joint_velocity", "torque", "thrust_max", "thrust_min", "min_height"});
+    if (b->has("min_height")) t.min_height = (*b)["min_height"].in_range(-100.0, 100.0);
     if (auto ja = b->optional("joint_angle")) {
       ja->reject_unknown({"lower", "upper"});
       if (ja->has("lower")) t.joint_angle_lower = per_item((*ja)["lower"], n, "joint", false);

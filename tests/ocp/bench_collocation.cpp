@@ -60,7 +60,7 @@ BENCHMARK(BM_RestToRest)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
-/// Per-point cost of the derivative kernels (n = 3, m = 2, k = 1: nz = 15, nf = 16):
+/// Per-point cost of the derivative kernels (n = 3, m = 2, k = 1: nz = 15, nf = 25):
 /// 0 value, 1 value+Jacobian (AD1), 2 + Hessian by the second-order adjoint (default),
 /// 3 + Hessian by nested forward AD, 4 + Hessian by central differences (the FD baseline).
 void BM_PointFunction(benchmark::State& state) {
@@ -74,8 +74,9 @@ void BM_PointFunction(benchmark::State& state) {
   std::unique_ptr<ocp::PointFunction> pf =
       make(what == 3 ? ocp::HessianMethod::kForwardOverForward : ocp::HessianMethod::kSecondOrderAdjoint);
   if (what == 4) pf = std::make_unique<ocp::NumDiffPointFunction>(std::move(pf));
-  Eigen::VectorXd z = Eigen::VectorXd::Constant(15, 0.1), F(16), w = Eigen::VectorXd::Ones(16);
-  Eigen::MatrixXd J(16, 15), H(15, 15);
+  const int nf = pf->nf();
+  Eigen::VectorXd z = Eigen::VectorXd::Constant(15, 0.1), F(nf), w = Eigen::VectorXd::Ones(nf);
+  Eigen::MatrixXd J(nf, 15), H(15, 15);
   for (auto _ : state) {
     if (what == 0) pf->eval(z.data(), F.data());
     if (what == 1) pf->jacobian(z.data(), F.data(), J.data());

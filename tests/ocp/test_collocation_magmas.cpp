@@ -13,6 +13,7 @@
 #include "magmas/core/error.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
+#include "test_collocation_support.hpp"
 
 namespace magmas::ocp {
 namespace {
@@ -21,24 +22,9 @@ const std::string kTask = std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/r
 
 SystemConfig paper() { return config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml"); }
 
-/// A small task of the paper's system (fast to solve).
-const char* kSmallTask = R"(
-intervals: 10
-horizon: {final_time: 3.0}
-initial: {tip: [3.0, 0.2, 0.0]}
-target: {tip: [3.0, 0.7, 0.0]}
-bounds: {joint_velocity: 3.0, torque: 200.0}
-)";
+using test::kSmallTask;
 
-std::string expect_input_error(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected InputError";
-  return "";
-}
+using test::expect_input_error;
 
 TEST(MagmasPlan, PointFunctionMatchesLibForwardDynamicsWithThrustColumn) {
   // The point function puts the thrust force through J_f(x)^T f; lib's
@@ -58,7 +44,7 @@ TEST(MagmasPlan, PointFunctionMatchesLibForwardDynamicsWithThrustColumn) {
     q.tail(2) *= 0.01;
     for (int i = 0; i < 3; ++i) tau(i) = 20.0 * uni(rng);
     const double lambda = 10.0 + 5.0 * uni(rng), th_ar = 0.5 * uni(rng);
-    Eigen::VectorXd z(15), F(16);
+    Eigen::VectorXd z(15), F(pf->nf());
     z << q, qd, tau, -lambda * std::sin(th_ar), lambda * std::cos(th_ar);
     pf->eval(z.data(), F.data());
     MagmasData<double> d(model);
@@ -115,7 +101,15 @@ TEST_P(MagmasDerivatives, JacobianAndHessianMatchFiniteDifferences) {
   task.intervals = 2;
   task.transcription = GetParam();
   task.waypoints.push_back({1.5, Eigen::Vector2d(2.9, 0.45)});
+  // Every kind of point-output row: the target load angle and the height bounds too.
+  task.target_tip_angle = 0.02;
+  task.min_height = -1.0;
   const TranscribedTask tt = transcribe(model, task);
+  const MagmasOutputs outs(model);
+  int height_rows = 0;
+  for (const PointConstraint& pc : tt.problem.point_constraints)
+    height_rows += pc.output >= outs.height0 && pc.output < outs.height0 + outs.heights;
+  EXPECT_EQ(height_rows, (tt.problem.points() - 1) * outs.heights);
   CollocationNlpStructure s(tt.problem, *tt.point_function);
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);

@@ -40,6 +40,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "magmas/ocp/point_function.hpp"
@@ -51,9 +52,18 @@ const char* to_string(Transcription t);
 
 /// lo <= F_output(z_point) <= hi. point in [0, P-1] (time-ordered points).
 struct PointConstraint {
+  PointConstraint() = default;
+  PointConstraint(int point_, int output_, double lower_, double upper_, std::string name_ = {}, double scale_ = 1.0)
+      : point(point_), output(output_), lower(lower_), upper(upper_), name(std::move(name_)), scale(scale_) {}
   int point = 0;
   int output = 0;
   double lower = 0.0, upper = 0.0;
+  /// For diagnoses (ConstraintViolation): what the row means, e.g. "thrust bound of
+  /// robot 1" (empty: "output <o>"), and the scale (> 0, output units per problem
+  /// unit) by which its violation is divided when violations are ranked, e.g.
+  /// 2 thrust_max for |f|^2 <= thrust_max^2 (a violation then reads in N).
+  std::string name;
+  double scale = 1.0;
 };
 
 /// Least-squares tracking of a reference, quadratic in the decision variables
@@ -95,6 +105,10 @@ struct CollocationProblem {
 
   TrackingCost tracking;  ///< optional, see TrackingCost
 
+  /// Names of the states (dim nx) and controls (dim nu) for diagnoses, e.g.
+  /// "theta_1", "tau_2" (empty: "x_<i>", "u_<i>", 1-based).
+  std::vector<std::string> state_names, control_names;
+
   /// Number of points P for the transcription and N.
   int points() const { return transcription == Transcription::kTrapezoidal ? intervals + 1 : 2 * intervals + 1; }
   /// Index of node k (0..N) among the points.
@@ -124,6 +138,29 @@ struct CollocationGuess {
   Eigen::VectorXd lambda, z_lower, z_upper;
 };
 
+/// One violated constraint of a returned point (CollocationResult::largest_violations).
+/// kinds: "defect" (a collocation defect row: the named state's equation on the
+/// interval [time_begin, time_end]; Hermite-Simpson has a midpoint and a Simpson
+/// row per interval), "path" (a PointConstraint at one point, time_begin = time_end),
+/// "bound" (a variable bound: a box, or a fixed initial/terminal value).
+struct ConstraintViolation {
+  std::string kind;
+  std::string name;   ///< e.g. "Simpson defect of delta_2", "thrust bound of robot 1",
+                      ///< "terminal condition thetadot_1", "upper bound of theta_2"
+  double time_begin = 0.0, time_end = 0.0;  ///< s
+  double value = 0.0;           ///< the constraint's value (defect: its residual), its units
+  double lower = 0.0, upper = 0.0;  ///< its bounds (defect: 0, 0)
+  double amount = 0.0;          ///< max(lower - value, value - upper) > 0, its units
+  double scaled = 0.0;          ///< amount / scale: the ranking key
+  /// "Simpson defect of delta_2 on [1.20, 1.26] s: 3.1e-02" style text.
+  std::string describe() const;
+};
+
+/// Every violation of `w` (the packed decision vector) above `threshold` (scaled),
+/// largest scaled first, at most `count`.
+std::vector<ConstraintViolation> rank_violations(const CollocationProblem& problem, const PointFunction& f,
+                                                 const Eigen::VectorXd& w, int count, double threshold = 0.0);
+
 struct CollocationResult {
   bool success = false;          ///< Ipopt Solve_Succeeded or Solved_To_Acceptable_Level
   int ipopt_status = 0;          ///< Ipopt::ApplicationReturnStatus as int
@@ -140,6 +177,11 @@ struct CollocationResult {
   Eigen::MatrixXd outputs;            ///< nf x P: F(z_p) at the solution
   CollocationGuess as_guess() const;  ///< the solution as a warm start (with multipliers)
   Eigen::VectorXd lambda, z_lower, z_upper;  ///< final multipliers
+  /// Only when !success: the largest (at most 5) constraint violations of the
+  /// returned point above the constraint tolerance, largest scaled first
+  /// (rank_violations). Empty after a failure means the returned point is
+  /// feasible: the solver stopped for another reason (iterations, time, optimality).
+  std::vector<ConstraintViolation> largest_violations;
   Transcription transcription = Transcription::kHermiteSimpson;
 };
 

@@ -23,6 +23,12 @@
 ///      nx+1, nx+2, nx+3 load-tip pose: x, y (m, world), angle theta_bar_l + atan(w'(L)) (rad)
 ///      nx+4 .. nx+3+k   |f_j|^2 (N^2)
 ///      nx+4+k           tip deflection w(L) (m, load frame)
+///      nx+5+k           rigid load angle theta_bar_l = sum_i theta_i + theta_l (rad): the
+///                       angle of the undeformed load, the meaning of initial.tip[2] and target.tip[2]
+///      nx+6+k ..        heights y (m, world) of the points bounds.min_height checks
+///                       (MagmasOutputs::height_points): the arm joints 1..n (elbow, wrist,
+///                       end effector = clamp), the deflected load at x = L/4, L/2, 3L/4, L
+///                       and at each robot's attachment point x_j
 ///  - Rest to rest with zero residual vibration: x_0 fixed at a static
 ///    equilibrium and u_0 fixed at its feedforward; at T, qdot = 0 and
 ///    qddot(x_N, u_N) = 0: with the final controls held, the system stays at rest
@@ -32,12 +38,28 @@
 ///    perpendicular to the load that zero the tip deflection,
 ///    control::gravity_deflection_feedforward): delta = K^-1 (Phi_r lambda - g_delta),
 ///    tau = g_theta - (sum_j J_f(x_j)^T f_j)_theta.
+///  - Tip angle: initial.tip[2] and target.tip[2] are both the RIGID load angle
+///    theta_bar_l (the direction of the undeformed load, = end-effector angle + clamp
+///    angle), never the tangent of the deflected tip (which on a soft load differs by
+///    atan w'(L), tenths of a radian): the start pose and the target mean the same
+///    thing, and the rigid inverse kinematics of both is exact. The tangent angle
+///    stays an output (tip_angle, trajectory.csv). The target angle counts modulo
+///    2 pi: the constraint takes the representative nearest the guess's final pose.
 ///  - Initial guess: rigid-load inverse kinematics (control::end_effector_from_rigid_tip,
 ///    control::inverse_kinematics_3link) of a minimum-jerk tip path
 ///    (control::MinimumJerkTrajectory), joint rates J_xi^-1 xi_dot, and the static
-///    equilibrium deflection and feedforward at each point.
+///    equilibrium deflection and feedforward at each point. Joint angles (the
+///    initial pose too) are unwrapped along the path and shifted by multiples of
+///    2 pi into bounds.joint_angle where a representative exists (the dynamics
+///    depend on them only through sin and cos).
 ///  - AD kernels are compiled for the paper's sizes: n = 3, k = 1, m in {1, 2}
-///    (other sizes throw InputError naming the sizes).
+///    (other sizes throw InputError naming the sizes, before any other check).
+///  - Outcome (PlanReport::outcome): "failure" when Ipopt did not converge (the
+///    diagnosis then names the largest constraint violations of the returned point,
+///    CollocationResult::largest_violations); "success_with_warnings" when it
+///    converged but a PlanWarning questions the plan's accuracy or optimality
+///    (plan_warnings); "success" otherwise. CollocationResult::success keeps its
+///    meaning (the solver converged).
 /// SI units, radians.
 #include <Eigen/Core>
 #include <memory>
@@ -79,6 +101,9 @@ struct PlanTask {
   /// equilibrium of the feedforward (15) (k = 1: the thrust normal to the load
   /// that zeroes w(L) is unique), the one the paper's controllers hold after T.
   std::optional<double> target_tip_deflection;
+  /// bounds.min_height (m, world y): no arm joint and no checked load point
+  /// (MagmasOutputs::height_points) below it at any collocation point. Absent: unchecked.
+  std::optional<double> min_height;
   std::vector<TipWaypoint> waypoints;
   PlanWeights weights;
   Eigen::VectorXd joint_angle_lower, joint_angle_upper;  ///< rad, dim n
@@ -97,12 +122,14 @@ struct PlanTask {
 ///   horizon: {final_time: T}  or  {free: true, min: a, max: b, guess: T, time_weight: w}
 ///   initial: {tip: [x, y, angle]}  or  {joint_angles: [..n..]}
 ///   target: {tip: [x, y]}  or  {tip: [x, y, angle]}, optional tip_deflection: w (m)
+///            (x, y: the load tip, m; angle: the rigid load angle theta_bar_l, rad,
+///            for both initial and target)
 ///   waypoints: [{time: t, tip: [x, y]}, ...]             (optional, fixed horizon only)
 ///   weights: {effort, thrust_deviation, vibration, smoothness}   (optional, >= 0)
 ///   bounds: {joint_angle: {lower: .., upper: ..}, joint_velocity: .., torque: ..,
-///            thrust_max: .., thrust_min: ..}    (scalar or one per joint/robot;
+///            thrust_max: .., thrust_min: .., min_height: h}    (scalar or one per joint/robot;
 ///            defaults: +-pi, 5 rad/s, the config's torque_limit or 200 N m,
-///            the config's thrust limits)
+///            the config's thrust limits, no height bound)
 ///   elbow: 1 | -1                                        (default 1)
 ///   solver: {hessian: exact | limited-memory, max_iterations, tolerance,
 ///            mu_strategy: monotone | adaptive, scaling: gradient-based | none}
@@ -132,11 +159,40 @@ std::unique_ptr<PointFunction> make_magmas_point_function(
 
 /// Output indices of the MAGMaS point function.
 struct MagmasOutputs {
-  int nx, cost, tip_x, tip_y, tip_angle, thrust_sq0, tip_deflection;
+  int nx, cost, tip_x, tip_y, tip_angle, thrust_sq0, tip_deflection, load_angle, height0, heights;
   explicit MagmasOutputs(const MagmasModel& m)
       : nx(2 * m.nq()), cost(nx), tip_x(nx + 1), tip_y(nx + 2), tip_angle(nx + 3), thrust_sq0(nx + 4),
-        tip_deflection(nx + 4 + m.k()) {}
+        tip_deflection(nx + 4 + m.k()), load_angle(nx + 5 + m.k()), height0(nx + 6 + m.k()),
+        heights(m.n() + 4 + m.k()) {}
+  /// Number of outputs.
+  int size() const { return height0 + heights; }
 };
+
+/// The points whose height y the outputs height0 .. height0 + heights - 1 give, in
+/// that order: arm joint i (the far end of link i, i = 1..n: elbow, wrist, end
+/// effector / clamp), then load points at distance x (m) from the clamp along the
+/// load (deflected: p_e + R (x, w(x))). `name` is for messages ("elbow", "load tip").
+struct HeightPoint {
+  std::string name;
+  int joint = -1;    ///< arm joint index 1..n, or -1 for a load point
+  double x = 0.0;    ///< load point, m from the clamp
+};
+std::vector<HeightPoint> height_points(const MagmasModel& model);
+
+/// A fact about a converged plan that questions its accuracy or optimality.
+/// code: "grid_resolution" (h omega_max > 2, h the spacing of the collocation
+/// points: T/N trapezoidal, T/(2N) Hermite-Simpson; the highest mode is sampled
+/// fewer than pi times per period), "final_time_on_bound" (a free T ended within
+/// 1e-5 relative of horizon.min or horizon.max: the optimum may lie beyond it),
+/// "large_final_deflection" (no target.tip_deflection and |w(L)| at T above
+/// 0.05 L, where the small-deflection Euler-Bernoulli model is no longer accurate).
+struct PlanWarning {
+  std::string code, message;
+};
+/// Warnings of a solved task (`s`: its solution; the grid warning needs only the task).
+std::vector<PlanWarning> plan_warnings(const MagmasModel& model, const PlanTask& task, const CollocationResult& s);
+/// h omega_max of the task's grid (see PlanWarning), dimensionless.
+double grid_omega_h(const MagmasModel& model, const PlanTask& task);
 
 /// A transcribed task: the problem, the point function and the initial guess.
 struct TranscribedTask {
@@ -147,7 +203,8 @@ struct TranscribedTask {
 };
 /// Throws InputError (naming the task file and key) on a task the system cannot
 /// do before any solve: an unreachable initial or target pose, bounds of the
-/// wrong size, an initial hold thrust above thrust_max.
+/// wrong size, an initial hold thrust above thrust_max, a start pose or target
+/// below bounds.min_height, sizes other than n = 3, k = 1, m in {1, 2}.
 TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task);
 
 /// Joint-space PD on the deviation from the plan, added to the planned torques
@@ -218,9 +275,12 @@ struct PlanReport {
   double max_tip_deflection = 0.0;   ///< m, over the plan's points
   double peak_thrust = 0.0;          ///< N, max_j,p |f_j|
   double peak_torque = 0.0;          ///< N m, max_i,p |tau_i|
-  /// A human diagnosis when the solve failed (e.g. "the thrust cannot hold the
-  /// load: ..."); empty on success.
+  /// A human diagnosis when the solve failed, naming the largest constraint
+  /// violations of the returned point; empty on success.
   std::string diagnosis;
+  std::vector<PlanWarning> warnings;  ///< plan_warnings, only after a converged solve
+  /// "success", "success_with_warnings" or "failure" (see the file comment).
+  std::string outcome = "failure";
 };
 /// transcribe + solve + replay. `warm` (optional): a previous solution of the
 /// same task size, used as a warm start (primal and multipliers).
