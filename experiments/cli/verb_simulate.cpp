@@ -10,8 +10,10 @@
 // by a zero-order hold at --rate Hz and saturated at the config's limits;
 // 4. output: DIR/simulation.csv (columns: magmas/sim/simulator.hpp) and a
 // summary on stdout (human, or one JSON object with --json). Progress goes to
-// stderr for runs of 5 s or more. A run that stops (NaN, blow-up) prints its
-// summary, keeps the log so far, and exits with code 1.
+// stderr for runs of 5 s or more. A run that stops (NaN, blow-up) or whose
+// energy balance says it is inaccurate prints its summary, keeps the log, and
+// exits with code 1. An RK4 step too long for the system's highest frequency is
+// substepped, and the note says so (magmas/sim/simulator.hpp).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -37,7 +39,7 @@ struct SimulateOptions {
   double duration = 10.0;
   double dt = 1e-3;
   std::string integrator = "rk4";
-  double rate = 1000.0;
+  double rate = 0.0;  ///< Hz; 0: one tick per dt (RK4) or 1 kHz (adaptive): the input is constant
   double log_rate = 100.0;
   double rtol = 1e-9;
   std::string q0, qd0, tau, thrust;
@@ -85,7 +87,9 @@ void run_simulate(const SimulateOptions& o) {
   } else {
     throw InputError("--integrator: expected rk4 or adaptive, found '" + o.integrator + "'");
   }
-  so.control_rate = o.rate;
+  // A constant input needs no ticks of its own: by default they fall on the RK4 steps, so
+  // that they do not shorten them (a 1 kHz default made --dt above 1 ms a silent no-op).
+  so.control_rate = o.rate > 0.0 ? o.rate : (o.integrator == "rk4" ? 1.0 / o.dt : 1000.0);
   so.log_rate = o.log_rate;
   make_directories(o.out);
   so.log_path = o.out + "/simulation.csv";
@@ -108,7 +112,8 @@ void run_simulate(const SimulateOptions& o) {
   const sim::SimulationResult r = simulator.run(s0, controller);
 
   // 4. Summary.
-  const double drift = r.final_energy.total() - r.initial_energy.total() - (r.work_in - r.work_damping);
+  const double drift = r.energy_residual;
+  if (!r.note.empty()) progress("simulate", r.note);
   if (o.json) {
     json j;
     j["config"] = config_path;
@@ -117,7 +122,12 @@ void run_simulate(const SimulateOptions& o) {
     j["integrator"] = o.integrator;
     j["duration"] = o.duration;
     j["dt"] = o.dt;
-    j["control_rate"] = o.rate;
+    j["step"] = r.step;  // RK4 step used (dt / substeps)
+    j["substeps"] = r.substeps;
+    j["max_step_taken"] = r.max_step_taken;
+    j["omega_max"] = r.omega_max;
+    j["note"] = r.note;
+    j["control_rate"] = so.control_rate;
     j["t_final"] = r.final_state.t;
     j["q"] = to_json(r.final_state.q);
     j["qdot"] = to_json(r.final_state.qdot);
@@ -127,6 +137,8 @@ void run_simulate(const SimulateOptions& o) {
     j["work_in"] = r.work_in;
     j["work_damping"] = r.work_damping;
     j["energy_balance_error"] = drift;
+    j["energy_scale"] = r.energy_scale;
+    j["relative_energy_balance_error"] = r.relative_energy_residual();
     j["saturation"] = {{"torque_ticks", r.saturation.torque_ticks},
                        {"torque_time", r.saturation.torque_time},
                        {"thrust_ticks", r.saturation.thrust_ticks},
@@ -142,8 +154,11 @@ void run_simulate(const SimulateOptions& o) {
   } else {
     std::printf("Simulation of %s: %s, %g s, %s", config_path.c_str(), sim::to_string(r.status), o.duration,
                 o.integrator.c_str());
-    if (o.integrator == "rk4") std::printf(" (dt = %g s)", o.dt);
-    std::printf(", controller %g Hz\n", o.rate);
+    if (o.integrator == "rk4")
+      std::printf(" (dt = %g s, steps of %g s, longest taken %g s; omega_max = %g rad/s)", o.dt, r.step,
+                  r.max_step_taken, r.omega_max);
+    std::printf(", input held at %g Hz\n", so.control_rate);
+    if (!r.note.empty()) std::printf("note: %s\n", r.note.c_str());
     if (!r.ok()) std::printf("stopped: %s\n", r.message.c_str());
     std::printf("final time %.6g s\n", r.final_state.t);
     auto row = [](const char* name, const Eigen::VectorXd& v) {
@@ -159,8 +174,8 @@ void run_simulate(const SimulateOptions& o) {
     const auto& b = r.final_energy;
     std::printf("  initial %12.6g %12.6g %12.6g %12.6g\n", a.kinetic, a.gravity, a.elastic, a.total());
     std::printf("  final   %12.6g %12.6g %12.6g %12.6g\n", b.kinetic, b.gravity, b.elastic, b.total());
-    std::printf("work of inputs %.6g J, dissipated %.6g J, energy balance error %.3g J\n", r.work_in,
-                r.work_damping, drift);
+    std::printf("work of inputs %.6g J, dissipated %.6g J, energy balance error %.3g J (%.3g of the energy scale "
+                "%.4g J)\n", r.work_in, r.work_damping, drift, r.relative_energy_residual(), r.energy_scale);
     for (int i = 0; i < n; ++i)
       if (r.saturation.torque_ticks[i] > 0)
         std::printf("torque %d saturated %ld ticks (%.4g s)\n", i + 1, r.saturation.torque_ticks[i],
@@ -185,7 +200,8 @@ void add_simulate_verb(CLI::App& app) {
   cmd->add_option("--duration", o->duration, "Simulated time, s (default 10)");
   cmd->add_option("--dt", o->dt, "RK4 step, s (default 1e-3)");
   cmd->add_option("--integrator", o->integrator, "rk4 (fixed step) or adaptive (Dormand-Prince 5(4))");
-  cmd->add_option("--rate", o->rate, "Controller (zero-order hold) rate, Hz (default 1000)");
+  cmd->add_option("--rate", o->rate,
+                  "Input (zero-order hold) rate, Hz (default: one tick per --dt for rk4, 1000 for adaptive)");
   cmd->add_option("--log-rate", o->log_rate, "CSV rows per second, Hz (default 100)");
   cmd->add_option("--rtol", o->rtol, "Relative tolerance of the adaptive integrator (atol = rtol / 100)");
   cmd->add_option("--q0", o->q0, "Initial q = theta (rad, n) then delta (m modal coordinates): v1,v2,...");

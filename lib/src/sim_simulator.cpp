@@ -2,11 +2,14 @@
 #include "magmas/core/format.hpp"
 #include "magmas/sim/simulator.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 
 #include "magmas/core/atomic_file.hpp"
@@ -37,6 +40,9 @@ std::string coordinate_name(int n, int i) {
 }
 
 using ConstRef = ConstVectorRef<double>;
+
+// Width of the CSV log's summary comment line (written at the start, filled at the end).
+constexpr std::size_t kSummaryWidth = 240;
 
 // Energies of the model at (q, qdot), through the model's energy functions
 // (kinetic from the velocities, not from M: an independent path).
@@ -72,6 +78,7 @@ const char* to_string(SimulationStatus s) {
     case SimulationStatus::kNonFinite: return "non-finite state";
     case SimulationStatus::kBlowUp: return "blow-up";
     case SimulationStatus::kIntegratorFailure: return "integrator failure";
+    case SimulationStatus::kInaccurate: return "inaccurate";
   }
   return "unknown";
 }
@@ -94,6 +101,9 @@ void SimulationOptions::validate(const MagmasModel& model) const {
   if (!(max_abs_state > 0.0)) bad("max_abs_state", max_abs_state, "a positive bound");
   if (!(max_abs_energy > 0.0)) bad("max_abs_energy", max_abs_energy, "a positive bound in J");
   if (!(progress_interval > 0.0)) bad("progress_interval", progress_interval, "a positive time in s");
+  if (!(max_step_omega > 0.0 && std::isfinite(max_step_omega)))
+    bad("max_step_omega", max_step_omega, "a positive number (dt * omega_max)");
+  if (!(energy_tolerance > 0.0)) bad("energy_tolerance", energy_tolerance, "a positive relative tolerance");
   adaptive.validate();
   for (std::size_t i = 0; i < pulses.size(); ++i) {
     const auto& p = pulses[i];
@@ -111,6 +121,22 @@ Energies compute_energies(const MagmasModel& model, const Eigen::VectorXd& q, co
   require_size("compute_energies: qdot", qdot.size(), model.nq(), "n + m");
   MagmasData<double> data(model);
   return energies_of(model, data, q, qdot);
+}
+
+double highest_frequency(const MagmasModel& model, const Eigen::VectorXd& q) {
+  require_size("highest_frequency: q", q.size(), model.nq(), "n + m");
+  const int nq = model.nq(), n = model.n(), m = model.m();
+  if (m == 0) return 0.0;  // the arm alone has no stiffness (gravity's is neglected)
+  MagmasData<double> data(model);
+  compute_mass_matrix<double>(model, data, q);
+  const Eigen::LLT<Eigen::MatrixXd> llt(data.mass_matrix);
+  Eigen::MatrixXd KD = Eigen::MatrixXd::Zero(nq, 2 * nq);  // [K, D]
+  KD.block(n, n, m, m).diagonal() = model.stiffness_diag();
+  KD.block(n, nq + n, m, m).diagonal() = model.damping_diag();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * nq, 2 * nq);
+  A.topRightCorner(nq, nq).setIdentity();
+  A.bottomRows(nq) = -llt.solve(KD);
+  return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
 // ---------------------------------------------------------------------------
@@ -343,11 +369,42 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
   s.dp.reset();
   s.evaluations = 0;
 
+  // RK4 against the highest frequency (simulator.hpp, "RK4 and stiff loads").
+  double h = opt.dt;
+  if (opt.integrator == IntegratorKind::kRk4) {
+    res.omega_max = highest_frequency(s.model, initial.q);
+    const double needed = res.omega_max > 0.0 ? opt.max_step_omega / res.omega_max : opt.dt;
+    if (opt.dt > needed) {
+      if (opt.stiff_step == StiffStepPolicy::kRefuse)
+        throw InputError("SimulationOptions.dt = " + num(opt.dt) + " s is too long for RK4 on this system: its highest "
+                         "frequency is omega_max = " + num(res.omega_max) + " rad/s (" +
+                         num(res.omega_max / (2.0 * std::numbers::pi)) + " Hz), which needs dt <= " + num(needed) +
+                         " s (dt * omega_max <= " + num(opt.max_step_omega) + "; RK4 is unstable above 2.83)");
+      res.substeps = static_cast<int>(std::min(std::ceil(opt.dt / needed), 1e9));
+      h = opt.dt / res.substeps;
+      res.note = "RK4 substepped: dt = " + num(opt.dt) + " s is too long for the highest frequency omega_max = " +
+                 num(res.omega_max) + " rad/s (" + num(res.omega_max / (2.0 * std::numbers::pi)) +
+                 " Hz); integrating with steps of " + num(h) + " s (" + std::to_string(res.substeps) +
+                 " per dt, dt * omega_max <= " + num(opt.max_step_omega) + ")";
+    }
+    res.step = h;
+  }
+
   std::optional<AtomicFile> log;
+  std::streampos summary_pos = -1;
   if (!opt.log_path.empty()) {
     log.emplace(opt.log_path);
     log->stream().precision(12);
-    s.write_header(log->stream());
+    auto& os = log->stream();
+    os << "# magmas simulation log; columns: see magmas/sim/simulator.hpp\n# integrator: "
+       << (opt.integrator == IntegratorKind::kRk4
+               ? "rk4, step " + num(h) + " s (dt " + num(opt.dt) + " s, " + std::to_string(res.substeps) +
+                     " steps per dt), omega_max " + num(res.omega_max) + " rad/s"
+               : std::string("adaptive Dormand-Prince 5(4)"))
+       << "\n";
+    summary_pos = os.tellp();
+    os << std::string(kSummaryWidth, ' ') << "\n";  // the run's summary, written when it ends
+    s.write_header(os);
   }
 
   const double t0 = initial.t, t_end = initial.t + opt.duration;
@@ -356,6 +413,11 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
   long j_tick = 0, l_log = 0;
   double t = t0, next_progress = t0 + opt.progress_interval;
   res.initial_energy = s.energies_at_x();
+  auto track_scale = [&](const Energies& e) {
+    res.energy_scale = std::max(res.energy_scale, e.kinetic + std::abs(e.elastic) +
+                                                      std::abs(e.gravity - res.initial_energy.gravity) +
+                                                      std::abs(s.x(s.nx - 2)) + std::abs(s.x(s.nx - 1)));
+  };
   bool failed = false;
 
   auto fail = [&](SimulationStatus st, std::string msg) {
@@ -381,6 +443,7 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
         e = s.energies_at_x();
       }
       while (log_time(l_log) <= t) ++l_log;
+      track_scale(e);
       if (!(std::abs(e.total()) <= opt.max_abs_energy)) {
         fail(SimulationStatus::kBlowUp, "blow-up at t = " + num(t) + " s: total energy " + num(e.total()) +
                                             " J exceeds max_abs_energy = " + num(opt.max_abs_energy) + " J");
@@ -413,7 +476,8 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
     auto f = [&s](double tt, const Eigen::VectorXd& xs, Eigen::VectorXd& xd) { s.rhs(tt, xs, xd); };
     try {
       if (opt.integrator == IntegratorKind::kRk4) {
-        res.steps += s.rk4.integrate(f, t, te, s.x, opt.dt);
+        res.steps += s.rk4.integrate(f, t, te, s.x, h);
+        res.max_step_taken = std::max(res.max_step_taken, std::min(h, te - t));
       } else {
         const AdaptiveResult ar = s.dp.integrate(f, t, te, s.x);
         res.steps += ar.accepted;
@@ -458,7 +522,29 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
   res.final_energy = s.energies_at_x();
   res.work_in = s.x(s.nx - 2);
   res.work_damping = s.x(s.nx - 1);
+  track_scale(res.final_energy);
+  res.energy_residual = res.final_energy.total() - res.initial_energy.total() - (res.work_in - res.work_damping);
+  if (res.ok() && std::abs(res.energy_residual) > 1e-9 &&
+      std::abs(res.energy_residual) > opt.energy_tolerance * res.energy_scale) {
+    res.status = SimulationStatus::kInaccurate;
+    res.message = "energy-balance residual " + num(res.energy_residual) + " J is " +
+                  num(res.relative_energy_residual()) + " of the energy scale " + num(res.energy_scale) +
+                  " J (tolerance " + num(opt.energy_tolerance) + "): the trajectory may be inaccurate; " +
+                  (opt.integrator == IntegratorKind::kRk4
+                       ? "try a shorter dt (now " + num(h) + " s) or the adaptive integrator"
+                       : std::string("try a tighter tolerance"));
+  }
   if (log) {
+    auto& os = log->stream();
+    std::string line = "# status: " + std::string(to_string(res.status)) + "; energy_residual_J: " +
+                       num(res.energy_residual) + "; energy_scale_J: " + num(res.energy_scale) +
+                       "; relative_energy_residual: " + num(res.relative_energy_residual()) +
+                       "; t_final: " + num(t);
+    line.resize(kSummaryWidth, ' ');
+    const std::streampos end = os.tellp();
+    os.seekp(summary_pos);
+    os << line;
+    os.seekp(end);
     log->commit();
   }
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

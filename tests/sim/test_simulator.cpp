@@ -27,6 +27,7 @@ using namespace magmas::sim;
 namespace fs = std::filesystem;
 
 struct Csv {
+  std::vector<std::string> comments;  ///< the leading '#' lines
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;
   int col(const std::string& name) const {
@@ -42,7 +43,8 @@ Csv read_csv(const std::string& path) {
   std::ifstream in(path);
   EXPECT_TRUE(in.good()) << path;
   std::string line;
-  if (std::getline(in, line)) {
+  while (std::getline(in, line) && !line.empty() && line[0] == '#') c.comments.push_back(line);
+  if (!line.empty()) {
     std::stringstream ss(line);
     std::string item;
     while (std::getline(ss, item, ',')) c.header.push_back(item);

@@ -34,6 +34,26 @@
 /// E(t) - E(t0) = W_in - W_d (E = kinetic + gravity + elastic) is an invariant
 /// of the exact solution that tests and users can check.
 ///
+/// RK4 and stiff loads: RK4 is stable for h |lambda| <= 2.83 on the imaginary axis and
+/// accurate only well below. Before an RK4 run the simulator computes omega_max, the
+/// largest |lambda| of the linearised free dynamics at the initial state
+/// (highest_frequency(): eigenvalues of [0, I; -M^-1 K, -M^-1 D], gravity's stiffness
+/// neglected; the highest coupled frequency lies above the highest clamped modal one). If
+/// dt * omega_max > max_step_omega (default 0.5: there RK4's numerical damping of that mode is
+/// ~0.14 % of its amplitude per period, a tenth of the decay of a 0.2 % damped mode; at 1 it is
+/// 3.8 % per period and a 2 %-damped 10-mode load already fails the energy check), stiff_step = kSubstep (default) integrates with
+/// dt / ceil(dt * omega_max / max_step_omega) and says so in SimulationResult::note;
+/// kRefuse throws InputError naming dt, omega_max and the step needed. Controller ticks,
+/// log rows and pulse edges are unchanged.
+///
+/// Accuracy report: every run computes the energy-balance residual
+/// r = E(t_end) - E(t0) - (W_in - W_d) (J), zero for the exact solution, and its scale
+/// S = max over the logged times of (kinetic + elastic + |gravity - gravity(t0)| + |W_in| + W_d)
+/// (independent of the zero of the gravity potential). A run with |r| > energy_tolerance * S
+/// (and |r| > 1e-9 J) ends with status kInaccurate: the trajectory may be wrong, and the
+/// message gives r, S and the step to try. The residual is in SimulationResult and on the
+/// first lines of the CSV log.
+///
 /// Failure (SimulationStatus, never an exception): a non-finite state
 /// (kNonFinite), |q_i| or |qdot_i| above SimulationOptions::max_abs_state, or
 /// |E| above max_abs_energy (kBlowUp), or the adaptive integrator failing
@@ -43,7 +63,9 @@
 /// options) throws magmas::InputError naming the field, the value and what was
 /// expected.
 ///
-/// CSV log (SimulationOptions::log_path, at log_rate Hz, plus the final time):
+/// CSV log (SimulationOptions::log_path, at log_rate Hz, plus the final time): first
+/// comment lines starting with '#' (integrator, step, omega_max, energy residual, status;
+/// filled in when the run ends), then a header line and the rows, with the
 /// columns, in this order, with these header names (i = 1..n+m, j = 1..n,
 /// r = 1..k):
 ///   t, q<i>, qd<i>, theta_ar<r>, tau_cmd<j>, thrust_cmd<r>, rate_cmd<r>,
@@ -61,6 +83,7 @@
 /// integrator steps, dynamics evaluations and controller ticks do not
 /// (as long as the Controller does not). SI units and radians throughout.
 #include <Eigen/Core>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -119,6 +142,9 @@ struct ForcePulse {
 
 enum class IntegratorKind { kRk4, kAdaptive };
 
+/// What an RK4 run does when dt is too long for the highest frequency (file comment).
+enum class StiffStepPolicy { kSubstep, kRefuse };
+
 struct SimulationOptions {
   double duration = 10.0;          ///< s, > 0; the run covers [t0, t0 + duration]
   IntegratorKind integrator = IntegratorKind::kRk4;
@@ -135,6 +161,11 @@ struct SimulationOptions {
   /// both only trigger on a diverged integration.
   double max_abs_state = 1e4;
   double max_abs_energy = 1e8;
+  StiffStepPolicy stiff_step = StiffStepPolicy::kSubstep;
+  /// Largest dt * omega_max an RK4 run accepts before substepping (file comment), > 0.
+  double max_step_omega = 0.5;
+  /// Relative energy-balance residual above which a run is kInaccurate (file comment), > 0.
+  double energy_tolerance = 1e-4;
   /// Called at most every `progress_interval` s of simulated time with the
   /// current time (e.g. for a progress line on stderr); may be empty.
   std::function<void(double t)> progress;
@@ -145,7 +176,9 @@ struct SimulationOptions {
   void validate(const MagmasModel& model) const;
 };
 
-enum class SimulationStatus { kSuccess, kNonFinite, kBlowUp, kIntegratorFailure };
+/// kInaccurate: the run ended, but its energy-balance residual says the trajectory is not
+/// to be trusted (file comment).
+enum class SimulationStatus { kSuccess, kNonFinite, kBlowUp, kIntegratorFailure, kInaccurate };
 const char* to_string(SimulationStatus s);
 
 /// Saturation per actuator: number of controller ticks whose command was
@@ -171,6 +204,15 @@ struct SimulationResult {
   double work_damping = 0.0;     ///< J, energy dissipated by modal damping
   SaturationStats saturation;
   std::vector<double> pulse_time;  ///< per pulse, the simulated time it was applied, s
+  /// omega_max of the file comment at the initial state, rad/s (RK4 runs; 0 for adaptive).
+  double omega_max = 0.0;
+  double step = 0.0;             ///< RK4 step used, s (dt, or dt / substeps); 0 for adaptive
+  int substeps = 1;              ///< RK4 steps per dt (> 1: substepped for omega_max)
+  double max_step_taken = 0.0;   ///< longest RK4 step taken, s (break points shorten steps); 0 for adaptive
+  double energy_residual = 0.0;  ///< r = E(t_end) - E(t0) - (W_in - W_d), J
+  double energy_scale = 0.0;     ///< S of the file comment, J
+  double relative_energy_residual() const { return energy_scale > 0.0 ? std::abs(energy_residual) / energy_scale : 0.0; }
+  std::string note;              ///< what the simulator chose for the user (substepping), or empty
   long steps = 0;                ///< accepted integrator steps
   long rejected_steps = 0;       ///< adaptive only
   long evaluations = 0;          ///< dynamics evaluations
@@ -183,6 +225,10 @@ struct SimulationResult {
 /// Energies (kinetic, gravity, elastic) of `model` at (q, qdot), J. Allocates
 /// its own data; for reports and tests (the simulator uses its workspace).
 Energies compute_energies(const MagmasModel& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot);
+
+/// omega_max of the file comment: max |lambda| of [0, I; -M(q)^-1 K, -M(q)^-1 D] at q (dim n+m),
+/// rad/s (0 for a model without modes and without stiffness). Allocates (once per run).
+double highest_frequency(const MagmasModel& model, const Eigen::VectorXd& q);
 
 /// Simulator of one model. Holds the workspaces (sized once); not thread-safe:
 /// use one Simulator per thread.
