@@ -13,7 +13,11 @@
 // the same manoeuvre the paper's way (minimum-jerk rigid reference + (12) + (19))
 // against the plan tracked by the same controllers, into DIR/compare/ (summary.md,
 // compare.json, compare.png) and a `compare` object in solution.json.
-// A failed solve prints its diagnosis, keeps solution.json and exits with code 1.
+// A failed solve prints its diagnosis (the largest constraint violations, named),
+// keeps solution.json and exits with code 1. A converged plan with warnings
+// (grid resolution, free final time on its bound, large final deflection) has
+// outcome "success_with_warnings" in solution.json, prints them on stderr and exits 0.
+// Systems other than n = 3, k = 1, m in {1, 2} are refused (exit 2, naming the sizes).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -60,7 +64,7 @@ void write_trajectory_csv(const std::string& path, const MagmasModel& model, con
   for (int i = 0; i < m; ++i) f << ",deltadot" << i + 1;
   for (int i = 0; i < n; ++i) f << ",tau" << i + 1;
   for (int j = 0; j < k; ++j) f << ",fx" << j + 1 << ",fy" << j + 1 << ",thrust" << j + 1 << ",attitude" << j + 1;
-  f << ",tip_x,tip_y,tip_angle,w_tip\n";
+  f << ",tip_x,tip_y,tip_angle,w_tip,load_angle\n";
   for (Eigen::Index p = 0; p < s.time.size(); ++p) {
     f << format_number(s.time(p), 12);
     for (int r = 0; r < 2 * nq; ++r) f << "," << format_number(s.states(r, p), 12);
@@ -72,7 +76,7 @@ void write_trajectory_csv(const std::string& path, const MagmasModel& model, con
     }
     f << "," << format_number(s.outputs(out.tip_x, p), 12) << "," << format_number(s.outputs(out.tip_y, p), 12) << ","
       << format_number(s.outputs(out.tip_angle, p), 12) << "," << format_number(s.outputs(out.tip_deflection, p), 12)
-      << "\n";
+      << "," << format_number(s.outputs(out.load_angle, p), 12) << "\n";
   }
   f.commit();
 }
@@ -100,8 +104,8 @@ void draw_figure(const std::string& png, const std::string& csv, const MagmasMod
   studies::render_png(png, s);
 }
 
-json solution_json(const PlanOptions& o, const std::string& config_path, const ocp::PlanTask& task,
-                   const ocp::PlanReport& r) {
+json solution_json(const PlanOptions& o, const std::string& config_path, const MagmasModel& model,
+                   const ocp::PlanTask& task, const ocp::PlanReport& r) {
   const ocp::CollocationResult& s = r.solution;
   json j;
   j["config"] = config_path;
@@ -110,14 +114,30 @@ json solution_json(const PlanOptions& o, const std::string& config_path, const o
   j["intervals"] = task.intervals;
   j["hessian"] = task.solver.exact_hessian ? "exact" : "limited-memory";
   j["success"] = s.success;
+  j["outcome"] = r.outcome;
   j["status"] = s.status;
   j["diagnosis"] = r.diagnosis;
+  json warnings = json::array();
+  for (const ocp::PlanWarning& w : r.warnings) warnings.push_back({{"code", w.code}, {"message", w.message}});
+  j["warnings"] = warnings;
+  json violations = json::array();
+  for (const ocp::ConstraintViolation& v : s.largest_violations)
+    violations.push_back({{"kind", v.kind}, {"name", v.name}, {"time_begin", v.time_begin}, {"time_end", v.time_end},
+                          {"value", v.value}, {"lower", v.lower}, {"upper", v.upper}, {"amount", v.amount},
+                          {"scaled", v.scaled}, {"text", v.describe()}});
+  j["largest_violations"] = violations;
   j["objective"] = s.objective;
   j["iterations"] = s.iterations;
   j["solve_time_s"] = s.solve_time_s;
   j["constraint_violation"] = s.constraint_violation;
   j["max_defect"] = s.max_defect;
   j["final_time"] = s.final_time;
+  {
+    ocp::PlanTask solved = task;
+    solved.final_time = s.final_time > 0.0 ? s.final_time : task.final_time;
+    j["grid_omega_h"] = ocp::grid_omega_h(model, solved);
+  }
+  j["min_height"] = task.min_height ? json(*task.min_height) : json(nullptr);
   j["max_tip_deflection"] = r.max_tip_deflection;
   j["peak_thrust"] = r.peak_thrust;
   j["peak_torque"] = r.peak_torque;
@@ -160,7 +180,8 @@ void run_plan(const PlanOptions& o) {
                        (task.solver.exact_hessian ? "exact" : "limited-memory") + " Hessian)");
   const ocp::PlanReport r = ocp::plan(model, task);
   const ocp::CollocationResult& s = r.solution;
-  json j = solution_json(o, config_path, task, r);
+  for (const ocp::PlanWarning& w : r.warnings) std::fprintf(stderr, "plan: warning (%s): %s\n", w.code.c_str(), w.message.c_str());
+  json j = solution_json(o, config_path, model, task, r);
   std::optional<studies::PlanCompareResult> cmp;
   if (o.compare && s.success) {
     studies::PlanCompareOptions co;
@@ -183,7 +204,9 @@ void run_plan(const PlanOptions& o) {
   } else {
     std::printf("Plan of %s on %s: %s, N = %d, T = %g s\n", o.task.c_str(), config_path.c_str(),
                 ocp::to_string(task.transcription), task.intervals, s.final_time);
+    std::printf("outcome     %s\n", r.outcome.c_str());
     std::printf("status      %s\n", s.status.c_str());
+    for (const ocp::PlanWarning& w : r.warnings) std::printf("warning     %s: %s\n", w.code.c_str(), w.message.c_str());
     std::printf("iterations  %d, solve time %.3f s\n", s.iterations, s.solve_time_s);
     std::printf("objective   %.8g\n", s.objective);
     std::printf("violation   %.3g (largest defect %.3g)\n", s.constraint_violation, s.max_defect);
