@@ -159,7 +159,9 @@ void run_simulate(const SimulateOptions& o) {
                   r.max_step_taken, r.omega_max);
     std::printf(", input held at %g Hz\n", so.control_rate);
     if (!r.note.empty()) std::printf("note: %s\n", r.note.c_str());
-    if (!r.ok()) std::printf("stopped: %s\n", r.message.c_str());
+    if (!r.ok())
+      std::printf("%s: %s\n", r.status == sim::SimulationStatus::kInaccurate ? "NOT ACCURATE" : "stopped",
+                  r.message.c_str());
     std::printf("final time %.6g s\n", r.final_state.t);
     auto row = [](const char* name, const Eigen::VectorXd& v) {
       std::printf("  %-9s", name);
@@ -188,7 +190,10 @@ void run_simulate(const SimulateOptions& o) {
                 r.rejected_steps, r.evaluations, r.controller_ticks, r.wall_time);
     std::printf("log: %s (%ld rows)\n", so.log_path.c_str(), r.log_rows);
   }
-  if (!r.ok()) throw std::runtime_error("simulation stopped: " + r.message);
+  if (!r.ok())
+    throw std::runtime_error(std::string(r.status == sim::SimulationStatus::kInaccurate ? "simulation inaccurate: "
+                                                                                         : "simulation stopped: ") +
+                             r.message);
 }
 
 }  // namespace
