@@ -11,6 +11,7 @@
 #include "cli/verbs.hpp"
 #include "magmas/config/yaml_config.hpp"
 #include "studies/lqr_vs_mpc.hpp"
+#include "studies/paper_study.hpp"
 
 namespace magmas::cli {
 
@@ -28,6 +29,7 @@ struct BenchOptions {
   double rate_limit = 20.0, tip_bound = 0.015;
   std::string scenarios, controllers;
   bool no_figures = false;
+  bool logs = false;
   bool json = false;
 };
 
@@ -40,14 +42,28 @@ std::vector<std::string> split_names(const std::string& text) {
   return out;
 }
 
-std::string settle(const std::vector<std::optional<double>>& s) {
-  if (s.empty()) return "-";
+/// Settling per pulse: seconds, "n.s." (not settled) or "n.a." (not applied: after the run's end).
+std::string settle(const studies::LqrVsMpcRun& m) {
+  if (m.settling_time.empty()) return "-";
   std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
+  for (std::size_t i = 0; i < m.settling_time.size(); ++i) {
     char b[32];
-    if (s[i]) std::snprintf(b, sizeof b, "%.2f", *s[i]);
+    if (!m.pulse_applied[i]) std::snprintf(b, sizeof b, "n.a.");
+    else if (m.settling_time[i]) std::snprintf(b, sizeof b, "%.2f", *m.settling_time[i]);
     else std::snprintf(b, sizeof b, "n.s.");
     if (i) out += '/';
+    out += b;
+  }
+  return out;
+}
+
+/// Per-robot values joined by '/', e.g. "0.120/0.000/1.300".
+std::string per_robot(const std::vector<double>& v, const char* format) {
+  std::string out;
+  for (std::size_t j = 0; j < v.size(); ++j) {
+    char b[32];
+    std::snprintf(b, sizeof b, format, v[j]);
+    if (j) out += '/';
     out += b;
   }
   return out;
@@ -70,27 +86,36 @@ void run_bench(const BenchOptions& o) {
   so.scenarios = split_names(o.scenarios);
   so.controllers = split_names(o.controllers);
   so.figures = !o.no_figures;
+  so.logs = o.logs;
   so.progress = [](const std::string& m) { progress("bench lqr-vs-mpc", m); };
   const auto r = studies::run_lqr_vs_mpc(config, so);
   if (o.json) {
     std::cout << studies::lqr_vs_mpc_json(config, so, r);
     return;
   }
-  std::printf("LQR vs MPC on %s, %g s per run, binding bounds [%.3f, %.3f] N, %zu runs in %.2f s\n\n", path.c_str(),
-              o.duration, r.thrust_lo, r.thrust_hi, r.runs.size(), r.wall_time);
-  std::printf("%-14s %-5s %9s %10s %13s %9s %9s %22s %11s %6s\n", "scenario", "ctrl", "RMS w(mm)", "peak w(mm)",
+  std::printf("LQR vs MPC on %s, %g s per run, %zu runs in %.2f s\n", path.c_str(), o.duration, r.runs.size(),
+              r.wall_time);
+  for (std::size_t j = 0; j < r.thrust_lo.size(); ++j)
+    std::printf("binding bounds of robot %zu: [%.3f, %.3f] N around its lambda_ff(0) = %.3f N\n", j + 1,
+                r.thrust_lo[j], r.thrust_hi[j], r.lambda_ff0[j]);
+  // Violation and effort: one value per robot, robot 1 first, separated by '/'.
+  std::printf("\n%-14s %-5s %9s %10s %13s %12s %12s %22s %11s %6s\n", "scenario", "ctrl", "RMS w(mm)", "peak w(mm)",
               "settle (s)", "viol.(s)", "effort(N)", "solve med/p99/max (us)", "missed", "RTF");
+  int failed = 0;
   for (const auto& m : r.runs) {
     char solve[64];
     std::snprintf(solve, sizeof solve, "%.1f/%.1f/%.1f", 1e6 * m.solve_median, 1e6 * m.solve_p99, 1e6 * m.solve_max);
     char missed[32];
     std::snprintf(missed, sizeof missed, "%ld/%ld", m.missed_deadlines, m.solves);
-    std::printf("%-14s %-5s %9.3f %10.3f %13s %9.3f %9.3f %22s %11s %6.3f%s\n", m.scenario.c_str(),
-                m.controller.c_str(), 1e3 * m.rms_tip_deflection, 1e3 * m.peak_tip_deflection,
-                settle(m.settling_time).c_str(), m.bound_violation_time, m.rms_effort, solve, missed,
-                m.real_time_factor,
+    if (m.status != "success") ++failed;
+    std::printf("%-14s %-5s %9.3f %10.3f %13s %12s %12s %22s %11s %6.3f%s\n", m.scenario.c_str(),
+                m.controller.c_str(), 1e3 * m.rms_tip_deflection, 1e3 * m.peak_tip_deflection, settle(m).c_str(),
+                per_robot(m.bound_violation_time, "%.3f").c_str(), per_robot(m.rms_effort, "%.3f").c_str(), solve,
+                missed, m.real_time_factor,
                 m.status == "success" ? "" : ("  [" + m.status + ": " + m.message + "]").c_str());
   }
+  if (failed > 0)
+    std::printf("\n%s\n", studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()).c_str());
   if (!o.out.empty())
     std::printf("\nWrote %zu files to %s (summary.md explains every column).\n", r.files.size(), o.out.c_str());
 }
@@ -135,6 +160,8 @@ void add_bench_verb(CLI::App& app) {
   cmd->add_option("--scenarios", o->scenarios, "Comma-separated subset of: " + names + " (default all)");
   cmd->add_option("--controllers", o->controllers, "Comma-separated subset of: lqr, dlqr, mpc, nmpc (default all)");
   cmd->add_flag("--no-figures", o->no_figures, "Do not draw the PNG figures (no gnuplot needed)");
+  cmd->add_flag("--logs", o->logs,
+                "Also write each run's simulator log, one row per control tick: log_<scenario>_<controller>.csv");
   cmd->add_flag("--json", o->json, "Print results.json to stdout instead of a table");
   cmd->callback([o]() { run_bench(*o); });
 }

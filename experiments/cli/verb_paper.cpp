@@ -21,13 +21,6 @@ struct PaperOptions {
   bool json = false;
 };
 
-std::string opt_time(const std::optional<double>& v) {
-  if (!v) return "not settled";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f s", *v);
-  return b;
-}
-
 void run_paper(const PaperOptions& o) {
   const std::string path = o.config.empty() ? default_config_path() : o.config;
   const SystemConfig config = config::load_system(path);
@@ -43,16 +36,30 @@ void run_paper(const PaperOptions& o) {
   }
   std::printf("The paper's study (Sec. V) on %s, %g s per run, %zu runs in %.2f s\n\n", path.c_str(), o.duration,
               r.runs.size(), r.wall_time);
-  std::printf("%-3s %-45s %10s %10s %10s %12s %12s %9s\n", "sc.", "controller", "RMS w(mm)", "peak w(mm)",
-              "RMS e_ee(mm)", "settle #1", "settle #2", "max thrust");
-  for (const auto& m : r.runs) {
-    std::printf("%-3d %-45s %10.3f %10.3f %12.3f %12s %12s %8.2fN%s\n", m.scenario, control::to_string(m.controller),
-                1e3 * m.rms_tip_deflection, 1e3 * m.peak_tip_deflection, 1e3 * m.rms_ee_position_error,
-                m.settling_time.size() > 0 ? opt_time(m.settling_time[0]).c_str() : "-",
-                m.settling_time.size() > 1 ? opt_time(m.settling_time[1]).c_str() : "-", m.peak_thrust,
-                m.status == "success" ? "" : ("  [" + m.status + ": " + m.message + "]").c_str());
+  // One "max thrust" column per aerial robot.
+  std::printf("%-3s %-45s %10s %10s %10s %12s %12s", "sc.", "controller", "RMS w(mm)", "peak w(mm)", "RMS e_ee(mm)",
+              "settle #1", "settle #2");
+  for (int j = 0; j < config.k(); ++j) {
+    const std::string head = "max thrust " + std::to_string(j + 1);
+    std::printf(" %13s", head.c_str());
   }
-  std::printf("\nWrote %zu files to %s (summary.md explains every column).\n", r.files.size(), o.out.c_str());
+  std::printf("\n");
+  auto settle = [](const studies::RunMetrics& m, std::size_t p) -> std::string {
+    return p < m.settling_time.size() ? studies::settling_text(m.settling_time[p], m.pulse_applied[p]) : "-";
+  };
+  int failed = 0;
+  for (const auto& m : r.runs) {
+    std::printf("%-3d %-45s %10.3f %10.3f %12.3f %12s %12s", m.scenario, control::to_string(m.controller),
+                1e3 * m.rms_tip_deflection, 1e3 * m.peak_tip_deflection, 1e3 * m.rms_ee_position_error,
+                settle(m, 0).c_str(), settle(m, 1).c_str());
+    for (double peak : m.peak_thrust) std::printf(" %12.2fN", peak);
+    if (m.status != "success") ++failed;
+    std::printf("%s\n", m.status == "success" ? "" : ("  [" + m.status + ": " + m.message + "]").c_str());
+  }
+  if (failed > 0)
+    std::printf("\n%s\n", studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()).c_str());
+  if (!o.out.empty())
+    std::printf("\nWrote %zu files to %s (summary.md explains every column).\n", r.files.size(), o.out.c_str());
 }
 
 }  // namespace

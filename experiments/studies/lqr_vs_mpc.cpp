@@ -71,8 +71,11 @@ std::string describe_controller(const std::string& c, const LqrVsMpcOptions& o) 
   return "linear MPC at " + format_number(o.mpc_rate, 4) + " Hz, N = " + std::to_string(o.horizon);
 }
 
+/// Per-tick samples of one run: thrust[j] robot j's applied thrust (N),
+/// effort[j] its deviation from lambda_ff (N).
 struct Trace {
-  std::vector<double> t, w_tip, thrust, effort;
+  std::vector<double> t, w_tip;
+  std::vector<std::vector<double>> thrust, effort;
 };
 
 /// The plant's state as the controller measures it: its first m modes (model
@@ -99,7 +102,11 @@ class Harness final : public sim::Controller {
     if (sc.rate_limited) rate_step_ = o.rate_limit / o.control_rate;
     if (sc.tip_bounded) tip_max_ = o.tip_deflection_max;
     const std::size_t n = static_cast<std::size_t>(o.duration * o.control_rate) + 8;
-    for (auto* v : {&trace.t, &trace.w_tip, &trace.thrust, &trace.effort}) v->reserve(n);
+    for (auto* v : {&trace.t, &trace.w_tip}) v->reserve(n);
+    for (auto* v : {&trace.thrust, &trace.effort}) {
+      v->assign(static_cast<std::size_t>(ctrl_model.k()), {});
+      for (auto& w : *v) w.reserve(n);
+    }
   }
   void compute(double t, const sim::SimState& s, sim::Command& u) override {
     const int n = plant_.n(), mc = static_cast<int>(meas_.q.size()) - n;
@@ -138,11 +145,11 @@ class Harness final : public sim::Controller {
     started_ = true;
     const auto& lo = inner_.thrust_min();
     const auto& hi = inner_.thrust_max();
-    double e2 = 0.0;
     for (Eigen::Index j = 0; j < u.thrust.size(); ++j) {
       const double applied = std::clamp(u.thrust(j), lo(j), hi(j));
       du_(j) = applied - lambda_ref_(j);
-      e2 += du_(j) * du_(j);
+      trace_.thrust[static_cast<std::size_t>(j)].push_back(applied);
+      trace_.effort[static_cast<std::size_t>(j)].push_back(du_(j));
     }
     x_.head(mc) = s.qdot.segment(n, mc);
     x_.tail(mc) = s.q.segment(n, mc) - delta_ref_;
@@ -150,8 +157,6 @@ class Harness final : public sim::Controller {
     trace_.t.push_back(t);
     trace_.w_tip.push_back(tip_deflection(plant_, s.q));
     if (std::abs(trace_.w_tip.back()) > tip_max_) above_tip_ += 1.0 / o_.control_rate;
-    trace_.thrust.push_back(std::clamp(u.thrust(0), lo(0), hi(0)));
-    trace_.effort.push_back(std::sqrt(e2));
     peak_torque_ = std::max(peak_torque_, u.tau.cwiseAbs().maxCoeff());
   }
   double cost() const { return cost_; }
@@ -188,8 +193,10 @@ double quantile(std::vector<double> v, double q) {
   return v[std::min(i, v.size() - 1)];
 }
 
-SystemConfig with_bounds(SystemConfig c, double lo, double hi) {
-  for (auto& r : c.aerial_robots) r.thrust_min = lo, r.thrust_max = hi;
+/// `c` with robot j's thrust limits set to [lo[j], hi[j]] (N, dim k each).
+SystemConfig with_bounds(SystemConfig c, const std::vector<double>& lo, const std::vector<double>& hi) {
+  for (std::size_t j = 0; j < c.aerial_robots.size(); ++j)
+    c.aerial_robots[j].thrust_min = lo[j], c.aerial_robots[j].thrust_max = hi[j];
   return c;
 }
 
@@ -199,7 +206,8 @@ struct RunOut {
 };
 
 RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::string& controller, bool pulses,
-               const LqrVsMpcOptions& o, double lo, double hi) {
+               const LqrVsMpcOptions& o, const std::vector<double>& lo, const std::vector<double>& hi,
+               const std::string& log_path) {
   const auto w0 = std::chrono::steady_clock::now();
   SystemConfig ctrl_cfg = sc.bounded ? with_bounds(nominal, lo, hi) : nominal;
   SystemConfig plant_cfg = ctrl_cfg;
@@ -245,6 +253,10 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   so.duration = o.duration;
   so.dt = o.dt;
   so.control_rate = o.control_rate;
+  if (!log_path.empty()) {
+    so.log_path = log_path;
+    so.log_rate = o.control_rate;
+  }
   if (pulses)
     for (double tp : o.pulse_times)
       so.pulses.push_back({plant.load_length(), Eigen::Vector2d(o.pulse_force_x, o.pulse_force_y), tp, o.pulse_duration});
@@ -268,13 +280,23 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   r.message = sr.message;
   r.rms_tip_deflection = rms(out.trace.w_tip);
   r.peak_tip_deflection = max_abs(out.trace.w_tip);
-  for (double v : sr.saturation.thrust_time) r.bound_violation_time += v;
-  for (long v : sr.saturation.thrust_ticks) r.bound_violation_ticks += v;
-  if (!out.trace.thrust.empty()) {
-    r.thrust_min = *std::min_element(out.trace.thrust.begin(), out.trace.thrust.end());
-    r.thrust_max = *std::max_element(out.trace.thrust.begin(), out.trace.thrust.end());
+  // The simulator's statistics are empty when the controller threw before the run started.
+  const std::size_t k = out.trace.thrust.size();
+  r.bound_violation_time.assign(k, 0.0);
+  r.bound_violation_ticks.assign(k, 0);
+  for (std::size_t j = 0; j < std::min(k, sr.saturation.thrust_time.size()); ++j) {
+    r.bound_violation_time[j] = sr.saturation.thrust_time[j];
+    r.bound_violation_ticks[j] = sr.saturation.thrust_ticks[j];
   }
-  r.rms_effort = rms(out.trace.effort);
+  double effort2 = 0.0;
+  for (std::size_t j = 0; j < k; ++j) {
+    const auto& lambda = out.trace.thrust[j];
+    r.thrust_min.push_back(lambda.empty() ? 0.0 : *std::min_element(lambda.begin(), lambda.end()));
+    r.thrust_max.push_back(lambda.empty() ? 0.0 : *std::max_element(lambda.begin(), lambda.end()));
+    r.rms_effort.push_back(rms(out.trace.effort[j]));
+    effort2 += r.rms_effort.back() * r.rms_effort.back();
+  }
+  r.rms_effort_total = std::sqrt(effort2);
   r.peak_torque = harness.peak_torque();
   r.rate_clipped_time = harness.rate_clipped_time();
   r.time_above_tip_bound = harness.time_above_tip_bound();
@@ -305,31 +327,42 @@ std::string fmt(double v, int prec = 4) {
   return os.str();
 }
 
-std::string fmt_settle(const std::vector<std::optional<double>>& s) {
-  if (s.empty()) return "-";
+std::string fmt_settle(const LqrVsMpcRun& m) {
+  if (m.settling_time.empty()) return "-";
   std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
+  for (std::size_t i = 0; i < m.settling_time.size(); ++i) {
     if (i) out += " / ";
-    out += s[i] ? fmt(*s[i], 3) + " s" : std::string("not settled");
+    out += settling_text(m.settling_time[i], m.pulse_applied[i]);
   }
   return out;
 }
 
+/// Trace files (t, w_tip, one thrust column per robot) and, per shown scenario, a
+/// figure: tip deflection, then one panel per robot with its applied thrust and,
+/// in bounded scenarios, its own band [lo_j, hi_j] (N) dashed.
 void write_figures(const std::string& dir, const std::vector<std::string>& controllers,
-                   const std::vector<std::pair<std::string, std::vector<const Trace*>>>& shown, double lo, double hi,
-                   std::vector<std::string>& files) {
+                   const std::vector<std::pair<std::string, std::vector<const Trace*>>>& shown,
+                   const std::vector<double>& lo, const std::vector<double>& hi, std::vector<std::string>& files) {
   static const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"};
+  std::size_t k = 0;
   for (const auto& [scenario, traces] : shown)
     for (std::size_t c = 0; c < controllers.size(); ++c) {
       const Trace& tr = *traces[c];
+      k = tr.thrust.size();
       std::ostringstream os;
-      os << "# t (s)  w_tip (mm)  thrust (N)\n";
-      for (std::size_t i = 0; i < tr.t.size(); i += 5) os << tr.t[i] << ' ' << 1e3 * tr.w_tip[i] << ' ' << tr.thrust[i] << '\n';
+      os << "# t (s)  w_tip (mm)";
+      for (std::size_t j = 0; j < k; ++j) os << "  thrust" << j + 1 << " (N)";
+      os << '\n';
+      for (std::size_t i = 0; i < tr.t.size(); i += 5) {
+        os << tr.t[i] << ' ' << 1e3 * tr.w_tip[i];
+        for (std::size_t j = 0; j < k; ++j) os << ' ' << tr.thrust[j][i];
+        os << '\n';
+      }
       const std::string path = dir + "/trace_" + scenario + "_" + controllers[c] + ".dat";
       write_file_atomic(path, os.str());
       files.push_back(path);
     }
-  auto plot = [&](const std::string& scenario, int column) {
+  auto plot = [&](const std::string& scenario, std::size_t column) {
     std::ostringstream gp;
     gp << "plot ";
     for (std::size_t c = 0; c < controllers.size(); ++c)
@@ -339,16 +372,23 @@ void write_figures(const std::string& dir, const std::vector<std::string>& contr
   };
   for (const auto& [scenario, traces] : shown) {
     (void)traces;
+    const bool bounded = scenario != "pulse" && lo.size() == k;
     std::ostringstream gp;
-    gp << "set terminal pngcairo size 1200,800 font 'Sans,11'\nset output '@OUT@'\n"
-       << "set multiplot layout 2,1 title 'Scenario " << scenario << ": LQR vs MPC on the full model'\n"
+    gp << "set terminal pngcairo size 1200," << 400 * (k + 1) << " font 'Sans,11'\nset output '@OUT@'\n"
+       << "set multiplot layout " << k + 1 << ",1 title 'Scenario " << scenario << ": LQR vs MPC on the full model'\n"
        << "set grid\nset xlabel 't (s)'\nset key top right\nset ylabel 'w(L) (mm)'\n"
        << "set title 'tip deflection'\n" << plot(scenario, 2) << "\n"
-       << "set title 'applied thrust (dashed: bounds)'\nset ylabel 'thrust (N)'\n";
-    if (scenario != "pulse")
-      gp << "set arrow from graph 0, first " << lo << " to graph 1, first " << lo << " nohead dt 2 lc rgb 'gray'\n"
-         << "set arrow from graph 0, first " << hi << " to graph 1, first " << hi << " nohead dt 2 lc rgb 'gray'\n";
-    gp << plot(scenario, 3) << "\nunset multiplot\n";
+       << "set ylabel 'thrust (N)'\n";
+    for (std::size_t j = 0; j < k; ++j) {
+      gp << "set title 'applied thrust of robot " << j + 1 << (bounded ? " (dashed: its bounds)" : "") << "'\n";
+      if (bounded)
+        gp << "set arrow 1 from graph 0, first " << lo[j] << " to graph 1, first " << lo[j]
+           << " nohead dt 2 lc rgb 'gray'\n"
+           << "set arrow 2 from graph 0, first " << hi[j] << " to graph 1, first " << hi[j]
+           << " nohead dt 2 lc rgb 'gray'\n";
+      gp << plot(scenario, 3 + j) << "\n";
+    }
+    gp << "unset multiplot\n";
     const std::string png = dir + "/" + scenario + ".png";
     render_png(png, gp.str());
     files.push_back(png);
@@ -364,32 +404,54 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
      << " s) with only its vibration law replaced, except nmpc, which replaces the whole controller. "
         "Controllers:\n\n";
   for (const auto& k : controllers) md << "- `" << k << "`: " << describe_controller(k, o) << "\n";
-  md << "\nBinding thrust bounds (all scenarios but tracking and pulse): [" << fmt(r.thrust_lo) << ", "
-     << fmt(r.thrust_hi) << "] N = lambda_ff(0) -+ " << o.bound_margin << " N. Pulses (" << o.pulse_force_x << ", "
-     << o.pulse_force_y << ") N for " << o.pulse_duration << " s at t =";
+  md << "\n";
+  if (!r.thrust_lo.empty()) {
+    md << "Binding thrust bounds (all scenarios but tracking, pulse, ei-20-wide, rate-limited and tip-bound), per "
+          "robot: its own lambda_ff(0) -+ "
+       << o.bound_margin << " N within its thrust limits:";
+    for (std::size_t j = 0; j < r.thrust_lo.size(); ++j)
+      md << (j ? "," : "") << " robot " << j + 1 << " [" << fmt(r.thrust_lo[j]) << ", " << fmt(r.thrust_hi[j])
+         << "] N (lambda_ff(0) = " << fmt(r.lambda_ff0[j]) << " N)";
+    md << ". ";
+  }
+  md << "Pulses (" << o.pulse_force_x << ", " << o.pulse_force_y << ") N for " << o.pulse_duration << " s at t =";
   for (double t : o.pulse_times) md << " " << t;
   md << " s. Noise: std " << o.noise_deflection << " on delta_i, " << o.noise_rate << " /s on delta'_i (seed " << o.seed
      << "). Delay: the move of a tick is applied at the next tick of the law.\n\n"
      << "Columns: RMS/peak of the plant's tip deflection w(L); settling after each pulse (last time the difference "
         "to a twin run without pulses exceeds "
      << 100 * o.settling_band
-     << " % of its peak); bound violation = time the commanded thrust lay outside the bounds (the simulator clamps "
-        "it); effort = RMS of applied thrust - lambda_ff (nmpc: - the thrust of the static equilibrium (15) at its reference pose); peak torque = max |tau_i| of the arm; cost (19) = int x^T Q x + u^T R u dt on the plant (what "
+     << " % of its peak, until the next pulse or the end of the run; \"not applied\": the pulse starts after the end "
+        "of the run); per robot r: violation r = time its commanded thrust lay outside its bounds (the simulator "
+        "clamps it), thrust r = min...max of its applied thrust, effort r = RMS of its applied thrust - lambda_ff "
+        "(nmpc: - the thrust of the static equilibrium (15) at its reference pose); peak torque = max |tau_i| of the arm; cost (19) = int x^T Q x + u^T R u dt on the plant (what "
         "MPC minimises); solve = time of the law per tick (median / p99 / max); "
         "missed = ticks slower than the law's period; RTF = real-time factor, median solve time x rate (> 1: "
         "slower than real time, the loop is simulated as if the solve were instantaneous); it./tick = QP "
-        "active-set changes (mpc) or Ipopt iterations (nmpc) per tick.\n\n"
-     << "| scenario | controller | RMS w (mm) | peak w (mm) | settling | violation (s) | thrust (N) | effort (N) | peak torque (N m) | cost (19) | "
-        "solve median / p99 / max (us) | missed | RTF | it./tick |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "active-set changes (mpc) or Ipopt iterations (nmpc) per tick.\n\n";
+  const std::size_t k = static_cast<std::size_t>(c.k());
+  md << "| scenario | controller | status | RMS w (mm) | peak w (mm) | settling |";
+  for (std::size_t j = 0; j < k; ++j) md << " violation " << j + 1 << " (s) |";
+  for (std::size_t j = 0; j < k; ++j) md << " thrust " << j + 1 << " (N) |";
+  for (std::size_t j = 0; j < k; ++j) md << " effort " << j + 1 << " (N) |";
+  md << " peak torque (N m) | cost (19) | solve median / p99 / max (us) | missed | RTF | it./tick |\n|";
+  for (std::size_t i = 0; i < 12 + 3 * k; ++i) md << "---|";
+  md << "\n";
+  std::size_t failed = 0;
   for (const auto& m : r.runs) {
-    md << "| " << m.scenario << " | " << m.controller << " | " << fmt(1e3 * m.rms_tip_deflection) << " | "
-       << fmt(1e3 * m.peak_tip_deflection) << " | " << fmt_settle(m.settling_time) << " | "
-       << fmt(m.bound_violation_time, 3) << " | " << fmt(m.thrust_min, 4) << "..." << fmt(m.thrust_max, 4) << " | "
-       << fmt(m.rms_effort, 3) << " | " << fmt(m.peak_torque, 4) << " | " << fmt(m.lqr_cost, 4) << " | " << fmt(1e6 * m.solve_median, 3) << " / " << fmt(1e6 * m.solve_p99, 3) << " / "
-       << fmt(1e6 * m.solve_max, 3) << " | " << m.missed_deadlines << " / " << m.solves << " | "
-       << fmt(m.real_time_factor, 3) << " | " << fmt(m.qp_iterations_mean, 3) << (m.status == "success" ? "" : " | " + m.status + ": " + m.message) << " |\n";
+    failed += m.status == "success" ? 0 : 1;
+    md << "| " << m.scenario << " | " << m.controller << " | "
+       << (m.status == "success" ? m.status : "**" + m.status + "**: " + m.message) << " | "
+       << fmt(1e3 * m.rms_tip_deflection) << " | " << fmt(1e3 * m.peak_tip_deflection) << " | " << fmt_settle(m)
+       << " | ";
+    for (std::size_t j = 0; j < k; ++j) md << fmt(m.bound_violation_time[j], 3) << " | ";
+    for (std::size_t j = 0; j < k; ++j) md << fmt(m.thrust_min[j], 4) << "..." << fmt(m.thrust_max[j], 4) << " | ";
+    for (std::size_t j = 0; j < k; ++j) md << fmt(m.rms_effort[j], 3) << " | ";
+    md << fmt(m.peak_torque, 4) << " | " << fmt(m.lqr_cost, 4) << " | " << fmt(1e6 * m.solve_median, 3) << " / "
+       << fmt(1e6 * m.solve_p99, 3) << " / " << fmt(1e6 * m.solve_max, 3) << " | " << m.missed_deadlines << " / "
+       << m.solves << " | " << fmt(m.real_time_factor, 3) << " | " << fmt(m.qp_iterations_mean, 3) << " |\n";
   }
+  if (failed > 0) md << "\n**" << failed_runs_warning(failed, r.runs.size()) << "**\n";
   bool extra = false;
   for (const auto& m : r.runs) extra = extra || m.scenario == "rate-limited" || m.scenario == "tip-bound";
   if (extra) {
@@ -402,7 +464,7 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
         md << "| " << m.scenario << " | " << m.controller << " | " << fmt(m.rate_clipped_time, 3) << " | "
            << fmt(m.time_above_tip_bound, 3) << " | " << fmt(1e3 * m.max_slack, 3) << " |\n";
   }
-  md << "\nFigures: `<scenario>.png` (tip deflection and applied thrust) for pulse and pulse-bounded. Numbers: "
+  md << "\nFigures: `<scenario>.png` (tip deflection and each robot's applied thrust) for pulse and pulse-bounded. Numbers: "
         "`results.json`. Whole benchmark: "
      << fmt(r.wall_time, 3) << " s wall time.\n";
   return md.str();
@@ -476,18 +538,31 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
   const bool write = !o.out_dir.empty();
   if (write) make_directories(o.out_dir);
 
-  // The binding bounds: lambda_ff at t = 0 -+ margin (robot 0's feedforward for all robots).
+  // The binding bounds: robot j's band is its own feedforward at t = 0 -+ margin,
+  // within its own thrust limits.
   LqrVsMpcResult result;
   {
     const control::EightShapedTrajectory reference(config.control.nominal_pose);
     control::PaperMagmasController probe(model, config.control, control::PaperController::kProposed, reference);
     sim::Command u = sim::Command::zero(model);
     probe.compute(0.0, paper_initial_state(model, reference(0.0), config.control.elbow), u);
-    const double ff = probe.diagnostics().lambda_ff(0);
-    result.thrust_lo = std::max(ff - o.bound_margin, config.aerial_robots[0].thrust_min);
-    result.thrust_hi = std::min(ff + o.bound_margin, config.aerial_robots[0].thrust_max);
-    check(result.thrust_hi > result.thrust_lo, "the bound margin leaves no thrust range");
+    const Eigen::VectorXd& ff = probe.diagnostics().lambda_ff;
+    result.lambda_ff0.assign(ff.data(), ff.data() + ff.size());
   }
+  const bool any_bounded = std::any_of(scenarios.begin(), scenarios.end(), [](const Scenario& s) { return s.bounded; });
+  if (any_bounded)
+    for (std::size_t j = 0; j < config.aerial_robots.size(); ++j) {
+      const auto& robot = config.aerial_robots[j];
+      const double ff = result.lambda_ff0[j];
+      const std::string key = config.source + ": aerial_robots[" + std::to_string(j) + "]";
+      if (!(ff >= robot.thrust_min && ff <= robot.thrust_max))
+        throw InputError(key + " needs the feedforward thrust lambda_ff = " + format_number(ff, 5) +
+                         " N at t = 0, outside its limits [thrust_min, thrust_max] = [" +
+                         format_number(robot.thrust_min) + ", " + format_number(robot.thrust_max) +
+                         "] N: the bounded scenarios need lambda_ff inside them");
+      result.thrust_lo.push_back(std::max(ff - o.bound_margin, robot.thrust_min));
+      result.thrust_hi.push_back(std::min(ff + o.bound_margin, robot.thrust_max));
+    }
   std::vector<std::pair<std::string, std::vector<const Trace*>>> shown;
   std::vector<std::unique_ptr<Trace>> kept;
   const std::size_t total = scenarios.size() * controllers.size();
@@ -503,11 +578,15 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
         if (c == "nmpc") m.append(" (slow: one Ipopt solve per tick)");
         o.progress(m);
       }
-      RunOut run = run_one(config, sc, c, sc.pulses, o, result.thrust_lo, result.thrust_hi);
+      const std::string log = write && o.logs ? o.out_dir + "/log_" + sc.name + "_" + c + ".csv" : "";
+      RunOut run = run_one(config, sc, c, sc.pulses, o, result.thrust_lo, result.thrust_hi, log);
+      run.run.log_file = log;
+      if (!log.empty()) result.files.push_back(log);
       if (sc.pulses) {
-        const RunOut twin = run_one(config, sc, c, false, o, result.thrust_lo, result.thrust_hi);
-        run.run.settling_time = settling_times(run.trace.t, run.trace.w_tip, twin.trace.w_tip, o.pulse_times,
-                                               o.duration, o.settling_band, run.run.status == "success");
+        const RunOut twin = run_one(config, sc, c, false, o, result.thrust_lo, result.thrust_hi, "");
+        run.run.settling_time =
+            settling_times(run.trace.t, run.trace.w_tip, twin.trace.w_tip, o.pulse_times, o.duration, o.settling_band,
+                           run.run.status == "success", nullptr, &run.run.pulse_applied);
       }
       result.runs.push_back(run.run);
       if (sc.name == "pulse" || sc.name == "pulse-bounded") {
@@ -544,7 +623,10 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
   j["rate_limit_n_per_s"] = o.rate_limit;
   j["tip_deflection_max_m"] = o.tip_deflection_max;
   j["nmpc"] = {{"rate_hz", o.nmpc_rate}, {"horizon_s", o.nmpc_horizon}, {"intervals", o.nmpc_intervals}};
-  j["binding_thrust_bounds_n"] = {r.thrust_lo, r.thrust_hi};
+  j["lambda_ff0_n"] = r.lambda_ff0;
+  // Per robot [lo, hi]; empty when no bounded scenario ran.
+  j["binding_thrust_bounds_n"] = json::array();
+  for (std::size_t i = 0; i < r.thrust_lo.size(); ++i) j["binding_thrust_bounds_n"].push_back({r.thrust_lo[i], r.thrust_hi[i]});
   j["noise"] = {{"deflection", o.noise_deflection}, {"rate", o.noise_rate}, {"seed", o.seed}};
   j["settling_band"] = o.settling_band;
   j["scenarios"] = json::object();
@@ -561,11 +643,14 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
                          {"rms_tip_deflection_m", m.rms_tip_deflection},
                          {"peak_tip_deflection_m", m.peak_tip_deflection},
                          {"settling_time_s", s},
+                         {"pulse_applied", m.pulse_applied},
                          {"bound_violation_time_s", m.bound_violation_time},
                          {"bound_violation_ticks", m.bound_violation_ticks},
                          {"thrust_min_n", m.thrust_min},
                          {"thrust_max_n", m.thrust_max},
                          {"rms_effort_n", m.rms_effort},
+                         {"rms_effort_total_n", m.rms_effort_total},
+                         {"log", m.log_file},
                          {"peak_torque_nm", m.peak_torque},
                          {"rate_clipped_time_s", m.rate_clipped_time},
                          {"time_above_tip_bound_s", m.time_above_tip_bound},

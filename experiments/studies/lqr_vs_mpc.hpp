@@ -21,8 +21,9 @@
 ///
 /// Scenarios (plant = the simulated system; the controller always uses the
 /// nominal config): tracking (paper scenario 1), pulse (scenario 2), and, all
-/// with thrust bounds that bind ([lambda_ff0 - bound_margin, lambda_ff0 +
-/// bound_margin], lambda_ff0 the feedforward (15) at t = 0, in both plant and
+/// with thrust bounds that bind (robot j: [lambda_ff0_j - bound_margin,
+/// lambda_ff0_j + bound_margin] within its own [thrust_min, thrust_max],
+/// lambda_ff0_j robot j's feedforward (15) at t = 0, in both plant and
 /// controller) and the pulses of scenario 2: pulse-bounded; ei+20, ei-20,
 /// rhoa+10, rhoa-10 (plant EI or rhoA scaled); mode3 (plant with 3 modes, the
 /// controller with 2); noise (Gaussian noise on the measured delta and delta',
@@ -36,9 +37,10 @@
 ///
 /// Metrics per (scenario, controller): RMS and peak tip deflection w(L) of the
 /// plant; settling time after each pulse (paper_study.hpp's definition, against
-/// a twin run without pulses); thrust bound violations (time the commanded
-/// thrust lay outside the bounds, clamped by the simulator); control effort
-/// (RMS of the applied thrust minus lambda_ff); solve time of the law per tick
+/// a twin run without pulses); per robot: thrust bound violations (time the
+/// commanded thrust lay outside the bounds, clamped by the simulator), applied
+/// thrust range and control effort (RMS of the applied thrust minus
+/// lambda_ff); solve time of the law per tick
 /// (median, p99, max) and missed deadlines (ticks whose solve took longer than
 /// the period 1/rate of the law).
 #include <functional>
@@ -77,6 +79,9 @@ struct LqrVsMpcOptions {
   std::vector<std::string> scenarios;    ///< subset by name; empty: all
   std::vector<std::string> controllers;  ///< subset of lqr, dlqr, mpc, nmpc; empty: all
   bool figures = true;
+  /// Write each run's simulator log (sim/simulator.hpp's CSV, one row per control
+  /// tick) as out_dir/log_<scenario>_<controller>.csv (not the twins without pulses).
+  bool logs = false;
   std::function<void(const std::string&)> progress;
 };
 
@@ -84,11 +89,14 @@ struct LqrVsMpcRun {
   std::string scenario, controller, status, message;
   double rms_tip_deflection = 0.0;   ///< m
   double peak_tip_deflection = 0.0;  ///< m
-  std::vector<std::optional<double>> settling_time;  ///< s per pulse; nullopt: not settled
-  double bound_violation_time = 0.0; ///< s, commanded thrust outside the bounds (summed over robots)
-  long bound_violation_ticks = 0;
-  double thrust_min = 0.0, thrust_max = 0.0;  ///< N, applied, over the run
-  double rms_effort = 0.0;           ///< N, RMS of applied thrust - lambda_ff
+  std::vector<std::optional<double>> settling_time;  ///< s per pulse; nullopt: not settled or not applied
+  std::vector<bool> pulse_applied;   ///< per pulse: false if it starts after the end of the run
+  std::vector<double> bound_violation_time;  ///< s per robot (dim k): its commanded thrust outside its bounds
+  std::vector<long> bound_violation_ticks;   ///< per robot (dim k): ticks of the above
+  std::vector<double> thrust_min, thrust_max;  ///< N per robot (dim k): its applied thrust's range over the run
+  std::vector<double> rms_effort;    ///< N per robot (dim k): RMS of its applied thrust - lambda_ff
+  double rms_effort_total = 0.0;     ///< N, RMS over the run of |applied thrust - lambda_ff| (vector norm over robots)
+  std::string log_file;              ///< the simulator log ("" unless options.logs)
   double peak_torque = 0.0;          ///< N m, max over the run and the joints of |tau_i| (the arm's effort)
   double rate_clipped_time = 0.0;    ///< s the harness had to rate-limit the command (rate-limited scenario)
   double time_above_tip_bound = 0.0; ///< s with |w(L)| > tip_deflection_max (tip-bound scenario)
@@ -108,7 +116,9 @@ struct LqrVsMpcRun {
 
 struct LqrVsMpcResult {
   std::vector<LqrVsMpcRun> runs;  ///< scenario-major
-  double thrust_lo = 0.0, thrust_hi = 0.0;  ///< N, the binding bounds used
+  /// N per robot (dim k), the binding bounds of the bounded scenarios (empty if none ran).
+  std::vector<double> thrust_lo, thrust_hi;
+  std::vector<double> lambda_ff0;  ///< N per robot (dim k), the feedforward (15) at t = 0 the bands are centred on
   double wall_time = 0.0;
   std::vector<std::string> files;
   /// Throws InputError if there is no such run.
@@ -120,7 +130,8 @@ std::vector<std::pair<std::string, std::string>> lqr_vs_mpc_scenarios();
 
 /// Runs the benchmark. Throws InputError on an unknown scenario/controller name
 /// (naming it and listing the valid ones), bad options, a config the paper's
-/// controllers cannot use, or an unwritable out_dir.
+/// controllers cannot use, a bounded scenario on a system where a robot's
+/// feedforward at t = 0 lies outside its own thrust limits, or an unwritable out_dir.
 LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions& options);
 
 /// results.json content.

@@ -24,9 +24,10 @@ namespace {
 constexpr PaperController kControllers[] = {PaperController::kProposed, PaperController::kFeedforwardOnly,
                                             PaperController::kPdBaseline};
 
-/// Per-tick samples of one run.
+/// Per-tick samples of one run; thrust[j] is robot j's applied thrust (N).
 struct Trace {
-  std::vector<double> t, w_tip, ee_pos_err, ee_ang_err, tip_err, thrust, tau0, tau1, tau2;
+  std::vector<double> t, w_tip, ee_pos_err, ee_ang_err, tip_err, tau0, tau1, tau2;
+  std::vector<std::vector<double>> thrust;
   std::vector<double> snapshot_t;
   std::vector<Eigen::VectorXd> snapshot_q;
 };
@@ -38,11 +39,11 @@ class Recorder final : public sim::Controller {
            double rate, double snapshot_period)
       : model_(model), inner_(inner), trace_(trace), data_(model), snapshot_period_(snapshot_period) {
     const std::size_t n = static_cast<std::size_t>(duration * rate) + 8;
-    for (auto* v : {&trace.t, &trace.w_tip, &trace.ee_pos_err, &trace.ee_ang_err, &trace.tip_err, &trace.thrust,
-                    &trace.tau0, &trace.tau1, &trace.tau2})
+    for (auto* v : {&trace.t, &trace.w_tip, &trace.ee_pos_err, &trace.ee_ang_err, &trace.tip_err, &trace.tau0,
+                    &trace.tau1, &trace.tau2})
       v->reserve(n);
-    lo_ = model.config().aerial_robots[0].thrust_min;
-    hi_ = model.config().aerial_robots[0].thrust_max;
+    trace.thrust.assign(static_cast<std::size_t>(model.k()), {});
+    for (auto& v : trace.thrust) v.reserve(n);
   }
   void compute(double t, const sim::SimState& s, sim::Command& u) override {
     inner_.compute(t, s, u);
@@ -54,7 +55,10 @@ class Recorder final : public sim::Controller {
     trace_.ee_pos_err.push_back(d.error.head<2>().norm());
     trace_.ee_ang_err.push_back(d.error.z());
     trace_.tip_err.push_back((tip - tip_d.head<2>()).norm());
-    trace_.thrust.push_back(std::clamp(u.thrust(0), lo_, hi_));
+    for (int j = 0; j < model_.k(); ++j) {
+      const auto& robot = model_.config().aerial_robots[static_cast<std::size_t>(j)];
+      trace_.thrust[static_cast<std::size_t>(j)].push_back(std::clamp(u.thrust(j), robot.thrust_min, robot.thrust_max));
+    }
     auto tau = [&](int i) {
       const auto& lim = model_.config().torque_limit;
       return lim.empty() ? u.tau(i) : std::clamp(u.tau(i), -lim[i], lim[i]);
@@ -74,7 +78,7 @@ class Recorder final : public sim::Controller {
   control::PaperMagmasController& inner_;
   Trace& trace_;
   MagmasData<double> data_;
-  double snapshot_period_, next_snapshot_ = 0.0, lo_ = 0.0, hi_ = 0.0;
+  double snapshot_period_, next_snapshot_ = 0.0;
 };
 
 std::string fmt(double v, int prec = 4) {
@@ -82,8 +86,6 @@ std::string fmt(double v, int prec = 4) {
   os << std::setprecision(prec) << v;
   return os.str();
 }
-
-std::string fmt_opt(const std::optional<double>& v) { return v ? fmt(*v, 3) + " s" : "not settled"; }
 
 void write_fig6(const std::string& dir, const std::vector<std::vector<Trace>>& traces, const PaperStudyOptions& o,
                 std::vector<std::string>& files) {
@@ -179,23 +181,42 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
   for (double t : o.pulse_times) md << " " << t;
   md << " s.\n\n"
      << "**Settling time** after a pulse: dw(t) = w_tip of scenario 2 minus w_tip of scenario 1 (same controller), "
-        "so only the pulse response remains; A = max |dw| until the next pulse (or the end); the settling time is "
-        "the last time |dw| > "
+        "so only the pulse response remains; A = max |dw| until the next pulse or the end of the run, whichever "
+        "comes first; the settling time is the last time |dw| > "
      << 100 * o.settling_band
      << " % of A, counted from the pulse start. \"not settled\" means |dw| still exceeds the band in the last second "
-        "before the next pulse (or the end).\n\n"
-     << "| scenario | controller | RMS w_tip (mm) | peak w_tip (mm) | RMS e_ee (mm) | RMS e_theta (mrad) | RMS e_tip "
-        "(mm) | settling (pulse 1) | settling (pulse 2) | thrust min..max (N) | peak |tau| (N m) | saturation (s) |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "of that window (or the window is shorter than a second: the run ended first); \"not applied\" means the "
+        "pulse starts after the end of the run.\n\n"
+     << "Per robot r (1.." << c.k() << "): thrust r = min..max of its applied thrust; thrust sat. r = time its "
+        "thrust command was clamped to [thrust_min, thrust_max]. torque sat. = time summed over the joints.\n\n";
+  const std::size_t k = static_cast<std::size_t>(c.k());
+  md << "| scenario | controller | status | RMS w_tip (mm) | peak w_tip (mm) | RMS e_ee (mm) | RMS e_theta (mrad) | "
+        "RMS e_tip (mm) | settling (pulse 1) | settling (pulse 2) |";
+  for (std::size_t j = 0; j < k; ++j) md << " thrust " << j + 1 << " (N) |";
+  md << " peak |tau| (N m) |";
+  for (std::size_t j = 0; j < k; ++j) md << " thrust sat. " << j + 1 << " (s) |";
+  md << " torque sat. (s) |\n|";
+  for (std::size_t i = 0; i < 12 + 2 * k; ++i) md << "---|";
+  md << "\n";
   for (const auto& m : r.runs) {
-    md << "| " << m.scenario << " | " << control::to_string(m.controller) << " | " << fmt(1e3 * m.rms_tip_deflection)
-       << " | " << fmt(1e3 * m.peak_tip_deflection) << " | " << fmt(1e3 * m.rms_ee_position_error) << " | "
-       << fmt(1e3 * m.rms_ee_angle_error) << " | " << fmt(1e3 * m.rms_tip_position_error) << " | ";
+    md << "| " << m.scenario << " | " << control::to_string(m.controller) << " | "
+       << (m.status == "success" ? m.status : "**" + m.status + "**: " + m.message) << " | "
+       << fmt(1e3 * m.rms_tip_deflection) << " | " << fmt(1e3 * m.peak_tip_deflection) << " | "
+       << fmt(1e3 * m.rms_ee_position_error) << " | " << fmt(1e3 * m.rms_ee_angle_error) << " | "
+       << fmt(1e3 * m.rms_tip_position_error) << " | ";
     for (std::size_t p = 0; p < 2; ++p)
-      md << (p < m.settling_time.size() ? fmt_opt(m.settling_time[p]) : std::string("-")) << " | ";
-    md << fmt(m.min_thrust, 3) << "..." << fmt(m.peak_thrust, 3) << " | " << fmt(m.peak_torque.maxCoeff(), 3) << " | "
-       << fmt(m.thrust_saturation_time + m.torque_saturation_time, 3) << " |\n";
+      md << (p < m.settling_time.size() ? settling_text(m.settling_time[p], m.pulse_applied[p]) : std::string("-"))
+         << " | ";
+    for (std::size_t j = 0; j < k; ++j) md << fmt(m.min_thrust[j], 3) << "..." << fmt(m.peak_thrust[j], 3) << " | ";
+    md << fmt(m.peak_torque.maxCoeff(), 3) << " | ";
+    double torque_sat = 0.0;
+    for (double v : m.torque_saturation_time) torque_sat += v;
+    for (std::size_t j = 0; j < k; ++j) md << fmt(m.thrust_saturation_time[j], 3) << " | ";
+    md << fmt(torque_sat, 3) << " |\n";
   }
+  std::size_t failed = 0;
+  for (const auto& m : r.runs) failed += m.status == "success" ? 0 : 1;
+  if (failed > 0) md << "\n**" << failed_runs_warning(failed, r.runs.size()) << "**\n";
   md << "\nFigures: `fig6_tip_deflection.png` (tip deflection, both scenarios), `fig5_snapshots.png` (deformed "
         "system along the trajectory, proposed controller, scenario 1). Logs: `scenario<S>_<controller>.csv`. "
         "Numbers: `metrics.json`. Whole study: "
@@ -238,12 +259,17 @@ sim::SimState paper_initial_state(const MagmasModel& model, const control::PoseR
 std::vector<std::optional<double>> settling_times(const std::vector<double>& t, const std::vector<double>& w_pulse,
                                                   const std::vector<double>& w_base,
                                                   const std::vector<double>& pulse_times, double duration, double band,
-                                                  bool run_ok, std::vector<double>* peaks) {
+                                                  bool run_ok, std::vector<double>* peaks,
+                                                  std::vector<bool>* applied) {
   std::vector<std::optional<double>> out;
   const std::size_t N = std::min({t.size(), w_pulse.size(), w_base.size()});
   for (std::size_t p = 0; p < pulse_times.size(); ++p) {
     const double start = pulse_times[p];
-    const double end = p + 1 < pulse_times.size() ? pulse_times[p + 1] : duration;
+    // The window ends at the next pulse or at the end of the run, whichever is first:
+    // a response still ringing when the run stops has not settled.
+    const double end = std::min(p + 1 < pulse_times.size() ? pulse_times[p + 1] : duration, duration);
+    const bool was_applied = start < duration;
+    if (applied) applied->push_back(was_applied);
     double peak = 0.0;
     for (std::size_t i = 0; i < N; ++i)
       if (t[i] >= start && t[i] < end) peak = std::max(peak, std::abs(w_pulse[i] - w_base[i]));
@@ -251,10 +277,22 @@ std::vector<std::optional<double>> settling_times(const std::vector<double>& t, 
     for (std::size_t i = 0; i < N; ++i)
       if (t[i] >= start && t[i] < end && std::abs(w_pulse[i] - w_base[i]) > band * peak) last = t[i];
     if (peaks) peaks->push_back(peak);
-    const bool settled = peak > 0.0 && last < end - 1.0 && run_ok;
+    const bool settled = was_applied && peak > 0.0 && last < end - 1.0 && run_ok;
     out.push_back(settled ? std::optional<double>(last - start) : std::nullopt);
   }
   return out;
+}
+
+std::string failed_runs_warning(std::size_t failed, std::size_t total) {
+  if (failed == 0) return "";
+  return "Warning: " + std::to_string(failed) + " of " + std::to_string(total) +
+         " runs did not succeed (see their status): their metrics cover only the time simulated before the failure "
+         "and are not trustworthy.";
+}
+
+std::string settling_text(const std::optional<double>& time, bool applied, int precision) {
+  if (!applied) return "not applied";
+  return time ? fmt(*time, precision) + " s" : "not settled";
 }
 
 const RunMetrics& PaperStudyResult::get(int scenario, PaperController c) const {
@@ -308,11 +346,13 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
       m.rms_ee_position_error = rms(tr.ee_pos_err);
       m.rms_ee_angle_error = rms(tr.ee_ang_err);
       m.rms_tip_position_error = rms(tr.tip_err);
-      m.peak_thrust = tr.thrust.empty() ? 0.0 : *std::max_element(tr.thrust.begin(), tr.thrust.end());
-      m.min_thrust = tr.thrust.empty() ? 0.0 : *std::min_element(tr.thrust.begin(), tr.thrust.end());
+      for (const auto& lambda : tr.thrust) {
+        m.peak_thrust.push_back(lambda.empty() ? 0.0 : *std::max_element(lambda.begin(), lambda.end()));
+        m.min_thrust.push_back(lambda.empty() ? 0.0 : *std::min_element(lambda.begin(), lambda.end()));
+      }
       m.peak_torque = {max_abs(tr.tau0), max_abs(tr.tau1), max_abs(tr.tau2)};
-      for (double v : sr.saturation.thrust_time) m.thrust_saturation_time += v;
-      for (double v : sr.saturation.torque_time) m.torque_saturation_time += v;
+      m.thrust_saturation_time = sr.saturation.thrust_time;
+      m.torque_saturation_time = sr.saturation.torque_time;
       m.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
       if (write) result.files.push_back(so.log_path);
       result.runs.push_back(m);
@@ -323,7 +363,7 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
     const Trace &base = traces[0][c], &pert = traces[1][c];
     RunMetrics& m = result.runs[3 + c];
     m.settling_time = settling_times(pert.t, pert.w_tip, base.w_tip, o.pulse_times, o.duration, o.settling_band,
-                                     m.status == "success", &m.pulse_peak_response);
+                                     m.status == "success", &m.pulse_peak_response, &m.pulse_applied);
   }
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (write) {
@@ -349,8 +389,8 @@ std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& o,
   j["dt_s"] = o.dt;
   j["control_rate_hz"] = o.control_rate;
   j["settling_definition"] =
-      "last time |w_tip(scenario 2) - w_tip(scenario 1)| exceeds settling_band * its peak after the pulse, from the "
-      "pulse start; null = not settled";
+      "last time |w_tip(scenario 2) - w_tip(scenario 1)| exceeds settling_band * its peak after the pulse, until the "
+      "next pulse or the end of the run, from the pulse start; null = not settled (or not applied: pulse_applied)";
   j["settling_band"] = o.settling_band;
   j["gains"] = {{"Ke", {config.control.Ke.x(), config.control.Ke.y(), config.control.Ke.z()}},
                 {"De", {config.control.De.x(), config.control.De.y(), config.control.De.z()}},
@@ -374,6 +414,7 @@ std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& o,
                          {"rms_ee_angle_error_rad", m.rms_ee_angle_error},
                          {"rms_tip_position_error_m", m.rms_tip_position_error},
                          {"settling_time_s", s.is_null() ? json::array() : s},
+                         {"pulse_applied", m.pulse_applied},
                          {"pulse_peak_response_m", m.pulse_peak_response},
                          {"peak_thrust_n", m.peak_thrust},
                          {"min_thrust_n", m.min_thrust},

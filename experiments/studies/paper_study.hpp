@@ -18,10 +18,13 @@
 ///
 /// Settling time after a pulse: with dw(t) = w_tip(t) of scenario 2 minus
 /// w_tip(t) of scenario 1 (same controller, same times), so that only the
-/// pulse's response remains, and A = max |dw| between the pulse and the next
-/// pulse (or the end), the settling time is the last time |dw| exceeds
-/// 5 % of A, measured from the pulse's start. If |dw| still exceeds it in the
-/// last second of the window the response has not settled (reported as null).
+/// pulse's response remains, and A = max |dw| in the pulse's window, from the
+/// pulse to the next pulse or the end of the run, whichever comes first, the
+/// settling time is the last time |dw| exceeds 5 % of A, measured from the
+/// pulse's start. If |dw| still exceeds it in the last second of the window
+/// (or the window is shorter than a second) the response has not settled
+/// (reported as null). A pulse that starts at or after the end of the run was
+/// never applied: null, and reported as "not applied".
 #include <functional>
 #include <optional>
 #include <string>
@@ -58,13 +61,14 @@ struct RunMetrics {
   double rms_ee_position_error = 0.0; ///< m, RMS of |p_e - p_e^d|
   double rms_ee_angle_error = 0.0;    ///< rad, RMS of theta_e - theta_e^d
   double rms_tip_position_error = 0.0;  ///< m, RMS of |p_tip - p_tip^d| (p_tip^d: rigid load on xi_d)
-  std::vector<std::optional<double>> settling_time;  ///< s per pulse (scenario 2); nullopt: not settled
+  std::vector<std::optional<double>> settling_time;  ///< s per pulse (scenario 2); nullopt: not settled or not applied
+  std::vector<bool> pulse_applied;                   ///< per pulse (scenario 2): false if it starts after the run's end
   std::vector<double> pulse_peak_response;           ///< m per pulse, max |dw|
-  double peak_thrust = 0.0;           ///< N, max applied thrust
-  double min_thrust = 0.0;            ///< N, min applied thrust
+  std::vector<double> peak_thrust;    ///< N per robot (dim k), max applied thrust of robot j
+  std::vector<double> min_thrust;     ///< N per robot (dim k), min applied thrust of robot j
   Eigen::Vector3d peak_torque = Eigen::Vector3d::Zero();  ///< N m, max |tau_i| applied
-  double thrust_saturation_time = 0.0;  ///< s, summed over robots
-  double torque_saturation_time = 0.0;  ///< s, summed over joints
+  std::vector<double> thrust_saturation_time;  ///< s per robot (dim k): time its command was clamped
+  std::vector<double> torque_saturation_time;  ///< s per joint (dim n): time its command was clamped
   double wall_time = 0.0;             ///< s
 };
 
@@ -86,15 +90,26 @@ sim::SimState paper_initial_state(const MagmasModel& model, const control::PoseR
 
 /// Settling times after each pulse as defined above, from the tip deflection of
 /// the run with pulses (w_pulse) and of its twin without (w_base) on the same
-/// times t; nullopt: not settled (or !run_ok). `peaks` (optional) receives
-/// max |dw| per pulse.
+/// times t (s; m), pulses starting at pulse_times (s, increasing), a run of
+/// `duration` s; nullopt: not settled, not applied (start >= duration) or
+/// !run_ok. `peaks` (optional) receives max |dw| per pulse (m), `applied`
+/// (optional) whether each pulse started before the end of the run.
 std::vector<std::optional<double>> settling_times(const std::vector<double>& t, const std::vector<double>& w_pulse,
                                                   const std::vector<double>& w_base,
                                                   const std::vector<double>& pulse_times, double duration, double band,
-                                                  bool run_ok, std::vector<double>* peaks = nullptr);
+                                                  bool run_ok, std::vector<double>* peaks = nullptr,
+                                                  std::vector<bool>* applied = nullptr);
+
+/// How a settling time reads in a summary: "1.14 s", "not settled" or "not applied".
+/// `precision`: significant digits of the time.
+std::string settling_text(const std::optional<double>& time, bool applied, int precision = 3);
 
 double rms(const std::vector<double>& v);      ///< root mean square (0 for empty)
 double max_abs(const std::vector<double>& v);  ///< max |v_i| (0 for empty)
+
+/// The warning a summary prints when `failed` of `total` runs did not succeed
+/// (simulator status not "success"): "" when failed == 0.
+std::string failed_runs_warning(std::size_t failed, std::size_t total);
 
 /// metrics.json content for a result.
 std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& options, const PaperStudyResult& r);

@@ -225,8 +225,10 @@ void LinearMpc::build_general(const Eigen::MatrixXd& output) {
   Ag_ = Eigen::MatrixXd::Zero(mrow, nz);
   bl_.resize(mrow);
   bu_.resize(mrow);
-  // Rate rows: -rate dt <= u_i - u_{i-1} <= rate dt, i = 1..N-1 (i = 0 is in the box of u_0).
-  for (int i = 1; i < N; ++i)
+  // Rate rows: -rate dt <= u_i - u_{i-1} <= rate dt, i = 1..N-1 (i = 0 is in the box of u_0);
+  // only with a rate limit: without one there are no such rows (nrate_ = 0) and
+  // the first rows are the soft rows.
+  for (int i = 1; rate && i < N; ++i)
     for (int a = 0; a < nuv; ++a) {
       const int r = (i - 1) * nuv + a;
       Ag_(r, ns_ + i * nuv + a) = 1.0;

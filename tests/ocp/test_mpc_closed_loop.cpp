@@ -88,12 +88,15 @@ TEST(MpcClosedLoop, ThrustBoundsHoldOnTheFullModel) {
   const auto& lqr = r.get("pulse-bounded", "lqr");
   ASSERT_EQ(mpc.status, "success") << mpc.message;
   ASSERT_EQ(lqr.status, "success") << lqr.message;
-  // The bounds bind: saturated LQR commands thrusts outside them.
-  ASSERT_GT(lqr.bound_violation_ticks, 10);
+  // The bounds bind: saturated LQR commands thrusts outside them (one robot).
+  ASSERT_EQ(lqr.bound_violation_ticks.size(), 1u);
+  ASSERT_GT(lqr.bound_violation_ticks[0], 10);
   // MPC never does, and its applied thrust stays inside.
-  EXPECT_EQ(mpc.bound_violation_ticks, 0);
-  EXPECT_GE(mpc.thrust_min, r.thrust_lo - 1e-12);
-  EXPECT_LE(mpc.thrust_max, r.thrust_hi + 1e-12);
+  ASSERT_EQ(mpc.bound_violation_ticks.size(), 1u);
+  EXPECT_EQ(mpc.bound_violation_ticks[0], 0);
+  ASSERT_EQ(r.thrust_lo.size(), 1u);
+  EXPECT_GE(mpc.thrust_min[0], r.thrust_lo[0] - 1e-12);
+  EXPECT_LE(mpc.thrust_max[0], r.thrust_hi[0] + 1e-12);
   EXPECT_EQ(mpc.qp_failures, 0);
   EXPECT_EQ(mpc.solves, 500);  // 100 Hz over [0, 5) s
 }
@@ -187,7 +190,8 @@ TEST(LqrVsMpcHarness, NonlinearMpcRunsInTheHarnessWithDelay) {
   EXPECT_EQ(run.solves, 15);  // 0.6 s at 25 Hz
   EXPECT_GT(run.real_time_factor, 0.0);
   EXPECT_GT(run.qp_iterations_mean, 0.0);
-  EXPECT_EQ(run.bound_violation_time, 0.0);  // the NMPC clamps to the bounds it plans with
+  ASSERT_EQ(run.bound_violation_time.size(), 1u);
+  EXPECT_EQ(run.bound_violation_time[0], 0.0);  // the NMPC clamps to the bounds it plans with
 }
 
 TEST(LqrVsMpcHarness, UnknownNamesAreInputErrors) {

@@ -336,6 +336,56 @@ TEST(MpcOptions, TwoInputsAgreeWithIpoptAndHoldTheRateLimitPerChannel) {
   std::printf("two inputs: %d warm active-set changes over 39 steps\n", total_iterations);
 }
 
+TEST(MpcOptions, ThreeInputsWithTheSoftBoundAloneHaveOnlySoftRows) {
+  // Three move channels and the soft tip bound without a rate limit (the
+  // tip-bound scenario on a 3-robot load): the QP has exactly the 2N soft rows,
+  // c A^(i-1-j) B in the block of u_j of the rows of x_i, -+1 on slack i. With
+  // (N - 1) nu > 2N rate rows would not fit (they were once written anyway).
+  const VibrationPlant p(kDt);
+  Eigen::MatrixXd B3(4, 3);
+  B3.col(0) = p.B;
+  B3.col(1) = 0.7 * p.B.cwiseProduct(Eigen::Vector4d(1.0, -1.0, 1.0, -1.0));
+  B3.col(2) = 0.4 * p.B;
+  const Eigen::MatrixXd R3 = p.R(0, 0) * Eigen::MatrixXd::Identity(3, 3);
+  LinearMpcSettings s;
+  s.horizon = 20;
+  s.output_max = 0.02;
+  LinearMpc mpc(p.A, B3, p.Q, R3, s, p.C);
+  ASSERT_TRUE(mpc.general_constraints());
+  const int N = s.horizon, ns = N, nU = 3 * N;
+  const Eigen::MatrixXd& A = mpc.general_rows();
+  ASSERT_EQ(A.rows(), 2 * N);
+  ASSERT_EQ(A.cols(), ns + nU);
+  Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(2 * N, ns + nU);
+  Eigen::MatrixXd Apow = Eigen::MatrixXd::Identity(4, 4);  // A^d
+  for (int d = 0; d < N; ++d) {
+    const Eigen::RowVectorXd cAB = p.C * Apow * B3;
+    for (int j = 0; j + d < N; ++j) {  // x_{j+d+1} depends on u_j through c A^d B
+      const int i = j + d + 1;
+      expected.block(2 * (i - 1), ns + 3 * j, 1, 3) = cAB;
+      expected.block(2 * (i - 1) + 1, ns + 3 * j, 1, 3) = cAB;
+    }
+    Apow = p.A * Apow;
+  }
+  for (int i = 1; i <= N; ++i) expected(2 * (i - 1), i - 1) = -1.0, expected(2 * (i - 1) + 1, i - 1) = 1.0;
+  EXPECT_LT((A - expected).lpNorm<Eigen::Infinity>(), 1e-12 * (1.0 + expected.lpNorm<Eigen::Infinity>()));
+  Eigen::VectorXd x = kick();
+  const Eigen::VectorXd lo = Eigen::Vector3d::Constant(-1.0), hi = Eigen::Vector3d::Constant(1.0);
+  for (int k = 0; k < 3; ++k) {
+    const auto st = mpc.step(x, lo, hi);
+    ASSERT_TRUE(st.ok()) << st.message;
+    for (int i = 0; i < N; ++i) {
+      EXPECT_EQ(mpc.general_row_lower()(2 * i), -kInf) << i;
+      EXPECT_EQ(mpc.general_row_upper()(2 * i + 1), kInf) << i;
+    }
+    const auto b = ipopt_reference(mpc);
+    ASSERT_TRUE(b.ok()) << b.message;
+    EXPECT_LT((mpc.general_result().z - b.z).lpNorm<Eigen::Infinity>(), 1e-6) << "step " << k;
+    expect_kkt(mpc);
+    x = p.A * x + B3 * st.u0;
+  }
+}
+
 TEST(MpcOptions, SampledLawPassesTheOptionsThrough) {
   // The law on the linear plant at 100 Hz (lambda_ff = 0, bounds -+1 N): the
   // applied thrust respects the rate limit between ticks, the tip bound holds.
