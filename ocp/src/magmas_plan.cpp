@@ -641,6 +641,13 @@ PlanReport plan(const MagmasModel& model, const PlanTask& task, const Collocatio
   rep.open_loop = replay_in_simulator(model, s, replay_control_rate);
   rep.replayed = true;
   rep.warnings = plan_warnings(model, task, s);
+  // The replay is the plan's independent check: a replay that did not run cleanly
+  // (blow-up, or an energy balance the simulator does not trust) checks nothing.
+  if (!rep.replay.simulation.ok())
+    rep.warnings.push_back({"replay_failed", "the simulator replay (with the joint PD) ended with status " +
+                                                 std::string(sim::to_string(rep.replay.simulation.status)) + ": " +
+                                                 rep.replay.simulation.message +
+                                                 "; the plan is not confirmed by simulation"});
   rep.outcome = rep.warnings.empty() ? "success" : "success_with_warnings";
   return rep;
 }

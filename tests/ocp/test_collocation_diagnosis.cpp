@@ -381,6 +381,27 @@ TEST(PlanDiagnosis, LargeFinalDeflectionWithoutATargetWarns) {
   EXPECT_TRUE(plan_warnings(model, task, s).empty());
 }
 
+TEST(PlanDiagnosis, AReplayThatFailsIsAWarning) {
+  // Replayed at 20 Hz, the joint PD on the open-loop unstable arm cannot hold the
+  // plan: the simulator run does not succeed, and the plan must not say success.
+  const SystemConfig cfg = paper_system();
+  const MagmasModel model = MagmasModel::build(cfg);
+  const PlanTask task = parse_task(kTask, cfg, "replay.yaml");
+  const PlanReport r = plan(model, task, nullptr, 20.0);
+  ASSERT_TRUE(r.solution.success) << r.diagnosis;
+  ASSERT_FALSE(r.replay.simulation.ok()) << "the test needs a failing replay";
+  const auto it = std::find_if(r.warnings.begin(), r.warnings.end(),
+                               [](const PlanWarning& w) { return w.code == "replay_failed"; });
+  ASSERT_NE(it, r.warnings.end());
+  EXPECT_NE(it->message.find(sim::to_string(r.replay.simulation.status)), std::string::npos) << it->message;
+  EXPECT_EQ(r.outcome, "success_with_warnings");
+  // At the default 2 kHz the same plan replays cleanly: no such warning.
+  const PlanReport ok = plan(model, task);
+  EXPECT_TRUE(ok.replay.simulation.ok());
+  EXPECT_TRUE(std::none_of(ok.warnings.begin(), ok.warnings.end(),
+                           [](const PlanWarning& w) { return w.code == "replay_failed"; }));
+}
+
 // ---------------------------------------------------------------------------
 // bounds.min_height
 // ---------------------------------------------------------------------------

@@ -185,7 +185,9 @@ std::vector<HeightPoint> height_points(const MagmasModel& model);
 /// fewer than pi times per period), "final_time_on_bound" (a free T ended within
 /// 1e-5 relative of horizon.min or horizon.max: the optimum may lie beyond it),
 /// "large_final_deflection" (no target.tip_deflection and |w(L)| at T above
-/// 0.05 L, where the small-deflection Euler-Bernoulli model is no longer accurate).
+/// 0.05 L, where the small-deflection Euler-Bernoulli model is no longer accurate);
+/// plan() adds "replay_failed" when the simulator replay with the ReplayFeedback does
+/// not end with status kSuccess (blow-up, or kInaccurate: its energy balance is off).
 struct PlanWarning {
   std::string code, message;
 };
