@@ -8,6 +8,7 @@
 // shapes).
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -32,6 +33,8 @@ struct NamedSystem {
   std::string name;
   SystemConfig config;
 };
+/// GoogleTest prints the name instead of the bytes.
+void PrintTo(const NamedSystem& s, std::ostream* os) { *os << s.name; }
 
 SystemConfig with_robots(SystemConfig c, const std::vector<double>& positions, double mass = 1.0) {
   c.aerial_robots.clear();
@@ -180,9 +183,18 @@ TEST(StudySettling, ADecayingResponseSettlesAtItsEnvelopeTime) {
   EXPECT_TRUE(applied[0]);
 }
 
-TEST(PaperStudyBattery, PerRobotThrustMatchesTheSimulatorLogOnEverySystem) {
-  for (const auto& sys : battery()) {
-    SCOPED_TRACE(sys.name);
+/// One test per system of the battery (each a few hundred ms).
+class Battery : public ::testing::TestWithParam<NamedSystem> {};
+std::string system_name(const ::testing::TestParamInfo<NamedSystem>& info) {
+  std::string name = info.param.name;
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return name;
+}
+
+TEST_P(Battery, PaperPerRobotThrustMatchesTheSimulatorLog) {
+  {
+    const NamedSystem& sys = GetParam();
     const std::string dir = temp_dir("paper_" + sys.name);
     magmas::studies::PaperStudyOptions o;
     o.out_dir = dir;
@@ -269,9 +281,9 @@ magmas::studies::LqrVsMpcResult short_bench(const SystemConfig& cfg, const std::
   return magmas::studies::run_lqr_vs_mpc(cfg, o);
 }
 
-TEST(LqrVsMpcBattery, EachRobotsBandContainsItsOwnFeedforwardAndMetricsArePerRobot) {
-  for (const auto& sys : battery()) {
-    SCOPED_TRACE(sys.name);
+TEST_P(Battery, BenchBandsContainEachRobotsOwnFeedforwardAndMetricsArePerRobot) {
+  {
+    const NamedSystem& sys = GetParam();
     const std::string dir = temp_dir("bench_" + sys.name);
     const auto r = short_bench(sys.config, dir);
     const std::size_t k = sys.config.aerial_robots.size();
@@ -326,6 +338,8 @@ TEST(LqrVsMpcBattery, EachRobotsBandContainsItsOwnFeedforwardAndMetricsArePerRob
     fs::remove_all(dir);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Systems, Battery, ::testing::ValuesIn(battery()), system_name);
 
 TEST(LqrVsMpcBattery, TwoRobotsHoldTheLoadUnderBindingBounds) {
   // Robots at 1.5 and 2.5 m: robot 2's band used to be robot 1's, far below its
