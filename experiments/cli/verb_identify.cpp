@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -67,6 +68,7 @@ struct IdentifyOptions {
   double beam_mass = 0.0, beam_mass_sigma = 0.0, rhoA = 0.0;
   double static_load = 0.0, static_deflection = 0.0, static_sigma = 0.0;
   int modes = 2;
+  int bootstrap = 30;
   double min_frequency = 0.0, max_frequency = 0.0;
   std::string out;
   bool no_figures = false;
@@ -207,6 +209,45 @@ void write_spectrum_figure(const std::string& dir, const std::vector<Configurati
   studies::render_png(dir + "/spectrum.png", gp.str());
 }
 
+/// The record's modes as the fit's measured frequencies and their 1-sigma.
+void set_record_frequencies(Configuration& c) { c.fit = configuration_from_spectrum(c.spectrum, c.fit.masses, c.source); }
+
+/// Why fewer modes than --modes were found, when the model can tell: mode K of the
+/// beam with these point masses lies at f_1 r_K at least, r_K = min over the unknown
+/// mass ratio m / (rhoA L) in [0, 1e3] of f_K / f_1 (independent of EI); if that is
+/// above the band searched, mode K is out of reach (above --max-frequency, or aliased
+/// above fs/2). Empty when no such statement can be made.
+std::string aliasing_hint(const FewerModesError& e, const IdentifyOptions& o, const std::vector<PointMass>& masses) {
+  if (e.found_hz.empty()) return "";
+  const int k = o.modes;
+  double total_mass = 0.0;
+  for (const auto& pm : masses) total_mass += pm.mass;
+  double ratio = std::numeric_limits<double>::infinity();
+  // The bare beam, or rhoA such that total mass / (rhoA L) = 1e-3 ... 1e3 (log grid).
+  const int grid = total_mass > 0.0 ? 25 : 1;
+  for (int i = 0; i < grid; ++i) {
+    const double rho = total_mass > 0.0 ? total_mass / (o.length * std::pow(10.0, -3.0 + 0.25 * i)) : 1.0;
+    try {
+      const Eigen::VectorXd f = model_frequencies_hz({o.length, 1.0, rho}, masses, k);
+      ratio = std::min(ratio, f[k - 1] / f[0]);
+    } catch (const std::exception&) {
+      continue;
+    }
+  }
+  if (!std::isfinite(ratio)) return "";
+  const double predicted = e.found_hz.front() * ratio;
+  if (!(predicted > e.band_max_hz)) return "";
+  std::string hint = ". The model predicts mode " + std::to_string(k) + " at >= " + num(predicted, 4) + " Hz (" +
+                     num(ratio, 4) + " x the " + num(e.found_hz.front(), 4) + " Hz of mode 1), above the band's top " +
+                     num(e.band_max_hz, 4) + " Hz";
+  if (predicted < e.nyquist_hz)
+    hint += ": raise --max-frequency above " + num(predicted, 4) + " Hz (fs/2 = " + num(e.nyquist_hz, 4) + " Hz)";
+  else
+    hint += ", above fs/2 = " + num(e.nyquist_hz, 4) + " Hz: the mode is aliased; sample at >= " +
+            num(2.5 * predicted, 3) + " Hz (with an anti-aliasing filter), or ask fewer --modes";
+  return hint;
+}
+
 void run_identify(const IdentifyOptions& o) {
   if (!o.make_example.empty()) {
     make_example(o.make_example);
@@ -235,6 +276,7 @@ void run_identify(const IdentifyOptions& o) {
 
   SpectrumOptions sopt;
   sopt.modes = o.modes;
+  sopt.bootstrap_replicas = o.bootstrap;
   sopt.min_frequency = o.min_frequency;
   sopt.max_frequency = o.max_frequency;
   try {
@@ -254,16 +296,12 @@ void run_identify(const IdentifyOptions& o) {
       if (count > 1 || o.data.size() > 1)
         progress("identify", "[" + std::to_string(i + 1) + "/" + std::to_string(o.data.size()) + "] spectrum of " + c.source);
       c.record = read_vibration_csv(c.source);
-      analyse_spectrum(c.record, sopt, workspace, c.spectrum);
-      const int k = static_cast<int>(c.spectrum.peaks.size());
-      c.fit.frequencies_hz.resize(k);
-      c.fit.sigma_hz.resize(k);
-      for (int m = 0; m < k; ++m) {
-        const auto& p = c.spectrum.peaks[static_cast<std::size_t>(m)];
-        c.fit.frequencies_hz[m] = p.frequency_hz;
-        // A noiseless record gives a vanishing local-fit residual: keep the weights finite.
-        c.fit.sigma_hz[m] = std::max(p.frequency_sigma_hz, 1e-7 * p.frequency_hz);
+      try {
+        analyse_spectrum(c.record, sopt, workspace, c.spectrum);
+      } catch (const FewerModesError& e) {
+        throw InputError(std::string(e.what()) + aliasing_hint(e, o, c.fit.masses));
       }
+      set_record_frequencies(c);
     } else {
       const std::string flag = "--frequencies #" + std::to_string(i - o.data.size() + 1);
       c.source = o.frequencies[i - o.data.size()];
@@ -296,7 +334,38 @@ void run_identify(const IdentifyOptions& o) {
   } catch (const InputError& e) {
     throw InputError(std::string("--static-load/--static-deflection/--static-sigma, --beam-mass: ") + e.what());
   }
-  const BeamFitResult r = fit_beam(prob);
+  BeamFitResult r = fit_beam(prob);
+  // A peak discarded as a harmonic of a lower mode (spectrum.hpp, step 8) where the
+  // fitted model predicts a mode is that mode after all: re-analyse such records with
+  // the model's frequencies as predictions, and fit again (once).
+  bool reanalysed = false;
+  for (auto& c : configs) {
+    if (!c.is_record || c.spectrum.harmonics_hz.empty() || !r.converged) continue;
+    if (!r.identifiable && !c.fit.masses.empty()) continue;  // the ratio alone does not give this model
+    Eigen::VectorXd f;
+    try {
+      const BeamProperties b = r.identifiable ? BeamProperties{o.length, *r.EI, *r.rhoA}
+                                              : BeamProperties{o.length, r.ratio_EI_over_rhoA, 1.0};
+      f = model_frequencies_hz(b, c.fit.masses, std::min(30, o.modes + 4));
+    } catch (const std::exception&) {
+      continue;
+    }
+    bool predicted = false;
+    for (double h : c.spectrum.harmonics_hz)
+      for (Eigen::Index i = 0; i < f.size(); ++i)
+        predicted = predicted || std::abs(h - f[i]) <= std::max(2.0 * c.spectrum.bin_width_hz, 5e-3 * f[i]);
+    if (!predicted) continue;
+    SpectrumOptions again = sopt;
+    again.predicted_modes_hz.assign(f.data(), f.data() + f.size());
+    analyse_spectrum(c.record, again, workspace, c.spectrum);
+    set_record_frequencies(c);
+    reanalysed = true;
+  }
+  if (reanalysed) {
+    prob.configurations.clear();
+    for (const auto& c : configs) prob.configurations.push_back(c.fit);
+    r = fit_beam(prob);
+  }
 
   // 3. Report.
   json j;
@@ -322,13 +391,26 @@ void run_identify(const IdentifyOptions& o) {
   // stated sigmas are too small or the model is wrong (a wrong tip mass, a peak that is
   // not mode i): the covariance is then rescaled only when dof > 0, so say so.
   const int residual_count = r.dof + 2;
-  std::string warning;
+  std::vector<std::string> warnings;
+  for (const auto& c : configs)
+    if (c.is_record) warnings.insert(warnings.end(), c.spectrum.warnings.begin(), c.spectrum.warnings.end());
   if (r.converged && r.chi2 > 25.0 * residual_count)
-    warning = "the model does not fit the measured frequencies (chi^2 = " + num(r.chi2, 3) + " for " +
-              std::to_string(residual_count) + " residuals, expected about " + std::to_string(residual_count) +
-              "): check --tip-mass, --tip-position and --length, and that the frequencies are those of modes 1, 2, ... "
-              "of the beam";
+    warnings.push_back("the model does not fit the measured frequencies (chi^2 = " + num(r.chi2, 3) + " for " +
+                       std::to_string(residual_count) + " residuals, expected about " + std::to_string(residual_count) +
+                       "): check --tip-mass, --tip-position and --length, and that the frequencies are those of modes "
+                       "1, 2, ... of the beam");
+  std::string warning;
+  for (const auto& w : warnings) warning += (warning.empty() ? "" : "; ") + w;
+  // status: "failed" (no estimate: exit 1), "not_identifiable" (the ratio only),
+  // "warning" (an estimate, but a check found something: read `warnings`), "ok".
+  const std::string status = !r.converged        ? "failed"
+                             : !r.identifiable   ? "not_identifiable"
+                             : !warnings.empty() ? "warning"
+                                                 : "ok";
+  j["status"] = status;
+  j["message"] = r.converged ? json(nullptr) : json("the fit failed: " + r.explanation);
   j["warning"] = warning.empty() ? json(nullptr) : json(warning);
+  j["warnings"] = warnings;
   j["records"] = json::array();
   for (std::size_t i = 0; i < configs.size(); ++i) {
     const auto& c = configs[i];
@@ -344,6 +426,14 @@ void run_identify(const IdentifyOptions& o) {
       jc["residuals_hz"] = to_json(r.residuals_hz[i]);
     }
     if (c.is_record) {
+      jc["analysed_from_s"] = c.spectrum.analysed_from_s;
+      jc["analysed_samples"] = c.spectrum.analysed_samples;
+      jc["excitation_times_s"] = c.spectrum.excitation_times_s;
+      jc["clipped_channels"] = c.spectrum.clipped_channels;
+      jc["lines_hz"] = c.spectrum.lines_hz;
+      jc["harmonics_hz"] = c.spectrum.harmonics_hz;
+      jc["bootstrap_replicas"] = c.spectrum.bootstrap_replicas;
+      jc["warnings"] = c.spectrum.warnings;
       jc["samples"] = c.record.samples();
       jc["sample_rate_hz"] = 1.0 / c.record.sample_interval;
       jc["channels"] = c.record.channel_names;
@@ -375,8 +465,13 @@ void run_identify(const IdentifyOptions& o) {
     write_file_atomic(o.out + "/identify.json", j.dump(2) + "\n");
   }
 
+  // A failed fit has no estimate: exit 1 (main's std::exception path) after the report.
+  const auto fail_if_failed = [&r]() {
+    if (!r.converged) throw NumericalError("identify: the fit failed: " + r.explanation);
+  };
   if (o.json) {
     print_json(j);
+    fail_if_failed();
     return;
   }
   std::printf("Identification of the load (L = %s m) from %zu configuration(s)\n", num(o.length).c_str(), configs.size());
@@ -426,14 +521,16 @@ void run_identify(const IdentifyOptions& o) {
       std::printf("\n");
     }
     std::printf("chi^2 = %s with %d degree(s) of freedom\n", num(r.chi2, 4).c_str(), r.dof);
-    if (!warning.empty()) std::printf("WARNING: %s\n", warning.c_str());
   }
+  for (const auto& w : warnings) std::printf("WARNING: %s\n", w.c_str());
   if (!files.empty()) {
     std::printf("\nwrote:");
     for (const auto& f : files) std::printf(" %s", f.c_str());
     std::printf("\n");
   }
   if (!o.out.empty() && !r.identifiable) std::printf("(load.yaml not written: EI and rhoA are not identified)\n");
+  std::fflush(stdout);
+  fail_if_failed();
 }
 
 }  // namespace
@@ -460,6 +557,9 @@ void add_identify_verb(CLI::App& app) {
   cmd->add_option("--static-sigma", o->static_sigma, "1-sigma of --static-deflection, m (default 1 %)");
   cmd->add_option("--frequency-sigma", o->frequency_sigma, "1-sigma of --frequencies values, Hz (default 0.01)");
   cmd->add_option("--modes", o->modes, "Modes to find in each record (default 2)")->check(CLI::Range(1, 30));
+  cmd->add_option("--bootstrap", o->bootstrap,
+                  "Bootstrap replicas behind each record's frequency sigmas (default 30; 0: the local fit's, too small)")
+      ->check(CLI::Range(0, 1000));
   cmd->add_option("--min-frequency", o->min_frequency, "Lowest frequency searched in records, Hz (default: 3 bins)");
   cmd->add_option("--max-frequency", o->max_frequency, "Highest frequency searched, Hz (default: 0.8 Nyquist)");
   cmd->add_option("--out", o->out, "Write DIR/identify.json, DIR/load.yaml and DIR/spectrum.png");

@@ -236,7 +236,18 @@ BeamFitResult fit_beam(const BeamFitProblem& problem) {
   res.solver_report = summary.BriefReport();
   res.chi2 = 2.0 * summary.final_cost;
   res.dof = residual_count - 2;
-  res.covariance_scale = res.dof > 0 ? std::max(1.0, res.chi2 / res.dof) : 1.0;
+  // The stated sigmas are taken at their word unless the scatter contradicts them:
+  // chi^2 above its 99 % quantile for dof degrees of freedom (exact for dof <= 10,
+  // Wilson-Hilferty beyond) scales the covariance by chi^2 / dof (the measured scatter
+  // wins). Scaling by max(1, chi^2 / dof) always would inflate calibrated sigmas: with
+  // few residuals chi^2 / dof scatters widely about 1.
+  if (res.dof > 0) {
+    static constexpr double kChi2Quantile99[] = {6.635, 9.210, 11.345, 13.277, 15.086, 16.812, 18.475, 20.090, 21.666, 23.209};
+    const double d = res.dof;
+    const double q = res.dof <= 10 ? kChi2Quantile99[res.dof - 1]
+                                   : d * std::pow(1.0 - 2.0 / (9.0 * d) + 2.3263 * std::sqrt(2.0 / (9.0 * d)), 3);
+    res.covariance_scale = res.chi2 > q ? res.chi2 / res.dof : 1.0;
+  }
   const double ei = std::exp(p[0]), rhoa = std::exp(p[1]);
   res.ratio_EI_over_rhoA = ei / rhoa;
   try {
@@ -322,6 +333,22 @@ BeamFitResult fit_beam(const BeamFitProblem& problem) {
                     std::string((problem.beam_mass || problem.static_tip) && m_ref > 0.0 ? " and " : "") +
                     std::string(m_ref > 0.0 ? "the known point masses" : "");
   return res;
+}
+
+FitConfiguration configuration_from_spectrum(const SpectrumResult& spectrum, const std::vector<PointMass>& masses,
+                                             const std::string& label) {
+  FitConfiguration c;
+  c.label = label;
+  c.masses = masses;
+  const auto k = static_cast<Eigen::Index>(spectrum.peaks.size());
+  c.frequencies_hz.resize(k);
+  c.sigma_hz.resize(k);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const ModalPeak& p = spectrum.peaks[static_cast<std::size_t>(i)];
+    c.frequencies_hz[i] = p.frequency_hz;
+    c.sigma_hz[i] = std::max(p.frequency_sigma_hz, 1e-7 * p.frequency_hz);
+  }
+  return c;
 }
 
 }  // namespace magmas::identification

@@ -29,17 +29,7 @@ VibrationRecord make_record(double tip_mass, std::uint64_t seed) {
   return simulate_tap_test(spec, "bench");
 }
 
-FitConfiguration to_config(const SpectrumResult& s, double tip_mass) {
-  FitConfiguration c;
-  c.masses = {{2.5, tip_mass}};
-  c.frequencies_hz.resize(static_cast<Eigen::Index>(s.peaks.size()));
-  c.sigma_hz.resizeLike(c.frequencies_hz);
-  for (std::size_t i = 0; i < s.peaks.size(); ++i) {
-    c.frequencies_hz[static_cast<Eigen::Index>(i)] = s.peaks[i].frequency_hz;
-    c.sigma_hz[static_cast<Eigen::Index>(i)] = s.peaks[i].frequency_sigma_hz;
-  }
-  return c;
-}
+FitConfiguration to_config(const SpectrumResult& s, double tip_mass) { return configuration_from_spectrum(s, {{2.5, tip_mass}}); }
 
 }  // namespace
 

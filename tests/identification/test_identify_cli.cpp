@@ -3,11 +3,14 @@
 // rhoA, the ratio), the paper's case with rhoA known, the files of --out, bad input.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "magmas/identification/free_decay.hpp"
+#include "magmas/identification/vibration_record.hpp"
 #include "support/cli_run.hpp"
 
 using magmas::test::run_cli;
@@ -87,4 +90,90 @@ TEST(IdentifyCli, BadInputNamesTheFlagOrFile) {
   r = run_cli("identify --length 2.5 --frequencies 1.44,x");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("--frequencies #1: item 2 is 'x'"), std::string::npos) << r.out;
+}
+
+namespace {
+
+/// A simulated tap test of the paper's load (1 kg at the tip) written as CSV.
+std::string write_record(const std::string& name, int modes, double duration, double rate, double second_tap_at = 0.0) {
+  using namespace magmas::identification;
+  FreeDecaySpec s;
+  s.beam = {2.5, 51.3, 0.205};
+  s.masses = {{2.5, 1.0}};
+  s.modes = modes;
+  s.damping_ratio = {0.01};
+  s.tap_position = 1.75;
+  s.sensors = {{2.5, SensorKind::kDeflection}, {0.25, SensorKind::kCurvature}};
+  s.duration = duration;
+  s.sample_rate = rate;
+  s.noise_relative = 0.02;
+  VibrationRecord rec = simulate_free_decay(s, name);
+  if (second_tap_at > 0.0) {
+    s.duration = duration - second_tap_at;
+    s.noise_relative = 0.0;
+    const VibrationRecord late = simulate_free_decay(s);
+    rec.signals.bottomRows(late.samples()) += late.signals.topRows(late.samples());
+  }
+  const auto path = (std::filesystem::temp_directory_path() / name).string();
+  write_vibration_csv(rec, path, 8);
+  return path;
+}
+
+}  // namespace
+
+TEST(IdentifyCli, StatusOkOnTheShippedRecords) {
+  const auto r = run_cli("identify --length 2.5 --data " + data("tap_tip0.5kg.csv") + " --tip-mass 0.5 --data " +
+                             data("tap_tip1kg.csv") + " --tip-mass 1 --json",
+                         false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "ok") << j["warning"];
+  EXPECT_TRUE(j["warnings"].empty());
+  EXPECT_EQ(j["records"][0]["bootstrap_replicas"].get<int>(), 30);
+}
+
+TEST(IdentifyCli, FailedFitExitsOneAndSaysWhy) {
+  // Frequencies no beam with this tip mass can have: the fit runs into the model's
+  // limits and does not converge.
+  const auto r = run_cli("identify --length 2.5 --frequencies 1e-9,1e9 --tip-mass 1 --json", false);
+  EXPECT_EQ(r.code, 1) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "failed");
+  EXPECT_NE(j["message"].get<std::string>().find("the fit failed"), std::string::npos) << j["message"];
+  EXPECT_TRUE(j["EI"].is_null());
+  const auto human = run_cli("identify --length 2.5 --frequencies 1e-9,1e9 --tip-mass 1");
+  EXPECT_EQ(human.code, 1);
+  EXPECT_NE(human.out.find("The fit FAILED"), std::string::npos) << human.out;
+}
+
+TEST(IdentifyCli, SecondTapIsNamedInTheWarnings) {
+  const auto path = write_record("magmas_identify_two_taps.csv", 4, 25.0, 200.0, 9.0);
+  const auto r = run_cli("identify --length 2.5 --data " + path + " --tip-mass 1 --rhoA 0.205 --json", false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "warning");
+  EXPECT_NE(j["warning"].get<std::string>().find("later excitation at t = "), std::string::npos) << j["warning"];
+  ASSERT_EQ(j["records"][0]["excitation_times_s"].size(), 1u);
+  EXPECT_NEAR(j["records"][0]["excitation_times_s"][0].get<double>(), 9.0, 1.5);
+  EXPECT_GE(j["records"][0]["analysed_from_s"].get<double>(), 9.0);
+  // EI within 3 sigma of the simulated 51.3 (rhoA known).
+  EXPECT_LT(std::abs(j["EI"].get<double>() - 51.3), 3 * j["EI_sigma"].get<double>()) << j["EI"] << " " << j["EI_sigma"];
+  std::filesystem::remove(path);
+}
+
+TEST(IdentifyCli, ModeAboveNyquistIsCalledAliasing) {
+  // 5 Hz sampling (an anti-aliased record: the modes above fs/2 are filtered out, so
+  // only mode 1 is in it): mode 2 of the beam (>= 6.27 x f1 = 2.96 Hz) is above fs/2.
+  const auto path = write_record("magmas_identify_alias.csv", 1, 60.0, 5.0);
+  auto r = run_cli("identify --length 2.5 --data " + path + " --tip-mass 1 --modes 2");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("found 1 peak(s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("above fs/2 = 2.5 Hz: the mode is aliased; sample at >= "), std::string::npos) << r.out;
+  std::filesystem::remove(path);
+  // A band cut by --max-frequency: say which value reaches the mode.
+  const auto path2 = write_record("magmas_identify_band.csv", 1, 60.0, 50.0);
+  r = run_cli("identify --length 2.5 --data " + path2 + " --tip-mass 1 --modes 2 --max-frequency 2.5");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("raise --max-frequency above 2.9"), std::string::npos) << r.out;
+  std::filesystem::remove(path2);
 }

@@ -137,6 +137,7 @@ TEST(Spectrum, RectangularWindowRipplesAreNotModes) {
   SpectrumOptions opt;
   opt.modes = 1;
   opt.window_end = 1.0;  // rectangular
+  opt.min_decay = 0.0;   // the undamped sinusoid stands for a mode here, not for a line
   const auto s = analyse_spectrum(rec, opt);
   EXPECT_GT(s.rejected_hz.size(), 4u);
   EXPECT_NEAR(s.peaks.at(0).frequency_hz, m.fn, 1e-4);

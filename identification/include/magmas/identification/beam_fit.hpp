@@ -24,8 +24,10 @@
 /// bare-beam case (the two Jacobian columns are then exactly opposite) that a
 /// numeric differentiation of both parameters would blur into a spurious split.
 ///
-/// Covariance: ceres::Covariance (DENSE_SVD) of p, multiplied by max(1, chi^2/dof)
-/// when dof > 0 (the measured scatter, if larger than the stated sigmas, wins);
+/// Covariance: ceres::Covariance (DENSE_SVD) of p, multiplied by chi^2/dof when
+/// dof > 0 and chi^2 exceeds its 99 % quantile (the measured scatter, if significantly
+/// larger than the stated sigmas, wins; a calibrated sigma is not inflated by the
+/// wide scatter of chi^2/dof about 1 with few residuals);
 /// sigma_EI = EI sigma_lnEI (first order), correlation of (ln EI, ln rhoA).
 ///
 /// Identifiability (ERRATA 10): frequencies of bare-beam configurations fix only
@@ -41,6 +43,7 @@
 #include <vector>
 
 #include "magmas/beam/modal_beam.hpp"
+#include "magmas/identification/spectrum.hpp"
 
 namespace magmas::identification {
 
@@ -85,12 +88,18 @@ struct BeamFitResult {
   std::optional<double> static_tip_residual;            ///< m
   double chi2 = 0.0;               ///< sum of squared normalised residuals
   int dof = 0;                     ///< residuals - 2
-  double covariance_scale = 1.0;   ///< max(1, chi2 / dof) applied to the covariance
+  double covariance_scale = 1.0;   ///< chi2 / dof if chi2 > its 99 % quantile, else 1: applied to the covariance
 };
 
 /// Fits EI and rhoA. Misuse throws InputError; a failed solve or covariance is reported
 /// in the result (converged / identifiable / explanation).
 BeamFitResult fit_beam(const BeamFitProblem& problem);
+
+/// The configuration of a record's spectrum: its modes' frequencies, their 1-sigma
+/// (floored at 1e-7 of the frequency: a noiseless record's scatter vanishes, and the
+/// fit's weights must stay finite) and the known point masses.
+FitConfiguration configuration_from_spectrum(const SpectrumResult& spectrum, const std::vector<PointMass>& masses,
+                                             const std::string& label = "");
 
 /// The measured natural frequencies of the modal model of `beam` with `masses`
 /// (modes 1..K), Hz: the forward model of the fit, exposed for tests and tools.

@@ -43,17 +43,49 @@
 ///     half-power bandwidth (damping), with one padded bin as frequency uncertainty;
 ///  7. per peak: natural frequency f_n = |s| / (2 pi) (the undamped frequency of the
 ///     modal model, not the damped f_d = Im s / (2 pi)), damping ratio zeta = -Re s / |s|
-///     (the window's 1/tau removed), and 1-sigma uncertainties from the residual of the
-///     local fit: cov(a1, a2) = s^2 (A^T A)^{-1} inflated by sqrt(pad factor) because
-///     zero-padded bins are correlated, propagated through the root map by differences.
+///     (the window's 1/tau removed);
+///  8. which peaks are modes: of the refined peaks (the first modes + kExtraPeaks
+///     accepted ones, kExtraPeaks = 10), a peak is NOT a mode if
+///       - it does not decay (a mains line, a rotating machine): zeta omega_n T <
+///         min_decay (its amplitude falls by less than that fraction over the record) or
+///         zeta < 2 sigma_zeta (no significant decay);
+///       - it sits at an integer multiple k = 2..20 of a lower peak's damped frequency
+///         within 3 combined sigma (a harmonic of a clipped or otherwise nonlinear
+///         sensor), unless a frequency of `predicted_modes_hz` lies there;
+///     the first `modes` remaining peaks are modes 1..K;
+///  9. 1-sigma uncertainties of f_n and zeta by a parametric bootstrap. Why not the
+///     local fit's residual: the rational fit's unknowns multiply the noisy spectrum
+///     (errors in the variables), neighbouring bins of the zero-padded, windowed
+///     spectrum are correlated, and the fit sees only the bins of its band, so the
+///     classical s^2 (A^T A)^{-1} is 10-35x too small. The bootstrap measures the
+///     estimator itself: the record is modelled in the time domain as a line plus every
+///     refined peak's damped sinusoid (poles from step 6, amplitudes and phases per
+///     channel by linear least squares), the residual RMS per channel is taken as white
+///     noise, and `bootstrap_replicas` records model + noise (fixed seed
+///     `bootstrap_seed`) go through steps 1-4 and 6 with the same peak bands;
+///     sigma^2 = variance of the replicas' estimates + (their mean - the estimate)^2
+///     (the estimator's bias on this record). It holds for short, strongly damped or
+///     multi-channel records alike, since it re-runs exactly what the record went
+///     through; its own relative error is about 1 / sqrt(2 R) (13 % at R = 30).
+///     bootstrap_replicas = 0 keeps the local fit's sigma (cheap, too small).
+///
+/// Record checks (warnings in SpectrumResult::warnings; see also find_excitations):
+///   - clipping: a channel with >= 4 samples at its maximum or at its minimum (within
+///     1e-6 of its range) has flat tops (a saturated sensor or amplifier);
+///   - a second excitation (a double hammer tap): find_excitations() on the record,
+///     with the lowest peak found; if one is found, the last free decay (from just
+///     after the last excitation) is analysed instead, or, if it is too short, an
+///     InputError names the times.
 ///
 /// Units: SI (s, Hz). The record is assumed to start at or after the excitation (a
-/// pre-trigger segment should be cut off: it is not a free decay).
+/// pre-trigger segment is detected as an excitation and cut off).
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "magmas/core/error.hpp"
 #include "magmas/identification/vibration_record.hpp"
 
 namespace magmas::identification {
@@ -68,6 +100,15 @@ struct SpectrumOptions {
   double prominence_factor = 4.0;   ///< a peak must exceed this x its higher valley (> 1)
   int fit_half_width = 4;           ///< minimum half width of the local fit, in padded bins (>= 2)
   double min_cycles = 5.0;          ///< a mode needs this many periods in the record (> 0)
+  /// A mode's amplitude must fall by this fraction over the record, in [0, 1) (0: no
+  /// line test, every peak may be a mode).
+  double min_decay = 0.05;
+  int bootstrap_replicas = 30;      ///< replicas of the bootstrap of step 9 (0: local-fit sigma), 0..1000
+  std::uint64_t bootstrap_seed = 1; ///< seed of the bootstrap's noise (std::mt19937_64)
+  bool detect_excitations = true;   ///< look for a second excitation and analyse the last free decay
+  /// Frequencies (Hz) where the model predicts modes: a peak near one of them (3 sigma,
+  /// or 2 record bins) is not discarded as a harmonic of a lower mode.
+  std::vector<double> predicted_modes_hz;
   /// Throws InputError naming the option if an option is out of its range.
   void validate() const;
 };
@@ -93,6 +134,46 @@ struct SpectrumResult {
   double window_decay_rate = 0.0;   ///< 1/tau, 1/s (added to every mode's decay by the window)
   std::vector<ModalPeak> peaks;     ///< the first K modes, increasing frequency
   std::vector<double> rejected_hz;  ///< local maxima rejected as ripples/noise (for figures)
+  std::vector<double> lines_hz;     ///< peaks that do not decay (not modes), Hz
+  std::vector<double> harmonics_hz; ///< peaks at an integer multiple of a lower peak (not modes), Hz
+  std::vector<std::string> clipped_channels;  ///< channels with flat tops
+  std::vector<double> excitation_times_s;     ///< later excitations found (record time, s)
+  double analysed_from_s = 0.0;     ///< record time of the first analysed sample, s
+  int analysed_samples = 0;         ///< samples analysed (the whole record, or its last free decay)
+  int bootstrap_replicas = 0;       ///< replicas behind the sigmas (0: local-fit sigma)
+  std::vector<std::string> warnings;  ///< what the checks found, in words (empty: nothing)
+};
+
+/// A later excitation of a free-decay record (see find_excitations).
+struct Excitation {
+  double time_s = 0.0;        ///< estimated time of the excitation (record time), s
+  double decay_from_s = 0.0;  ///< the record is a free decay again from this time, s
+  int decay_from_index = 0;   ///< the sample at decay_from_s
+  std::string channel;        ///< the channel (or "<name> (first difference)") whose energy jumped most
+  double energy_ratio = 0.0;  ///< its window energy / the lowest earlier window energy
+};
+
+/// Excitations after the record's start. A free decay's short-time energy never
+/// rises; a tap makes it jump. Per channel (mean removed) and per first difference of
+/// a channel (where the higher modes, re-excited by a tap long after they decayed,
+/// weigh (2 sin(pi f dt))^2 more than mode 1), the mean square over windows
+/// of W = max(64 samples, 2 / lowest_frequency_hz) (two periods of the lowest mode, so
+/// that a mode's own oscillation averages out) with hop W/4 is compared with the
+/// lowest earlier window since the last excitation: a ratio above `jump_factor`
+/// (power; 4 = twice the amplitude) is an excitation within that window's last hop.
+/// Empty if the record is shorter than 4 windows. Precondition: lowest_frequency_hz > 0.
+std::vector<Excitation> find_excitations(const VibrationRecord& record, double lowest_frequency_hz,
+                                         double jump_factor = 4.0);
+
+/// Fewer modes than asked were found (analyse_spectrum): the InputError carries what
+/// was found, so that a caller can tell why (aliasing, a band too narrow).
+class FewerModesError : public InputError {
+ public:
+  FewerModesError(const std::string& message, std::vector<double> found, double band_max, double nyquist)
+      : InputError(message), found_hz(std::move(found)), band_max_hz(band_max), nyquist_hz(nyquist) {}
+  std::vector<double> found_hz;  ///< the modes found, Hz (increasing)
+  double band_max_hz = 0.0;      ///< top of the band searched, Hz
+  double nyquist_hz = 0.0;       ///< fs / 2, Hz
 };
 
 /// The large buffers of analyse_spectrum (FFTW plan and arrays, the channels' complex
@@ -119,7 +200,9 @@ class SpectrumWorkspace {
 /// Finds the first `options.modes` modes of a free-decay record (all channels used).
 /// Throws InputError naming record.source for: invalid options, a record too short to
 /// resolve the modes (fewer than min_cycles periods, or a peak within 3 bins of DC), no
-/// peak above the noise floor, fewer peaks than asked (listing those found).
+/// peak above the noise floor, fewer modes than asked (FewerModesError, listing those
+/// found and the lines and harmonics discarded), a second excitation leaving too short a
+/// free decay (naming the times).
 SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& options);
 
 /// The same into `result` (its vectors' storage reused), with `workspace`'s buffers.

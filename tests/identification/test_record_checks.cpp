@@ -1,0 +1,192 @@
+// Records that are not one clean free decay (spectrum.hpp, steps 8 and the record
+// checks): two hammer taps, a clipped sensor, a mains line, and what is not a mode.
+// Truth: the modal model (model_frequencies_hz) of the simulated load; records by modal
+// superposition (free_decay.hpp), noise as a fraction of each channel's RMS.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "magmas/core/error.hpp"
+#include "magmas/identification/beam_fit.hpp"
+#include "magmas/identification/free_decay.hpp"
+#include "magmas/identification/spectrum.hpp"
+
+using magmas::BeamProperties;
+using magmas::InputError;
+using magmas::PointMass;
+using namespace magmas::identification;
+using ::testing::HasSubstr;
+
+namespace {
+
+const BeamProperties kPaper{2.5, 51.3, 0.205};  // the paper's load (Sec. V)
+
+FreeDecaySpec tap(double tip_mass, int modes, double duration, double rate, double noise, std::uint64_t seed) {
+  FreeDecaySpec s;
+  s.beam = kPaper;
+  s.masses = {{kPaper.length, tip_mass}};
+  s.modes = modes;
+  s.damping_ratio = {0.01};
+  s.tap_position = 0.7 * kPaper.length;
+  s.sensors = {{kPaper.length, SensorKind::kDeflection}, {0.25, SensorKind::kCurvature}};
+  s.duration = duration;
+  s.sample_rate = rate;
+  s.noise_relative = noise;
+  s.seed = seed;
+  return s;
+}
+
+/// A noise-free tap at t = 0 plus a second one (impulse `second`) at t2, then `noise`
+/// times each channel's RMS of white noise.
+VibrationRecord two_taps(double tip_mass, double t2, double second, double noise, std::uint64_t seed) {
+  FreeDecaySpec a = tap(tip_mass, 4, 25.0, 200.0, 0.0, seed);
+  VibrationRecord rec = simulate_free_decay(a, "two_taps.csv");
+  FreeDecaySpec b = a;
+  b.tap_impulse = second * a.tap_impulse;
+  b.tap_position = 0.5 * kPaper.length;
+  b.duration = 25.0 - t2;
+  const VibrationRecord late = simulate_free_decay(b);
+  const int shift = static_cast<int>(std::lround(t2 * 200.0));
+  rec.signals.bottomRows(late.samples()) += late.signals.topRows(rec.samples() - shift);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  for (int c = 0; c < rec.channels(); ++c) {
+    const double rms = std::sqrt(rec.signals.col(c).squaredNorm() / rec.samples());
+    for (int k = 0; k < rec.samples(); ++k) rec.signals(k, c) += noise * rms * normal(rng);
+  }
+  return rec;
+}
+
+SpectrumResult spectrum(const VibrationRecord& rec, int modes) {
+  SpectrumOptions opt;
+  opt.modes = modes;
+  return analyse_spectrum(rec, opt);
+}
+
+std::string error_of(const VibrationRecord& rec, int modes) {
+  try {
+    spectrum(rec, modes);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+
+}  // namespace
+
+TEST(RecordChecks, SecondTapIsFoundAndTheLastFreeDecayAnalysed) {
+  // Two taps of the same strength, the second at 9 s, 2 % noise: the energy of the
+  // curvature channel (modes 2-4, long decayed) jumps; the analysis then runs on the
+  // free decay after it, and the two-record fit recovers the beam within 3 sigma.
+  BeamFitProblem prob;
+  prob.length = kPaper.length;
+  for (double tip : {0.5, 1.0}) {
+    const VibrationRecord rec = two_taps(tip, 9.0, 1.0, 0.02, tip < 0.75 ? 3 : 4);
+    const std::vector<Excitation> ex = find_excitations(rec, 0.4);
+    ASSERT_EQ(ex.size(), 1u) << "tip " << tip;
+    EXPECT_NEAR(ex[0].time_s, 9.0, 2.0 / 0.4 / 4 + 0.05);  // within one hop of the window
+    EXPECT_GE(ex[0].decay_from_s, 9.0);
+    const SpectrumResult s = spectrum(rec, 2);
+    ASSERT_EQ(s.excitation_times_s.size(), 1u);
+    EXPECT_GE(s.analysed_from_s, 9.0);
+    EXPECT_LT(s.analysed_from_s, 9.0 + 2.0 / 0.4 + 0.05);
+    ASSERT_FALSE(s.warnings.empty());
+    EXPECT_THAT(s.warnings[0], HasSubstr("two_taps.csv: the record holds a later excitation at t = "));
+    EXPECT_THAT(s.warnings[0], HasSubstr("analysed the last free decay, from"));
+    const Eigen::VectorXd truth = model_frequencies_hz(kPaper, {{kPaper.length, tip}}, 2);
+    for (int i = 0; i < 2; ++i)
+      EXPECT_LT(std::abs(s.peaks[i].frequency_hz - truth[i]), 3 * s.peaks[i].frequency_sigma_hz) << "tip " << tip << " mode " << i;
+    prob.configurations.push_back(configuration_from_spectrum(s, {{kPaper.length, tip}}));
+  }
+  const BeamFitResult r = fit_beam(prob);
+  ASSERT_TRUE(r.identifiable) << r.explanation;
+  EXPECT_LT(std::abs(*r.EI - kPaper.EI), 3 * *r.EI_sigma) << *r.EI << " +- " << *r.EI_sigma;
+  EXPECT_LT(std::abs(*r.rhoA - kPaper.rhoA), 3 * *r.rhoA_sigma) << *r.rhoA << " +- " << *r.rhoA_sigma;
+}
+
+TEST(RecordChecks, SecondTapTooLateIsRefusedNamingTheTimes) {
+  // The second tap at 23 s of 25: 2 s of free decay after it hold under 1 period of
+  // f1 = 0.47 Hz: refuse, naming the time.
+  const VibrationRecord rec = two_taps(1.0, 23.0, 1.0, 0.02, 5);
+  const std::string msg = error_of(rec, 2);
+  EXPECT_THAT(msg, HasSubstr("two_taps.csv: a later excitation at t = 2"));
+  EXPECT_THAT(msg, HasSubstr("cut the record to one free decay or tap once"));
+}
+
+TEST(RecordChecks, OneCleanTapHasNoExcitationAndNoWarning) {
+  // Invariant: a free decay's short-time energy never jumps (both tip masses, 5 % noise).
+  for (double tip : {0.5, 1.0}) {
+    const VibrationRecord rec = simulate_free_decay(tap(tip, 4, 25.0, 200.0, 0.05, 7), "clean.csv");
+    EXPECT_TRUE(find_excitations(rec, 0.4).empty()) << "tip " << tip;
+    const SpectrumResult s = spectrum(rec, 2);
+    EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+    EXPECT_NEAR(s.analysed_from_s, 0.0, 1e-12);
+    EXPECT_TRUE(s.clipped_channels.empty());
+  }
+}
+
+TEST(RecordChecks, ClippedSensorWarnsAndItsHarmonicsAreNotModes) {
+  // The tip deflection saturates at 40 % of its peak: flat tops, and odd harmonics of
+  // mode 1 (3 x 0.472 = 1.42 Hz, 5x, ...) below mode 2 (6.39 Hz).
+  VibrationRecord rec = simulate_free_decay(tap(1.0, 4, 25.0, 200.0, 0.02, 11), "clipped.csv");
+  const double limit = 0.4 * rec.signals.col(0).cwiseAbs().maxCoeff();
+  rec.signals.col(0) = rec.signals.col(0).cwiseMax(-limit).cwiseMin(limit);
+  const SpectrumResult s = spectrum(rec, 2);
+  ASSERT_EQ(s.clipped_channels.size(), 1u);
+  EXPECT_EQ(s.clipped_channels[0], "deflection_2.5m");
+  EXPECT_THAT(s.warnings.at(0), HasSubstr("clipped.csv: channel 'deflection_2.5m' looks clipped (saturated)"));
+  EXPECT_FALSE(s.harmonics_hz.empty());
+  const Eigen::VectorXd truth = model_frequencies_hz(kPaper, {{kPaper.length, 1.0}}, 2);
+  EXPECT_NEAR(s.peaks[1].frequency_hz, truth[1], 0.01 * truth[1]) << "mode 2, not a harmonic of mode 1";
+  for (double h : s.harmonics_hz) {
+    const double k = h / s.peaks[0].damped_frequency_hz;
+    EXPECT_NEAR(k, std::round(k), 0.01) << h;
+  }
+  // A mode the model predicts at such a multiple is kept.
+  SpectrumOptions opt;
+  opt.modes = 2;
+  opt.predicted_modes_hz = {s.harmonics_hz.front()};
+  EXPECT_NEAR(analyse_spectrum(rec, opt).peaks[1].frequency_hz, s.harmonics_hz.front(), 1e-9);
+}
+
+TEST(RecordChecks, MainsLineIsNotAMode) {
+  // A load with 3 modes (0.47, 6.39, 20 Hz) and a 50 Hz line of half the channel's RMS
+  // on both channels: 3 modes are the load's, a 4th is not there.
+  VibrationRecord rec = simulate_free_decay(tap(1.0, 3, 25.0, 200.0, 0.02, 13), "mains.csv");
+  for (int c = 0; c < rec.channels(); ++c) {
+    const double rms = std::sqrt(rec.signals.col(c).squaredNorm() / rec.samples());
+    for (int k = 0; k < rec.samples(); ++k)
+      rec.signals(k, c) += 0.5 * rms * std::sin(2 * std::numbers::pi * 50.0 * k / 200.0 + c);
+  }
+  const Eigen::VectorXd truth = model_frequencies_hz(kPaper, {{kPaper.length, 1.0}}, 3);
+  const SpectrumResult s = spectrum(rec, 3);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.peaks[i].frequency_hz, truth[i], 0.01 * truth[i]) << "mode " << i;
+  const std::string msg = error_of(rec, 4);
+  EXPECT_THAT(msg, HasSubstr("mains.csv: found 3 peak(s)"));
+  EXPECT_THAT(msg, HasSubstr("asked for 4 modes"));
+  EXPECT_THAT(msg, HasSubstr("50 Hz does not decay"));
+}
+
+TEST(RecordChecks, PreTriggerSegmentIsCut) {
+  // 8 s of sensor noise before the tap (longer than one detection window, 2 / f1 =
+  // 4.2 s): an excitation at 8 s, the decay analysed after it.
+  VibrationRecord rec = simulate_free_decay(tap(1.0, 4, 25.0, 200.0, 0.0, 17), "pretrigger.csv");
+  VibrationRecord padded = rec;
+  padded.signals.setZero(rec.samples() + 1600, rec.channels());
+  padded.signals.bottomRows(rec.samples()) = rec.signals;
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> normal;
+  for (int c = 0; c < padded.channels(); ++c) {
+    const double rms = std::sqrt(rec.signals.col(c).squaredNorm() / rec.samples());
+    for (int k = 0; k < padded.samples(); ++k) padded.signals(k, c) += 0.02 * rms * normal(rng);
+  }
+  const SpectrumResult s = spectrum(padded, 2);
+  ASSERT_EQ(s.excitation_times_s.size(), 1u);
+  EXPECT_NEAR(s.excitation_times_s[0], 8.0, 2.0 / 0.4 / 4 + 0.05);
+  const Eigen::VectorXd truth = model_frequencies_hz(kPaper, {{kPaper.length, 1.0}}, 2);
+  for (int i = 0; i < 2; ++i) EXPECT_LT(std::abs(s.peaks[i].frequency_hz - truth[i]), 3 * s.peaks[i].frequency_sigma_hz);
+}
