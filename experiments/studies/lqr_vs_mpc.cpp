@@ -381,12 +381,11 @@ void write_figures(const std::string& dir, const std::vector<std::string>& contr
        << "set ylabel 'thrust (N)'\n";
     for (std::size_t j = 0; j < k; ++j) {
       gp << "set title 'applied thrust of robot " << j + 1 << (bounded ? " (dashed: its bounds)" : "") << "'\n";
+      gp << plot(scenario, 3 + j);
       if (bounded)
-        gp << "set arrow 1 from graph 0, first " << lo[j] << " to graph 1, first " << lo[j]
-           << " nohead dt 2 lc rgb 'gray'\n"
-           << "set arrow 2 from graph 0, first " << hi[j] << " to graph 1, first " << hi[j]
-           << " nohead dt 2 lc rgb 'gray'\n";
-      gp << plot(scenario, 3 + j) << "\n";
+        gp << ", \\\n     " << lo[j] << " w l dt 2 lc rgb 'gray' t 'bounds', " << hi[j]
+           << " w l dt 2 lc rgb 'gray' notitle";
+      gp << "\n";
     }
     gp << "unset multiplot\n";
     const std::string png = dir + "/" + scenario + ".png";

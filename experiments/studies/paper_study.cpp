@@ -121,6 +121,47 @@ void write_fig6(const std::string& dir, const std::vector<std::vector<Trace>>& t
   files.push_back(png);
 }
 
+/// Applied thrust of every robot in scenario 2 (the pulses), one panel per robot
+/// (N), the three controllers, the robot's limits in the panel's title; data decimated to 100 Hz.
+void write_thrust_figure(const std::string& dir, const MagmasModel& model, const std::vector<Trace>& scenario2,
+                         std::vector<std::string>& files) {
+  const std::size_t k = static_cast<std::size_t>(model.k());
+  static const char* colours[] = {"#2ca02c", "#d62728", "#1f77b4"};
+  for (int c = 0; c < 3; ++c) {
+    const Trace& tr = scenario2[static_cast<std::size_t>(c)];
+    std::ostringstream os;
+    os << "# t (s)";
+    for (std::size_t j = 0; j < k; ++j) os << "  thrust" << j + 1 << " (N)";
+    os << '\n';
+    for (std::size_t i = 0; i < tr.t.size(); i += 10) {
+      os << tr.t[i];
+      for (std::size_t j = 0; j < k; ++j) os << ' ' << tr.thrust[j][i];
+      os << '\n';
+    }
+    const std::string path = dir + "/thrust_s2_" + control::short_name(kControllers[c]) + ".dat";
+    write_file_atomic(path, os.str());
+    files.push_back(path);
+  }
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1200," << 300 * k + 100 << " font 'Sans,11'\nset output '@OUT@'\n"
+     << "set multiplot layout " << k << ",1 title 'Scenario 2: applied thrust of each aerial robot'\n"
+     << "set grid\nset xlabel 't (s)'\nset ylabel 'thrust (N)'\nset key top right\n";
+  for (std::size_t j = 0; j < k; ++j) {
+    const auto& robot = model.config().aerial_robots[j];
+    gp << "set title 'robot " << j + 1 << " at " << robot.position << " m (limits [" << robot.thrust_min << ", "
+       << robot.thrust_max << "] N)'\nplot ";
+    for (int c = 0; c < 3; ++c)
+      gp << (c ? ", \\\n     " : "") << "'" << dir << "/thrust_s2_" << control::short_name(kControllers[c])
+         << ".dat' u 1:" << j + 2 << " w l lw 1.5 lc rgb '" << colours[c] << "' t '" << control::to_string(kControllers[c])
+         << "'";
+    gp << "\n";
+  }
+  gp << "unset multiplot\n";
+  const std::string png = dir + "/thrust.png";
+  render_png(png, gp.str());
+  files.push_back(png);
+}
+
 void write_fig5(const std::string& dir, const MagmasModel& model, const Trace& tr, std::vector<std::string>& files) {
   // Arm polylines and load points coloured by deflection w(x), at each snapshot.
   MagmasData<double> data(model);
@@ -218,7 +259,8 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
   for (const auto& m : r.runs) failed += m.status == "success" ? 0 : 1;
   if (failed > 0) md << "\n**" << failed_runs_warning(failed, r.runs.size()) << "**\n";
   md << "\nFigures: `fig6_tip_deflection.png` (tip deflection, both scenarios), `fig5_snapshots.png` (deformed "
-        "system along the trajectory, proposed controller, scenario 1). Logs: `scenario<S>_<controller>.csv`. "
+        "system along the trajectory, proposed controller, scenario 1), `thrust.png` (each robot's applied thrust, "
+        "scenario 2). Logs: `scenario<S>_<controller>.csv`. "
         "Numbers: `metrics.json`. Whole study: "
      << fmt(r.wall_time, 3) << " s wall time.\n";
   return md.str();
@@ -371,6 +413,7 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
       if (o.progress) o.progress("figures");
       write_fig6(o.out_dir, traces, o, result.files);
       write_fig5(o.out_dir, model, traces[0][0], result.files);
+      write_thrust_figure(o.out_dir, model, traces[1], result.files);
     }
     const std::string mj = o.out_dir + "/metrics.json", md = o.out_dir + "/summary.md";
     result.files.push_back(mj);

@@ -14,7 +14,8 @@
 ///  5. Controllers: 1) proposed (12)+(19); 2) (12)+(15); 3) PD of [18]+(15),
 ///     all with the same D_e, K_e.
 ///  6. Outputs in `out_dir`: scenario<S>_<controller>.csv (simulator logs),
-///     metrics.json, summary.md, fig6_tip_deflection.png, fig5_snapshots.png.
+///     metrics.json, summary.md, fig6_tip_deflection.png, fig5_snapshots.png,
+///     thrust.png (each robot's applied thrust in scenario 2, one panel per robot).
 ///
 /// Settling time after a pulse: with dw(t) = w_tip(t) of scenario 2 minus
 /// w_tip(t) of scenario 1 (same controller, same times), so that only the

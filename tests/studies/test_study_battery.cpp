@@ -20,6 +20,7 @@
 #include "magmas/control/magmas_controllers.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/model/dynamics.hpp"
+#include "studies/gnuplot.hpp"
 #include "studies/lqr_vs_mpc.hpp"
 #include "studies/paper_study.hpp"
 #include "support/cli_run.hpp"
@@ -246,6 +247,31 @@ TEST(PaperStudyBattery, ThreeRobotsReportEachRobotsPeakNotRobot1s) {
   const auto& m = r.get(2, magmas::control::PaperController::kProposed);
   ASSERT_EQ(m.peak_thrust.size(), 3u);
   EXPECT_GT(std::abs(m.peak_thrust[2] - m.peak_thrust[0]), 0.1);
+}
+
+TEST(PaperStudyBattery, ThrustFigureHasOnePanelPerRobot) {
+  if (!magmas::studies::gnuplot_available()) GTEST_SKIP() << "gnuplot is not installed";
+  const auto sys = battery()[2];
+  const std::string dir = temp_dir("paper_figures");
+  magmas::studies::PaperStudyOptions o;
+  o.out_dir = dir;
+  o.duration = 1.0;
+  o.pulse_times = {0.5};
+  magmas::studies::run_paper_study(sys.config, o);
+  EXPECT_TRUE(fs::exists(dir + "/thrust.png"));
+  std::ifstream gp(dir + "/thrust.png.gp");
+  const std::string script((std::istreambuf_iterator<char>(gp)), std::istreambuf_iterator<char>());
+  for (int j = 1; j <= 3; ++j) EXPECT_NE(script.find("robot " + std::to_string(j) + " at"), std::string::npos) << j;
+  EXPECT_NE(script.find("u 1:4"), std::string::npos);  // robot 3's column
+  std::ifstream dat(dir + "/thrust_s2_proposed.dat");
+  std::string header, row;
+  std::getline(dat, header);
+  std::getline(dat, row);
+  std::stringstream ss(row);
+  int columns = 0;
+  for (double v; ss >> v;) ++columns;
+  EXPECT_EQ(columns, 4);  // t and one thrust per robot
+  fs::remove_all(dir);
 }
 
 TEST(PaperStudyBattery, RunEndingBeforeSettlingAndPulsesAfterTheEnd) {
