@@ -339,8 +339,8 @@ TEST(MpcOptions, TwoInputsAgreeWithIpoptAndHoldTheRateLimitPerChannel) {
 TEST(MpcOptions, ThreeInputsWithTheSoftBoundAloneHaveOnlySoftRows) {
   // Three move channels and the soft tip bound without a rate limit (the
   // tip-bound scenario on a 3-robot load): the QP has exactly the 2N soft rows,
-  // c A^(i-1-j) B in the block of u_j of the rows of x_i, -+1 on slack i. With
-  // (N - 1) nu > 2N rate rows would not fit (they were once written anyway).
+  // c A^(i-1-j) B in the block of u_j of the rows of x_i, -+1 on slack i. Here
+  // (N - 1) nu > 2N: rate rows, if any were written, would run past the 2N rows.
   const VibrationPlant p(kDt);
   Eigen::MatrixXd B3(4, 3);
   B3.col(0) = p.B;

@@ -144,8 +144,9 @@ void expect_static_feedforward(const SystemConfig& cfg, const std::vector<double
 
 TEST(StudySettling, ARunEndingBeforeTheResponseSettlesIsNotSettled) {
   // Undamped unit response sin(2 pi t) after a pulse at 1 s; the run ends at 3 s,
-  // the next pulse (5 s) is after the end. Old definition: the window ran to
-  // 5 s, the last exceedance (~3 s) was more than a second before it: "2.0 s".
+  // the next pulse (5 s) is after the end. A window running to the next pulse
+  // would see the last exceedance (~3 s) more than a second before its end and
+  // report the 2 s left in the run as a settling time.
   std::vector<double> t, w, base;
   for (int i = 0; i < 3000; ++i) {
     t.push_back(1e-3 * i);
@@ -237,7 +238,7 @@ TEST_P(Battery, PaperPerRobotThrustMatchesTheSimulatorLog) {
 
 TEST(PaperStudyBattery, ThreeRobotsReportEachRobotsPeakNotRobot1s) {
   // Robots at 1.0, 1.8, 2.5 m: the robots carry different loads, so robot 1's
-  // peak is not the others' (the old "max thrust" showed robot 1's alone).
+  // peak is not the others': a single "max thrust" would hide them.
   const auto sys = battery()[2];
   magmas::studies::PaperStudyOptions o;
   o.out_dir = "";
@@ -368,9 +369,9 @@ TEST_P(Battery, BenchBandsContainEachRobotsOwnFeedforwardAndMetricsArePerRobot) 
 INSTANTIATE_TEST_SUITE_P(Systems, Battery, ::testing::ValuesIn(battery()), system_name);
 
 TEST(LqrVsMpcBattery, TwoRobotsHoldTheLoadUnderBindingBounds) {
-  // Robots at 1.5 and 2.5 m: robot 2's band used to be robot 1's, far below its
-  // feedforward, and the load sagged from t = 0 (RMS w(L) 705 mm on a 30 s run).
-  // Before the pulse (t < 1 s) the bounded run must track as the unbounded one does.
+  // Robots at 1.5 and 2.5 m: robot 1's band given to robot 2 would lie far below
+  // robot 2's feedforward and let the load sag from t = 0 (705 mm RMS w(L) over
+  // 30 s). Before the pulse (t < 1 s) the bounded run must track as the unbounded one does.
   const auto sys = battery()[1];
   magmas::studies::LqrVsMpcOptions o;
   o.out_dir = "";
@@ -447,7 +448,7 @@ TEST(StudyCli, ThreeRobotMpcTipBoundRunsAndReportsPerRobot) {
 
 TEST(StudyCli, PaperShortRunReportsNotSettledNotTheTimeLeft) {
   // `magmas paper --duration 10`: pulse 1 at 8 s, pulse 2 at 16 s after the end.
-  // Controller 2 (undamped) used to read "2.00 s", the time left in the run.
+  // Controller 2 (undamped) has not settled by 10 s: not the 2 s left in the run.
   const auto p = magmas::test::run_cli("paper --config " + magmas::test::paper_yaml() +
                                            " --duration 10 --no-figures --out '' --json",
                                        false);
