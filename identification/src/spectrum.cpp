@@ -340,7 +340,7 @@ void time_domain_model(const Eigen::MatrixXd& signals, double dt, const std::vec
   // Gauss-Newton: unknowns [coef(:, 0); ...; coef(:, C-1); a_1, w_1, ...], the
   // derivatives d/da_i = -t (C Re z + S Im z), d/dw_i = t (S Re z - C Im z).
   const int q = cols * channels + 2 * p;
-  constexpr int kGaussNewtonIterations = 4;
+  constexpr int kGaussNewtonIterations = 2;
   double ss = residual_ss();
   for (int iter = 0; iter < kGaussNewtonIterations && p > 0; ++iter) {
     Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(q, q);

@@ -1,7 +1,8 @@
-// Benchmark (issue target: <= 50 ms): a 60 s free-decay record at 1 kHz with two
+// Benchmark: a 60 s free-decay record at 1 kHz with two
 // channels, two tip-mass configurations, spectrum (FFTW, exponential window, 4x
 // zero padding, peak refinement) and the Ceres fit of EI and rhoA, through the one-shot
-// API and with a reused SpectrumWorkspace. Run in Release:
+// API and with a reused SpectrumWorkspace (the bootstrap of the sigmas, 30 replicas,
+// dominates). Run in Release:
 //   build/tests/identification/bench_identification --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
 
