@@ -1,8 +1,10 @@
 // `magmas paper`: the paper's simulation study (Sec. V, Fig. 5 and 6), the toolkit's main job.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
@@ -58,6 +60,12 @@ void run_paper(const PaperOptions& o) {
   }
   if (failed > 0)
     std::printf("\n%s\n", studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()).c_str());
+  // What the simulator chose for the user (RK4 substeps on a stiff load), once per distinct note.
+  std::vector<std::string> notes;
+  for (const auto& m : r.runs)
+    if (!m.simulator_note.empty() && std::find(notes.begin(), notes.end(), m.simulator_note) == notes.end())
+      notes.push_back(m.simulator_note);
+  for (const auto& note : notes) std::printf("note: %s\n", note.c_str());
   if (!o.out.empty())
     std::printf("\nWrote %zu files to %s (summary.md explains every column).\n", r.files.size(), o.out.c_str());
 }

@@ -278,6 +278,9 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   r.controller = controller;
   r.status = controller_error ? "controller error" : sim::to_string(sr.status);
   r.message = sr.message;
+  r.energy_residual = sr.energy_residual;
+  r.relative_energy_residual = sr.relative_energy_residual();
+  r.simulator_note = sr.note;
   r.rms_tip_deflection = rms(out.trace.w_tip);
   r.peak_tip_deflection = max_abs(out.trace.w_tip);
   // The simulator's statistics are empty when the controller threw before the run started.
@@ -638,6 +641,9 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
                          {"controller", m.controller},
                          {"controller_description", describe_controller(m.controller, o)},
                          {"status", m.status},
+                         {"energy_residual_j", m.energy_residual},
+                         {"relative_energy_residual", m.relative_energy_residual},
+                         {"simulator_note", m.simulator_note},
                          {"message", m.message},
                          {"rms_tip_deflection_m", m.rms_tip_deflection},
                          {"peak_tip_deflection_m", m.peak_tip_deflection},

@@ -86,6 +86,9 @@ struct LqrVsMpcOptions {
 };
 
 struct LqrVsMpcRun {
+  double energy_residual = 0.0;           ///< J, the simulator's energy-balance residual (sim/simulator.hpp)
+  double relative_energy_residual = 0.0;  ///< of the run's energy scale
+  std::string simulator_note;             ///< e.g. RK4 substepped for a stiff load; empty if none
   std::string scenario, controller, status, message;
   double rms_tip_deflection = 0.0;   ///< m
   double peak_tip_deflection = 0.0;  ///< m

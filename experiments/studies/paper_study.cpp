@@ -382,6 +382,9 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
       const sim::SimulationResult sr = simulator.run(x0, rec);
       m.status = sim::to_string(sr.status);
       m.message = sr.message;
+      m.energy_residual = sr.energy_residual;
+      m.relative_energy_residual = sr.relative_energy_residual();
+      m.simulator_note = sr.note;
       const Trace& tr = traces[s][c];
       m.rms_tip_deflection = rms(tr.w_tip);
       m.peak_tip_deflection = max_abs(tr.w_tip);
@@ -449,6 +452,9 @@ std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& o,
                          {"controller", control::short_name(m.controller)},
                          {"controller_description", control::to_string(m.controller)},
                          {"status", m.status},
+                         {"energy_residual_j", m.energy_residual},
+                         {"relative_energy_residual", m.relative_energy_residual},
+                         {"simulator_note", m.simulator_note},
                          {"message", m.message},
                          {"log", m.log_file},
                          {"rms_tip_deflection_m", m.rms_tip_deflection},

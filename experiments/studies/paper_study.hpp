@@ -54,7 +54,7 @@ struct PaperStudyOptions {
 struct RunMetrics {
   control::PaperController controller = control::PaperController::kProposed;
   int scenario = 1;
-  std::string status;                 ///< simulator status ("success", ...)
+  std::string status;                 ///< simulator status ("success", ...; "inaccurate": energy balance off)
   std::string message;
   std::string log_file;               ///< CSV path ("" if not written)
   double rms_tip_deflection = 0.0;    ///< m, RMS of w(L) over the run
@@ -70,6 +70,9 @@ struct RunMetrics {
   Eigen::Vector3d peak_torque = Eigen::Vector3d::Zero();  ///< N m, max |tau_i| applied
   std::vector<double> thrust_saturation_time;  ///< s per robot (dim k): time its command was clamped
   std::vector<double> torque_saturation_time;  ///< s per joint (dim n): time its command was clamped
+  double energy_residual = 0.0;       ///< J, the simulator's energy-balance residual (sim/simulator.hpp)
+  double relative_energy_residual = 0.0;  ///< of the run's energy scale
+  std::string simulator_note;         ///< e.g. RK4 substepped for a stiff load; empty if none
   double wall_time = 0.0;             ///< s
 };
 
