@@ -4,6 +4,8 @@
 /// Eigen <-> JSON, human tables, progress on stderr.
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+#include <algorithm>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -41,5 +43,24 @@ std::string default_config_path();
 
 /// Progress line on stderr ("magmas paper: [3/6] scenario 2, controller 1").
 void progress(const std::string& verb, const std::string& message);
+
+/// The end of a study's human summary: `failed_warning` if any run of `runs` did not succeed
+/// (each run has `status` and `simulator_note`), each distinct simulator note once (what the
+/// simulator chose for the user, e.g. RK4 substeps on a stiff load), and where the files went.
+template <typename Runs>
+void print_study_footer(const Runs& runs, const std::string& failed_warning, const std::string& out_dir,
+                        std::size_t files) {
+  bool failed = false;
+  std::vector<std::string> notes;
+  for (const auto& m : runs) {
+    failed = failed || m.status != "success";
+    if (!m.simulator_note.empty() && std::find(notes.begin(), notes.end(), m.simulator_note) == notes.end())
+      notes.push_back(m.simulator_note);
+  }
+  if (failed) std::printf("\n%s\n", failed_warning.c_str());
+  for (const auto& note : notes) std::printf("note: %s\n", note.c_str());
+  if (!out_dir.empty())
+    std::printf("\nWrote %zu files to %s (summary.md explains every column).\n", files, out_dir.c_str());
+}
 
 }  // namespace magmas::cli

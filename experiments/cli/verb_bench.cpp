@@ -1,7 +1,6 @@
 // `magmas bench lqr-vs-mpc`: LQR with saturation against linear MPC as the
 // vibration law of the paper's controller 1, and nonlinear MPC of the whole
 // system, on the full model (issue 7).
-#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -116,16 +115,8 @@ void run_bench(const BenchOptions& o) {
                 missed, m.real_time_factor,
                 m.status == "success" ? "" : ("  [" + m.status + ": " + m.message + "]").c_str());
   }
-  if (failed > 0)
-    std::printf("\n%s\n", studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()).c_str());
-  // What the simulator chose for the user (RK4 substeps on a stiff load), once per distinct note.
-  std::vector<std::string> notes;
-  for (const auto& m : r.runs)
-    if (!m.simulator_note.empty() && std::find(notes.begin(), notes.end(), m.simulator_note) == notes.end())
-      notes.push_back(m.simulator_note);
-  for (const auto& note : notes) std::printf("note: %s\n", note.c_str());
-  if (!o.out.empty())
-    std::printf("\nWrote %zu files to %s (summary.md explains every column).\n", r.files.size(), o.out.c_str());
+  print_study_footer(r.runs, studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()), o.out,
+                     r.files.size());
 }
 
 }  // namespace

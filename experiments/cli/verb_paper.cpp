@@ -1,5 +1,4 @@
 // `magmas paper`: the paper's simulation study (Sec. V, Fig. 5 and 6), the toolkit's main job.
-#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -58,16 +57,8 @@ void run_paper(const PaperOptions& o) {
     if (m.status != "success") ++failed;
     std::printf("%s\n", m.status == "success" ? "" : ("  [" + m.status + ": " + m.message + "]").c_str());
   }
-  if (failed > 0)
-    std::printf("\n%s\n", studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()).c_str());
-  // What the simulator chose for the user (RK4 substeps on a stiff load), once per distinct note.
-  std::vector<std::string> notes;
-  for (const auto& m : r.runs)
-    if (!m.simulator_note.empty() && std::find(notes.begin(), notes.end(), m.simulator_note) == notes.end())
-      notes.push_back(m.simulator_note);
-  for (const auto& note : notes) std::printf("note: %s\n", note.c_str());
-  if (!o.out.empty())
-    std::printf("\nWrote %zu files to %s (summary.md explains every column).\n", r.files.size(), o.out.c_str());
+  print_study_footer(r.runs, studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()), o.out,
+                     r.files.size());
 }
 
 }  // namespace
