@@ -812,7 +812,12 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
       const ModalPeak& base = peaks[static_cast<std::size_t>(i)];
       const double ratio = pk.damped_frequency_hz / base.damped_frequency_hz;
       const int k = static_cast<int>(std::lround(ratio));
-      if (k < 2 || k > 20) continue;
+      // Low orders (2..5) are checked on every record: a beam's next mode is never that close to
+      // an integer multiple within the estimates' error unless something is nonlinear. Orders up
+      // to 20 only when a channel is clipped: a clean cantilever with a tip mass has
+      // f2 / f1 = 6.3 .. 15, where a 3-sigma test against k f1 (whose error grows with k) would
+      // otherwise reject real second modes of short records (seen at 14 x f1).
+      if (k < 2 || k > (res.clipped_channels.empty() ? 5 : 20)) continue;
       const double tol = 3.0 * std::hypot(pk.frequency_sigma_hz, k * base.frequency_sigma_hz);
       if (std::abs(pk.damped_frequency_hz - k * base.damped_frequency_hz) <= tol && !near_prediction(pk)) {
         res.harmonics_hz.push_back(pk.frequency_hz);

@@ -190,3 +190,28 @@ TEST(RecordChecks, PreTriggerSegmentIsCut) {
   const Eigen::VectorXd truth = model_frequencies_hz(kPaper, {{kPaper.length, 1.0}}, 2);
   for (int i = 0; i < 2; ++i) EXPECT_LT(std::abs(s.peaks[i].frequency_hz - truth[i]), 3 * s.peaks[i].frequency_sigma_hz);
 }
+
+TEST(RecordChecks, ASecondModeNearAHighMultipleOfTheFirstIsAMode) {
+  // A clean cantilever with a tip mass has f2 / f1 between 6.3 and 15: mode 2 may sit within
+  // the estimates' error of k x f1 for some k > 5 (here exactly 14 x, as a 1 kg tip gives
+  // about 13.6), and without a clipped channel it is a mode, not a harmonic.
+  VibrationRecord rec;
+  rec.source = "k14.csv";
+  rec.channel_names = {"deflection"};
+  rec.sample_interval = 1.0 / 128.0;
+  const int n = 15 * 128;
+  rec.signals.resize(n, 1);
+  const double f1 = 0.47, f2 = 14.0 * f1;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  for (int i = 0; i < n; ++i) {
+    const double t = i * rec.sample_interval;
+    rec.signals(i, 0) = std::exp(-0.01 * 2 * std::numbers::pi * f1 * t) * std::sin(2 * std::numbers::pi * f1 * t) +
+                        0.3 * std::exp(-0.02 * 2 * std::numbers::pi * f2 * t) * std::sin(2 * std::numbers::pi * f2 * t) +
+                        0.005 * normal(rng);
+  }
+  const SpectrumResult s = spectrum(rec, 2);
+  ASSERT_EQ(s.peaks.size(), 2u);
+  EXPECT_NEAR(s.peaks[1].damped_frequency_hz, f2, 0.01 * f2);
+  EXPECT_TRUE(s.harmonics_hz.empty());
+}

@@ -49,9 +49,11 @@
 ///       - it does not decay (a mains line, a rotating machine): zeta omega_n T <
 ///         min_decay (its amplitude falls by less than that fraction over the record) or
 ///         zeta < 2 sigma_zeta (no significant decay);
-///       - it sits at an integer multiple k = 2..20 of a lower peak's damped frequency
-///         within 3 combined sigma (a harmonic of a clipped or otherwise nonlinear
-///         sensor), unless a frequency of `predicted_modes_hz` lies there;
+///       - it sits at an integer multiple k of a lower peak's damped frequency within 3
+///         combined sigma (a harmonic of a clipped or otherwise nonlinear sensor), k = 2..5
+///         on every record and k = 2..20 when a channel is clipped (a clean cantilever's
+///         f2 / f1 is 6.3 .. 15 with a tip mass: near some k > 5 within the errors of a
+///         short record), unless a frequency of `predicted_modes_hz` lies there;
 ///     the first `modes` remaining peaks are modes 1..K;
 ///  9. 1-sigma uncertainties of f_n and zeta by a parametric bootstrap. Why not the
 ///     local fit's residual: the rational fit's unknowns multiply the noisy spectrum
