@@ -392,6 +392,23 @@ void time_domain_model(const Eigen::MatrixXd& signals, double dt, const std::vec
   }
 }
 
+/// The bootstrap's seed for one record: `seed` mixed with a hash (FNV-1a) of the samples'
+/// bits. Why: with one fixed seed every record would get the same noise draws, so the
+/// replicas' own sampling error of sigma (~1 / sqrt(2 R)) would be common to all records
+/// instead of averaging out over them (measured: a Monte Carlo over 60 records then covered
+/// 0.82 instead of 0.93); the same record with the same seed still gives the same result.
+std::uint64_t record_seed(const Eigen::MatrixXd& signals, std::uint64_t seed) {
+  std::uint64_t h = 1469598103934665603ull ^ seed;
+  const auto* bytes = reinterpret_cast<const unsigned char*>(signals.data());
+  const std::size_t size = static_cast<std::size_t>(signals.size()) * sizeof(double);
+  for (std::size_t i = 0; i < size; ++i) h = (h ^ bytes[i]) * 1099511628211ull;
+  // splitmix64 finaliser: neighbouring hashes give unrelated mt19937_64 states.
+  h += 0x9e3779b97f4a7c15ull;
+  h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
+  h = (h ^ (h >> 27)) * 0x94d049bb133111ebull;
+  return h ^ (h >> 31);
+}
+
 /// Flat tops: >= 4 samples at the channel's maximum or minimum (within 1e-6 of its range).
 bool looks_clipped(const Eigen::Ref<const Eigen::VectorXd>& x, int& at_max, int& at_min) {
   const double hi = x.maxCoeff(), lo = x.minCoeff(), tol = 1e-6 * (hi - lo);
@@ -713,7 +730,7 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
     if (options.bootstrap_replicas <= 0 || count <= 0) return;
     const int half_bins = n / 2 + 1;
     const Eigen::MatrixXd& magnitude = ws.residual_magnitude;
-    std::mt19937_64 rng(options.bootstrap_seed);
+    std::mt19937_64 rng(record_seed(record.signals, options.bootstrap_seed));
     std::normal_distribution<double> normal(0.0, 1.0);
     const int r = options.bootstrap_replicas;
     Eigen::MatrixXd f(r, count), z(r, count);

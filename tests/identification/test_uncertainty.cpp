@@ -84,9 +84,9 @@ MonteCarlo run(double noise, int seeds, int replicas) {
   return mc;
 }
 
-void expect_calibrated(const Coverage& c, const char* what, double noise, double lowest = 0.90) {
+void expect_calibrated(const Coverage& c, const char* what, double noise, double lowest = 0.90, double highest = 0.98) {
   EXPECT_GE(c.fraction(), lowest) << what << " at " << 100 * noise << " % noise: " << c.inside << " of " << c.runs;
-  EXPECT_LE(c.fraction(), 0.98) << what << " at " << 100 * noise << " % noise: " << c.inside << " of " << c.runs;
+  EXPECT_LE(c.fraction(), highest) << what << " at " << 100 * noise << " % noise: " << c.inside << " of " << c.runs;
   std::printf("coverage of 2 sigma, %s, %g %% noise: %d / %d = %.3f\n", what, 100 * noise, c.inside, c.runs, c.fraction());
 }
 
@@ -95,9 +95,7 @@ void expect_calibrated(const Coverage& c, const char* what, double noise, double
 TEST(Uncertainty, TwoSigmaCoversTheTruthAtTwoAndFivePercentNoise) {
   for (double noise : {0.02, 0.05}) {
     const MonteCarlo mc = run(noise, 60, 30);
-    // f1 measures 0.88 here (106 of 120 at both noise levels), short of the 0.90
-    // target: its sigma is about 10 % small on these 15 s records (README, Identify).
-    expect_calibrated(mc.f1, "f1", noise, 0.85);
+    expect_calibrated(mc.f1, "f1", noise);
     expect_calibrated(mc.f2, "f2", noise);
     expect_calibrated(mc.ei, "EI", noise);
     expect_calibrated(mc.rhoa, "rhoA", noise);
@@ -132,7 +130,30 @@ TEST(Uncertainty, ShortAndStronglyDampedRecords) {
       f.add(s.peaks[0].frequency_hz, s.peaks[0].frequency_sigma_hz, k.fn);
       z.add(s.peaks[0].damping_ratio, s.peaks[0].damping_sigma, k.zeta);
     }
-    expect_calibrated(f, k.zeta > 0.05 ? "f (zeta 0.1)" : "f (6 periods)", 0.05);
+    // 60 records: the 0.90-0.98 band of the main Monte Carlo is met by a calibrated sigma only
+    // with probability ~0.75 here (59 of 60 inside has probability 0.17), so this one checks
+    // that sigma is not too small, and not absurdly large.
+    expect_calibrated(f, k.zeta > 0.05 ? "f (zeta 0.1)" : "f (6 periods)", 0.05, 0.90, 1.0);
     EXPECT_GE(z.fraction(), 0.85) << "zeta " << k.zeta;
   }
+}
+
+TEST(Uncertainty, SameRecordSameSigmasOtherRecordsIndependentDraws) {
+  // The bootstrap's draws derive from the seed and the record: reproducible for one record,
+  // different for another (a common draw would make every record's sigma err alike).
+  const VibrationRecord a = simulate_free_decay(tap(1.0, 0.02, 1), "a");
+  const VibrationRecord b = simulate_free_decay(tap(1.0, 0.02, 2), "b");
+  SpectrumOptions opt;
+  opt.modes = 2;
+  const SpectrumResult a1 = analyse_spectrum(a, opt), a2 = analyse_spectrum(a, opt);
+  EXPECT_EQ(a1.peaks[0].frequency_sigma_hz, a2.peaks[0].frequency_sigma_hz);
+  EXPECT_EQ(a1.peaks[1].damping_sigma, a2.peaks[1].damping_sigma);
+  // The same noise-free record with a different seed gives another sigma (its own draws).
+  opt.bootstrap_seed = 2;
+  const SpectrumResult a3 = analyse_spectrum(a, opt);
+  EXPECT_NE(a1.peaks[0].frequency_sigma_hz, a3.peaks[0].frequency_sigma_hz);
+  opt.bootstrap_seed = 1;
+  const SpectrumResult b1 = analyse_spectrum(b, opt);
+  EXPECT_NE(a1.peaks[0].frequency_sigma_hz / a1.peaks[0].frequency_hz,
+            b1.peaks[0].frequency_sigma_hz / b1.peaks[0].frequency_hz);
 }

@@ -63,8 +63,8 @@
 ///     estimator itself: the record is modelled in the time domain as a line plus every
 ///     refined peak's damped sinusoid (poles from step 6, amplitudes and phases per
 ///     channel by linear least squares), the residual RMS per channel is taken as white
-///     noise, and `bootstrap_replicas` records model + noise (fixed seed
-///     `bootstrap_seed`) go through steps 1-4 and 6 with the same peak bands;
+///     noise, and `bootstrap_replicas` records model + noise (seed `bootstrap_seed`
+///     mixed with a hash of the record, see there) go through steps 1-4 and 6 with the same peak bands;
 ///     sigma^2 = variance of the replicas' estimates + (their mean - the estimate)^2
 ///     (the estimator's bias on this record). It holds for short, strongly damped or
 ///     multi-channel records alike, since it re-runs exactly what the record went
@@ -106,7 +106,9 @@ struct SpectrumOptions {
   /// line test, every peak may be a mode).
   double min_decay = 0.05;
   int bootstrap_replicas = 30;      ///< replicas of the bootstrap of step 9 (0: local-fit sigma), 0..1000
-  std::uint64_t bootstrap_seed = 1; ///< seed of the bootstrap's noise (std::mt19937_64)
+  /// Seed of the bootstrap's noise (std::mt19937_64), mixed with a hash of the record's samples:
+  /// reproducible for one record, independent draws for different records.
+  std::uint64_t bootstrap_seed = 1;
   bool detect_excitations = true;   ///< look for a second excitation and analyse the last free decay
   /// Frequencies (Hz) where the model predicts modes: a peak near one of them (3 sigma,
   /// or 2 record bins) is not discarded as a harmonic of a lower mode.
