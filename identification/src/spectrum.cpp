@@ -813,9 +813,11 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
   for (int j = 0; j < refined && static_cast<int>(modes_idx.size()) < options.modes; ++j) {
     examined = j + 1;
     const ModalPeak& pk = peaks[static_cast<std::size_t>(j)];
-    const double decay = pk.damping_ratio * 2.0 * kPi * pk.frequency_hz * duration;  // ln(amplitude ratio) over T
-    if (options.min_decay > 0.0 &&
-        (decay < -std::log(1.0 - options.min_decay) || pk.damping_ratio < 2.0 * pk.damping_sigma)) {
+    // ln(amplitude ratio) over T at the upper 2-sigma bound of the damping: a line is a peak that
+    // provably does not decay. A weak mode of a short record (zeta = 0.01 +- 0.011, say) is
+    // consistent with no decay but just as much with a strong one: it stays a mode.
+    const double decay = (pk.damping_ratio + 2.0 * pk.damping_sigma) * 2.0 * kPi * pk.frequency_hz * duration;
+    if (options.min_decay > 0.0 && decay < -std::log(1.0 - options.min_decay)) {
       res.lines_hz.push_back(pk.frequency_hz);
       lines_idx.push_back(j);
       discarded += (discarded.empty() ? "" : "; ") + num(pk.frequency_hz) + " Hz does not decay (zeta = " +

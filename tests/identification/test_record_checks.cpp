@@ -215,3 +215,38 @@ TEST(RecordChecks, ASecondModeNearAHighMultipleOfTheFirstIsAMode) {
   EXPECT_NEAR(s.peaks[1].damped_frequency_hz, f2, 0.01 * f2);
   EXPECT_TRUE(s.harmonics_hz.empty());
 }
+
+TEST(RecordChecks, AWeakModeWithUncertainDampingIsAModeNotALine) {
+  // One channel, 15 s: mode 2 at 5 % of mode 1's amplitude has zeta = 0.03 estimated with a
+  // sigma of ~0.01-0.02, consistent with no decay but just as much with a strong one. Only a
+  // peak that provably does not decay (at zeta + 2 sigma) is a line; these were rejected as
+  // lines in about 4 records of 10.
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    VibrationRecord rec;
+    rec.source = "weak.csv";
+    rec.channel_names = {"deflection"};
+    rec.sample_interval = 1.0 / 128.0;
+    const int n = 15 * 128;
+    rec.signals.resize(n, 1);
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> normal;
+    const double f[2] = {0.4717, 6.39}, z[2] = {0.01, 0.03}, a[2] = {1.0, 0.05};
+    for (int i = 0; i < n; ++i) {
+      const double t = i * rec.sample_interval;
+      double v = 0.0;
+      for (int k = 0; k < 2; ++k) {
+        const double wn = 2 * std::numbers::pi * f[k];
+        v += a[k] * std::exp(-z[k] * wn * t) * std::sin(wn * std::sqrt(1 - z[k] * z[k]) * t + 0.3 * k);
+      }
+      rec.signals(i, 0) = v;
+    }
+    const double rms = std::sqrt(rec.signals.squaredNorm() / n);
+    for (int i = 0; i < n; ++i) rec.signals(i, 0) += 0.02 * rms * normal(rng);
+    const SpectrumResult s = spectrum(rec, 2);
+    ASSERT_EQ(s.peaks.size(), 2u) << "seed " << seed;
+    // Weak and short: a few % off, within its stated uncertainty (4 sigma: 12 records).
+    EXPECT_NEAR(s.peaks[1].frequency_hz, f[1], 4.0 * s.peaks[1].frequency_sigma_hz) << "seed " << seed;
+    EXPECT_LT(s.peaks[1].frequency_sigma_hz, 0.05 * f[1]) << "seed " << seed;
+    EXPECT_TRUE(s.lines_hz.empty()) << "seed " << seed;
+  }
+}

@@ -46,9 +46,10 @@
 ///     (the window's 1/tau removed);
 ///  8. which peaks are modes: of the refined peaks (the first modes + kExtraPeaks
 ///     accepted ones, kExtraPeaks = 10), a peak is NOT a mode if
-///       - it does not decay (a mains line, a rotating machine): zeta omega_n T <
-///         min_decay (its amplitude falls by less than that fraction over the record) or
-///         zeta < 2 sigma_zeta (no significant decay);
+///       - it provably does not decay (a mains line, a rotating machine): even at the
+///         upper 2-sigma bound of its damping, (zeta + 2 sigma_zeta) omega_n T <
+///         -ln(1 - min_decay), its amplitude falls by less than min_decay over the record
+///         (a weak mode whose damping is merely uncertain stays a mode);
 ///       - it sits at an integer multiple k of a lower peak's damped frequency within 3
 ///         combined sigma (a harmonic of a clipped or otherwise nonlinear sensor), k = 2..5
 ///         on every record and k = 2..20 when a channel is clipped (a clean cantilever's
@@ -102,8 +103,8 @@ struct SpectrumOptions {
   double prominence_factor = 4.0;   ///< a peak must exceed this x its higher valley (> 1)
   int fit_half_width = 4;           ///< minimum half width of the local fit, in padded bins (>= 2)
   double min_cycles = 5.0;          ///< a mode needs this many periods in the record (> 0)
-  /// A mode's amplitude must fall by this fraction over the record, in [0, 1) (0: no
-  /// line test, every peak may be a mode).
+  /// A peak whose amplitude falls by less than this fraction over the record even at the
+  /// upper 2-sigma bound of its damping is a line, not a mode; in [0, 1) (0: no line test).
   double min_decay = 0.05;
   int bootstrap_replicas = 30;      ///< replicas of the bootstrap of step 9 (0: local-fit sigma), 0..1000
   /// Seed of the bootstrap's noise (std::mt19937_64), mixed with a hash of the record's samples:
