@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "support/csv_log.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/system_config.hpp"
 #include "magmas/model/dynamics.hpp"
@@ -26,39 +27,8 @@ using namespace magmas;
 using namespace magmas::sim;
 namespace fs = std::filesystem;
 
-struct Csv {
-  std::vector<std::string> comments;  ///< the leading '#' lines
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  int col(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<int>(i);
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-};
-
-Csv read_csv(const std::string& path) {
-  Csv c;
-  std::ifstream in(path);
-  EXPECT_TRUE(in.good()) << path;
-  std::string line;
-  while (std::getline(in, line) && !line.empty() && line[0] == '#') c.comments.push_back(line);
-  if (!line.empty()) {
-    std::stringstream ss(line);
-    std::string item;
-    while (std::getline(ss, item, ',')) c.header.push_back(item);
-  }
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ss(line);
-    std::string item;
-    while (std::getline(ss, item, ',')) row.push_back(std::stod(item));
-    EXPECT_EQ(row.size(), c.header.size()) << "row " << c.rows.size();
-    c.rows.push_back(row);
-  }
-  return c;
-}
+using magmas::test::Csv;
+using magmas::test::read_csv;
 
 std::string temp_path(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("magmas_sim_test_" + std::to_string(::getpid()));

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "support/csv_log.hpp"
 #include "magmas/control/magmas_controllers.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/model/dynamics.hpp"
@@ -73,45 +74,8 @@ std::vector<NamedSystem> battery() {
   return out;
 }
 
-/// A simulator CSV log: header names and rows ('#' comment lines skipped).
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  int col(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<int>(i);
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-  double max(const std::string& name) const {
-    double v = -INFINITY;
-    for (const auto& r : rows) v = std::max(v, r[static_cast<std::size_t>(col(name))]);
-    return v;
-  }
-  double min(const std::string& name) const {
-    double v = INFINITY;
-    for (const auto& r : rows) v = std::min(v, r[static_cast<std::size_t>(col(name))]);
-    return v;
-  }
-};
-
-Csv read_csv(const std::string& path) {
-  Csv c;
-  std::ifstream in(path);
-  EXPECT_TRUE(in.good()) << path;
-  std::string line, item;
-  while (std::getline(in, line) && !line.empty() && line[0] == '#') {
-  }  // comment lines before the header
-  std::stringstream hs(line);
-  while (std::getline(hs, item, ',')) c.header.push_back(item);
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::vector<double> row;
-    while (std::getline(ss, item, ',')) row.push_back(std::stod(item));
-    c.rows.push_back(row);
-  }
-  return c;
-}
+using magmas::test::Csv;
+using magmas::test::read_csv;
 
 std::string temp_dir(const std::string& name) {
   const std::string dir = (fs::temp_directory_path() / ("magmas_test_battery_" + name)).string();
