@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages magmas needs (../shared/DEPS.md). Idempotent:
+# Installs the Debian 12 packages magmas needs (listed below; README, Quick start). Idempotent:
 # does nothing when all are installed. Works as root, or as a user with sudo.
 set -euo pipefail
 PACKAGES=(libeigen3-dev coinor-libipopt-dev libceres-dev libnlopt-cxx-dev libfftw3-dev
