@@ -15,6 +15,4 @@ install(TARGETS magmas_core EXPORT magmasTargets
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_subdirectory(config)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/design/CMakeLists.txt)
-  add_subdirectory(design)
-endif()
+add_subdirectory(design)

@@ -194,8 +194,8 @@ void run_attach(const AttachOptions& o) {
   so.global_algorithm = o.global;
   so.local_algorithm = o.local;
   so.global_evaluations = o.evaluations;
-  p.validate();
-  so.validate();
+  require_valid(p.validate());
+  require_valid(so.validate());
 
   // (3) The search.
   progress("attach", "searching " + std::to_string(p.robots()) + " position(s) on [" + num(p.x_min) + ", " +

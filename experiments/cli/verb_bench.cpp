@@ -72,8 +72,10 @@ std::string per_robot(const std::vector<double>& v, const char* format) {
 
 void run_bench(const BenchOptions& o) {
   const std::string path = o.config.empty() ? default_config_path() : o.config;
-  const SystemConfig config = config::load_system(path);
+  const config::SystemFile file = config::load_system_file(path);
+  const SystemConfig& config = file.system;
   studies::LqrVsMpcOptions so;
+  so.gains = file.gains;
   so.out_dir = o.out;
   so.duration = o.duration;
   so.mpc_rate = o.mpc_rate;

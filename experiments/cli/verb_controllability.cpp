@@ -86,7 +86,7 @@ void run_controllability(const ControllabilityCliOptions& o) {
       throw InputError("--position: " + std::to_string(o.position) + " m, expected a position in (0, load.length = " +
                        std::to_string(c.load.length) + "] m");
     c.aerial_robots[0].position = o.position;
-    c.validate();  // e.g. two robots at one position
+    require_valid(c.validate());  // e.g. two robots at one position
   }
   if (!std::isfinite(o.theta)) throw InputError("--theta-ar-rel: expected a finite angle in rad");
   if (!(std::isfinite(o.horizon) && o.horizon >= 0.0))

@@ -24,8 +24,10 @@ struct PaperOptions {
 
 void run_paper(const PaperOptions& o) {
   const std::string path = o.config.empty() ? default_config_path() : o.config;
-  const SystemConfig config = config::load_system(path);
+  const config::SystemFile file = config::load_system_file(path);
+  const SystemConfig& config = file.system;
   studies::PaperStudyOptions so;
+  so.gains = file.gains;
   so.out_dir = o.out;
   so.duration = o.duration;
   so.figures = !o.no_figures;

@@ -155,7 +155,8 @@ json solution_json(const PlanOptions& o, const std::string& config_path, const M
 
 void run_plan(const PlanOptions& o) {
   const std::string config_path = o.config.empty() ? default_config_path() : o.config;
-  const SystemConfig cfg = config::load_system(config_path);
+  const config::SystemFile file = config::load_system_file(config_path);
+  const SystemConfig& cfg = file.system;
   const MagmasModel model = MagmasModel::build(cfg);
   ocp::PlanTask task = ocp::load_task(o.task, cfg);
   if (o.intervals != 0) {
@@ -185,6 +186,7 @@ void run_plan(const PlanOptions& o) {
   std::optional<studies::PlanCompareResult> cmp;
   if (o.compare && s.success) {
     studies::PlanCompareOptions co;
+    co.gains = file.gains;
     co.out_dir = o.out + "/compare";
     co.figures = !o.no_figure;
     co.progress = [](const std::string& line) { progress("plan", line); };

@@ -102,11 +102,8 @@ void run_simulate(const SimulateOptions& o) {
     };
   }
   // Flags become SimulationOptions fields; name the flag in the message.
-  try {
-    so.validate(model);
-  } catch (const InputError& e) {
-    throw InputError(std::string("--duration/--dt/--rate/--log-rate/--rtol: ") + e.what());
-  }
+  if (const ValidationError e = so.validate(model))
+    throw InputError(std::string("--duration/--dt/--rate/--log-rate/--rtol: ") + *e);
   sim::Simulator simulator(model, so);
   sim::ConstantInput controller(u);
   const sim::SimulationResult r = simulator.run(s0, controller);

@@ -78,35 +78,29 @@ struct Trace {
   std::vector<std::vector<double>> thrust, effort;
 };
 
-/// The plant's state as the controller measures it: its first m modes (model
-/// mismatch), plus noise on delta and delta' (fixed seed).
-class Harness final : public sim::Controller {
+/// The law under test as it runs on the plant: it measures the plant's state
+/// through the first m modes of the controller's model (model mismatch), plus
+/// noise on delta and delta' (fixed seed), runs the paper controller `inner`
+/// with its vibration law (or, with `nmpc`, the NMPC instead: `inner` then
+/// does not run) and, in the rate-limited scenario, limits the thrust
+/// command's rate of change (an actuator property the simulator does not
+/// model). Keeps the thrust and modal references of the last tick for the
+/// metrics: the paper's lambda_ff and delta_e, or with the NMPC those of the
+/// static equilibrium (15) at its reference pose (NonlinearMpc::reference_at):
+/// its thrust direction is free, so the paper's feedforward at the measured
+/// attitude is not its reference (and may not exist).
+class MeasuredRateLimitedLaw final : public sim::Controller {
  public:
-  /// `nmpc` (optional): replaces the paper controller `inner`, which then does
-  /// not run. The metrics' lambda_ff and delta_e are then those of the static
-  /// equilibrium (15) at the NMPC's reference pose (NonlinearMpc::reference_at):
-  /// its thrust direction is free, so the paper's feedforward at the measured
-  /// attitude is not its reference (and may not exist).
-  Harness(const MagmasModel& plant, const MagmasModel& ctrl_model, control::PaperMagmasController& inner,
-          const control::ControlGains& gains, const Scenario& sc, const LqrVsMpcOptions& o, Trace& trace,
-          ocp::NonlinearMpc* nmpc = nullptr)
-      : plant_(plant), inner_(inner), nmpc_(nmpc), trace_(trace), noise_(sc.noise), o_(o), rng_(o.seed),
-        meas_(sim::SimState::zero(ctrl_model)),
-        problem_(control::vibration_lqr_problem(ctrl_model, gains)) {
-    x_.resize(problem_.Q.rows());
-    du_.resize(problem_.R.rows());
+  MeasuredRateLimitedLaw(const MagmasModel& plant, const MagmasModel& ctrl_model,
+                         control::PaperMagmasController& inner, const Scenario& sc, const LqrVsMpcOptions& o,
+                         ocp::NonlinearMpc* nmpc = nullptr)
+      : plant_(plant), inner_(inner), nmpc_(nmpc), noise_(sc.noise), o_(o), rng_(o.seed),
+        meas_(sim::SimState::zero(ctrl_model)) {
     xr_.resize(2 * ctrl_model.nq());
     ur_.resize(ctrl_model.n() + 2 * ctrl_model.k());
     lambda_ref_.resize(ctrl_model.k());
     delta_ref_.resize(ctrl_model.m());
     if (sc.rate_limited) rate_step_ = o.rate_limit / o.control_rate;
-    if (sc.tip_bounded) tip_max_ = o.tip_deflection_max;
-    const std::size_t n = static_cast<std::size_t>(o.duration * o.control_rate) + 8;
-    for (auto* v : {&trace.t, &trace.w_tip}) v->reserve(n);
-    for (auto* v : {&trace.thrust, &trace.effort}) {
-      v->assign(static_cast<std::size_t>(ctrl_model.k()), {});
-      for (auto& w : *v) w.reserve(n);
-    }
   }
   void compute(double t, const sim::SimState& s, sim::Command& u) override {
     const int n = plant_.n(), mc = static_cast<int>(meas_.q.size()) - n;
@@ -143,16 +137,55 @@ class Harness final : public sim::Controller {
       prev_thrust_ = u.thrust;
     }
     started_ = true;
-    const auto& lo = inner_.thrust_min();
-    const auto& hi = inner_.thrust_max();
-    for (Eigen::Index j = 0; j < u.thrust.size(); ++j) {
-      const double applied = std::clamp(u.thrust(j), lo(j), hi(j));
-      du_(j) = applied - lambda_ref_(j);
-      trace_.thrust[static_cast<std::size_t>(j)].push_back(applied);
+  }
+  const Eigen::VectorXd& lambda_ref() const { return lambda_ref_; }  ///< N, dim k, of the last tick
+  const Eigen::VectorXd& delta_ref() const { return delta_ref_; }    ///< modal, dim m, of the last tick
+  double rate_clipped_time() const { return rate_clipped_; }
+
+ private:
+  const MagmasModel& plant_;
+  control::PaperMagmasController& inner_;
+  ocp::NonlinearMpc* nmpc_;
+  Eigen::VectorXd xr_, ur_, lambda_ref_, delta_ref_;
+  bool noise_;
+  const LqrVsMpcOptions& o_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> normal_;
+  sim::SimState meas_;
+  double rate_step_ = std::numeric_limits<double>::infinity();  ///< N per control tick
+  bool started_ = false;
+  Eigen::VectorXd prev_thrust_;
+  double rate_clipped_ = 0.0;
+};
+
+/// The benchmark's metrics at every controller tick, from the plant's state,
+/// the applied thrust and the law's references (MeasuredRateLimitedLaw): the
+/// trace, the LQR cost of (16) on the deviation from the references, the peak
+/// commanded torque, the time |w(L)| spends above the tip bound.
+class MetricsObserver final : public sim::Observer {
+ public:
+  MetricsObserver(const MagmasModel& plant, const MagmasModel& ctrl_model, const MeasuredRateLimitedLaw& law,
+                  const control::ControlGains& gains, const Scenario& sc, const LqrVsMpcOptions& o, Trace& trace)
+      : plant_(plant), law_(law), trace_(trace), o_(o), problem_(control::vibration_lqr_problem(ctrl_model, gains)) {
+    x_.resize(problem_.Q.rows());
+    du_.resize(problem_.R.rows());
+    if (sc.tip_bounded) tip_max_ = o.tip_deflection_max;
+    const std::size_t n = static_cast<std::size_t>(o.duration * o.control_rate) + 8;
+    for (auto* v : {&trace.t, &trace.w_tip}) v->reserve(n);
+    for (auto* v : {&trace.thrust, &trace.effort}) {
+      v->assign(static_cast<std::size_t>(ctrl_model.k()), {});
+      for (auto& w : *v) w.reserve(n);
+    }
+  }
+  void on_tick(double t, const sim::SimState& s, const sim::Command& u, const sim::Command& applied) override {
+    const int n = plant_.n(), mc = static_cast<int>(law_.delta_ref().size());
+    for (Eigen::Index j = 0; j < applied.thrust.size(); ++j) {
+      du_(j) = applied.thrust(j) - law_.lambda_ref()(j);
+      trace_.thrust[static_cast<std::size_t>(j)].push_back(applied.thrust(j));
       trace_.effort[static_cast<std::size_t>(j)].push_back(du_(j));
     }
     x_.head(mc) = s.qdot.segment(n, mc);
-    x_.tail(mc) = s.q.segment(n, mc) - delta_ref_;
+    x_.tail(mc) = s.q.segment(n, mc) - law_.delta_ref();
     cost_ += (x_.dot(problem_.Q * x_) + du_.dot(problem_.R * du_)) / o_.control_rate;
     trace_.t.push_back(t);
     trace_.w_tip.push_back(tip_deflection(plant_, s.q));
@@ -161,29 +194,19 @@ class Harness final : public sim::Controller {
   }
   double cost() const { return cost_; }
   double peak_torque() const { return peak_torque_; }
-  double rate_clipped_time() const { return rate_clipped_; }
   double time_above_tip_bound() const { return above_tip_; }
 
  private:
   const MagmasModel& plant_;
-  control::PaperMagmasController& inner_;
-  ocp::NonlinearMpc* nmpc_;
-  Eigen::VectorXd xr_, ur_, lambda_ref_, delta_ref_;
+  const MeasuredRateLimitedLaw& law_;
   Trace& trace_;
-  bool noise_;
   const LqrVsMpcOptions& o_;
-  std::mt19937 rng_;
-  std::normal_distribution<double> normal_;
-  sim::SimState meas_;
   control::VibrationLqrProblem problem_;
   Eigen::VectorXd x_, du_;
   double cost_ = 0.0;
   double peak_torque_ = 0.0;
-  double rate_step_ = std::numeric_limits<double>::infinity();  ///< N per control tick
-  double tip_max_ = std::numeric_limits<double>::infinity();    ///< m
-  bool started_ = false;
-  Eigen::VectorXd prev_thrust_;
-  double rate_clipped_ = 0.0, above_tip_ = 0.0;
+  double tip_max_ = std::numeric_limits<double>::infinity();  ///< m
+  double above_tip_ = 0.0;
 };
 
 double quantile(std::vector<double> v, double q) {
@@ -220,8 +243,8 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   }
   const MagmasModel plant = MagmasModel::build(plant_cfg);
   const MagmasModel ctrl_model = MagmasModel::build(ctrl_cfg);
-  const control::EightShapedTrajectory reference(nominal.control.nominal_pose);
-  control::PaperMagmasController ctrl(ctrl_model, nominal.control, control::PaperController::kProposed, reference);
+  const control::EightShapedTrajectory reference(o.gains.nominal_pose);
+  control::PaperMagmasController ctrl(ctrl_model, o.gains, control::PaperController::kProposed, reference);
   ocp::SampledLawSettings ls;
   ls.kind = controller == "lqr"    ? ocp::SampledLawSettings::Kind::kLqr
             : controller == "dlqr" ? ocp::SampledLawSettings::Kind::kDiscreteLqr
@@ -231,7 +254,7 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   ls.delay_steps = sc.delay ? 1 : 0;
   if (sc.rate_limited) ls.rate_limit = o.rate_limit;
   if (sc.tip_bounded) ls.tip_deflection_max = o.tip_deflection_max;
-  ocp::SampledVibrationLaw law(ctrl_model, nominal.control, ls);
+  ocp::SampledVibrationLaw law(ctrl_model, o.gains, ls);
   std::unique_ptr<ocp::NonlinearMpc> nmpc;
   if (controller == "nmpc") {
     ocp::NmpcSettings ns;
@@ -239,16 +262,17 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
     ns.control_rate = o.control_rate;
     ns.horizon = o.nmpc_horizon;
     ns.intervals = o.nmpc_intervals;
-    ns.elbow = nominal.control.elbow;
+    ns.elbow = o.gains.elbow;
     ns.delay_ticks = sc.delay ? 1 : 0;
-    nmpc = std::make_unique<ocp::NonlinearMpc>(ctrl_model, nominal.control, reference, ns);
+    nmpc = std::make_unique<ocp::NonlinearMpc>(ctrl_model, o.gains, reference, ns);
   } else {
     ctrl.set_vibration_law(law.as_law());
   }
 
   RunOut out;
   bool controller_error = false;
-  Harness harness(plant, ctrl_model, ctrl, nominal.control, sc, o, out.trace, nmpc.get());
+  MeasuredRateLimitedLaw law_on_plant(plant, ctrl_model, ctrl, sc, o, nmpc.get());
+  MetricsObserver metrics(plant, ctrl_model, law_on_plant, o.gains, sc, o, out.trace);
   sim::SimulationOptions so;
   so.duration = o.duration;
   so.dt = o.dt;
@@ -261,13 +285,13 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
     for (double tp : o.pulse_times)
       so.pulses.push_back({plant.load_length(), Eigen::Vector2d(o.pulse_force_x, o.pulse_force_y), tp, o.pulse_duration});
   sim::Simulator simulator(plant, so);
-  const sim::SimState x0 = paper_initial_state(plant, reference(0.0), nominal.control.elbow);
+  const sim::SimState x0 = paper_initial_state(plant, reference(0.0), o.gains.elbow);
   // A controller that throws (e.g. the arm control (12) at a singular pose, an NMPC
   // whose plant diverged) ends this run, not the benchmark: its metrics cover the
   // time simulated so far and its status says why.
   sim::SimulationResult sr;
   try {
-    sr = simulator.run(x0, harness);
+    sr = simulator.run(x0, law_on_plant, &metrics);
   } catch (const std::exception& e) {
     sr.message = e.what();
     controller_error = true;
@@ -300,11 +324,11 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
     effort2 += r.rms_effort.back() * r.rms_effort.back();
   }
   r.rms_effort_total = std::sqrt(effort2);
-  r.peak_torque = harness.peak_torque();
-  r.rate_clipped_time = harness.rate_clipped_time();
-  r.time_above_tip_bound = harness.time_above_tip_bound();
+  r.peak_torque = metrics.peak_torque();
+  r.rate_clipped_time = law_on_plant.rate_clipped_time();
+  r.time_above_tip_bound = metrics.time_above_tip_bound();
   r.max_slack = nmpc ? 0.0 : law.max_slack();
-  r.lqr_cost = harness.cost();
+  r.lqr_cost = metrics.cost();
   r.law_rate = nmpc ? o.nmpc_rate : ls.rate;
   const std::vector<double> st = nmpc ? nmpc->solve_seconds() : law.solve_seconds();
   r.solves = static_cast<long>(st.size());
@@ -544,10 +568,10 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
   // within its own thrust limits.
   LqrVsMpcResult result;
   {
-    const control::EightShapedTrajectory reference(config.control.nominal_pose);
-    control::PaperMagmasController probe(model, config.control, control::PaperController::kProposed, reference);
+    const control::EightShapedTrajectory reference(o.gains.nominal_pose);
+    control::PaperMagmasController probe(model, o.gains, control::PaperController::kProposed, reference);
     sim::Command u = sim::Command::zero(model);
-    probe.compute(0.0, paper_initial_state(model, reference(0.0), config.control.elbow), u);
+    probe.compute(0.0, paper_initial_state(model, reference(0.0), o.gains.elbow), u);
     const Eigen::VectorXd& ff = probe.diagnostics().lambda_ff;
     result.lambda_ff0.assign(ff.data(), ff.data() + ff.size());
   }

@@ -48,11 +48,13 @@
 #include <string>
 #include <vector>
 
-#include "magmas/core/system_config.hpp"
+#include "magmas/control/control_gains.hpp"
+#include "magmas/model/system_config.hpp"
 
 namespace magmas::studies {
 
 struct LqrVsMpcOptions {
+  control::ControlGains gains;                 ///< of every controller (a system file's `control:` block)
   std::string out_dir = "results/lqr_vs_mpc";  ///< created if missing; empty: write nothing
   double duration = 30.0;                      ///< s per run
   double dt = 1e-3;                            ///< RK4 step, s

@@ -32,12 +32,13 @@ struct Trace {
   std::vector<Eigen::VectorXd> snapshot_q;
 };
 
-/// Wraps a controller, recording what the metrics need at every tick.
-class Recorder final : public sim::Controller {
+/// Records what the metrics need at every controller tick: the state, the
+/// controller's reference and error (its diagnostics), the applied inputs.
+class TraceObserver final : public sim::Observer {
  public:
-  Recorder(const MagmasModel& model, control::PaperMagmasController& inner, Trace& trace, double duration,
-           double rate, double snapshot_period)
-      : model_(model), inner_(inner), trace_(trace), data_(model), snapshot_period_(snapshot_period) {
+  TraceObserver(const MagmasModel& model, const control::PaperMagmasController& controller, Trace& trace,
+                double duration, double rate, double snapshot_period)
+      : model_(model), controller_(controller), trace_(trace), data_(model), snapshot_period_(snapshot_period) {
     const std::size_t n = static_cast<std::size_t>(duration * rate) + 8;
     for (auto* v : {&trace.t, &trace.w_tip, &trace.ee_pos_err, &trace.ee_ang_err, &trace.tip_err, &trace.tau0,
                     &trace.tau1, &trace.tau2})
@@ -45,9 +46,8 @@ class Recorder final : public sim::Controller {
     trace.thrust.assign(static_cast<std::size_t>(model.k()), {});
     for (auto& v : trace.thrust) v.reserve(n);
   }
-  void compute(double t, const sim::SimState& s, sim::Command& u) override {
-    inner_.compute(t, s, u);
-    const auto& d = inner_.diagnostics();
+  void on_tick(double t, const sim::SimState& s, const sim::Command&, const sim::Command& applied) override {
+    const auto& d = controller_.diagnostics();
     const Eigen::Vector2d tip = load_point_position(model_, data_, s.q, model_.load_length());
     const Eigen::Vector3d tip_d = control::rigid_tip_from_end_effector(model_, d.xi_d);
     trace_.t.push_back(t);
@@ -55,17 +55,10 @@ class Recorder final : public sim::Controller {
     trace_.ee_pos_err.push_back(d.error.head<2>().norm());
     trace_.ee_ang_err.push_back(d.error.z());
     trace_.tip_err.push_back((tip - tip_d.head<2>()).norm());
-    for (int j = 0; j < model_.k(); ++j) {
-      const auto& robot = model_.config().aerial_robots[static_cast<std::size_t>(j)];
-      trace_.thrust[static_cast<std::size_t>(j)].push_back(std::clamp(u.thrust(j), robot.thrust_min, robot.thrust_max));
-    }
-    auto tau = [&](int i) {
-      const auto& lim = model_.config().torque_limit;
-      return lim.empty() ? u.tau(i) : std::clamp(u.tau(i), -lim[i], lim[i]);
-    };
-    trace_.tau0.push_back(tau(0));
-    trace_.tau1.push_back(tau(1));
-    trace_.tau2.push_back(tau(2));
+    for (int j = 0; j < model_.k(); ++j) trace_.thrust[static_cast<std::size_t>(j)].push_back(applied.thrust(j));
+    trace_.tau0.push_back(applied.tau(0));
+    trace_.tau1.push_back(applied.tau(1));
+    trace_.tau2.push_back(applied.tau(2));
     if (t >= next_snapshot_ - 1e-9) {
       trace_.snapshot_t.push_back(t);
       trace_.snapshot_q.push_back(s.q);
@@ -75,7 +68,7 @@ class Recorder final : public sim::Controller {
 
  private:
   const MagmasModel& model_;
-  control::PaperMagmasController& inner_;
+  const control::PaperMagmasController& controller_;
   Trace& trace_;
   MagmasData<double> data_;
   double snapshot_period_, next_snapshot_ = 0.0;
@@ -147,9 +140,9 @@ void write_thrust_figure(const std::string& dir, const MagmasModel& model, const
      << "set multiplot layout " << k << ",1 title 'Scenario 2: applied thrust of each aerial robot'\n"
      << "set grid\nset xlabel 't (s)'\nset ylabel 'thrust (N)'\nset key top right\n";
   for (std::size_t j = 0; j < k; ++j) {
-    const auto& robot = model.config().aerial_robots[j];
-    gp << "set title 'robot " << j + 1 << " at " << robot.position << " m (limits [" << robot.thrust_min << ", "
-       << robot.thrust_max << "] N)'\nplot ";
+    const Eigen::Index r = static_cast<Eigen::Index>(j);
+    gp << "set title 'robot " << j + 1 << " at " << model.robot_position()(r) << " m (limits [" << model.thrust_min()(r)
+       << ", " << model.thrust_max()(r) << "] N)'\nplot ";
     for (int c = 0; c < 3; ++c)
       gp << (c ? ", \\\n     " : "") << "'" << dir << "/thrust_s2_" << control::short_name(kControllers[c])
          << ".dat' u 1:" << j + 2 << " w l lw 1.5 lc rgb '" << colours[c] << "' t '" << control::to_string(kControllers[c])
@@ -210,13 +203,13 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
      << "System: `" << c.source << "`: " << c.n() << " links, load L = " << c.load.length << " m, EI = " << c.load.EI
      << " N m^2, rhoA = " << c.load.rhoA << " kg/m, " << c.m() << " modes, " << c.k()
      << " aerial robot(s); the modes include the robot's mass (the loaded configuration of ERRATA 8).\n\n"
-     << "Reference: xi_d = (" << c.control.nominal_pose.transpose() << ") + (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t). "
+     << "Reference: xi_d = (" << o.gains.nominal_pose.transpose() << ") + (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t). "
      << "Run length " << o.duration << " s, RK4 at dt = " << o.dt << " s, controllers at " << o.control_rate
      << " Hz (zero-order hold).\n\n"
      << "Controllers (ERRATA 17): 1) proposed: workspace control (12) + LQR (19); 2) workspace control (12) + "
         "gravity-deflection feedforward (15) only; 3) PD control of [18] + feedforward (15). **All three use the "
         "same manipulator gains** K_e = ("
-     << c.control.Ke.transpose() << "), D_e = (" << c.control.De.transpose()
+     << o.gains.Ke.transpose() << "), D_e = (" << o.gains.De.transpose()
      << "), so the comparison is fair: they differ only in what the paper says they differ in.\n\n"
      << "Scenario 2 adds tip forces (" << o.pulse_force.transpose() << ") N for " << o.pulse_duration << " s at t =";
   for (double t : o.pulse_times) md << " " << t;
@@ -350,8 +343,8 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
     throw InputError(config.source + ": the paper study needs a 3-link arm, load.modes >= 1 and an aerial robot");
   const bool write = !o.out_dir.empty();
   if (write) make_directories(o.out_dir);
-  const control::EightShapedTrajectory reference(config.control.nominal_pose);
-  const sim::SimState x0 = paper_initial_state(model, reference(0.0), config.control.elbow);
+  const control::EightShapedTrajectory reference(o.gains.nominal_pose);
+  const sim::SimState x0 = paper_initial_state(model, reference(0.0), o.gains.elbow);
 
   PaperStudyResult result;
   std::vector<std::vector<Trace>> traces(2, std::vector<Trace>(3));
@@ -362,8 +355,8 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
       if (o.progress)
         o.progress("[" + std::to_string(3 * s + c + 1) + "/6] scenario " + std::to_string(s + 1) + ", controller " +
                    control::to_string(which));
-      control::PaperMagmasController ctrl(model, config.control, which, reference);
-      Recorder rec(model, ctrl, traces[s][c], o.duration, o.control_rate, 12.566370614359172 / 8.0);
+      control::PaperMagmasController ctrl(model, o.gains, which, reference);
+      TraceObserver observer(model, ctrl, traces[s][c], o.duration, o.control_rate, 12.566370614359172 / 8.0);
       sim::SimulationOptions so;
       so.duration = o.duration;
       so.dt = o.dt;
@@ -379,7 +372,7 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
       if (s == 1)
         for (double tp : o.pulse_times) so.pulses.push_back({model.load_length(), o.pulse_force, tp, o.pulse_duration});
       sim::Simulator simulator(model, so);
-      const sim::SimulationResult sr = simulator.run(x0, rec);
+      const sim::SimulationResult sr = simulator.run(x0, ctrl, &observer);
       m.status = sim::to_string(sr.status);
       m.message = sr.message;
       m.energy_residual = sr.energy_residual;
@@ -438,12 +431,12 @@ std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& o,
       "last time |w_tip(scenario 2) - w_tip(scenario 1)| exceeds settling_band * its peak after the pulse, until the "
       "next pulse or the end of the run, from the pulse start; null = not settled (or not applied: pulse_applied)";
   j["settling_band"] = o.settling_band;
-  j["gains"] = {{"Ke", {config.control.Ke.x(), config.control.Ke.y(), config.control.Ke.z()}},
-                {"De", {config.control.De.x(), config.control.De.y(), config.control.De.z()}},
-                {"attitude_gain", config.control.attitude_gain},
-                {"lqr_q_velocity", config.control.lqr_q_velocity},
-                {"lqr_q_deflection", config.control.lqr_q_deflection},
-                {"lqr_r_thrust", config.control.lqr_r_thrust}};
+  j["gains"] = {{"Ke", {o.gains.Ke.x(), o.gains.Ke.y(), o.gains.Ke.z()}},
+                {"De", {o.gains.De.x(), o.gains.De.y(), o.gains.De.z()}},
+                {"attitude_gain", o.gains.attitude_gain},
+                {"lqr_q_velocity", o.gains.lqr_q_velocity},
+                {"lqr_q_deflection", o.gains.lqr_q_deflection},
+                {"lqr_r_thrust", o.gains.lqr_r_thrust}};
   j["runs"] = json::array();
   for (const auto& m : r.runs) {
     json s;

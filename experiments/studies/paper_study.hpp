@@ -32,12 +32,13 @@
 #include <vector>
 
 #include "magmas/control/magmas_controllers.hpp"
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 #include "magmas/sim/simulator.hpp"
 
 namespace magmas::studies {
 
 struct PaperStudyOptions {
+  control::ControlGains gains;            ///< of the three controllers (a system file's `control:` block)
   std::string out_dir = "results/paper";  ///< created if missing; empty: write nothing
   double duration = 30.0;                 ///< s per run
   double dt = 1e-3;                       ///< RK4 step, s

@@ -15,6 +15,7 @@
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "magmas/model/actuator_limits.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "studies/gnuplot.hpp"
 
@@ -90,8 +91,7 @@ class PlanThrustFeedforward final : public sim::Controller {
     const Eigen::MatrixXd arm = Bt - M.block(0, n, n, m) * M.block(n, n, m, m).llt().solve(Bd);
     Eigen::VectorXd delta(k);
     for (int j = 0; j < k; ++j) {
-      const auto& ar = model_.config().aerial_robots[j];
-      const double lam = std::clamp(u_.segment(n + 2 * j, 2).norm() + dl_lqr(j), ar.thrust_min, ar.thrust_max);
+      const double lam = saturate_input(model_, n + j, u_.segment(n + 2 * j, 2).norm() + dl_lqr(j));
       delta(j) = lam - u.thrust(j);
       u.thrust(j) = lam;
     }
@@ -106,27 +106,24 @@ class PlanThrustFeedforward final : public sim::Controller {
   Eigen::VectorXd x_, u_;
 };
 
-/// Wraps the controller, recording the traces and the effort at each tick.
-class Recorder final : public sim::Controller {
+/// Records the traces and the effort of the applied inputs at each controller tick.
+class ApproachObserver final : public sim::Observer {
  public:
-  Recorder(const MagmasModel& model, sim::Controller& inner, ApproachRun& run, double T, double h)
-      : model_(model), inner_(inner), run_(run), data_(model), T_(T), h_(h) {}
-  void compute(double t, const sim::SimState& s, sim::Command& u) override {
-    inner_.compute(t, s, u);
+  ApproachObserver(const MagmasModel& model, ApproachRun& run, double T, double h)
+      : model_(model), run_(run), data_(model), T_(T), h_(h) {}
+  void on_tick(double t, const sim::SimState& s, const sim::Command&, const sim::Command& applied) override {
     const double w = tip_deflection(model_, s.q);
     const Eigen::Vector2d tip = load_point_position(model_, data_, s.q, model_.load_length());
     run_.t.push_back(t);
     run_.w_tip.push_back(w);
     run_.tip_x.push_back(tip.x());
     run_.tip_y.push_back(tip.y());
-    const auto& lim = model_.config().torque_limit;
-    for (int i = 0; i < u.tau.size(); ++i) {
-      const double tau = lim.empty() ? u.tau(i) : std::clamp(u.tau(i), -lim[i], lim[i]);
+    for (int i = 0; i < applied.tau.size(); ++i) {
+      const double tau = applied.tau(i);
       run_.torque_effort += tau * tau * h_;
     }
-    for (int j = 0; j < u.thrust.size(); ++j) {
-      const auto& ar = model_.config().aerial_robots[j];
-      const double lambda = std::clamp(u.thrust(j), ar.thrust_min, ar.thrust_max);
+    for (int j = 0; j < applied.thrust.size(); ++j) {
+      const double lambda = applied.thrust(j);
       run_.thrust_effort += lambda * lambda * h_;
       run_.peak_thrust = std::max(run_.peak_thrust, lambda);
     }
@@ -135,7 +132,6 @@ class Recorder final : public sim::Controller {
 
  private:
   const MagmasModel& model_;
-  sim::Controller& inner_;
   ApproachRun& run_;
   MagmasData<double> data_;
   double T_, h_;
@@ -148,17 +144,17 @@ ApproachRun run_approach(const MagmasModel& model, const SystemConfig& config, c
                          const ocp::CollocationResult* thrust_plan = nullptr) {
   ApproachRun run;
   run.name = name;
-  control::PaperMagmasController ctrl(model, config.control, control::PaperController::kProposed, std::move(reference));
+  control::PaperMagmasController ctrl(model, o.gains, control::PaperController::kProposed, std::move(reference));
   std::unique_ptr<PlanThrustFeedforward> ff;
   if (thrust_plan != nullptr) ff = std::make_unique<PlanThrustFeedforward>(model, ctrl, *thrust_plan);
-  Recorder rec(model, ff ? static_cast<sim::Controller&>(*ff) : static_cast<sim::Controller&>(ctrl), run, T,
-               1.0 / o.control_rate);
+  ApproachObserver observer(model, run, T, 1.0 / o.control_rate);
   sim::SimulationOptions so;
   so.duration = T + o.settle_time;
   so.dt = o.dt;
   so.control_rate = o.control_rate;
   sim::Simulator simulator(model, so);
-  const sim::SimulationResult res = simulator.run(x0, rec);
+  const sim::SimulationResult res =
+      simulator.run(x0, ff ? static_cast<sim::Controller&>(*ff) : static_cast<sim::Controller&>(ctrl), &observer);
   run.status = res.ok() ? "success" : std::string(sim::to_string(res.status)) + ": " + res.message;
   double ss = 0.0;
   int count = 0;

@@ -5,7 +5,7 @@
 /// both closed loop through lib's simulator with THE SAME controllers, the
 /// paper's proposed pair: workspace control (12) of the arm + LQR vibration
 /// suppression (19) around the gravity-deflection feedforward (15)
-/// (control::PaperMagmasController, kProposed, gains of the config).
+/// (control::PaperMagmasController, kProposed, PlanCompareOptions::gains).
 ///
 ///  1. "paper": the paper's way. Reference = the rigid-load minimum-jerk tip
 ///     path (control::MinimumJerkTrajectory from the initial rigid tip to the
@@ -43,12 +43,14 @@
 #include <string>
 #include <vector>
 
-#include "magmas/core/system_config.hpp"
+#include "magmas/control/control_gains.hpp"
+#include "magmas/model/system_config.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 
 namespace magmas::studies {
 
 struct PlanCompareOptions {
+  control::ControlGains gains;      ///< of the paper's controllers (a system file's `control:` block)
   std::string out_dir;              ///< created if missing; empty: write nothing
   double settle_time = 2.0;         ///< s simulated after T (residual-vibration window)
   double dt = 1e-3;                 ///< RK4 step, s

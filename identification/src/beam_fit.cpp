@@ -10,12 +10,11 @@
 #include <Eigen/SVD>
 
 #include "magmas/core/error.hpp"
-#include "format.hpp"
+#include "magmas/core/format.hpp"
 
 namespace magmas::identification {
 namespace {
 
-using detail::num;
 
 constexpr double kLogStep = 1e-4;  // central difference of ln(beta L) in ln rhoA
 
@@ -113,7 +112,7 @@ Eigen::VectorXd model_frequencies_hz(const BeamProperties& beam, const std::vect
 
 void BeamFitProblem::validate() const {
   if (!(length > 0.0) || !std::isfinite(length))
-    throw InputError("length = " + num(length) + " m, expected a finite length > 0");
+    throw InputError("length = " + format_number(length, 6) + " m, expected a finite length > 0");
   if (configurations.empty()) throw InputError("configurations: none given, expected at least one");
   for (std::size_t c = 0; c < configurations.size(); ++c) {
     const auto& cfg = configurations[c];
@@ -125,34 +124,34 @@ void BeamFitProblem::validate() const {
     for (Eigen::Index i = 0; i < k; ++i) {
       const double f = cfg.frequencies_hz[i];
       if (!(f > 0.0) || !std::isfinite(f))
-        throw InputError(name + ".frequencies_hz[" + std::to_string(i) + "] = " + num(f) + ", expected > 0 Hz");
+        throw InputError(name + ".frequencies_hz[" + std::to_string(i) + "] = " + format_number(f, 6) + ", expected > 0 Hz");
       if (i > 0 && !(f > cfg.frequencies_hz[i - 1]))
-        throw InputError(name + ".frequencies_hz[" + std::to_string(i) + "] = " + num(f) +
+        throw InputError(name + ".frequencies_hz[" + std::to_string(i) + "] = " + format_number(f, 6) +
                          " Hz, expected increasing frequencies (modes 1, 2, ...)");
       if (!(cfg.sigma_hz[i] > 0.0) || !std::isfinite(cfg.sigma_hz[i]))
-        throw InputError(name + ".sigma_hz[" + std::to_string(i) + "] = " + num(cfg.sigma_hz[i]) + ", expected > 0 Hz");
+        throw InputError(name + ".sigma_hz[" + std::to_string(i) + "] = " + format_number(cfg.sigma_hz[i], 6) + ", expected > 0 Hz");
     }
     for (std::size_t j = 0; j < cfg.masses.size(); ++j) {
       const auto& m = cfg.masses[j];
       if (!(m.mass >= 0.0) || !std::isfinite(m.mass))
-        throw InputError(name + ".masses[" + std::to_string(j) + "].mass = " + num(m.mass) + ", expected >= 0 kg");
+        throw InputError(name + ".masses[" + std::to_string(j) + "].mass = " + format_number(m.mass, 6) + ", expected >= 0 kg");
       if (!(m.position > 0.0 && m.position <= length))
-        throw InputError(name + ".masses[" + std::to_string(j) + "].position = " + num(m.position) +
-                         " m, expected in (0, L = " + num(length) + "]");
+        throw InputError(name + ".masses[" + std::to_string(j) + "].position = " + format_number(m.position, 6) +
+                         " m, expected in (0, L = " + format_number(length, 6) + "]");
     }
   }
   if (beam_mass && (!(*beam_mass > 0.0) || !std::isfinite(*beam_mass)))
-    throw InputError("beam_mass = " + num(*beam_mass) + " kg, expected > 0");
+    throw InputError("beam_mass = " + format_number(*beam_mass, 6) + " kg, expected > 0");
   if (!(beam_mass_sigma >= 0.0) || !std::isfinite(beam_mass_sigma))
-    throw InputError("beam_mass_sigma = " + num(beam_mass_sigma) + " kg, expected >= 0 (0: 0.1 % of the mass)");
+    throw InputError("beam_mass_sigma = " + format_number(beam_mass_sigma, 6) + " kg, expected >= 0 (0: 0.1 % of the mass)");
   if (static_tip) {
     const auto& s = *static_tip;
-    if (!(s.load != 0.0) || !std::isfinite(s.load)) throw InputError("static_tip.load = " + num(s.load) + " N, expected non-zero");
+    if (!(s.load != 0.0) || !std::isfinite(s.load)) throw InputError("static_tip.load = " + format_number(s.load, 6) + " N, expected non-zero");
     if (!(s.deflection * s.load > 0.0) || !std::isfinite(s.deflection))
-      throw InputError("static_tip.deflection = " + num(s.deflection) + " m, expected non-zero with the sign of the load");
-    if (!(s.sigma > 0.0) || !std::isfinite(s.sigma)) throw InputError("static_tip.sigma = " + num(s.sigma) + " m, expected > 0");
+      throw InputError("static_tip.deflection = " + format_number(s.deflection, 6) + " m, expected non-zero with the sign of the load");
+    if (!(s.sigma > 0.0) || !std::isfinite(s.sigma)) throw InputError("static_tip.sigma = " + format_number(s.sigma, 6) + " m, expected > 0");
   }
-  if (!(max_relative_sigma > 0.0)) throw InputError("max_relative_sigma = " + num(max_relative_sigma) + ", expected > 0");
+  if (!(max_relative_sigma > 0.0)) throw InputError("max_relative_sigma = " + format_number(max_relative_sigma, 6) + ", expected > 0");
 }
 
 BeamFitResult fit_beam(const BeamFitProblem& problem) {
@@ -315,8 +314,8 @@ BeamFitResult fit_beam(const BeamFitProblem& problem) {
     return res;
   }
   if (s_ei > problem.max_relative_sigma || s_rhoa > problem.max_relative_sigma) {
-    res.explanation = "poorly identifiable: relative 1-sigma of EI " + num(s_ei) + ", of rhoA " + num(s_rhoa) +
-                      " (threshold " + num(problem.max_relative_sigma) +
+    res.explanation = "poorly identifiable: relative 1-sigma of EI " + format_number(s_ei, 6) + ", of rhoA " + format_number(s_rhoa, 6) +
+                      " (threshold " + format_number(problem.max_relative_sigma, 6) +
                       "); the known masses are too small against the beam to separate EI from rhoA. Reported: EI/rhoA only.";
     return res;
   }

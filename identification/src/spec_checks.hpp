@@ -6,14 +6,14 @@
 #include <vector>
 
 #include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
 #include "magmas/identification/free_decay.hpp"
-#include "format.hpp"
 
 namespace magmas::identification::detail {
 
 /// InputError "<spec>: <field> = <value>, expected <expected>".
 [[noreturn]] inline void bad_spec(const std::string& spec, const std::string& field, double v, const std::string& expected) {
-  throw InputError(spec + ": " + field + " = " + num(v) + ", expected " + expected);
+  throw InputError(spec + ": " + field + " = " + format_number(v, 6) + ", expected " + expected);
 }
 
 /// Modes 1..30, damping ratios (one, or one per mode, in [0, 1)), sensors (>= 1, in

@@ -16,12 +16,11 @@
 #include <Eigen/QR>
 
 #include "magmas/core/error.hpp"
-#include "format.hpp"
+#include "magmas/core/format.hpp"
 
 namespace magmas::identification {
 namespace {
 
-using detail::num;
 
 using cd = std::complex<double>;
 constexpr double kPi = std::numbers::pi;
@@ -445,7 +444,7 @@ SpectrumWorkspace& SpectrumWorkspace::operator=(SpectrumWorkspace&&) noexcept = 
 
 void SpectrumOptions::validate() const {
   auto bad = [](const std::string& name, double v, const std::string& expected) {
-    throw InputError("spectrum option " + name + " = " + num(v) + ", expected " + expected);
+    throw InputError("spectrum option " + name + " = " + format_number(v, 6) + ", expected " + expected);
   };
   if (modes < 1 || modes > 30) bad("modes", modes, "1..30");
   if (!(min_frequency >= 0.0) || !std::isfinite(min_frequency)) bad("min_frequency", min_frequency, ">= 0 Hz");
@@ -466,7 +465,7 @@ void SpectrumOptions::validate() const {
 std::vector<Excitation> find_excitations(const VibrationRecord& record, double lowest_frequency_hz, double jump_factor) {
   if (!(lowest_frequency_hz > 0.0) || !std::isfinite(lowest_frequency_hz) || !(jump_factor > 1.0))
     throw InputError(record.source + ": find_excitations needs lowest_frequency_hz > 0 (found " +
-                     num(lowest_frequency_hz) + ") and jump_factor > 1 (found " + num(jump_factor) + ")");
+                     format_number(lowest_frequency_hz, 6) + ") and jump_factor > 1 (found " + format_number(jump_factor, 6) + ")");
   const int n = record.samples(), channels = record.channels();
   const double dt = record.sample_interval;
   const int w = std::max(64, static_cast<int>(std::ceil(2.0 / (lowest_frequency_hz * dt))));
@@ -574,9 +573,9 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
                             static_cast<int>(std::ceil(options.min_frequency / res.padded_bin_hz)));
   const int kmax = std::min(bins - 3, static_cast<int>(std::floor(fmax / res.padded_bin_hz)));
   if (kmax - kmin < 8)
-    throw InputError(src + ": record too short to resolve the modes: " + num(duration) + " s gives bins of " +
-                     num(res.bin_width_hz) + " Hz, leaving " + std::to_string(std::max(0, kmax - kmin)) +
-                     " bins in the band " + num(kmin * res.padded_bin_hz) + " .. " + num(fmax) + " Hz");
+    throw InputError(src + ": record too short to resolve the modes: " + format_number(duration, 6) + " s gives bins of " +
+                     format_number(res.bin_width_hz, 6) + " Hz, leaving " + std::to_string(std::max(0, kmax - kmin)) +
+                     " bins in the band " + format_number(kmin * res.padded_bin_hz, 6) + " .. " + format_number(fmax, 6) + " Hz");
   {
     std::vector<double>& band = ws.band;
     band.assign(res.power.data() + kmin, res.power.data() + kmax + 1);
@@ -653,12 +652,12 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
   if (static_cast<int>(accepted.size()) < options.modes && below > options.noise_floor_factor * res.noise_floor &&
       (accepted.empty() || below > p[accepted.front().k]))
     throw InputError(src + ": record too short to resolve the modes: the strongest content lies below " +
-                     num(kmin * res.padded_bin_hz) + " Hz (3 periods of the " + num(duration) +
-                     " s record); record longer (>= " + num(options.min_cycles) + " periods of the lowest mode)");
+                     format_number(kmin * res.padded_bin_hz, 6) + " Hz (3 periods of the " + format_number(duration, 6) +
+                     " s record); record longer (>= " + format_number(options.min_cycles, 6) + " periods of the lowest mode)");
   if (accepted.empty())
-    throw InputError(src + ": no peak above the noise floor (" + num(options.noise_floor_factor) +
-                     " x median power " + num(res.noise_floor) + ") with prominence >= " +
-                     num(options.prominence_factor) + " in " + num(kmin * res.padded_bin_hz) + " .. " + num(fmax) +
+    throw InputError(src + ": no peak above the noise floor (" + format_number(options.noise_floor_factor, 6) +
+                     " x median power " + format_number(res.noise_floor, 6) + ") with prominence >= " +
+                     format_number(options.prominence_factor, 6) + " in " + format_number(kmin * res.padded_bin_hz, 6) + " .. " + format_number(fmax, 6) +
                      " Hz");
 
   // 6-7: the local rational fit of the first modes + kExtraPeaks accepted peaks (the
@@ -820,8 +819,8 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
     if (options.min_decay > 0.0 && decay < -std::log(1.0 - options.min_decay)) {
       res.lines_hz.push_back(pk.frequency_hz);
       lines_idx.push_back(j);
-      discarded += (discarded.empty() ? "" : "; ") + num(pk.frequency_hz) + " Hz does not decay (zeta = " +
-                   num(pk.damping_ratio) + " +- " + num(pk.damping_sigma) + ": a line, not a mode)";
+      discarded += (discarded.empty() ? "" : "; ") + format_number(pk.frequency_hz, 6) + " Hz does not decay (zeta = " +
+                   format_number(pk.damping_ratio, 6) + " +- " + format_number(pk.damping_sigma, 6) + ": a line, not a mode)";
       continue;
     }
     bool harmonic = false;
@@ -840,8 +839,8 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
       const double tol = 3.0 * std::hypot(pk.frequency_sigma_hz, k * base.frequency_sigma_hz);
       if (std::abs(pk.damped_frequency_hz - k * base.damped_frequency_hz) <= tol && !near_prediction(pk)) {
         res.harmonics_hz.push_back(pk.frequency_hz);
-        discarded += (discarded.empty() ? "" : "; ") + num(pk.frequency_hz) + " Hz = " + std::to_string(k) + " x " +
-                     num(base.damped_frequency_hz) + " Hz (a harmonic, not a mode)";
+        discarded += (discarded.empty() ? "" : "; ") + format_number(pk.frequency_hz, 6) + " Hz = " + std::to_string(k) + " x " +
+                     format_number(base.damped_frequency_hz, 6) + " Hz (a harmonic, not a mode)";
         harmonic = true;
         break;
       }
@@ -861,13 +860,13 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
     std::vector<double> found_hz;
     for (int i : modes_idx) {
       found_hz.push_back(peaks[static_cast<std::size_t>(i)].frequency_hz);
-      found += (found.empty() ? "" : ", ") + num(found_hz.back());
+      found += (found.empty() ? "" : ", ") + format_number(found_hz.back(), 6);
     }
     throw FewerModesError(src + ": found " + std::to_string(modes_idx.size()) + " peak(s)" +
                               (found.empty() ? "" : " (" + found + " Hz)") + ", asked for " +
                               std::to_string(options.modes) + " modes (noise floor x" +
-                              num(options.noise_floor_factor) + ", prominence >= " + num(options.prominence_factor) +
-                              ", band " + num(kmin * res.padded_bin_hz) + " .. " + num(fmax) + " Hz" +
+                              format_number(options.noise_floor_factor, 6) + ", prominence >= " + format_number(options.prominence_factor, 6) +
+                              ", band " + format_number(kmin * res.padded_bin_hz, 6) + " .. " + format_number(fmax, 6) + " Hz" +
                               (discarded.empty() ? "" : "; discarded: " + discarded) + ")",
                           found_hz, fmax, nyquist);
   }
@@ -876,9 +875,9 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
   for (int i : modes_idx) {
     const ModalPeak& peak = peaks[static_cast<std::size_t>(i)];
     if (peak.frequency_hz < cycles_needed || bands[static_cast<std::size_t>(i)].k0 < 3 * pad)
-      throw InputError(src + ": record too short to resolve the mode at " + num(peak.frequency_hz) + " Hz: " +
-                       num(duration) + " s holds " + num(peak.frequency_hz * duration) + " periods, expected >= " +
-                       num(options.min_cycles) + " (and the peak beyond 3 bins of 1/T = " + num(res.bin_width_hz) +
+      throw InputError(src + ": record too short to resolve the mode at " + format_number(peak.frequency_hz, 6) + " Hz: " +
+                       format_number(duration, 6) + " s holds " + format_number(peak.frequency_hz * duration, 6) + " periods, expected >= " +
+                       format_number(options.min_cycles, 6) + " (and the peak beyond 3 bins of 1/T = " + format_number(res.bin_width_hz, 6) +
                        " Hz)");
     res.peaks.push_back(peak);
   }
@@ -903,7 +902,7 @@ void analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& opti
   const double dt = record.sample_interval;
   if (n < 16 || channels < 1 || !(dt > 0.0))
     throw InputError(src + ": record has " + std::to_string(n) + " samples and " + std::to_string(channels) +
-                     " channels at dt = " + num(dt) + " s, expected >= 16 samples, >= 1 channel, dt > 0");
+                     " channels at dt = " + format_number(dt, 6) + " s, expected >= 16 samples, >= 1 channel, dt > 0");
   if (!record.signals.allFinite()) throw InputError(src + ": the record holds a NaN or infinite sample");
   res.warnings.clear();
   res.clipped_channels.clear();
@@ -915,8 +914,8 @@ void analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& opti
                                                                                 : "channel " + std::to_string(c + 1);
     res.clipped_channels.push_back(name);
     res.warnings.push_back(src + ": channel '" + name + "' looks clipped (saturated): " + std::to_string(at_max) +
-                           " samples at its maximum " + num(record.signals.col(c).maxCoeff()) + ", " +
-                           std::to_string(at_min) + " at its minimum " + num(record.signals.col(c).minCoeff()) +
+                           " samples at its maximum " + format_number(record.signals.col(c).maxCoeff(), 6) + ", " +
+                           std::to_string(at_min) + " at its minimum " + format_number(record.signals.col(c).minCoeff(), 6) +
                            " (flat tops); its harmonics are not taken as modes, but check the sensor's range");
   }
   const std::vector<std::string> record_warnings = res.warnings;
@@ -937,7 +936,7 @@ void analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& opti
   }
   std::string times;
   for (const auto& e : ex)
-    times += (times.empty() ? "" : ", ") + num(e.time_s) + " s ('" + e.channel + "' energy x" + num(e.energy_ratio) + ")";
+    times += (times.empty() ? "" : ", ") + format_number(e.time_s, 6) + " s ('" + e.channel + "' energy x" + format_number(e.energy_ratio, 6) + ")";
   const Excitation& last = ex.back();
   VibrationRecord segment;
   segment.source = src;
@@ -948,24 +947,24 @@ void analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& opti
   const double needed = options.min_cycles / lowest_hz;
   if (segment.samples() < 16 || segment.duration() < needed)
     throw InputError(src + ": a later excitation at t = " + times + ": the free decay after the last one, from " +
-                     num(last.decay_from_s) + " s, lasts " + num(segment.duration()) + " s, expected >= " +
-                     num(needed) + " s (" + num(options.min_cycles) + " periods of " + num(lowest_hz) +
+                     format_number(last.decay_from_s, 6) + " s, lasts " + format_number(segment.duration(), 6) + " s, expected >= " +
+                     format_number(needed, 6) + " s (" + format_number(options.min_cycles, 6) + " periods of " + format_number(lowest_hz, 6) +
                      " Hz); cut the record to one free decay or tap once");
   try {
     analyse_decay(segment, options, ws, res, lowest_hz);
   } catch (const FewerModesError& e) {
-    throw FewerModesError(src + ": analysing the last free decay (from " + num(last.decay_from_s) +
+    throw FewerModesError(src + ": analysing the last free decay (from " + format_number(last.decay_from_s, 6) +
                               " s, after an excitation at t = " + times + "): " + e.what(),
                           e.found_hz, e.band_max_hz, e.nyquist_hz);
   } catch (const InputError& e) {
-    throw InputError(src + ": analysing the last free decay (from " + num(last.decay_from_s) +
+    throw InputError(src + ": analysing the last free decay (from " + format_number(last.decay_from_s, 6) +
                      " s, after an excitation at t = " + times + "): " + e.what());
   }
   for (const auto& e : ex) res.excitation_times_s.push_back(e.time_s);
   std::vector<std::string> w = record_warnings;
   w.push_back(src + ": the record holds a later excitation at t = " + times +
               " (a second tap, or the record starts before the tap): analysed the last free decay, from " +
-              num(last.decay_from_s) + " s (" + num(segment.duration()) + " of " + num(record.duration()) + " s)");
+              format_number(last.decay_from_s, 6) + " s (" + format_number(segment.duration(), 6) + " of " + format_number(record.duration(), 6) + " s)");
   w.insert(w.end(), res.warnings.begin(), res.warnings.end());
   res.warnings = w;
 }

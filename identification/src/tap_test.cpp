@@ -6,27 +6,25 @@
 #include <sstream>
 
 #include "magmas/core/error.hpp"
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/sim/simulator.hpp"
-#include "format.hpp"
 #include "spec_checks.hpp"
 
 namespace magmas::identification {
 namespace {
 
-using detail::num;
 
 [[noreturn]] void bad(const std::string& field, double v, const std::string& expected) {
   detail::bad_spec("tap-test spec", field, v, expected);
 }
 
-/// A "controller" that commands nothing (free response) and samples the load's
-/// sensors at its ticks from the record's start on (see the header).
-class SensorRecorder final : public sim::Controller {
+/// Samples the load's sensors at the simulator's controller ticks from the
+/// record's start on (see the header); the rig is free (zero inputs).
+class SensorObserver final : public sim::Observer {
  public:
-  SensorRecorder(const MagmasModel& model, const std::vector<Sensor>& sensors, double start, int samples)
+  SensorObserver(const MagmasModel& model, const std::vector<Sensor>& sensors, double start, int samples)
       : model_(model), data_(model), start_(start), signals_(Eigen::MatrixXd::Zero(samples, static_cast<int>(sensors.size()))),
         gain_(static_cast<int>(sensors.size()), model.m()), acceleration_(sensors.size()),
         u_(Eigen::VectorXd::Zero(model.nu())) {
@@ -37,10 +35,7 @@ class SensorRecorder final : public sim::Controller {
     }
   }
 
-  void compute(double t, const sim::SimState& state, sim::Command& u) override {
-    u.tau.setZero();
-    u.thrust.setZero();
-    u.attitude_rate.setZero();
+  void on_tick(double t, const sim::SimState& state, const sim::Command&, const sim::Command&) override {
     // Ticks are on the grid j / rate; the tolerance absorbs its rounding.
     if (t < start_ - 1e-9 || count_ >= signals_.rows()) return;
     const int n = model_.n(), m = model_.m();
@@ -121,9 +116,10 @@ VibrationRecord simulate_tap_test(const TapTestSpec& spec, const std::string& so
   pulse.duration = spec.tap_duration;
   so.pulses = {pulse};
   sim::Simulator simulator(model, so);
-  SensorRecorder recorder(model, spec.sensors, start, samples);
+  SensorObserver recorder(model, spec.sensors, start, samples);
+  sim::ConstantInput free_rig(sim::Command::zero(model));
   sim::SimState s0 = sim::SimState::zero(model);
-  const sim::SimulationResult r = simulator.run(s0, recorder);
+  const sim::SimulationResult r = simulator.run(s0, free_rig, &recorder);
   if (!r.ok()) throw NumericalError("simulate_tap_test (" + source + "): the simulation failed: " + r.message);
   if (recorder.count() != samples)
     throw NumericalError("simulate_tap_test (" + source + "): recorded " + std::to_string(recorder.count()) +

@@ -36,8 +36,9 @@ void read_control(const Node& n, control::ControlGains& g) {
 
 }  // namespace
 
-SystemConfig read_system(const Node& root) {
-  SystemConfig c;
+SystemFile read_system_file(const Node& root) {
+  SystemFile file;
+  SystemConfig& c = file.system;
   root.reject_unknown({"gravity", "arm", "load", "aerial_robots", "control", "name", "description"});
   const std::string src = root.where();
   c.source = src.substr(0, src.find(':'));
@@ -105,15 +106,21 @@ SystemConfig read_system(const Node& root) {
     std::stable_sort(c.aerial_robots.begin(), c.aerial_robots.end(),
                      [](const auto& a, const auto& b) { return a.position < b.position; });
   }
-  if (auto ctl = root.optional("control")) read_control(*ctl, c.control);
-  c.validate();
-  return c;
+  if (auto ctl = root.optional("control")) read_control(*ctl, file.gains);
+  require_valid(c.validate());
+  return file;
 }
+
+SystemFile parse_system_file(const std::string& text, const std::string& source) {
+  return read_system_file(Node::load_string(text, source));
+}
+
+SystemFile load_system_file(const std::string& path) { return read_system_file(Node::load_file(path)); }
+
+SystemConfig load_system(const std::string& path) { return load_system_file(path).system; }
 
 SystemConfig parse_system(const std::string& text, const std::string& source) {
-  return read_system(Node::load_string(text, source));
+  return parse_system_file(text, source).system;
 }
-
-SystemConfig load_system(const std::string& path) { return read_system(Node::load_file(path)); }
 
 }  // namespace magmas::config

@@ -1,5 +1,4 @@
 // Attachment design measure: see magmas/control/attachment_measure.hpp.
-#include "magmas/core/format.hpp"
 #include "magmas/control/attachment_measure.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -12,12 +11,11 @@
 
 #include "magmas/control/linear_system.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
 
 namespace magmas::control {
 
 namespace {
-
-std::string num(double v) { return magmas::format_number(v); }
 
 void check_robots(const BeamProperties& beam, const std::vector<PointMass>& robots, int modes) {
   if (robots.empty()) throw InputError("attachment measure: no aerial robots (expected k >= 1)");
@@ -25,10 +23,10 @@ void check_robots(const BeamProperties& beam, const std::vector<PointMass>& robo
   for (std::size_t r = 0; r < robots.size(); ++r) {
     const auto& p = robots[r];
     if (!(p.position > 0.0 && p.position <= beam.length))
-      throw InputError("attachment measure: robot " + std::to_string(r + 1) + " at x = " + num(p.position) +
-                       " m, expected in (0, L = " + num(beam.length) + " m]");
+      throw InputError("attachment measure: robot " + std::to_string(r + 1) + " at x = " + format_number(p.position) +
+                       " m, expected in (0, L = " + format_number(beam.length) + " m]");
     if (!(p.mass > 0.0) || !std::isfinite(p.mass))
-      throw InputError("attachment measure: robot " + std::to_string(r + 1) + " mass = " + num(p.mass) +
+      throw InputError("attachment measure: robot " + std::to_string(r + 1) + " mass = " + format_number(p.mass) +
                        " kg, expected a finite value > 0");
   }
 }
@@ -77,7 +75,7 @@ AttachmentEvaluation evaluate_attachment(const BeamProperties& beam, const std::
   } else {
     // NaN and +inf are rejected, not silently replaced by the default.
     if (!std::isfinite(options.horizon))
-      throw InputError("attachment measure: Gramian horizon = " + num(options.horizon) +
+      throw InputError("attachment measure: Gramian horizon = " + format_number(options.horizon) +
                        " s, expected a finite T > 0 (or <= 0 for the default)");
     e.horizon = options.horizon > 0.0 ? options.horizon : default_attachment_horizon(beam, robots, modes);
     e.measure = gramian_measure(e.beam, robots, e.horizon);
@@ -96,8 +94,8 @@ std::vector<double> attachment_nodes(const BeamProperties& beam, double mass, in
     throw InputError("attachment_nodes: mode index " + std::to_string(i) + ", expected 0.." +
                      std::to_string(modes - 1));
   if (!(x_lo > 0.0 && x_lo < x_hi && x_hi <= beam.length))
-    throw InputError("attachment_nodes: range [" + num(x_lo) + ", " + num(x_hi) + "] m, expected 0 < x_lo < x_hi <= L = " +
-                     num(beam.length) + " m");
+    throw InputError("attachment_nodes: range [" + format_number(x_lo) + ", " + format_number(x_hi) + "] m, expected 0 < x_lo < x_hi <= L = " +
+                     format_number(beam.length) + " m");
   if (samples < 2) throw InputError("attachment_nodes: samples = " + std::to_string(samples) + ", expected >= 2");
   // phi_i at the robot, the beam carrying the robot there.
   auto f = [&](double x) { return ModalBeam::build(beam, {{x, mass}}, modes).shape(i, x); };

@@ -1,5 +1,4 @@
 // Controllability of the linearised deflection dynamics (16): see magmas/control/controllability.hpp.
-#include "magmas/core/format.hpp"
 #include "magmas/control/controllability.hpp"
 
 #include <Eigen/Dense>
@@ -11,6 +10,7 @@
 
 #include "magmas/control/linear_system.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
 
 namespace magmas::control {
 
@@ -18,8 +18,6 @@ namespace {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
-
-std::string num(double v) { return magmas::format_number(v); }
 
 constexpr int kPeakGrid = 2001;  // grid for max_x |phi_i(x)|, see the header
 // Eigenvalues of F closer than this (relative to the largest) are one repeated eigenvalue:
@@ -75,7 +73,7 @@ DeflectionDynamics linearised_deflection_dynamics(const ModalBeam& beam, const s
   for (std::size_t r = 0; r < robots.size(); ++r) {
     if (!(robots[r].position > 0.0 && robots[r].position <= L))
       throw InputError("linearised_deflection_dynamics: robot " + std::to_string(r) + " position " +
-                       num(robots[r].position) + " m, expected a position in (0, L = " + num(L) + "] m");
+                       format_number(robots[r].position) + " m, expected a position in (0, L = " + format_number(L) + "] m");
     if (!std::isfinite(robots[r].theta_rel))
       throw InputError("linearised_deflection_dynamics: robot " + std::to_string(r) +
                        " relative thrust angle is not finite, expected an angle in rad");
@@ -86,7 +84,7 @@ DeflectionDynamics linearised_deflection_dynamics(const ModalBeam& beam, const s
   for (Eigen::Index i = 0; i < damping_ratio.size(); ++i)
     if (!(std::isfinite(damping_ratio(i)) && damping_ratio(i) >= 0.0))
       throw InputError("linearised_deflection_dynamics: damping_ratio[" + std::to_string(i) + "] = " +
-                       num(damping_ratio(i)) + ", expected a ratio >= 0");
+                       format_number(damping_ratio(i)) + ", expected a ratio >= 0");
 
   DeflectionDynamics d;
   const Eigen::LLT<MatrixXd> M(beam.modal_mass());
@@ -110,13 +108,13 @@ DeflectionDynamics linearised_deflection_dynamics(const ModalBeam& beam, const s
 ControllabilityReport analyse_controllability(const ModalBeam& beam, const std::vector<ThrustAttachment>& robots,
                                               const ControllabilityOptions& options) {
   if (!(options.rank_tolerance > 0.0 && options.rank_tolerance < 1.0))
-    throw InputError("analyse_controllability: rank_tolerance = " + num(options.rank_tolerance) +
+    throw InputError("analyse_controllability: rank_tolerance = " + format_number(options.rank_tolerance) +
                      ", expected a number in (0, 1)");
   if (!(options.condition_tolerance >= 0.0))
-    throw InputError("analyse_controllability: condition_tolerance = " + num(options.condition_tolerance) +
+    throw InputError("analyse_controllability: condition_tolerance = " + format_number(options.condition_tolerance) +
                      ", expected a number >= 0");
   if (!(options.gramian_tolerance >= 0.0))
-    throw InputError("analyse_controllability: gramian_tolerance = " + num(options.gramian_tolerance) +
+    throw InputError("analyse_controllability: gramian_tolerance = " + format_number(options.gramian_tolerance) +
                      ", expected a number >= 0");
   if (!std::isfinite(options.horizon))
     throw InputError("analyse_controllability: horizon is not finite, expected T > 0 s (or <= 0 for the default)");
@@ -262,8 +260,8 @@ ControllabilitySweep sweep_controllability(const SystemConfig& config, int robot
   for (Eigen::Index p = 0; p < P; ++p) {
     const double x = positions(p);
     if (!(x > 0.0 && x <= config.load.length))
-      throw InputError("sweep_controllability: position " + num(x) + " m, expected a position in (0, L = " +
-                       num(config.load.length) + "] m");
+      throw InputError("sweep_controllability: position " + format_number(x) + " m, expected a position in (0, L = " +
+                       format_number(config.load.length) + "] m");
     moved.aerial_robots[robot].position = x;
     const ModalBeam beam = beam_of(moved);
     for (Eigen::Index t = 0; t < T; ++t) {

@@ -11,7 +11,6 @@ namespace magmas::control {
 
 using detail::dims;
 using detail::kEps;
-using detail::num;
 using detail::require;
 using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
@@ -39,7 +38,7 @@ MatrixXd solve_continuous_lyapunov(const MatrixXd& A, const MatrixXd& C) {
     const double dmin = L.diagonal().cwiseAbs().minCoeff();
     if (!(dmin > 1e3 * kEps * scale))
       throw NumericalError("solve_continuous_lyapunov: A has eigenvalues lambda_i, lambda_j with lambda_i + "
-                           "conj(lambda_j) = " + num(dmin) + " ~ 0 (e.g. on the imaginary axis): no unique solution");
+                           "conj(lambda_j) = " + format_number(dmin, 6) + " ~ 0 (e.g. on the imaginary axis): no unique solution");
     Y.col(j) = L.triangularView<Eigen::Lower>().solve(rhs);
   }
   return (U * Y * U.adjoint()).real();

@@ -62,9 +62,7 @@ void gravity_deflection_feedforward(const MagmasModel& model, const Eigen::Ref<c
 VibrationLqrProblem vibration_lqr_problem(const MagmasModel& model, const ControlGains& gains) {
   std::vector<ThrustAttachment> robots;
   for (int j = 0; j < model.k(); ++j) robots.push_back({model.robot_position()(j), 0.0});
-  Eigen::VectorXd zeta(model.m());
-  for (int i = 0; i < model.m(); ++i) zeta(i) = model.config().load.damping_ratio[i];
-  const DeflectionDynamics lin = linearised_deflection_dynamics(model.beam(), robots, zeta);
+  const DeflectionDynamics lin = linearised_deflection_dynamics(model.beam(), robots, model.damping_ratio());
   const int m = model.m();
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(2 * m, 2 * m);
   Q.topLeftCorner(m, m) = gains.lqr_q_velocity * Eigen::MatrixXd::Identity(m, m);
@@ -96,12 +94,8 @@ PaperMagmasController::PaperMagmasController(const MagmasModel& model, const Con
   } else {
     K_lqr_ = Eigen::MatrixXd::Zero(k, 2 * m);
   }
-  lambda_min_.resize(k);
-  lambda_max_.resize(k);
-  for (int j = 0; j < k; ++j) {
-    lambda_min_(j) = model.config().aerial_robots[j].thrust_min;
-    lambda_max_(j) = model.config().aerial_robots[j].thrust_max;
-  }
+  lambda_min_ = model.thrust_min();
+  lambda_max_ = model.thrust_max();
   Mdd_inv_Mdt_.resize(m, n);
   Mbar_.resize(n, n);
   B_delta_.resize(m, k);

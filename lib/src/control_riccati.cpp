@@ -21,7 +21,6 @@ using Eigen::VectorXcd;
 using Eigen::VectorXd;
 using detail::dims;
 using detail::kEps;
-using detail::num;
 using detail::require;
 
 // Dimension, finiteness, symmetry and definiteness preconditions of an LQR problem.
@@ -39,9 +38,9 @@ void check_problem(const char* where, const MatrixXd& A, const MatrixXd& B, cons
   require((Q - Q.transpose()).norm() <= 1e-10 * qn, where, "Q must be symmetric");
   require((R - R.transpose()).norm() <= 1e-10 * rn, where, "R must be symmetric");
   const double qmin = Eigen::SelfAdjointEigenSolver<MatrixXd>(Q, Eigen::EigenvaluesOnly).eigenvalues()(0);
-  require(qmin >= -1e-10 * qn, where, "Q must be positive semidefinite, its smallest eigenvalue is " + num(qmin));
+  require(qmin >= -1e-10 * qn, where, "Q must be positive semidefinite, its smallest eigenvalue is " + format_number(qmin, 6));
   const double rmin = Eigen::SelfAdjointEigenSolver<MatrixXd>(R, Eigen::EigenvaluesOnly).eigenvalues()(0);
-  require(rmin > 0.0, where, "R must be positive definite, its smallest eigenvalue is " + num(rmin));
+  require(rmin > 0.0, where, "R must be positive definite, its smallest eigenvalue is " + format_number(rmin, 6));
 }
 
 MatrixXd sym(const MatrixXd& M) { return 0.5 * (M + M.transpose()); }
@@ -63,10 +62,10 @@ void finish(LqrResult& r, const MatrixXd& A, const MatrixXd& B, const MatrixXd& 
   if (!stable) {
     r.status = RiccatiStatus::kNoStabilisingSolution;
     r.message = std::string("closed loop A - B K is not stable: ") +
-                (discrete ? "spectral radius " : "spectral abscissa ") + num(worst);
+                (discrete ? "spectral radius " : "spectral abscissa ") + format_number(worst, 6);
   } else if (!(r.residual <= 1e-6)) {
     r.status = RiccatiStatus::kNotConverged;
-    r.message = "relative Riccati residual " + num(r.residual) + " > 1e-6";
+    r.message = "relative Riccati residual " + format_number(r.residual, 6) + " > 1e-6";
   } else {
     r.status = RiccatiStatus::kSuccess;
     r.message = "ok";
@@ -209,7 +208,7 @@ LqrResult lqr_in_given_coordinates(const MatrixXd& A, const MatrixXd& B, const M
     const Eigen::FullPivLU<MatrixXcd> lu1(U.topRows(n).transpose());
     if (!lu1.isInvertible() || lu1.rcond() < 1e3 * kEps) {
       r.status = RiccatiStatus::kNoStabilisingSolution;
-      r.message = "the stable eigenvectors' upper block U1 is singular (rcond " + num(lu1.rcond()) + ")";
+      r.message = "the stable eigenvectors' upper block U1 is singular (rcond " + format_number(lu1.rcond(), 6) + ")";
       return r;
     }
     // P = U2 U1^-1  <=>  U1^T P^T = U2^T.
@@ -233,7 +232,7 @@ LqrResult newton_kleinman(const MatrixXd& A, const MatrixXd& B, const MatrixXd& 
   const double abscissa = cl.real().maxCoeff();
   if (!(abscissa < 0.0)) {
     r.status = RiccatiStatus::kNoStabilisingSolution;
-    r.message = "K0 does not stabilise A - B K0 (spectral abscissa " + num(abscissa) + " >= 0)";
+    r.message = "K0 does not stabilise A - B K0 (spectral abscissa " + format_number(abscissa, 6) + " >= 0)";
     return r;
   }
   r.K = K0;

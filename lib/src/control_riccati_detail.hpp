@@ -19,9 +19,8 @@ namespace magmas::control::detail {
 
 inline constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-inline std::string num(double v) { return magmas::format_number(v, 6); }
-
-inline std::string num(std::complex<double> z) {
+/// `z` as "re + im i" (or "re - im i"), 6 significant digits each.
+inline std::string format_complex(std::complex<double> z) {
   std::ostringstream os;
   os.precision(6);
   os << z.real() << (z.imag() < 0 ? " - " : " + ") << std::abs(z.imag()) << "i";

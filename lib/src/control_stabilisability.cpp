@@ -16,7 +16,7 @@ namespace magmas::control {
 
 using detail::dims;
 using detail::eigenvalues;
-using detail::num;
+using detail::format_complex;
 using detail::require;
 using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
@@ -61,7 +61,7 @@ std::vector<PbhEigenvalue> pbh_test(const MatrixXd& A, const MatrixXd& B, double
           "A must be nxn (n >= 1) and B nxm, found " + dims(A) + ", " + dims(B));
   require(A.allFinite() && B.allFinite(), "pbh_test", "A and B must be finite (NaN or Inf found)");
   require(input_threshold >= 0.0 && cluster_tolerance >= 0.0, "pbh_test",
-          "input_threshold = " + num(input_threshold) + " and cluster_tolerance = " + num(cluster_tolerance) +
+          "input_threshold = " + format_number(input_threshold, 6) + " and cluster_tolerance = " + format_number(cluster_tolerance, 6) +
               ", expected both >= 0");
   const VectorXcd lam = eigenvalues(A);
   const double scale = std::max(1.0, lam.cwiseAbs().maxCoeff());
@@ -132,8 +132,8 @@ bool is_stabilisable(const MatrixXd& A, const MatrixXd& B, bool discrete_time, d
                                         : e.lambda.real() >= -1e-12 * std::max(1.0, scale);
     if (!unstable || e.uncontrollable == 0) continue;
     if (why)
-      *why = "eigenvalue " + num(e.lambda) + " of A is not stable and not controllable (PBH in balanced "
-             "coordinates: |w^H B| = " + num(e.sigma_min) + " <= " + num(pbh_tolerance) + " * ||B||, w its unit "
+      *why = "eigenvalue " + format_complex(e.lambda) + " of A is not stable and not controllable (PBH in balanced "
+             "coordinates: |w^H B| = " + format_number(e.sigma_min, 6) + " <= " + format_number(pbh_tolerance, 6) + " * ||B||, w its unit "
              "left eigenvector)";
     return false;
   }

@@ -3,13 +3,13 @@
 #include "magmas/model/magmas_model.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace magmas {
 
 MagmasModel MagmasModel::build(const SystemConfig& config, ModalMethod method) {
-  config.validate();
+  require_valid(config.validate());
   MagmasModel md;
-  md.config_ = config;
   md.n_ = config.n();
   md.m_ = config.m();
   md.k_ = config.k();
@@ -26,9 +26,15 @@ MagmasModel MagmasModel::build(const SystemConfig& config, ModalMethod method) {
     md.link_com_(i) = l.com;
     md.link_inertia_(i) = l.inertia;
   }
+  md.has_torque_limit_ = !config.torque_limit.empty();
+  md.torque_limit_ = Eigen::VectorXd::Constant(md.n_, std::numeric_limits<double>::infinity());
+  if (md.has_torque_limit_)
+    for (int i = 0; i < md.n_; ++i) md.torque_limit_(i) = config.torque_limit[static_cast<std::size_t>(i)];
 
   md.load_length_ = config.load.length;
   md.clamp_angle_ = config.load.clamp_angle;
+  md.load_EI_ = config.load.EI;
+  md.load_rhoA_ = config.load.rhoA;
 
   // All robot masses go into the beam, so that the modal mass is the identity
   // and the robots' translational energies are in the mass moments (ERRATA 5).
@@ -36,11 +42,15 @@ MagmasModel MagmasModel::build(const SystemConfig& config, ModalMethod method) {
   masses.reserve(config.aerial_robots.size());
   md.robot_x_.resize(md.k_);
   md.robot_mass_.resize(md.k_);
+  md.thrust_min_.resize(md.k_);
+  md.thrust_max_.resize(md.k_);
   for (int j = 0; j < md.k_; ++j) {
     const AerialRobotConfig& r = config.aerial_robots[static_cast<std::size_t>(j)];
     masses.push_back(PointMass{r.position, r.mass});
     md.robot_x_(j) = r.position;
     md.robot_mass_(j) = r.mass;
+    md.thrust_min_(j) = r.thrust_min;
+    md.thrust_max_(j) = r.thrust_max;
   }
   md.beam_ = ModalBeam::build(BeamProperties{config.load.length, config.load.EI, config.load.rhoA}, masses,
                               md.m_, method);
@@ -48,8 +58,11 @@ MagmasModel MagmasModel::build(const SystemConfig& config, ModalMethod method) {
   md.omega_ = md.beam_.omega();
   md.k_diag_ = md.omega_.array().square().matrix();
   md.d_diag_.resize(md.m_);
-  for (int i = 0; i < md.m_; ++i)
+  md.zeta_.resize(md.m_);
+  for (int i = 0; i < md.m_; ++i) {
+    md.zeta_(i) = config.load.damping_ratio[static_cast<std::size_t>(i)];
     md.d_diag_(i) = 2.0 * config.load.damping_ratio[static_cast<std::size_t>(i)] * md.omega_(i);
+  }
 
   md.phi_tip_.resize(md.m_);
   md.dphi_tip_.resize(md.m_);

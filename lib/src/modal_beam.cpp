@@ -32,8 +32,6 @@ namespace {
 constexpr int kMaxModes = 30;
 constexpr double kPi = std::numbers::pi;
 
-std::string num(double v) { return magmas::format_number(v, 12); }
-
 /// Scaled basis values b_d(xi) = phi_j^{(d)}(xi) / beta^d of the four basis
 /// functions on a segment of length h (d = 0..3).
 inline Eigen::Vector4d scaled_basis(double beta, double xi, double h, int d) {
@@ -61,8 +59,8 @@ double solve_bracketed(F f, double a, double b, double fa, double fb) {
   if (fa == 0.0) return a;
   if (fb == 0.0) return b;
   if (!(std::signbit(fa) != std::signbit(fb)))
-    throw NumericalError("ModalBeam: root not bracketed in [" + num(a) + ", " + num(b) + "] (f = " + num(fa) +
-                         ", " + num(fb) + ")");
+    throw NumericalError("ModalBeam: root not bracketed in [" + format_number(a, 12) + ", " + format_number(b, 12) + "] (f = " + format_number(fa, 12) +
+                         ", " + format_number(fb, 12) + ")");
   std::uintmax_t iters = 200;
   const auto r = boost::math::tools::toms748_solve(f, a, b, fa, fb, boost::math::tools::eps_tolerance<double>(52),
                                                    iters);
@@ -143,7 +141,7 @@ namespace {
 void validate(const BeamProperties& beam, const std::vector<PointMass>& masses, int modes) {
   auto positive = [](const char* name, double v) {
     if (!(std::isfinite(v) && v > 0.0))
-      throw InputError(std::string("ModalBeam: ") + name + " = " + num(v) + ": expected a finite number > 0");
+      throw InputError(std::string("ModalBeam: ") + name + " = " + format_number(v, 12) + ": expected a finite number > 0");
   };
   positive("length (L, m)", beam.length);
   positive("EI (N m^2)", beam.EI);
@@ -151,10 +149,10 @@ void validate(const BeamProperties& beam, const std::vector<PointMass>& masses, 
   for (std::size_t k = 0; k < masses.size(); ++k) {
     const auto& pm = masses[k];
     if (!(std::isfinite(pm.position) && pm.position > 0.0 && pm.position <= beam.length))
-      throw InputError("ModalBeam: masses[" + std::to_string(k) + "].position = " + num(pm.position) +
-                       " m: expected a position in (0, L = " + num(beam.length) + "] m");
+      throw InputError("ModalBeam: masses[" + std::to_string(k) + "].position = " + format_number(pm.position, 12) +
+                       " m: expected a position in (0, L = " + format_number(beam.length, 12) + "] m");
     if (!(std::isfinite(pm.mass) && pm.mass >= 0.0))
-      throw InputError("ModalBeam: masses[" + std::to_string(k) + "].mass = " + num(pm.mass) +
+      throw InputError("ModalBeam: masses[" + std::to_string(k) + "].mass = " + format_number(pm.mass, 12) +
                        " kg: expected a finite mass >= 0");
   }
   if (modes < 0 || modes > kMaxModes)
@@ -259,8 +257,8 @@ ModalBeam ModalBeam::build(const BeamProperties& beam, std::vector<PointMass> ma
       std::all_of(mb.masses_.begin(), mb.masses_.end(), [L](const PointMass& p) { return p.position == L; });
   if (method == ModalMethod::kAuto) method = all_at_tip ? ModalMethod::kAnalyticTipMass : ModalMethod::kTransferMatrix;
   if (method == ModalMethod::kAnalyticTipMass && !all_at_tip)
-    throw InputError("ModalBeam: method kAnalyticTipMass needs every point mass at the tip x = L = " + num(L) +
-                     " m, but one is at x = " + num(mb.masses_.front().position) + " m; use kTransferMatrix");
+    throw InputError("ModalBeam: method kAnalyticTipMass needs every point mass at the tip x = L = " + format_number(L, 12) +
+                     " m, but one is at x = " + format_number(mb.masses_.front().position, 12) + " m; use kTransferMatrix");
   mb.method_ = method;
 
   SegmentSystem sys(beam, mb.masses_);
@@ -312,9 +310,9 @@ ModalBeam ModalBeam::build(const BeamProperties& beam, std::vector<PointMass> ma
         Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
         const auto& sv = svd.singularValues();
         if (!(sv(sv.size() - 1) <= 1e-8 * sv(0)))
-          throw NumericalError("ModalBeam: transfer-matrix root beta L = " + num(roots[i]) +
+          throw NumericalError("ModalBeam: transfer-matrix root beta L = " + format_number(roots[i], 12) +
                                " does not make the junction system singular (sigma_min / sigma_max = " +
-                               num(sv(sv.size() - 1) / sv(0)) + ")");
+                               format_number(sv(sv.size() - 1) / sv(0), 12) + ")");
         const Eigen::VectorXd c = svd.matrixV().col(a.cols() - 1);
         mb.beta_(i) = beta;
         for (int s = 0; s < S; ++s) mb.coeff_[s].col(i) = c.segment<4>(4 * s);
@@ -437,7 +435,7 @@ int ModalBeam::segment_of(double x) const {
 
 void ModalBeam::check_point(double x, int derivative) const {
   if (!(std::isfinite(x) && x >= 0.0 && x <= beam_.length))
-    throw InputError("ModalBeam::shape: x = " + num(x) + " m: expected a position in [0, L = " + num(beam_.length) +
+    throw InputError("ModalBeam::shape: x = " + format_number(x, 12) + " m: expected a position in [0, L = " + format_number(beam_.length, 12) +
                      "] m");
   if (derivative < 0 || derivative > 3)
     throw InputError("ModalBeam::shape: derivative = " + std::to_string(derivative) + ": expected 0..3");
@@ -482,7 +480,7 @@ ModalRecovery::ModalRecovery(const ModalBeam& beam, std::vector<double> points, 
   const int m = beam.modes();
   auto list = [this] {
     std::string s = "{";
-    for (std::size_t j = 0; j < points_.size(); ++j) s += (j ? ", " : "") + num(points_[j]);
+    for (std::size_t j = 0; j < points_.size(); ++j) s += (j ? ", " : "") + format_number(points_[j], 12);
     return s + "}";
   };
   if (static_cast<int>(points_.size()) != m || m == 0)
@@ -490,10 +488,10 @@ ModalRecovery::ModalRecovery(const ModalBeam& beam, std::vector<double> points, 
                      " measurement points (one per mode, m >= 1)");
   for (double x : points_)
     if (!(std::isfinite(x) && x > 0.0 && x <= beam.properties().length))
-      throw InputError("ModalRecovery: point " + num(x) + " m in " + list() + ": expected positions in (0, L = " +
-                       num(beam.properties().length) + "] m");
+      throw InputError("ModalRecovery: point " + format_number(x, 12) + " m in " + list() + ": expected positions in (0, L = " +
+                       format_number(beam.properties().length, 12) + "] m");
   if (!(max_condition >= 1.0))
-    throw InputError("ModalRecovery: max_condition = " + num(max_condition) + ": expected a number >= 1");
+    throw InputError("ModalRecovery: max_condition = " + format_number(max_condition, 12) + ": expected a number >= 1");
   phi12_.resize(m, m);
   Eigen::VectorXd row(m);
   for (int j = 0; j < m; ++j) {
@@ -505,7 +503,7 @@ ModalRecovery::ModalRecovery(const ModalBeam& beam, std::vector<double> points, 
   cond_ = sv(m - 1) > 0.0 ? sv(0) / sv(m - 1) : std::numeric_limits<double>::infinity();
   if (!(cond_ <= max_condition))
     throw InputError("ModalRecovery: Phi_12 at points " + list() + " m is singular or ill-conditioned: condition " +
-                     "number " + num(cond_) + " > max_condition = " + num(max_condition));
+                     "number " + format_number(cond_, 12) + " > max_condition = " + format_number(max_condition, 12));
   inverse_ = phi12_.inverse();
 }
 

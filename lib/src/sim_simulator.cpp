@@ -1,5 +1,4 @@
 // Simulator of the planar MAGMaS; contracts in magmas/sim/simulator.hpp.
-#include "magmas/core/format.hpp"
 #include "magmas/sim/simulator.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -14,13 +13,13 @@
 
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
+#include "magmas/model/actuator_limits.hpp"
 #include "magmas/model/dynamics.hpp"
 
 namespace magmas::sim {
 
 namespace {
-
-std::string num(double v) { return magmas::format_number(v); }
 
 void require_size(const char* what, Eigen::Index got, Eigen::Index expected, const char* meaning) {
   if (got != expected)
@@ -31,7 +30,7 @@ void require_size(const char* what, Eigen::Index got, Eigen::Index expected, con
 void require_finite(const std::string& what, const Eigen::VectorXd& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]))
-      throw InputError(what + "[" + std::to_string(i) + "] = " + num(v[i]) + ": expected a finite number");
+      throw InputError(what + "[" + std::to_string(i) + "] = " + format_number(v[i]) + ": expected a finite number");
 }
 
 // Name of generalized coordinate i (0-based) of q: theta_1..n, delta_1..m.
@@ -90,30 +89,31 @@ long SaturationStats::total_ticks() const {
   return s;
 }
 
-void SimulationOptions::validate(const MagmasModel& model) const {
+ValidationError SimulationOptions::validate(const MagmasModel& model) const {
   auto bad = [](const std::string& key, double v, const char* what) {
-    throw InputError("SimulationOptions." + key + " = " + num(v) + ": expected " + what);
+    return "SimulationOptions." + key + " = " + format_number(v) + ": expected " + what;
   };
-  if (!(duration > 0.0 && std::isfinite(duration))) bad("duration", duration, "a positive time in s");
-  if (!(dt > 0.0 && std::isfinite(dt))) bad("dt", dt, "a positive step in s");
-  if (!(control_rate > 0.0 && std::isfinite(control_rate))) bad("control_rate", control_rate, "a positive rate in Hz");
-  if (!(log_rate > 0.0 && std::isfinite(log_rate))) bad("log_rate", log_rate, "a positive rate in Hz");
-  if (!(max_abs_state > 0.0)) bad("max_abs_state", max_abs_state, "a positive bound");
-  if (!(max_abs_energy > 0.0)) bad("max_abs_energy", max_abs_energy, "a positive bound in J");
-  if (!(progress_interval > 0.0)) bad("progress_interval", progress_interval, "a positive time in s");
+  if (!(duration > 0.0 && std::isfinite(duration))) return bad("duration", duration, "a positive time in s");
+  if (!(dt > 0.0 && std::isfinite(dt))) return bad("dt", dt, "a positive step in s");
+  if (!(control_rate > 0.0 && std::isfinite(control_rate))) return bad("control_rate", control_rate, "a positive rate in Hz");
+  if (!(log_rate > 0.0 && std::isfinite(log_rate))) return bad("log_rate", log_rate, "a positive rate in Hz");
+  if (!(max_abs_state > 0.0)) return bad("max_abs_state", max_abs_state, "a positive bound");
+  if (!(max_abs_energy > 0.0)) return bad("max_abs_energy", max_abs_energy, "a positive bound in J");
+  if (!(progress_interval > 0.0)) return bad("progress_interval", progress_interval, "a positive time in s");
   if (!(max_step_omega > 0.0 && std::isfinite(max_step_omega)))
-    bad("max_step_omega", max_step_omega, "a positive number (dt * omega_max)");
-  if (!(energy_tolerance > 0.0)) bad("energy_tolerance", energy_tolerance, "a positive relative tolerance");
-  adaptive.validate();
+    return bad("max_step_omega", max_step_omega, "a positive number (dt * omega_max)");
+  if (!(energy_tolerance > 0.0)) return bad("energy_tolerance", energy_tolerance, "a positive relative tolerance");
+  if (auto e = adaptive.validate()) return e;
   for (std::size_t i = 0; i < pulses.size(); ++i) {
     const auto& p = pulses[i];
     const std::string key = "pulses[" + std::to_string(i) + "]";
     if (!(p.position >= 0.0 && p.position <= model.load_length()))
-      bad(key + ".position", p.position, "a load position in [0, L] m");
-    if (!p.force.allFinite()) bad(key + ".force", p.force.norm(), "a finite force in N");
-    if (!std::isfinite(p.start)) bad(key + ".start", p.start, "a finite time in s");
-    if (!(p.duration > 0.0 && std::isfinite(p.duration))) bad(key + ".duration", p.duration, "a positive time in s");
+      return bad(key + ".position", p.position, "a load position in [0, L] m");
+    if (!p.force.allFinite()) return bad(key + ".force", p.force.norm(), "a finite force in N");
+    if (!std::isfinite(p.start)) return bad(key + ".start", p.start, "a finite time in s");
+    if (!(p.duration > 0.0 && std::isfinite(p.duration))) return bad(key + ".duration", p.duration, "a positive time in s");
   }
+  return std::nullopt;
 }
 
 Energies compute_energies(const MagmasModel& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
@@ -156,6 +156,7 @@ struct Simulator::Impl {
   std::vector<char> pulse_active;
   bool any_pulse_active = false;
   Command cmd;
+  Command applied;  // cmd after saturation (what u_applied and attitude_rate hold), for the observer
   SimState view;
   std::vector<char> tau_sat, thrust_sat;
   long evaluations = 0;
@@ -178,6 +179,7 @@ struct Simulator::Impl {
         tau_ext(mdl.nq()),
         pulse_active(opt.pulses.size(), 0),
         cmd(Command::zero(mdl)),
+        applied(Command::zero(mdl)),
         view(SimState::zero(mdl)),
         tau_sat(mdl.n(), 0),
         thrust_sat(mdl.k(), 0) {}
@@ -224,47 +226,41 @@ struct Simulator::Impl {
 
   Energies energies_at_x() { return energies_of(model, data, x.segment(0, nq), x.segment(nq, nq)); }
 
-  // Controller tick at t: new command, checked and saturated into u_applied.
-  void tick(double t, Controller& controller, SaturationStats& sat) {
+  // Controller tick at t: new command, checked and saturated into u_applied
+  // (and `applied`), then shown to the observer.
+  void tick(double t, Controller& controller, SaturationStats& sat, Observer* observer) {
     fill_view(t);
     controller.compute(t, view, cmd);
     require_size("Controller::compute: command tau", cmd.tau.size(), n, "one torque per joint");
     require_size("Controller::compute: command thrust", cmd.thrust.size(), k, "one thrust per aerial robot");
     require_size("Controller::compute: command attitude_rate", cmd.attitude_rate.size(), k,
                  "one attitude rate per aerial robot");
-    const auto& cfg = model.config();
     for (int j = 0; j < n; ++j) {
-      double v = cmd.tau[j];
+      const double v = cmd.tau[j];
       if (!std::isfinite(v))
-        throw InputError("Controller::compute at t = " + num(t) + " s: tau[" + std::to_string(j) + "] = " + num(v) +
+        throw InputError("Controller::compute at t = " + format_number(t) + " s: tau[" + std::to_string(j) + "] = " + format_number(v) +
                          ", expected a finite torque");
-      tau_sat[j] = 0;
-      if (!cfg.torque_limit.empty()) {
-        const double lim = cfg.torque_limit[j];
-        if (std::abs(v) > lim) {
-          v = std::clamp(v, -lim, lim);
-          tau_sat[j] = 1;
-          ++sat.torque_ticks[j];
-        }
-      }
-      u_applied[j] = v;
+      const double a = saturate_input(model, j, v);
+      tau_sat[j] = a != v ? 1 : 0;
+      if (tau_sat[j]) ++sat.torque_ticks[j];
+      u_applied[j] = a;
+      applied.tau[j] = a;
     }
     for (int r = 0; r < k; ++r) {
-      double v = cmd.thrust[r];
+      const double v = cmd.thrust[r];
       const double a = cmd.attitude_rate[r];
       if (!std::isfinite(v) || !std::isfinite(a))
-        throw InputError("Controller::compute at t = " + num(t) + " s: thrust[" + std::to_string(r) + "] = " + num(v) +
-                         ", attitude_rate[" + std::to_string(r) + "] = " + num(a) + ", expected finite values");
-      const auto& ar = cfg.aerial_robots[r];
-      thrust_sat[r] = 0;
-      if (v < ar.thrust_min || v > ar.thrust_max) {
-        v = std::clamp(v, ar.thrust_min, ar.thrust_max);
-        thrust_sat[r] = 1;
-        ++sat.thrust_ticks[r];
-      }
-      u_applied[n + r] = v;
+        throw InputError("Controller::compute at t = " + format_number(t) + " s: thrust[" + std::to_string(r) + "] = " + format_number(v) +
+                         ", attitude_rate[" + std::to_string(r) + "] = " + format_number(a) + ", expected finite values");
+      const double lambda = saturate_input(model, n + r, v);
+      thrust_sat[r] = lambda != v ? 1 : 0;
+      if (thrust_sat[r]) ++sat.thrust_ticks[r];
+      u_applied[n + r] = lambda;
+      applied.thrust[r] = lambda;
       attitude_rate[r] = a;
+      applied.attitude_rate[r] = a;
     }
+    if (observer != nullptr) observer->on_tick(t, view, cmd, applied);
   }
 
   void write_header(std::ostream& os) const {
@@ -326,14 +322,14 @@ struct Simulator::Impl {
       else if (i < 2 * nq) name = "qdot[" + std::to_string(i - nq) + "] (" + coordinate_name(n, i - nq) + " rate)";
       else if (i < 2 * nq + k) name = "theta_ar[" + std::to_string(i - 2 * nq) + "]";
       else name = i == nx - 2 ? "work_in" : "work_damping";
-      return name + " = " + num(v);
+      return name + " = " + format_number(v);
     }
     return std::nullopt;
   }
 };
 
 Simulator::Simulator(const MagmasModel& model, SimulationOptions options) {
-  options.validate(model);
+  require_valid(options.validate(model));
   impl_ = std::make_unique<Impl>(model, std::move(options));
 }
 Simulator::~Simulator() = default;
@@ -341,7 +337,7 @@ Simulator::Simulator(Simulator&&) noexcept = default;
 
 const SimulationOptions& Simulator::options() const { return impl_->opt; }
 
-SimulationResult Simulator::run(const SimState& initial, Controller& controller) {
+SimulationResult Simulator::run(const SimState& initial, Controller& controller, Observer* observer) {
   Impl& s = *impl_;
   const auto wall0 = std::chrono::steady_clock::now();
   require_size("initial state q", initial.q.size(), s.nq, "n + m: joint angles then modal coordinates");
@@ -350,7 +346,7 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
   require_finite("initial state q", initial.q);
   require_finite("initial state qdot", initial.qdot);
   require_finite("initial state theta_ar", initial.theta_ar);
-  if (!std::isfinite(initial.t)) throw InputError("initial state t = " + num(initial.t) + ": expected a finite time");
+  if (!std::isfinite(initial.t)) throw InputError("initial state t = " + format_number(initial.t) + ": expected a finite time");
 
   const SimulationOptions& opt = s.opt;
   SimulationResult res;
@@ -376,16 +372,16 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
     const double needed = res.omega_max > 0.0 ? opt.max_step_omega / res.omega_max : opt.dt;
     if (opt.dt > needed) {
       if (opt.stiff_step == StiffStepPolicy::kRefuse)
-        throw InputError("SimulationOptions.dt = " + num(opt.dt) + " s is too long for RK4 on this system: its highest "
-                         "frequency is omega_max = " + num(res.omega_max) + " rad/s (" +
-                         num(res.omega_max / (2.0 * std::numbers::pi)) + " Hz), which needs dt <= " + num(needed) +
-                         " s (dt * omega_max <= " + num(opt.max_step_omega) + "; RK4 is unstable above 2.83)");
+        throw InputError("SimulationOptions.dt = " + format_number(opt.dt) + " s is too long for RK4 on this system: its highest "
+                         "frequency is omega_max = " + format_number(res.omega_max) + " rad/s (" +
+                         format_number(res.omega_max / (2.0 * std::numbers::pi)) + " Hz), which needs dt <= " + format_number(needed) +
+                         " s (dt * omega_max <= " + format_number(opt.max_step_omega) + "; RK4 is unstable above 2.83)");
       res.substeps = static_cast<int>(std::min(std::ceil(opt.dt / needed), 1e9));
       h = opt.dt / res.substeps;
-      res.note = "RK4 substepped: dt = " + num(opt.dt) + " s is too long for the highest frequency omega_max = " +
-                 num(res.omega_max) + " rad/s (" + num(res.omega_max / (2.0 * std::numbers::pi)) +
-                 " Hz); integrating with steps of " + num(h) + " s (" + std::to_string(res.substeps) +
-                 " per dt, dt * omega_max <= " + num(opt.max_step_omega) + ")";
+      res.note = "RK4 substepped: dt = " + format_number(opt.dt) + " s is too long for the highest frequency omega_max = " +
+                 format_number(res.omega_max) + " rad/s (" + format_number(res.omega_max / (2.0 * std::numbers::pi)) +
+                 " Hz); integrating with steps of " + format_number(h) + " s (" + std::to_string(res.substeps) +
+                 " per dt, dt * omega_max <= " + format_number(opt.max_step_omega) + ")";
     }
     res.step = h;
   }
@@ -398,8 +394,8 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
     auto& os = log->stream();
     os << "# magmas simulation log; columns: see magmas/sim/simulator.hpp\n# integrator: "
        << (opt.integrator == IntegratorKind::kRk4
-               ? "rk4, step " + num(h) + " s (dt " + num(opt.dt) + " s, " + std::to_string(res.substeps) +
-                     " steps per dt), omega_max " + num(res.omega_max) + " rad/s"
+               ? "rk4, step " + format_number(h) + " s (dt " + format_number(opt.dt) + " s, " + std::to_string(res.substeps) +
+                     " steps per dt), omega_max " + format_number(res.omega_max) + " rad/s"
                : std::string("adaptive Dormand-Prince 5(4)"))
        << "\n";
     summary_pos = os.tellp();
@@ -430,7 +426,7 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
     const bool at_end = t >= t_end;
     // A tick at the final time would command nothing that is ever applied.
     if (!at_end && tick_time(j_tick) <= t) {
-      s.tick(t, controller, res.saturation);
+      s.tick(t, controller, res.saturation, observer);
       ++res.controller_ticks;
       ++j_tick;
     }
@@ -445,8 +441,8 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
       while (log_time(l_log) <= t) ++l_log;
       track_scale(e);
       if (!(std::abs(e.total()) <= opt.max_abs_energy)) {
-        fail(SimulationStatus::kBlowUp, "blow-up at t = " + num(t) + " s: total energy " + num(e.total()) +
-                                            " J exceeds max_abs_energy = " + num(opt.max_abs_energy) + " J");
+        fail(SimulationStatus::kBlowUp, "blow-up at t = " + format_number(t) + " s: total energy " + format_number(e.total()) +
+                                            " J exceeds max_abs_energy = " + format_number(opt.max_abs_energy) + " J");
         break;
       }
     }
@@ -488,15 +484,15 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
           s.x = s.x_prev;
           fail(ar.status == IntegrationStatus::kNonFinite ? SimulationStatus::kNonFinite
                                                           : SimulationStatus::kIntegratorFailure,
-               std::string("adaptive integrator stopped at t = ") + num(t_fail) + " s (" + to_string(ar.status) +
-                   ")" + (bad ? ": " + *bad : "") + "; state kept at t = " + num(t) + " s");
+               std::string("adaptive integrator stopped at t = ") + format_number(t_fail) + " s (" + to_string(ar.status) +
+                   ")" + (bad ? ": " + *bad : "") + "; state kept at t = " + format_number(t) + " s");
           break;
         }
       }
     } catch (const NumericalError& e) {
       // The dynamics refuse a non-finite argument: the state diverged inside the step.
       s.x = s.x_prev;
-      fail(SimulationStatus::kNonFinite, "non-finite state in the step from t = " + num(t) + " s to " + num(te) +
+      fail(SimulationStatus::kNonFinite, "non-finite state in the step from t = " + format_number(t) + " s to " + format_number(te) +
                                              " s: " + e.what());
       break;
     }
@@ -504,9 +500,9 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
       const bool nonfinite = !s.x.allFinite();
       s.x = s.x_prev;
       fail(nonfinite ? SimulationStatus::kNonFinite : SimulationStatus::kBlowUp,
-           (nonfinite ? "non-finite state at t = " : "blow-up at t = ") + num(te) + " s: " + *bad +
-               (nonfinite ? "" : " exceeds max_abs_state = " + num(opt.max_abs_state)) + "; state kept at t = " +
-               num(t) + " s");
+           (nonfinite ? "non-finite state at t = " : "blow-up at t = ") + format_number(te) + " s: " + *bad +
+               (nonfinite ? "" : " exceeds max_abs_state = " + format_number(opt.max_abs_state)) + "; state kept at t = " +
+               format_number(t) + " s");
       break;
     }
     t = te;
@@ -527,19 +523,19 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller)
   if (res.ok() && std::abs(res.energy_residual) > 1e-9 &&
       std::abs(res.energy_residual) > opt.energy_tolerance * res.energy_scale) {
     res.status = SimulationStatus::kInaccurate;
-    res.message = "energy-balance residual " + num(res.energy_residual) + " J is " +
-                  num(res.relative_energy_residual()) + " of the energy scale " + num(res.energy_scale) +
-                  " J (tolerance " + num(opt.energy_tolerance) + "): the trajectory may be inaccurate; " +
+    res.message = "energy-balance residual " + format_number(res.energy_residual) + " J is " +
+                  format_number(res.relative_energy_residual()) + " of the energy scale " + format_number(res.energy_scale) +
+                  " J (tolerance " + format_number(opt.energy_tolerance) + "): the trajectory may be inaccurate; " +
                   (opt.integrator == IntegratorKind::kRk4
-                       ? "try a shorter dt (now " + num(h) + " s) or the adaptive integrator"
+                       ? "try a shorter dt (now " + format_number(h) + " s) or the adaptive integrator"
                        : std::string("try a tighter tolerance"));
   }
   if (log) {
     auto& os = log->stream();
     std::string line = "# status: " + std::string(to_string(res.status)) + "; energy_residual_J: " +
-                       num(res.energy_residual) + "; energy_scale_J: " + num(res.energy_scale) +
-                       "; relative_energy_residual: " + num(res.relative_energy_residual()) +
-                       "; t_final: " + num(t);
+                       format_number(res.energy_residual) + "; energy_scale_J: " + format_number(res.energy_scale) +
+                       "; relative_energy_residual: " + format_number(res.relative_energy_residual()) +
+                       "; t_final: " + format_number(t);
     line.resize(kSummaryWidth, ' ');
     const std::streampos end = os.tellp();
     os.seekp(summary_pos);

@@ -1,79 +1,79 @@
-#include "magmas/core/format.hpp"
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 
 #include <cmath>
 #include <sstream>
 
 #include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
 
 namespace magmas {
 
 namespace {
 
-std::string num(double v) { return magmas::format_number(v); }
-
-void fail(const SystemConfig& c, const std::string& key, const std::string& msg) {
-  throw InputError((c.source.empty() ? std::string("config") : c.source) + ": key `" + key + "`: " + msg);
+std::string fail(const SystemConfig& c, const std::string& key, const std::string& msg) {
+  return (c.source.empty() ? std::string("config") : c.source) + ": key `" + key + "`: " + msg;
 }
 
-void require_positive(const SystemConfig& c, const std::string& key, double v) {
-  if (!(std::isfinite(v) && v > 0.0)) fail(c, key, "expected a positive number, found " + num(v));
+ValidationError require_positive(const SystemConfig& c, const std::string& key, double v) {
+  if (!(std::isfinite(v) && v > 0.0)) return fail(c, key, "expected a positive number, found " + format_number(v));
+  return std::nullopt;
 }
 
 }  // namespace
 
-void SystemConfig::validate() const {
+ValidationError SystemConfig::validate() const {
   if (!(std::isfinite(gravity) && gravity >= 0.0))
-    fail(*this, "gravity", "expected a number >= 0 (m/s^2), found " + num(gravity));
-  if (links.empty()) fail(*this, "arm.links", "expected at least one link");
+    return fail(*this, "gravity", "expected a number >= 0 (m/s^2), found " + format_number(gravity));
+  if (links.empty()) return fail(*this, "arm.links", "expected at least one link");
   for (std::size_t i = 0; i < links.size(); ++i) {
     const std::string p = "arm.links[" + std::to_string(i) + "]";
-    require_positive(*this, p + ".mass", links[i].mass);
-    require_positive(*this, p + ".length", links[i].length);
+    if (auto e = require_positive(*this, p + ".mass", links[i].mass)) return e;
+    if (auto e = require_positive(*this, p + ".length", links[i].length)) return e;
     if (!(links[i].com >= 0.0 && links[i].com <= links[i].length))
-      fail(*this, p + ".com", "expected a distance in [0, length = " + num(links[i].length) + "] m, found " +
-                                  num(links[i].com));
+      return fail(*this, p + ".com", "expected a distance in [0, length = " + format_number(links[i].length) + "] m, found " +
+                                  format_number(links[i].com));
     if (!(std::isfinite(links[i].inertia) && links[i].inertia >= 0.0))
-      fail(*this, p + ".inertia", "expected a number >= 0 (kg m^2), found " + num(links[i].inertia));
+      return fail(*this, p + ".inertia", "expected a number >= 0 (kg m^2), found " + format_number(links[i].inertia));
   }
   if (!torque_limit.empty() && torque_limit.size() != links.size())
-    fail(*this, "arm.torque_limit",
+    return fail(*this, "arm.torque_limit",
          "expected one limit per link (" + std::to_string(links.size()) + "), found " +
              std::to_string(torque_limit.size()));
   for (std::size_t i = 0; i < torque_limit.size(); ++i)
     if (!(torque_limit[i] > 0.0))
-      fail(*this, "arm.torque_limit[" + std::to_string(i) + "]", "expected a positive torque (N m), found " +
-                                                                    num(torque_limit[i]));
-  require_positive(*this, "load.length", load.length);
-  require_positive(*this, "load.EI", load.EI);
-  require_positive(*this, "load.rhoA", load.rhoA);
-  if (!std::isfinite(load.clamp_angle)) fail(*this, "load.clamp_angle", "expected a finite angle in rad");
+      return fail(*this, "arm.torque_limit[" + std::to_string(i) + "]", "expected a positive torque (N m), found " +
+                                                                    format_number(torque_limit[i]));
+  if (auto e = require_positive(*this, "load.length", load.length)) return e;
+  if (auto e = require_positive(*this, "load.EI", load.EI)) return e;
+  if (auto e = require_positive(*this, "load.rhoA", load.rhoA)) return e;
+  if (!std::isfinite(load.clamp_angle)) return fail(*this, "load.clamp_angle", "expected a finite angle in rad");
   if (load.modes < 0 || load.modes > 30)
-    fail(*this, "load.modes", "expected a whole number in 0..30, found " + std::to_string(load.modes));
+    return fail(*this, "load.modes", "expected a whole number in 0..30, found " + std::to_string(load.modes));
   if (static_cast<int>(load.damping_ratio.size()) != load.modes)
-    fail(*this, "load.damping_ratio",
+    return fail(*this, "load.damping_ratio",
          "expected one damping ratio per mode (" + std::to_string(load.modes) + "), found " +
              std::to_string(load.damping_ratio.size()));
   for (std::size_t i = 0; i < load.damping_ratio.size(); ++i)
     if (!(std::isfinite(load.damping_ratio[i]) && load.damping_ratio[i] >= 0.0))
-      fail(*this, "load.damping_ratio[" + std::to_string(i) + "]",
-           "expected a damping ratio >= 0, found " + num(load.damping_ratio[i]));
+      return fail(*this, "load.damping_ratio[" + std::to_string(i) + "]",
+           "expected a damping ratio >= 0, found " + format_number(load.damping_ratio[i]));
   for (std::size_t i = 0; i < aerial_robots.size(); ++i) {
     const std::string p = "aerial_robots[" + std::to_string(i) + "]";
     const auto& r = aerial_robots[i];
-    require_positive(*this, p + ".mass", r.mass);
+    if (auto e = require_positive(*this, p + ".mass", r.mass)) return e;
     if (!(r.position > 0.0 && r.position <= load.length))
-      fail(*this, p + ".position",
-           "expected a position in (0, load.length = " + num(load.length) + "] m, found " + num(r.position));
+      return fail(*this, p + ".position",
+           "expected a position in (0, load.length = " + format_number(load.length) + "] m, found " + format_number(r.position));
     if (!(std::isfinite(r.thrust_min) && std::isfinite(r.thrust_max) && r.thrust_max > r.thrust_min))
-      fail(*this, p + ".thrust_max",
-           "expected thrust_max > thrust_min, found [" + num(r.thrust_min) + ", " + num(r.thrust_max) + "] N");
+      return fail(*this, p + ".thrust_max",
+           "expected thrust_max > thrust_min, found [" + format_number(r.thrust_min) + ", " + format_number(r.thrust_max) + "] N");
     for (std::size_t j = 0; j < i; ++j)
       if (std::abs(aerial_robots[j].position - r.position) < 1e-9 * load.length)
-        fail(*this, p + ".position",
-             "two aerial robots at one position (" + num(r.position) + " m): aerial_robots[" +
+        return fail(*this, p + ".position",
+             "two aerial robots at one position (" + format_number(r.position) + " m): aerial_robots[" +
                  std::to_string(j) + "] is there already");
   }
+  return std::nullopt;
 }
 
 SystemConfig paper_system() {

@@ -44,17 +44,11 @@ NonlinearMpc::NonlinearMpc(const MagmasModel& model, const control::ControlGains
     throw InputError("nmpc: needs a 3-link arm (inverse kinematics of the reference), m >= 1 modes and k >= 1 "
                      "aerial robots; the system has n = " + std::to_string(n) + ", m = " + std::to_string(m) +
                      ", k = " + std::to_string(k));
-  const SystemConfig& cfg = model.config();
-  thrust_min_.resize(k);
-  thrust_max_.resize(k);
-  for (int j = 0; j < k; ++j) {
-    thrust_min_(j) = cfg.aerial_robots[j].thrust_min;
-    thrust_max_(j) = cfg.aerial_robots[j].thrust_max;
-  }
-  const bool torque_limited = static_cast<int>(cfg.torque_limit.size()) == n;
+  thrust_min_ = model.thrust_min();
+  thrust_max_ = model.thrust_max();
+  const bool torque_limited = model.has_torque_limit();
   Eigen::VectorXd torque_scale = Eigen::VectorXd::Constant(n, 200.0);
-  if (torque_limited)
-    for (int i = 0; i < n; ++i) torque_scale(i) = cfg.torque_limit[i];
+  if (torque_limited) torque_scale = model.torque_limit();
   // The point function with no running cost of its own: the whole cost is the
   // tracking term (f_static only scales a term whose weight is zero).
   PlanWeights pw;

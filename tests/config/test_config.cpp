@@ -77,6 +77,31 @@ TEST(Config, ShippedPaperFileMatchesPaperSystem) {
   EXPECT_DOUBLE_EQ(c.links[0].inertia, p.links[0].inertia);
 }
 
+TEST(Config, ShippedPaperFileHasThePaperGains) {
+  // paper.yaml has no `control:` block: its gains are the defaults, the paper study's.
+  const auto f = magmas::config::load_system_file(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const magmas::control::ControlGains d;
+  EXPECT_EQ(f.gains.Ke, d.Ke);
+  EXPECT_EQ(f.gains.De, d.De);
+  EXPECT_EQ(f.gains.attitude_gain, d.attitude_gain);
+  EXPECT_EQ(f.gains.lqr_q_velocity, d.lqr_q_velocity);
+  EXPECT_EQ(f.gains.lqr_q_deflection, d.lqr_q_deflection);
+  EXPECT_EQ(f.gains.lqr_r_thrust, d.lqr_r_thrust);
+  EXPECT_EQ(f.gains.nominal_pose, d.nominal_pose);
+  EXPECT_EQ(f.gains.elbow, d.elbow);
+}
+
+TEST(Config, ControlBlockSetsTheGainsNotTheSystem) {
+  const auto f = magmas::config::parse_system_file(
+      std::string(kPaper) + "control:\n  Ke: [100, 200, 30]\n  lqr_r_thrust: 0.01\n  elbow: -1\n", "gains.yaml");
+  EXPECT_EQ(f.gains.Ke, Eigen::Vector3d(100.0, 200.0, 30.0));
+  EXPECT_EQ(f.gains.lqr_r_thrust, 0.01);
+  EXPECT_EQ(f.gains.elbow, -1);
+  EXPECT_EQ(f.gains.De, magmas::control::ControlGains{}.De);  // unset keys keep their defaults
+  EXPECT_EQ(f.system.n(), 3);
+  EXPECT_THAT(error_of(std::string(kPaper) + "control:\n  elbow: 2\n"), HasSubstr("elbow"));
+}
+
 TEST(Config, NotYaml) {
   EXPECT_THAT(error_of("gravity: [1, 2\narm: {"), HasSubstr("not valid YAML"));
   EXPECT_THAT(error_of(""), HasSubstr("empty document"));
@@ -159,8 +184,8 @@ TEST(Config, ThrustLimits) {
 TEST(Config, ValidateCatchesProgrammaticErrors) {
   auto c = magmas::paper_system();
   c.load.EI = -3.0;
-  EXPECT_THROW(c.validate(), InputError);
+  EXPECT_THROW(magmas::require_valid(c.validate()), InputError);
   c = magmas::paper_system();
   c.aerial_robots.push_back(c.aerial_robots[0]);
-  EXPECT_THROW(c.validate(), InputError);
+  EXPECT_THROW(magmas::require_valid(c.validate()), InputError);
 }

@@ -177,12 +177,12 @@ TEST(ControllabilityBattery, VibrationLqrSolvesUpToTwentyModes) {
     auto cfg = paper_with(m);
     cfg.load.damping_ratio.assign(static_cast<std::size_t>(m), 0.01);
     const auto model = magmas::MagmasModel::build(cfg);
-    const auto lq = mc::vibration_lqr(model, cfg.control);  // failed at m = 10 ("not stabilisable")
+    const auto lq = mc::vibration_lqr(model, magmas::control::ControlGains{});  // failed at m = 10 ("not stabilisable")
     ASSERT_TRUE(lq.ok()) << "m = " << m << ": " << lq.message;
     EXPECT_LT(lq.residual, 1e-8) << "m = " << m;
     EXPECT_LT(lq.closed_loop_eigenvalues.real().maxCoeff(), 0.0) << "m = " << m;
     // Undamped as in the paper (every mode on the imaginary axis): still stabilisable.
-    const auto und = mc::vibration_lqr(magmas::MagmasModel::build(paper_with(m)), cfg.control);
+    const auto und = mc::vibration_lqr(magmas::MagmasModel::build(paper_with(m)), magmas::control::ControlGains{});
     EXPECT_TRUE(und.ok()) << "m = " << m << " undamped: " << und.message;
   }
 }

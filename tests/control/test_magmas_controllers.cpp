@@ -64,9 +64,8 @@ TEST(WorkspaceControl, ImposesTheClosedLoopOf12AtRandomStates) {
       ctrl.compute(t, s, u);
       // Apply exactly what the plant gets: the thrust clamped to the config's
       // limits (the torque (12) compensates the applied, not the requested, thrust).
-      const auto& rc = model.config().aerial_robots[0];
       Eigen::VectorXd uu(model.nu());
-      uu << u.tau, std::clamp(u.thrust(0), rc.thrust_min, rc.thrust_max);
+      uu << u.tau, std::clamp(u.thrust(0), model.thrust_min()(0), model.thrust_max()(0));
       MagmasData<double> d(model);
       magmas::forward_dynamics<double>(model, d, s.q, s.qdot, uu, s.theta_ar);
       const Eigen::VectorXd qdd = d.qddot;
@@ -135,7 +134,7 @@ TEST(Feedforward15, StaticEquilibriumHasZeroTipDeflection) {
     EXPECT_GT(std::abs(model.phi_tip().dot(sag)), 0.05);
     // Plausible thrust: at most the weight of robot + load (it carries part of it).
     EXPECT_GT(lambda(0), 0.0);
-    EXPECT_LT(lambda(0), (model.robot_mass().sum() + model.config().load.rhoA * model.load_length()) * 9.81);
+    EXPECT_LT(lambda(0), (model.robot_mass().sum() + model.load_rhoA() * model.load_length()) * 9.81);
   }
 }
 

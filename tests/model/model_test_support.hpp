@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 
 namespace magmas::test {
 

@@ -225,7 +225,7 @@ TEST_P(ModelBattery, MassMatrixMatchesQuadratureOfLoadJacobians) {
   const auto s = test::random_state(rng, model.n(), model.m());
   MagmasData<double> d(model);
   const int n = model.n(), nq = model.nq();
-  const double L = model.load_length(), rhoA = model.config().load.rhoA;
+  const double L = model.load_length(), rhoA = model.load_rhoA();
   std::vector<double> cuts{0.0};
   for (int j = 0; j < model.k(); ++j) cuts.push_back(model.robot_position()(j));
   if (cuts.back() < L) cuts.push_back(L);

@@ -98,10 +98,12 @@ BENCHMARK(BM_PointFunction)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 /// median and max solve time (ms), mean Ipopt iterations, the share of the
 /// solve spent outside Ipopt (NLP set-up), and the real-time factor.
 void BM_NmpcClosedLoop(benchmark::State& state) {
-  const SystemConfig cfg0 = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const config::SystemFile file =
+      config::load_system_file(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const SystemConfig& cfg0 = file.system;
   const MagmasModel model0 = MagmasModel::build(cfg0);
-  const control::EightShapedTrajectory reference(cfg0.control.nominal_pose);
-  const Eigen::Vector3d theta0 = control::inverse_kinematics_3link(model0, reference(0.0).pose, cfg0.control.elbow);
+  const control::EightShapedTrajectory reference(file.gains.nominal_pose);
+  const Eigen::Vector3d theta0 = control::inverse_kinematics_3link(model0, reference(0.0).pose, file.gains.elbow);
   const double ff = ocp::static_equilibrium(model0, theta0).u.tail(2).norm();
   SystemConfig cfg = cfg0;
   for (auto& r : cfg.aerial_robots) r.thrust_min = ff - 1.0, r.thrust_max = ff + 1.0;
@@ -111,7 +113,7 @@ void BM_NmpcClosedLoop(benchmark::State& state) {
   std::vector<double> solve, outside;
   double iterations = 0.0;
   for (auto _ : state) {
-    ocp::NonlinearMpc nmpc(model, cfg.control, reference, s);
+    ocp::NonlinearMpc nmpc(model, file.gains, reference, s);
     sim::SimulationOptions so;
     so.duration = 2.0;
     so.pulses.push_back({model.load_length(), Eigen::Vector2d(5.0, 15.0), 0.5, 0.05});

@@ -9,7 +9,7 @@
 
 #include "magmas/control/controllability.hpp"
 #include "magmas/control/linear_system.hpp"
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/dense_qp.hpp"
 #include "magmas/ocp/linear_mpc.hpp"

@@ -7,7 +7,7 @@
 
 #include "magmas/control/linear_system.hpp"
 #include "magmas/control/magmas_controllers.hpp"
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
 
 namespace magmas::test {

@@ -56,7 +56,7 @@ SystemConfig system_of(System s) {
     c.load.modes = 1;
     c.load.damping_ratio.resize(1);
   }
-  c.validate();
+  require_valid(c.validate());
   return c;
 }
 

@@ -21,11 +21,13 @@ namespace {
 using magmas::control::PaperController;
 using magmas::control::PaperMagmasController;
 
-const magmas::SystemConfig& paper_config() {
-  static const magmas::SystemConfig cfg =
-      magmas::config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
-  return cfg;
+const magmas::config::SystemFile& paper_file() {
+  static const magmas::config::SystemFile file =
+      magmas::config::load_system_file(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  return file;
 }
+const magmas::SystemConfig& paper_config() { return paper_file().system; }
+const magmas::control::ControlGains& paper_gains() { return paper_file().gains; }
 
 /// Short benchmark shared by the tests: pulses at 1 s and 3 s, 5 s runs, no files.
 const magmas::studies::LqrVsMpcResult& short_bench() {
@@ -44,8 +46,8 @@ const magmas::studies::LqrVsMpcResult& short_bench() {
 /// Final state of a 2 s closed loop (pulse at 0.5 s) of controller 1, with or without a law.
 Eigen::VectorXd closed_loop_end(magmas::ocp::SampledVibrationLaw* law) {
   const magmas::MagmasModel model = magmas::MagmasModel::build(paper_config());
-  const magmas::control::EightShapedTrajectory reference(paper_config().control.nominal_pose);
-  PaperMagmasController ctrl(model, paper_config().control, PaperController::kProposed, reference);
+  const magmas::control::EightShapedTrajectory reference(paper_gains().nominal_pose);
+  PaperMagmasController ctrl(model, paper_gains(), PaperController::kProposed, reference);
   if (law) ctrl.set_vibration_law(law->as_law());
   magmas::sim::SimulationOptions so;
   so.duration = 2.0;
@@ -60,24 +62,24 @@ Eigen::VectorXd closed_loop_end(magmas::ocp::SampledVibrationLaw* law) {
 
 TEST(VibrationLawHook, LqrLawAtTheControlRateReproducesTheBuiltInLaw) {
   const magmas::MagmasModel model = magmas::MagmasModel::build(paper_config());
-  magmas::ocp::SampledVibrationLaw law(model, paper_config().control,
+  magmas::ocp::SampledVibrationLaw law(model, paper_gains(),
                                        {magmas::ocp::SampledLawSettings::Kind::kLqr, 1000.0, 50, 200, 0});
   const Eigen::VectorXd a = closed_loop_end(nullptr), b = closed_loop_end(&law);
   EXPECT_LT((a - b).lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + a.lpNorm<Eigen::Infinity>()));
   EXPECT_EQ(law.solve_seconds().size(), 2000u);  // ticks at 0, 1 ms, ..., 1.999 s
   // And the gain is the built-in one.
-  PaperMagmasController ctrl(model, paper_config().control, PaperController::kProposed,
-                             magmas::control::EightShapedTrajectory(paper_config().control.nominal_pose));
+  PaperMagmasController ctrl(model, paper_gains(), PaperController::kProposed,
+                             magmas::control::EightShapedTrajectory(paper_gains().nominal_pose));
   EXPECT_LT((law.gain() - ctrl.lqr_gain()).norm(), 1e-12 * ctrl.lqr_gain().norm());
 }
 
 TEST(VibrationLawHook, OnlyController1TakesALaw) {
   const magmas::MagmasModel model = magmas::MagmasModel::build(paper_config());
-  PaperMagmasController pd(model, paper_config().control, PaperController::kPdBaseline,
-                           magmas::control::EightShapedTrajectory(paper_config().control.nominal_pose));
-  magmas::ocp::SampledVibrationLaw law(model, paper_config().control, {});
+  PaperMagmasController pd(model, paper_gains(), PaperController::kPdBaseline,
+                           magmas::control::EightShapedTrajectory(paper_gains().nominal_pose));
+  magmas::ocp::SampledVibrationLaw law(model, paper_gains(), {});
   EXPECT_THROW(pd.set_vibration_law(law.as_law()), magmas::InputError);
-  EXPECT_THROW(magmas::ocp::SampledVibrationLaw(model, paper_config().control,
+  EXPECT_THROW(magmas::ocp::SampledVibrationLaw(model, paper_gains(),
                                                 {magmas::ocp::SampledLawSettings::Kind::kMpc, 0.0, 50, 200, 0}),
                magmas::InputError);
 }

@@ -17,27 +17,27 @@ namespace {
 
 using namespace magmas;
 
-const SystemConfig& paper_config() {
-  static const SystemConfig cfg =
-      config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
-  return cfg;
+const config::SystemFile& paper_file() {
+  static const config::SystemFile file =
+      config::load_system_file(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  return file;
 }
+const SystemConfig& paper_config() { return paper_file().system; }
+const control::ControlGains& paper_gains() { return paper_file().gains; }
 
 /// Records the tip deflection and the commanded thrust at every controller tick.
-class Recorder final : public sim::Controller {
+class Recorder final : public sim::Observer {
  public:
-  Recorder(const MagmasModel& m, sim::Controller& inner) : m_(m), inner_(inner) {}
-  void compute(double t, const sim::SimState& s, sim::Command& u) override {
-    inner_.compute(t, s, u);
+  explicit Recorder(const MagmasModel& m) : m_(m) {}
+  void on_tick(double t, const sim::SimState& s, const sim::Command& commanded, const sim::Command&) override {
     t_.push_back(t);
     w_.push_back(tip_deflection(m_, s.q));
-    thrust_.push_back(u.thrust(0));
+    thrust_.push_back(commanded.thrust(0));
   }
   std::vector<double> t_, w_, thrust_;
 
  private:
   const MagmasModel& m_;
-  sim::Controller& inner_;
 };
 
 struct LoopRun {
@@ -58,9 +58,9 @@ LoopRun run_loop(const MagmasModel& model, sim::Controller& ctrl, const control:
   so.duration = duration;
   if (pulse_time >= 0.0) so.pulses.push_back({model.load_length(), Eigen::Vector2d(5.0, 15.0), pulse_time, 0.05});
   sim::Simulator sim(model, so);
-  Recorder rec(model, ctrl);
+  Recorder rec(model);
   LoopRun r;
-  r.result = sim.run(studies::paper_initial_state(model, reference(0.0), 1), rec);
+  r.result = sim.run(studies::paper_initial_state(model, reference(0.0), 1), ctrl, &rec);
   r.t = rec.t_;
   r.w = rec.w_;
   r.thrust = rec.thrust_;
@@ -71,9 +71,9 @@ LoopRun run_loop(const MagmasModel& model, sim::Controller& ctrl, const control:
 SystemConfig bounded_config(double& lo, double& hi) {
   SystemConfig c = paper_config();
   const MagmasModel model = MagmasModel::build(c);
-  const control::EightShapedTrajectory reference(c.control.nominal_pose);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
   const ocp::StaticEquilibrium eq = ocp::static_equilibrium(
-      model, control::inverse_kinematics_3link(model, reference(0.0).pose, c.control.elbow));
+      model, control::inverse_kinematics_3link(model, reference(0.0).pose, paper_gains().elbow));
   const double ff = eq.u.tail(2).norm();
   lo = ff - 1.0;
   hi = ff + 1.0;
@@ -85,10 +85,10 @@ TEST(NonlinearMpc, KeepsAStaticEquilibriumExactly) {
   // Constant reference (amplitude 0), start at its static equilibrium (15): the
   // optimum is to stay, so the plan is the reference and the load stays at rest.
   const MagmasModel model = MagmasModel::build(paper_config());
-  const control::EightShapedTrajectory still(paper_config().control.nominal_pose, 0.0);
+  const control::EightShapedTrajectory still(paper_gains().nominal_pose, 0.0);
   ocp::NmpcSettings s;
   s.rate = 25.0;
-  ocp::NonlinearMpc nmpc(model, paper_config().control, still, s);
+  ocp::NonlinearMpc nmpc(model, paper_gains(), still, s);
   const LoopRun r = run_loop(model, nmpc, still, 0.3, -1.0);
   ASSERT_TRUE(r.result.ok()) << r.result.message;
   EXPECT_EQ(nmpc.failures(), 0);
@@ -107,14 +107,14 @@ TEST(NonlinearMpc, DampsAPulseWithinBindingThrustBounds) {
   double lo = 0.0, hi = 0.0;
   const SystemConfig cfg = bounded_config(lo, hi);
   const MagmasModel model = MagmasModel::build(cfg);
-  const control::EightShapedTrajectory reference(cfg.control.nominal_pose);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
   ocp::NmpcSettings s;
   s.rate = 25.0;
-  ocp::NonlinearMpc nmpc(model, cfg.control, reference, s);
+  ocp::NonlinearMpc nmpc(model, paper_gains(), reference, s);
   const LoopRun r = run_loop(model, nmpc, reference, 2.0, 0.3);
   ASSERT_TRUE(r.result.ok()) << r.result.message;
   // The paper's controller 2, (12) + (15): the same arm loop, no vibration feedback.
-  control::PaperMagmasController c2(model, cfg.control, control::PaperController::kFeedforwardOnly, reference);
+  control::PaperMagmasController c2(model, paper_gains(), control::PaperController::kFeedforwardOnly, reference);
   const LoopRun r2 = run_loop(model, c2, reference, 2.0, 0.3);
   ASSERT_TRUE(r2.result.ok()) << r2.result.message;
   std::printf("RMS w(L) after the pulse [1, 2) s: nmpc %.3f mm, controller 2 %.3f mm; RTF %.3g, %d failures\n",
@@ -137,13 +137,13 @@ TEST(NonlinearMpc, DampsAPulseWithinBindingThrustBounds) {
 
 TEST(NonlinearMpc, WarmStartedMultipliersLowerTheIterationCount) {
   const MagmasModel model = MagmasModel::build(paper_config());
-  const control::EightShapedTrajectory reference(paper_config().control.nominal_pose);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
   double mean[2];
   for (int warm = 0; warm < 2; ++warm) {
     ocp::NmpcSettings s;
     s.rate = 25.0;
     s.warm_duals = warm == 1;
-    ocp::NonlinearMpc nmpc(model, paper_config().control, reference, s);
+    ocp::NonlinearMpc nmpc(model, paper_gains(), reference, s);
     const LoopRun r = run_loop(model, nmpc, reference, 0.3, 0.1);
     ASSERT_TRUE(r.result.ok()) << r.result.message;
     double it = 0.0;
@@ -156,12 +156,12 @@ TEST(NonlinearMpc, WarmStartedMultipliersLowerTheIterationCount) {
 
 TEST(NonlinearMpc, OneTickOfDelayAppliesThePreviousPlan) {
   const MagmasModel model = MagmasModel::build(paper_config());
-  const control::EightShapedTrajectory reference(paper_config().control.nominal_pose);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
   for (int delay = 0; delay < 2; ++delay) {
     ocp::NmpcSettings s;
     s.rate = 50.0;
     s.delay_ticks = delay;
-    ocp::NonlinearMpc nmpc(model, paper_config().control, reference, s);
+    ocp::NonlinearMpc nmpc(model, paper_gains(), reference, s);
     const LoopRun r = run_loop(model, nmpc, reference, 0.1, -1.0);  // ticks at 0, 0.02, ..., 0.08
     ASSERT_TRUE(r.result.ok()) << r.result.message;
     ASSERT_EQ(nmpc.ticks().size(), 5u);
@@ -171,12 +171,12 @@ TEST(NonlinearMpc, OneTickOfDelayAppliesThePreviousPlan) {
 
 TEST(NonlinearMpc, BadSettingsNameTheField) {
   const MagmasModel model = MagmasModel::build(paper_config());
-  const control::EightShapedTrajectory reference(paper_config().control.nominal_pose);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
   auto message = [&](auto edit) {
     ocp::NmpcSettings s;
     edit(s);
     try {
-      ocp::NonlinearMpc nmpc(model, paper_config().control, reference, s);
+      ocp::NonlinearMpc nmpc(model, paper_gains(), reference, s);
     } catch (const InputError& e) {
       return std::string(e.what());
     }

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "magmas/core/error.hpp"
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/dense_qp.hpp"
 #include "magmas/ocp/linear_mpc.hpp"

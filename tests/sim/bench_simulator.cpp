@@ -5,7 +5,7 @@
 
 #include <filesystem>
 
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/sim/simulator.hpp"

@@ -3,7 +3,8 @@
 // (gravity compensation, damping), the zero-order hold at the controller rate
 // (exact staircase integral), force pulses applied for exactly their duration
 // (generalized impulse J^T F d of a system at rest), saturation statistics,
-// failure statuses with a readable partial log, and misuse errors.
+// the observer (every tick, commanded and applied), failure statuses with a
+// readable partial log, and misuse errors.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,7 +17,7 @@
 
 #include "support/csv_log.hpp"
 #include "magmas/core/error.hpp"
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/sim/simulator.hpp"
@@ -311,6 +312,81 @@ TEST(Simulator, SaturationRecorded) {
   const auto r2 = sim.run(arm_pose(model), low);
   EXPECT_EQ(r2.saturation.thrust_ticks, (std::vector<long>{50}));
   EXPECT_EQ(r2.saturation.torque_ticks, (std::vector<long>{0, 0, 0}));
+}
+
+// Records every observer call.
+class TickLog final : public Observer {
+ public:
+  void on_tick(double t, const SimState& s, const Command& commanded, const Command& applied) override {
+    t_.push_back(t);
+    state_t_.push_back(s.t);
+    q0_.push_back(s.q(0));
+    commanded_.push_back(commanded);
+    applied_.push_back(applied);
+  }
+  std::vector<double> t_, state_t_, q0_;
+  std::vector<Command> commanded_, applied_;
+};
+
+// Counts its own ticks and remembers the state it saw, independently of the observer.
+class CountingInput final : public Controller {
+ public:
+  explicit CountingInput(Command u) : u_(std::move(u)) {}
+  void compute(double t, const SimState& s, Command& u) override {
+    u = u_;
+    t_.push_back(t);
+    q0_.push_back(s.q(0));
+  }
+  std::vector<double> t_, q0_;
+
+ private:
+  Command u_;
+};
+
+TEST(Simulator, ObserverSeesCommandedAndAppliedAtEveryTick) {
+  SystemConfig cfg = paper_system();
+  cfg.torque_limit = {10.0, 10.0, 10.0};
+  const MagmasModel model = MagmasModel::build(cfg);
+  SimulationOptions o;
+  o.duration = 0.5;
+  o.control_rate = 200.0;
+  o.dt = 1e-3;
+  Simulator sim(model, o);
+  Command u = Command::zero(model);
+  u.tau << 50.0, -3.0, -25.0;     // joints 1 and 3 saturate at +-10 N m
+  u.thrust << 100.0;              // above thrust_max = 3 m g
+  u.attitude_rate << 0.25;
+  CountingInput ctrl(u);
+  TickLog log;
+  const auto r = sim.run(arm_pose(model), ctrl, &log);
+  ASSERT_TRUE(r.ok()) << r.message;
+  // Ticks at j / 200 s for j = 0..99 (none at the final time 0.5 s).
+  const std::size_t ticks = 100;
+  ASSERT_EQ(log.t_.size(), ticks);
+  EXPECT_EQ(r.controller_ticks, static_cast<long>(ticks));
+  ASSERT_EQ(ctrl.t_.size(), ticks);
+  const double thrust_max = 3.0 * 1.0 * 9.81;  // paper_system(): 3 m g for the 1 kg robot
+  for (std::size_t j = 0; j < ticks; ++j) {
+    EXPECT_NEAR(log.t_[j], static_cast<double>(j) / 200.0, 1e-12) << j;
+    EXPECT_EQ(log.t_[j], ctrl.t_[j]) << j;
+    EXPECT_EQ(log.state_t_[j], log.t_[j]) << j;
+    EXPECT_EQ(log.q0_[j], ctrl.q0_[j]) << j;  // the state the controller saw
+    const Command& c = log.commanded_[j];
+    const Command& a = log.applied_[j];
+    EXPECT_EQ(c.tau, u.tau) << j;
+    EXPECT_EQ(c.thrust, u.thrust) << j;
+    EXPECT_EQ(a.tau, Eigen::Vector3d(10.0, -3.0, -10.0)) << j;
+    EXPECT_EQ(a.thrust(0), thrust_max) << j;
+    EXPECT_EQ(a.attitude_rate(0), 0.25) << j;
+  }
+  EXPECT_EQ(r.saturation.torque_ticks, (std::vector<long>{100, 0, 100}));
+  EXPECT_EQ(r.saturation.thrust_ticks, (std::vector<long>{100}));
+  // The state moves between ticks (the observer is not shown a stale state).
+  EXPECT_NE(log.q0_.front(), log.q0_.back());
+  // No observer: the same run.
+  CountingInput again(u);
+  const auto r2 = sim.run(arm_pose(model), again);
+  EXPECT_EQ(r2.final_state.q, r.final_state.q);
 }
 
 TEST(Simulator, BlowUpStopsWithTimeCoordinateAndReadableLog) {

@@ -89,8 +89,9 @@ std::string temp_dir(const std::string& name) {
 /// input matrix, not through the controller.
 void expect_static_feedforward(const SystemConfig& cfg, const std::vector<double>& lambda) {
   const magmas::MagmasModel model = magmas::MagmasModel::build(cfg);
-  const magmas::control::EightShapedTrajectory reference(cfg.control.nominal_pose);
-  const magmas::sim::SimState x0 = magmas::studies::paper_initial_state(model, reference(0.0), cfg.control.elbow);
+  const magmas::control::ControlGains gains;  // the studies' default gains
+  const magmas::control::EightShapedTrajectory reference(gains.nominal_pose);
+  const magmas::sim::SimState x0 = magmas::studies::paper_initial_state(model, reference(0.0), gains.elbow);
   magmas::MagmasData<double> d(model);
   magmas::compute_gravity(model, d, x0.q);
   magmas::compute_input_matrix(model, d, x0.q, x0.theta_ar);

@@ -1,5 +1,4 @@
 // Attachment design search (NLopt): see magmas/design/attachment_design.hpp.
-#include "magmas/core/format.hpp"
 #include "magmas/design/attachment_design.hpp"
 
 #include <nlopt.hpp>
@@ -10,12 +9,11 @@
 #include <sstream>
 
 #include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
 
 namespace magmas::design {
 
 namespace {
-
-std::string num(double v) { return magmas::format_number(v); }
 
 double upper_free(const AttachmentProblem& p) {
   return p.fix_tip ? p.beam.length - p.min_spacing : p.beam.length;
@@ -128,50 +126,52 @@ const char* to_string(DesignStatus s) {
 
 int free_robots(const AttachmentProblem& p) { return p.robots() - (p.fix_tip ? 1 : 0); }
 
-void AttachmentProblem::validate() const {
+ValidationError AttachmentProblem::validate() const {
   const double L = beam.length;
   if (!(L > 0.0) || !(beam.EI > 0.0) || !(beam.rhoA > 0.0) || !std::isfinite(L) || !std::isfinite(beam.EI) ||
       !std::isfinite(beam.rhoA))
-    throw InputError("design: load length = " + num(L) + " m, EI = " + num(beam.EI) + " N m^2, rhoA = " +
-                     num(beam.rhoA) + " kg/m; expected all finite and > 0");
+    return "design: load length = " + format_number(L) + " m, EI = " + format_number(beam.EI) + " N m^2, rhoA = " +
+                     format_number(beam.rhoA) + " kg/m; expected all finite and > 0";
   if (modes < 1 || modes > 30)
-    throw InputError("design: modes = " + std::to_string(modes) + ", expected 1..30");
-  if (masses.empty()) throw InputError("design: robots = 0, expected at least one aerial robot");
+    return "design: modes = " + std::to_string(modes) + ", expected 1..30";
+  if (masses.empty()) return "design: robots = 0, expected at least one aerial robot";
   for (std::size_t r = 0; r < masses.size(); ++r)
     if (!(masses[r] > 0.0) || !std::isfinite(masses[r]))
-      throw InputError("design: mass of robot " + std::to_string(r + 1) + " = " + num(masses[r]) +
-                       " kg, expected a finite value > 0");
+      return "design: mass of robot " + std::to_string(r + 1) + " = " + format_number(masses[r]) +
+                       " kg, expected a finite value > 0";
   if (!(min_spacing >= 0.0) || !std::isfinite(min_spacing))
-    throw InputError("design: min spacing = " + num(min_spacing) + " m, expected finite >= 0");
+    return "design: min spacing = " + format_number(min_spacing) + " m, expected finite >= 0";
   if (measure.kind == control::AttachmentMeasureKind::kGramianMinEigenvalue &&
       !(measure.horizon >= 0.0 && std::isfinite(measure.horizon)))
-    throw InputError("design: Gramian horizon = " + num(measure.horizon) + " s, expected finite >= 0 (0: default)");
+    return "design: Gramian horizon = " + format_number(measure.horizon) + " s, expected finite >= 0 (0: default)";
   const int n = free_robots(*this);
-  if (n == 0) return;  // one robot, fixed at the tip: x_min is irrelevant
+  if (n == 0) return std::nullopt;  // one robot, fixed at the tip: x_min is irrelevant
   if (!(x_min > 0.0 && x_min <= L))
-    throw InputError("design: x_min = " + num(x_min) + " m, expected in (0, L = " + num(L) + " m]");
+    return "design: x_min = " + format_number(x_min) + " m, expected in (0, L = " + format_number(L) + " m]";
   const double S = span(*this);
   if (S < -1e-12 * L) {
-    std::string need = "x_min + (n - 1) d = " + num(x_min) + " + " + std::to_string(n - 1) + " * " +
-                       num(min_spacing) + " = " + num(x_min + (n - 1) * min_spacing) + " m";
-    throw InputError("design: " + std::to_string(robots()) + " robots with min spacing d = " + num(min_spacing) +
+    std::string need = "x_min + (n - 1) d = " + format_number(x_min) + " + " + std::to_string(n - 1) + " * " +
+                       format_number(min_spacing) + " = " + format_number(x_min + (n - 1) * min_spacing) + " m";
+    return "design: " + std::to_string(robots()) + " robots with min spacing d = " + format_number(min_spacing) +
                      " m do not fit: " + need + " exceeds " +
-                     (fix_tip ? "L - d = " + num(L - min_spacing) + " m (the last robot fixed at the tip)"
-                              : "L = " + num(L) + " m") +
-                     "; reduce the spacing, x_min or the number of robots");
+                     (fix_tip ? "L - d = " + format_number(L - min_spacing) + " m (the last robot fixed at the tip)"
+                              : "L = " + format_number(L) + " m") +
+                     "; reduce the spacing, x_min or the number of robots";
   }
+  return std::nullopt;
 }
 
-void SearchOptions::validate() const {
+ValidationError SearchOptions::validate() const {
   if (global_algorithm != "DIRECT_L" && global_algorithm != "CRS2" && global_algorithm != "MLSL")
-    throw InputError("design: global algorithm '" + global_algorithm + "', expected DIRECT_L, CRS2 or MLSL");
+    return "design: global algorithm '" + global_algorithm + "', expected DIRECT_L, CRS2 or MLSL";
   if (local_algorithm != "COBYLA" && local_algorithm != "BOBYQA" && local_algorithm != "NONE")
-    throw InputError("design: local algorithm '" + local_algorithm + "', expected COBYLA, BOBYQA or NONE");
+    return "design: local algorithm '" + local_algorithm + "', expected COBYLA, BOBYQA or NONE";
   if (global_evaluations < 0)
-    throw InputError("design: global evaluations = " + std::to_string(global_evaluations) + ", expected >= 0");
+    return "design: global evaluations = " + std::to_string(global_evaluations) + ", expected >= 0";
   if (local_evaluations < 0)
-    throw InputError("design: local evaluations = " + std::to_string(local_evaluations) + ", expected >= 0");
-  if (!(local_xtol > 0.0)) throw InputError("design: local xtol = " + num(local_xtol) + ", expected > 0");
+    return "design: local evaluations = " + std::to_string(local_evaluations) + ", expected >= 0";
+  if (!(local_xtol > 0.0)) return "design: local xtol = " + format_number(local_xtol) + ", expected > 0";
+  return std::nullopt;
 }
 
 std::vector<double> placement_from_unit(const AttachmentProblem& p, const std::vector<double>& u) {
@@ -199,8 +199,8 @@ double placement_measure(const AttachmentProblem& p, const std::vector<double>& 
 }
 
 AttachmentDesign design_attachment(const AttachmentProblem& problem, const SearchOptions& options) {
-  problem.validate();
-  options.validate();
+  require_valid(problem.validate());
+  require_valid(options.validate());
   const int n = free_robots(problem);
   Search search(problem);
   AttachmentDesign d;
@@ -337,7 +337,7 @@ AttachmentDesign design_attachment(const AttachmentProblem& problem, const Searc
 }
 
 MeasureProfile measure_profile(const AttachmentProblem& problem, int samples) {
-  problem.validate();
+  require_valid(problem.validate());
   if (problem.robots() != 1)
     throw InputError("design: measure profile needs k = 1 robot, got " + std::to_string(problem.robots()));
   if (samples < 2) throw InputError("design: profile samples = " + std::to_string(samples) + ", expected >= 2");
@@ -361,7 +361,7 @@ MeasureProfile measure_profile(const AttachmentProblem& problem, int samples) {
 }
 
 MeasureMap measure_map(const AttachmentProblem& problem, int samples) {
-  problem.validate();
+  require_valid(problem.validate());
   if (problem.robots() != 2 || problem.fix_tip)
     throw InputError("design: measure map needs k = 2 robots without a fixed tip, got k = " +
                      std::to_string(problem.robots()) + (problem.fix_tip ? " with the tip fixed" : ""));

@@ -66,7 +66,7 @@
 #include <vector>
 
 #include "magmas/beam/modal_beam.hpp"
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 
 namespace magmas::control {
 

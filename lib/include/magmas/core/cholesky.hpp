@@ -9,7 +9,7 @@
 #include <cmath>
 #include <type_traits>
 
-#include "magmas/model/scalar.hpp"
+#include "magmas/core/scalar.hpp"
 
 namespace magmas {
 

@@ -50,7 +50,7 @@
 #include "magmas/core/cholesky.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/model/magmas_model.hpp"
-#include "magmas/model/scalar.hpp"
+#include "magmas/core/scalar.hpp"
 
 namespace magmas {
 

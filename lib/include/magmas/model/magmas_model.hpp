@@ -7,7 +7,9 @@
 ///
 ///  - `MagmasModel` is immutable and holds double constants only (link
 ///    parameters, the ModalBeam, mass moments, phi/phi' at the robots and at
-///    the tip, K, D, gravity). Built once from a validated SystemConfig.
+///    the tip, K, D, gravity, the actuator limits). Built once from a validated
+///    SystemConfig, which it does not keep: everything a user of the model
+///    needs from the description is a field here.
 ///  - `MagmasData<Scalar>` holds every buffer an algorithm writes, sized once
 ///    from the model; algorithms (magmas/model/dynamics.hpp) are free function
 ///    templates `algo(model, data, q, ...)` that write into `data` and do not
@@ -41,7 +43,7 @@
 #include <vector>
 
 #include "magmas/beam/modal_beam.hpp"
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 
 namespace magmas {
 
@@ -61,7 +63,6 @@ class MagmasModel {
   int nq() const { return n_ + m_; }  ///< dim q = dim qdot = n + m
   int nu() const { return n_ + k_; }  ///< dim u = n + k
 
-  const SystemConfig& config() const { return config_; }
   const ModalBeam& beam() const { return beam_; }
   double gravity() const { return gravity_; }  ///< g, m/s^2, along -y
 
@@ -70,16 +71,24 @@ class MagmasModel {
   const Eigen::VectorXd& link_length() const { return link_length_; }    ///< m
   const Eigen::VectorXd& link_com() const { return link_com_; }          ///< m from proximal joint
   const Eigen::VectorXd& link_inertia() const { return link_inertia_; }  ///< kg m^2 about CoM
+  /// |tau_i| <= torque_limit()(i), N m, dim n; +infinity for every joint when the
+  /// system has no torque limits (SystemConfig::torque_limit empty).
+  const Eigen::VectorXd& torque_limit() const { return torque_limit_; }
+  /// True when the system has torque limits (then every entry of torque_limit() is finite).
+  bool has_torque_limit() const { return has_torque_limit_; }
 
   // Load.
   double load_length() const { return load_length_; }  ///< L, m
   double clamp_angle() const { return clamp_angle_; }  ///< theta_l, rad
+  double load_EI() const { return load_EI_; }          ///< bending stiffness EI, N m^2
+  double load_rhoA() const { return load_rhoA_; }      ///< linear density rhoA, kg/m
   /// Moments over mu: mass (kg), first (kg m), second (kg m^2), a = int phi dmu,
   /// b = int x phi dmu (dim m), P = int phi phi^T dmu (m x m, ~identity).
   const MassMoments& moments() const { return beam_.moments(); }
   const Eigen::VectorXd& omega() const { return omega_; }            ///< rad/s, dim m
   const Eigen::VectorXd& stiffness_diag() const { return k_diag_; }  ///< omega_i^2, 1/s^2, dim m
   const Eigen::VectorXd& damping_diag() const { return d_diag_; }    ///< 2 zeta_i omega_i, 1/s, dim m
+  const Eigen::VectorXd& damping_ratio() const { return zeta_; }     ///< modal damping ratios zeta_i, dim m
   const Eigen::VectorXd& phi_tip() const { return phi_tip_; }        ///< Phi(L), dim m
   const Eigen::VectorXd& dphi_tip() const { return dphi_tip_; }      ///< Phi'(L), dim m
 
@@ -87,6 +96,8 @@ class MagmasModel {
   const Eigen::VectorXd& robot_position() const { return robot_x_; }  ///< x_j, m from the clamp
   const Eigen::VectorXd& robot_mass() const { return robot_mass_; }   ///< kg
   const Eigen::MatrixXd& phi_robot() const { return phi_robot_; }     ///< column j = Phi(x_j)^T, m x k
+  const Eigen::VectorXd& thrust_min() const { return thrust_min_; }   ///< lambda_min_j, N
+  const Eigen::VectorXd& thrust_max() const { return thrust_max_; }   ///< lambda_max_j, N (> thrust_min_j)
 
   /// (n+m) x (n+m) stiffness matrix blkdiag(0, diag(omega^2)) (allocates; for reports).
   Eigen::MatrixXd stiffness_matrix() const;
@@ -94,14 +105,14 @@ class MagmasModel {
   Eigen::MatrixXd damping_matrix() const;
 
  private:
-  SystemConfig config_;
   ModalBeam beam_;
   int n_ = 0, m_ = 0, k_ = 0;
   double gravity_ = 0.0;
-  Eigen::VectorXd link_mass_, link_length_, link_com_, link_inertia_;
-  double load_length_ = 0.0, clamp_angle_ = 0.0;
-  Eigen::VectorXd omega_, k_diag_, d_diag_, phi_tip_, dphi_tip_;
-  Eigen::VectorXd robot_x_, robot_mass_;
+  Eigen::VectorXd link_mass_, link_length_, link_com_, link_inertia_, torque_limit_;
+  bool has_torque_limit_ = false;
+  double load_length_ = 0.0, clamp_angle_ = 0.0, load_EI_ = 0.0, load_rhoA_ = 0.0;
+  Eigen::VectorXd omega_, k_diag_, d_diag_, zeta_, phi_tip_, dphi_tip_;
+  Eigen::VectorXd robot_x_, robot_mass_, thrust_min_, thrust_max_;
   Eigen::MatrixXd phi_robot_;
 };
 

@@ -61,7 +61,8 @@ inline const char* to_string(IntegrationStatus s) {
   return "unknown";
 }
 
-/// Options of DormandPrince45. `validate()` throws InputError naming the field.
+/// Options of DormandPrince45. `validate()` returns the message naming the
+/// field, its value and what is expected (empty: valid).
 struct AdaptiveOptions {
   double rtol = 1e-8;          ///< relative tolerance, > 0
   double atol = 1e-10;         ///< absolute tolerance (state units), > 0
@@ -72,18 +73,20 @@ struct AdaptiveOptions {
   double safety = 0.9;         ///< step-size safety factor, in (0, 1)
   double beta = 0.04;          ///< PI controller memory exponent (0: plain I controller), in [0, 0.2)
 
-  void validate() const {
+  ValidationError validate() const {
     auto bad = [](const char* key, double v, const char* what) {
-      throw InputError(std::string("AdaptiveOptions.") + key + " = " + std::to_string(v) + ": expected " + what);
+      return std::string("AdaptiveOptions.") + key + " = " + std::to_string(v) + ": expected " + what;
     };
-    if (!(rtol > 0.0 && std::isfinite(rtol))) bad("rtol", rtol, "a positive number");
-    if (!(atol > 0.0 && std::isfinite(atol))) bad("atol", atol, "a positive number");
-    if (!(h_initial >= 0.0 && std::isfinite(h_initial))) bad("h_initial", h_initial, "a number >= 0 (0: automatic)");
-    if (!(h_min > 0.0)) bad("h_min", h_min, "a positive number");
-    if (!(h_max >= h_min && std::isfinite(h_max))) bad("h_max", h_max, "a finite number >= h_min");
-    if (max_steps < 1) bad("max_steps", static_cast<double>(max_steps), "at least 1");
-    if (!(safety > 0.0 && safety < 1.0)) bad("safety", safety, "a number in (0, 1)");
-    if (!(beta >= 0.0 && beta < 0.2)) bad("beta", beta, "a number in [0, 0.2)");
+    if (!(rtol > 0.0 && std::isfinite(rtol))) return bad("rtol", rtol, "a positive number");
+    if (!(atol > 0.0 && std::isfinite(atol))) return bad("atol", atol, "a positive number");
+    if (!(h_initial >= 0.0 && std::isfinite(h_initial)))
+      return bad("h_initial", h_initial, "a number >= 0 (0: automatic)");
+    if (!(h_min > 0.0)) return bad("h_min", h_min, "a positive number");
+    if (!(h_max >= h_min && std::isfinite(h_max))) return bad("h_max", h_max, "a finite number >= h_min");
+    if (max_steps < 1) return bad("max_steps", static_cast<double>(max_steps), "at least 1");
+    if (!(safety > 0.0 && safety < 1.0)) return bad("safety", safety, "a number in (0, 1)");
+    if (!(beta >= 0.0 && beta < 0.2)) return bad("beta", beta, "a number in [0, 0.2)");
+    return std::nullopt;
   }
 };
 
@@ -159,7 +162,7 @@ class DormandPrince45 {
  public:
   DormandPrince45(Eigen::Index dim, AdaptiveOptions options = {})
       : opt_(options), k1_(dim), k2_(dim), k3_(dim), k4_(dim), k5_(dim), k6_(dim), k7_(dim), y_(dim), err_(dim) {
-    opt_.validate();
+    require_valid(opt_.validate());
     h_ = opt_.h_initial;
   }
 

@@ -14,9 +14,20 @@
 /// (SimulationOptions::control_rate, Hz) on the grid t_j = t0 + j / rate and
 /// its command is held constant until the next tick (zero-order hold).
 /// Before being applied, tau_i is clamped to [-torque_limit_i, torque_limit_i]
-/// (config.torque_limit; no limit if that list is empty) and lambda_j to
-/// [thrust_min_j, thrust_max_j] (config.aerial_robots[j]); each clamp is counted
-/// (ticks, and the held time) per actuator in SaturationStats.
+/// (MagmasModel::torque_limit(), +infinity: no limit) and lambda_j to
+/// [thrust_min_j, thrust_max_j] (MagmasModel::thrust_min/max()), by
+/// magmas::saturate_input (magmas/model/actuator_limits.hpp); each clamp is
+/// counted (ticks, and the held time) per actuator in SaturationStats.
+///
+/// Observer: run() may be given a sim::Observer, called once at every
+/// controller tick t_j, after the controller's compute() and the saturation and
+/// before the integration over [t_j, t_{j+1}) during which that applied command
+/// is held, with the state the controller saw (at t_j), the controller's
+/// command and the applied (saturated) command. It sees every tick the
+/// controller sees, and no other: none at the final time (see "ticks" below),
+/// none for a command the simulator rejects (wrong size, not finite). Ticks:
+/// t_j = t0 + j / control_rate for every j with t_j < t0 + duration, i.e.
+/// ceil(duration * control_rate) of them up to rounding of t_j.
 ///
 /// External force pulses (ForcePulse): a world-frame force F (N) on the load
 /// point at `position` (m from the clamp, in [0, L]), active on
@@ -122,6 +133,15 @@ class Controller {
   virtual void compute(double t, const SimState& state, Command& u) = 0;
 };
 
+/// Sees what the simulator applies, at every controller tick (file comment,
+/// "Observer"). `applied` has the sizes of a Command: tau and thrust saturated,
+/// attitude_rate as commanded. The references are valid during the call only.
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void on_tick(double t, const SimState& state, const Command& commanded, const Command& applied) = 0;
+};
+
 /// Constant inputs (free response when all zero).
 class ConstantInput final : public Controller {
  public:
@@ -171,9 +191,10 @@ struct SimulationOptions {
   std::function<void(double t)> progress;
   double progress_interval = 1.0;
 
-  /// Throws InputError naming the field (and, for pulses, the index) against
-  /// `model` (pulse position within the load).
-  void validate(const MagmasModel& model) const;
+  /// Empty when valid against `model` (pulse positions within the load), else
+  /// the message naming the field (and, for pulses, the index), its value and
+  /// what is expected.
+  ValidationError validate(const MagmasModel& model) const;
 };
 
 /// kInaccurate: the run ended, but its energy-balance residual says the trajectory is not
@@ -245,10 +266,11 @@ class Simulator {
 
   const SimulationOptions& options() const;
 
-  /// Simulates from `initial` over options().duration. Throws InputError on
-  /// wrong sizes of `initial` or of the controller's command, or on a log file
-  /// that cannot be created; every numerical failure is in the result.
-  SimulationResult run(const SimState& initial, Controller& controller);
+  /// Simulates from `initial` over options().duration, calling `observer` (if
+  /// not null) at every controller tick. Throws InputError on wrong sizes of
+  /// `initial` or of the controller's command, or on a log file that cannot be
+  /// created; every numerical failure is in the result.
+  SimulationResult run(const SimState& initial, Controller& controller, Observer* observer = nullptr);
 
  private:
   struct Impl;

@@ -67,7 +67,7 @@
 #include <string>
 #include <vector>
 
-#include "magmas/core/system_config.hpp"
+#include "magmas/model/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/collocation.hpp"
 #include "magmas/sim/simulator.hpp"

@@ -1,20 +1,36 @@
 #pragma once
 /// \file yaml_config.hpp
-/// Reading a system description (magmas::SystemConfig) from YAML. The schema
-/// and every default are documented in README.md ("Configuration").
+/// Reading a system file: the description of a MAGMaS (magmas::SystemConfig,
+/// paper Sec. II, V) and the gains of the paper's controllers
+/// (control::ControlGains, Sec. IV; the file's optional `control:` block, absent:
+/// the defaults). The schema and every default are documented in README.md
+/// ("Configuration", "Control gains").
 #include <string>
 
-#include "magmas/core/system_config.hpp"
 #include "magmas/config/yaml_reader.hpp"
+#include "magmas/control/control_gains.hpp"
+#include "magmas/model/system_config.hpp"
 
 namespace magmas::config {
 
+/// What a system file holds: the system (validated) and the controller gains.
+struct SystemFile {
+  SystemConfig system;
+  control::ControlGains gains;
+};
+
 /// Reads and validates a system file. Throws magmas::InputError naming the file,
 /// line, key path, value and the expectation at the first problem.
-SystemConfig load_system(const std::string& path);
+SystemFile load_system_file(const std::string& path);
 /// The same from YAML text (`source` names it in messages).
-SystemConfig parse_system(const std::string& text, const std::string& source = "<string>");
+SystemFile parse_system_file(const std::string& text, const std::string& source = "<string>");
 /// The same from an already parsed node (e.g. a section of a larger file).
-SystemConfig read_system(const Node& root);
+SystemFile read_system_file(const Node& root);
+
+/// The system alone, for callers that do not run the paper's controllers:
+/// load_system_file(path).system (the `control:` block is still checked).
+SystemConfig load_system(const std::string& path);
+/// parse_system_file(text, source).system.
+SystemConfig parse_system(const std::string& text, const std::string& source = "<string>");
 
 }  // namespace magmas::config

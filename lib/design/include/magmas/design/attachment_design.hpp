@@ -37,6 +37,7 @@
 #include "magmas/beam/modal_beam.hpp"
 #include "magmas/control/attachment_measure.hpp"
 #include "magmas/control/controllability.hpp"
+#include "magmas/core/error.hpp"
 
 namespace magmas::design {
 
@@ -50,8 +51,8 @@ struct AttachmentProblem {
   control::AttachmentMeasureOptions measure;
 
   int robots() const { return static_cast<int>(masses.size()); }
-  /// Throws InputError if the problem is malformed or infeasible (see the file comment).
-  void validate() const;
+  /// The message if the problem is malformed or infeasible (see the file comment), else empty.
+  ValidationError validate() const;
 };
 
 struct SearchOptions {
@@ -61,7 +62,7 @@ struct SearchOptions {
   int local_evaluations = 600;                ///< cap of stage 2
   double local_xtol = 1e-9;                   ///< stage 2 relative tolerance on s
   unsigned seed = 20240611;                   ///< CRS2 / MLSL are randomised: fixed seed, reproducible
-  void validate() const;                      ///< InputError on unknown names or budgets < 0
+  ValidationError validate() const;           ///< the message on unknown names or budgets < 0, else empty
 };
 
 enum class DesignStatus {
@@ -92,7 +93,7 @@ struct AttachmentDesign {
   std::string message;            ///< NLopt's return codes, failures
 };
 
-/// Runs the search. Throws InputError from problem.validate() / options.validate().
+/// Runs the search. Throws InputError with the message of problem.validate() / options.validate().
 AttachmentDesign design_attachment(const AttachmentProblem& problem, const SearchOptions& options = {});
 
 /// The placement for unit-cube coordinates u (size = free robots), per the map in

@@ -1,8 +1,9 @@
 #pragma once
 /// \file scalar.hpp
-/// Scalar-generic helpers for the MAGMaS model algorithms, which are templates
-/// on the scalar type so that double, ceres::Jet, Eigen::AutoDiffScalar (and
-/// nestings of them, for second derivatives) run THE SAME code.
+/// Scalar-generic helpers for numerical templates on the scalar type (the
+/// MAGMaS model algorithms, the Cholesky solve), so that double, ceres::Jet,
+/// Eigen::AutoDiffScalar (and nestings of them, for second derivatives) run
+/// THE SAME code.
 ///
 /// `value_of(s)` peels AD layers down to the double value, without this header
 /// knowing any AD library: an arithmetic type is its own value, a type with a

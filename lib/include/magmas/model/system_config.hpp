@@ -5,12 +5,13 @@
 /// robots attached to the load as point masses. Plain data, SI units, angles in
 /// radians. `validate()` checks every physical value; the YAML reader
 /// (magmas/config/yaml_config.hpp) fills this struct and calls it, and a Model
-/// is only ever built from a validated SystemConfig.
-#include <optional>
+/// is only ever built from a validated SystemConfig. The gains of the
+/// controllers are not part of the system (control::ControlGains, given to
+/// each controller; a system file may hold both, config::SystemFile).
 #include <string>
 #include <vector>
 
-#include "magmas/control/control_gains.hpp"
+#include "magmas/core/error.hpp"
 
 namespace magmas {
 
@@ -49,17 +50,16 @@ struct SystemConfig {
   std::vector<double> torque_limit;        ///< |tau_i| <= torque_limit[i], N m, one per link (> 0)
   LoadConfig load;
   std::vector<AerialRobotConfig> aerial_robots;  ///< k >= 0, sorted by position
-  control::ControlGains control;  ///< gains of the paper's controllers (optional `control:` block)
   std::string source;  ///< where it came from (file name), for messages
 
   int n() const { return static_cast<int>(links.size()); }
   int m() const { return load.modes; }
   int k() const { return static_cast<int>(aerial_robots.size()); }
 
-  /// Throws magmas::InputError naming the key path, the value and what is
-  /// expected at the first violation. A SystemConfig that passed may be used
-  /// to build models.
-  void validate() const;
+  /// Empty when every field holds, else the message naming the source, the key
+  /// path, the value and what is expected at the first violation. A
+  /// SystemConfig that passed may be used to build models.
+  ValidationError validate() const;
 };
 
 /// The paper's system (Sec. V, ERRATA 8): 3 links of 4 kg and 0.4 m, a 2.5 m
