@@ -155,22 +155,28 @@ void BeamFitProblem::validate() const {
   if (!(max_relative_sigma > 0.0)) throw InputError("max_relative_sigma = " + num(max_relative_sigma) + ", expected > 0");
 }
 
-BeamFitResult fit_beam(const BeamFitProblem& problem) {
-  problem.validate();
-  const double length = problem.length;
-  const double mass_sigma = problem.beam_mass ? (problem.beam_mass_sigma > 0.0 ? problem.beam_mass_sigma : 1e-3 * *problem.beam_mass) : 0.0;
+namespace {
 
-  // Start: for a trial rhoA, the best ln EI is closed-form (f scales with sqrt(EI)), so
-  // scan rhoA over mass ratios mu = m_ref / (rhoA L) in 1e-3 .. 1e3 and keep the best.
+/// The largest known point mass over all configurations (kg; 0: none).
+double reference_mass(const BeamFitProblem& problem) {
   double m_ref = 0.0;
   for (const auto& c : problem.configurations)
     for (const auto& m : c.masses) m_ref = std::max(m_ref, m.mass);
+  return m_ref;
+}
+
+/// The start of the fit, p = [ln EI, ln rhoA]: for a trial rhoA, the best ln EI is
+/// closed-form (f scales with sqrt(EI)), so rhoA is scanned over mass ratios
+/// mu = m_ref / (rhoA L) in 1e-3 .. 1e3 (plus the measured beam mass, if any; rhoA = 1
+/// without masses: the split is arbitrary anyway) and the trial of least cost kept.
+/// Trials where the modal model fails are skipped; p stays zero if all fail.
+void starting_point(const BeamFitProblem& problem, double mass_sigma, double m_ref, double p[2]) {
+  const double length = problem.length;
   std::vector<double> trial_rhoa;
   if (problem.beam_mass) trial_rhoa.push_back(*problem.beam_mass / length);
   if (m_ref > 0.0)
     for (int j = 0; j <= 24; ++j) trial_rhoa.push_back(m_ref / (length * std::pow(10.0, -3.0 + 0.25 * j)));
   if (trial_rhoa.empty()) trial_rhoa.push_back(1.0);  // bare beams, no mass: the split is arbitrary anyway
-  double p[2] = {0.0, 0.0};
   double best = std::numeric_limits<double>::infinity();
   for (double rhoa : trial_rhoa) {
     double sw = 0.0, swl = 0.0;
@@ -202,10 +208,13 @@ BeamFitResult fit_beam(const BeamFitProblem& problem) {
       p[1] = std::log(rhoa);
     }
   }
+}
 
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem ceres_problem(problem_options);
+/// The residual blocks of `problem` on the parameters p = [ln EI, ln rhoA]: one per
+/// configuration, the beam mass's and the static tip deflection's if given. Returns
+/// the number of residuals.
+int add_residuals(const BeamFitProblem& problem, double mass_sigma, double* p, ceres::Problem& ceres_problem) {
+  const double length = problem.length;
   int residual_count = 0;
   for (const auto& c : problem.configurations) {
     ceres_problem.AddResidualBlock(new FrequencyCost(length, c), nullptr, p);
@@ -219,6 +228,11 @@ BeamFitResult fit_beam(const BeamFitProblem& problem) {
     ceres_problem.AddResidualBlock(new StaticTipCost(length, *problem.static_tip), nullptr, p);
     ++residual_count;
   }
+  return residual_count;
+}
+
+/// Solves `ceres_problem` (dense QR, silent, single-threaded, tight tolerances).
+ceres::Solver::Summary solve_least_squares(ceres::Problem& ceres_problem) {
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
   options.logging_type = ceres::SILENT;
@@ -230,26 +244,28 @@ BeamFitResult fit_beam(const BeamFitProblem& problem) {
   options.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &ceres_problem, &summary);
+  return summary;
+}
 
-  BeamFitResult res;
-  res.converged = summary.termination_type == ceres::CONVERGENCE && std::isfinite(p[0]) && std::isfinite(p[1]);
-  res.solver_report = summary.BriefReport();
-  res.chi2 = 2.0 * summary.final_cost;
-  res.dof = residual_count - 2;
-  // The stated sigmas are taken at their word unless the scatter contradicts them:
-  // chi^2 above its 99 % quantile for dof degrees of freedom (exact for dof <= 10,
-  // Wilson-Hilferty beyond) scales the covariance by chi^2 / dof (the measured scatter
-  // wins). Scaling by max(1, chi^2 / dof) always would inflate calibrated sigmas: with
-  // few residuals chi^2 / dof scatters widely about 1.
-  if (res.dof > 0) {
-    static constexpr double kChi2Quantile99[] = {6.635, 9.210, 11.345, 13.277, 15.086, 16.812, 18.475, 20.090, 21.666, 23.209};
-    const double d = res.dof;
-    const double q = res.dof <= 10 ? kChi2Quantile99[res.dof - 1]
-                                   : d * std::pow(1.0 - 2.0 / (9.0 * d) + 2.3263 * std::sqrt(2.0 / (9.0 * d)), 3);
-    res.covariance_scale = res.chi2 > q ? res.chi2 / res.dof : 1.0;
-  }
-  const double ei = std::exp(p[0]), rhoa = std::exp(p[1]);
-  res.ratio_EI_over_rhoA = ei / rhoa;
+/// The factor of the covariance for chi^2 with dof > 0 degrees of freedom. The stated
+/// sigmas are taken at their word unless the scatter contradicts them: chi^2 above its
+/// 99 % quantile for dof degrees of freedom (exact for dof <= 10, Wilson-Hilferty beyond)
+/// scales the covariance by chi^2 / dof (the measured scatter wins). Scaling by
+/// max(1, chi^2 / dof) always would inflate calibrated sigmas: with few residuals
+/// chi^2 / dof scatters widely about 1.
+double covariance_scale(double chi2, int dof) {
+  static constexpr double kChi2Quantile99[] = {6.635, 9.210, 11.345, 13.277, 15.086, 16.812, 18.475, 20.090, 21.666, 23.209};
+  const double d = dof;
+  const double q = dof <= 10 ? kChi2Quantile99[dof - 1]
+                             : d * std::pow(1.0 - 2.0 / (9.0 * d) + 2.3263 * std::sqrt(2.0 / (9.0 * d)), 3);
+  return chi2 > q ? chi2 / dof : 1.0;
+}
+
+/// The model at the estimate (EI, rhoA): per configuration its frequencies and residuals,
+/// and the beam mass's and static deflection's residuals, into `res`. Returns false
+/// (with res.converged false and the explanation) when the modal model fails there.
+bool residuals_at_estimate(const BeamFitProblem& problem, double ei, double rhoa, BeamFitResult& res) {
+  const double length = problem.length;
   try {
     for (const auto& c : problem.configurations) {
       const Eigen::VectorXd f = model_frequencies_hz({length, ei, rhoa}, c.masses, static_cast<int>(c.frequencies_hz.size()));
@@ -259,36 +275,41 @@ BeamFitResult fit_beam(const BeamFitProblem& problem) {
   } catch (const std::exception& e) {
     res.converged = false;
     res.explanation = std::string("the modal model fails at the estimate: ") + e.what();
-    return res;
+    return false;
   }
   if (problem.beam_mass) res.beam_mass_residual = rhoa * length - *problem.beam_mass;
   if (problem.static_tip)
     res.static_tip_residual = problem.static_tip->load * length * length * length / (3.0 * ei) - problem.static_tip->deflection;
-  if (!res.converged) {
-    res.explanation = "the least-squares fit did not converge: " + res.solver_report;
-    return res;
-  }
+  return true;
+}
 
-  // Rank of the whitened Jacobian first (so that ceres::Covariance is not asked for an
-  // inverse that does not exist: it would log an error), then the full covariance; if
-  // rank deficient, the pseudo-inverse gives the sigma of the estimable ln(EI/rhoA).
-  constexpr double kMinReciprocalCondition = 1e-14;  // of J^T J, Ceres' default
-  bool full_rank = false;
-  {
-    ceres::CRSMatrix crs;
-    double cost = 0.0;
-    ceres_problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, &crs);
-    Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
-    for (int r = 0; r < crs.num_rows; ++r)
-      for (int idx = crs.rows[r]; idx < crs.rows[r + 1]; ++idx) jac(r, crs.cols[idx]) = crs.values[idx];
-    const Eigen::Vector2d sv = Eigen::JacobiSVD<Eigen::MatrixXd>(jac).singularValues();
-    full_rank = sv[0] > 0.0 && std::isfinite(sv[0]) && (sv[1] / sv[0]) * (sv[1] / sv[0]) > kMinReciprocalCondition;
-  }
+constexpr double kMinReciprocalCondition = 1e-14;  // of J^T J, Ceres' default
+
+/// Whether the whitened Jacobian of `ceres_problem` at its parameters has full rank
+/// (reciprocal condition of J^T J above kMinReciprocalCondition). Checked first so that
+/// ceres::Covariance is not asked for an inverse that does not exist (it would log an
+/// error).
+bool jacobian_full_rank(ceres::Problem& ceres_problem) {
+  ceres::CRSMatrix crs;
+  double cost = 0.0;
+  ceres_problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, &crs);
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int idx = crs.rows[r]; idx < crs.rows[r + 1]; ++idx) jac(r, crs.cols[idx]) = crs.values[idx];
+  const Eigen::Vector2d sv = Eigen::JacobiSVD<Eigen::MatrixXd>(jac).singularValues();
+  return sv[0] > 0.0 && std::isfinite(sv[0]) && (sv[1] / sv[0]) * (sv[1] / sv[0]) > kMinReciprocalCondition;
+}
+
+/// The covariance of the parameter block p (2) of `ceres_problem` into `cov`: the inverse
+/// if `full_rank` and Ceres computes it, else the pseudo-inverse (which gives the sigma of
+/// the estimable ln(EI/rhoA)), `full_rank` then set false. Returns false if neither can
+/// be computed.
+bool parameter_covariance(ceres::Problem& ceres_problem, double* p, bool& full_rank,
+                          Eigen::Matrix<double, 2, 2, Eigen::RowMajor>& cov) {
   ceres::Covariance::Options cov_options;
   cov_options.algorithm_type = ceres::DENSE_SVD;
   cov_options.min_reciprocal_condition_number = kMinReciprocalCondition;
   cov_options.null_space_rank = 0;
-  Eigen::Matrix<double, 2, 2, Eigen::RowMajor> cov;
   const std::vector<const double*> blocks = {p};
   if (full_rank) {
     ceres::Covariance full(cov_options);
@@ -297,12 +318,17 @@ BeamFitResult fit_beam(const BeamFitProblem& problem) {
   if (!full_rank) {
     cov_options.null_space_rank = -1;
     ceres::Covariance pseudo(cov_options);
-    if (!(pseudo.Compute(blocks, &ceres_problem) && pseudo.GetCovarianceBlock(p, p, cov.data()))) {
-      res.explanation = "the covariance cannot be computed at the estimate (Jacobian zero or not finite)";
-      return res;
-    }
+    if (!(pseudo.Compute(blocks, &ceres_problem) && pseudo.GetCovarianceBlock(p, p, cov.data()))) return false;
   }
-  cov *= res.covariance_scale;
+  return true;
+}
+
+/// The verdict from the covariance `cov` of (ln EI, ln rhoA) (already scaled) at the
+/// estimate (ei, rhoa): the sigma of EI/rhoA always; EI, rhoA, their sigmas and
+/// correlation only if `full_rank` and both relative sigmas are within
+/// max_relative_sigma; the explanation in every case.
+void identifiability(const BeamFitProblem& problem, double m_ref, double ei, double rhoa, bool full_rank,
+                     const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>& cov, BeamFitResult& res) {
   const double var_ratio = cov(0, 0) + cov(1, 1) - 2.0 * cov(0, 1);  // var(ln EI - ln rhoA)
   res.ratio_sigma = res.ratio_EI_over_rhoA * std::sqrt(std::max(0.0, var_ratio));
   const double s_ei = std::sqrt(std::max(0.0, cov(0, 0))), s_rhoa = std::sqrt(std::max(0.0, cov(1, 1)));
@@ -312,13 +338,13 @@ BeamFitResult fit_beam(const BeamFitProblem& problem) {
         "beam without point masses fix only EI/rhoA (omega_i = (beta_i L)^2 sqrt(EI/(rhoA L^4)), ERRATA 10); "
         "add a configuration with a known point mass, the measured beam mass (--beam-mass) or a static "
         "deflection. Reported: EI/rhoA only.";
-    return res;
+    return;
   }
   if (s_ei > problem.max_relative_sigma || s_rhoa > problem.max_relative_sigma) {
     res.explanation = "poorly identifiable: relative 1-sigma of EI " + num(s_ei) + ", of rhoA " + num(s_rhoa) +
                       " (threshold " + num(problem.max_relative_sigma) +
                       "); the known masses are too small against the beam to separate EI from rhoA. Reported: EI/rhoA only.";
-    return res;
+    return;
   }
   res.identifiable = true;
   res.EI = ei;
@@ -332,6 +358,47 @@ BeamFitResult fit_beam(const BeamFitProblem& problem) {
                     std::string(problem.static_tip ? "the static tip deflection" : "") +
                     std::string((problem.beam_mass || problem.static_tip) && m_ref > 0.0 ? " and " : "") +
                     std::string(m_ref > 0.0 ? "the known point masses" : "");
+}
+
+}  // namespace
+
+BeamFitResult fit_beam(const BeamFitProblem& problem) {
+  problem.validate();
+  const double mass_sigma = problem.beam_mass ? (problem.beam_mass_sigma > 0.0 ? problem.beam_mass_sigma : 1e-3 * *problem.beam_mass) : 0.0;
+  const double m_ref = reference_mass(problem);
+  double p[2] = {0.0, 0.0};
+  starting_point(problem, mass_sigma, m_ref, p);
+
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem ceres_problem(problem_options);
+  const int residual_count = add_residuals(problem, mass_sigma, p, ceres_problem);
+  const ceres::Solver::Summary summary = solve_least_squares(ceres_problem);
+
+  BeamFitResult res;
+  res.converged = summary.termination_type == ceres::CONVERGENCE && std::isfinite(p[0]) && std::isfinite(p[1]);
+  res.solver_report = summary.BriefReport();
+  res.chi2 = 2.0 * summary.final_cost;
+  res.dof = residual_count - 2;
+  if (res.dof > 0) res.covariance_scale = covariance_scale(res.chi2, res.dof);
+  const double ei = std::exp(p[0]), rhoa = std::exp(p[1]);
+  res.ratio_EI_over_rhoA = ei / rhoa;
+  if (!residuals_at_estimate(problem, ei, rhoa, res)) return res;
+  if (!res.converged) {
+    res.explanation = "the least-squares fit did not converge: " + res.solver_report;
+    return res;
+  }
+
+  // Rank of the whitened Jacobian first, then the full covariance; if rank deficient,
+  // the pseudo-inverse gives the sigma of the estimable ln(EI/rhoA).
+  bool full_rank = jacobian_full_rank(ceres_problem);
+  Eigen::Matrix<double, 2, 2, Eigen::RowMajor> cov;
+  if (!parameter_covariance(ceres_problem, p, full_rank, cov)) {
+    res.explanation = "the covariance cannot be computed at the estimate (Jacobian zero or not finite)";
+    return res;
+  }
+  cov *= res.covariance_scale;
+  identifiability(problem, m_ref, ei, rhoa, full_rank, cov, res);
   return res;
 }
 

@@ -171,25 +171,125 @@ struct PeakBand {
   int hl = 0, hr = 0;  // half-power half widths, padded bins
 };
 
-/// Step 6-7 on one band of `spectra` (bins x C of an n-sample record, FFT length m):
-/// frequency, damping and the local-fit sigmas (see the header), or the fallback.
+// The local rational model of step 6. With W(u) = (1 - z_w u)^2 the windowed residual
+// line of the detrend (a double pole at z_w = exp(-dt/tau), known) and
+// D(u) = 1 + a1 u + a2 u^2 the mode, X = N/D + L/W, hence X W D = P(v) + u^N Q(v),
+// deg P = deg Q = 3 (+ kExtraDegree in P), linear in (a1, a2) and the polynomial
+// coefficients. P and Q are written in the well-conditioned local variable
+// v = (u - u_0)/h over the fit band with complex coefficients (a superset of the exact
+// real-coefficient model); the extra degree absorbs the slowly varying tails of the
+// neighbouring modes.
+constexpr int kExtraDegree = 1;
+constexpr int kDegP = 3 + kExtraDegree, kDegQ = 3;
+constexpr int kPerChannel = 2 * (kDegP + 1) + 2 * (kDegQ + 1);  // real unknowns of P and Q per channel
+
+/// Step 6, equations: the real and imaginary parts of X W D - P(v) - u^N Q(v) = 0 on the
+/// padded bins lo .. hi of every channel of `spectra` (FFT length m of an n-sample
+/// record; `zw` the window's pole), as a theta = y with theta = [a1, a2, then per
+/// channel the real and imaginary parts of P's and Q's coefficients]. Writes `a`
+/// (2 (hi - lo + 1) C x 2 + kPerChannel C) and `y`.
+void rational_fit_equations(const Eigen::MatrixXcd& spectra, int lo, int hi, int n, int m, cd zw, Eigen::MatrixXd& a,
+                            Eigen::VectorXd& y) {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  const int channels = static_cast<int>(spectra.cols());
+  const int per_channel = kPerChannel;
+  const int unknowns = 2 + per_channel * channels;
+  const int nb = hi - lo + 1;
+  const cd u_lo = std::polar(1.0, -kTwoPi * lo / m), u_hi = std::polar(1.0, -kTwoPi * hi / m);
+  const cd u0 = std::polar(1.0, -kTwoPi * 0.5 * (lo + hi) / m);
+  const double hv = std::max(0.5 * std::abs(u_hi - u_lo), 1e-300);
+  a = Eigen::MatrixXd::Zero(2 * nb * channels, unknowns);
+  y.resize(2 * nb * channels);
+  int row = 0;
+  for (int c = 0; c < channels; ++c)
+    for (int k = lo; k <= hi; ++k, row += 2) {
+      const cd u = std::polar(1.0, -kTwoPi * k / m);
+      const cd un = std::polar(1.0, -kTwoPi * static_cast<double>((static_cast<long long>(k) * n) % m) / m);  // u^N, exact phase
+      const cd v = (u - u0) / hv;
+      const cd xw = spectra(k, c) * (1.0 - zw * u) * (1.0 - zw * u);
+      auto put = [&](int col, cd value) {
+        a(row, col) = value.real();
+        a(row + 1, col) = value.imag();
+      };
+      put(0, xw * u);
+      put(1, xw * u * u);
+      int col = 2 + per_channel * c;
+      cd vj = 1.0;
+      for (int j = 0; j <= kDegP; ++j, vj *= v) {
+        put(col++, -vj);
+        put(col++, -cd(0.0, 1.0) * vj);
+      }
+      vj = un;
+      for (int j = 0; j <= kDegQ; ++j, vj *= v) {
+        put(col++, -vj);
+        put(col++, -cd(0.0, 1.0) * vj);
+      }
+      y[row] = -xw.real();
+      y[row + 1] = -xw.imag();
+    }
+}
+
+/// Step 6, solution: least squares of a theta = y on unit-norm columns (column-pivoted
+/// QR). If `a` has full column rank: the pole map of (a1, a2) into `pm` and their
+/// covariance, s^2 x pad x (A^T A)^-1 with s^2 the residual variance and `pad` the
+/// oversampling of the padded bins, into `cov`; else both are left unchanged.
+void solve_rational_fit(const Eigen::MatrixXd& a, const Eigen::VectorXd& y, double pad, double dt, double window_rate,
+                        PoleMap& pm, Eigen::Matrix2d& cov) {
+  const int unknowns = static_cast<int>(a.cols());
+  const int equations = static_cast<int>(a.rows());
+  Eigen::VectorXd scale = a.colwise().norm().transpose();
+  for (int j = 0; j < unknowns; ++j)
+    if (!(scale[j] > 0.0)) scale[j] = 1.0;
+  const Eigen::MatrixXd as = a * scale.cwiseInverse().asDiagonal();
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(as);
+  if (qr.rank() == unknowns) {
+    const Eigen::VectorXd theta = scale.cwiseInverse().asDiagonal() * qr.solve(y);
+    const double dof = std::max(1, equations - unknowns);
+    const double s2 = (a * theta - y).squaredNorm() / dof;
+    const Eigen::MatrixXd rinv = qr.matrixR().topLeftCorner(unknowns, unknowns).triangularView<Eigen::Upper>().solve(
+        Eigen::MatrixXd::Identity(unknowns, unknowns));
+    const Eigen::MatrixXd cov_scaled = qr.colsPermutation() * (rinv * rinv.transpose()) * qr.colsPermutation().transpose();
+    cov = s2 * pad * (scale.head(2).cwiseInverse().asDiagonal() * cov_scaled.topLeftCorner(2, 2) *
+                      scale.head(2).cwiseInverse().asDiagonal());
+    pm = pole_map(theta[0], theta[1], dt, window_rate);
+  }
+}
+
+/// Step 7, fallback (the local model does not hold, e.g. two modes within the band):
+/// parabola on log power around b.k0 for the frequency, half-power bandwidth for the
+/// damping, uncertainties of one padded bin and of the bandwidth's resolution. Sets
+/// every frequency, damping and sigma field of `peak`.
+void fallback_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, double padded_bin_hz, double window_rate,
+                   ModalPeak& peak) {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  const int bins = static_cast<int>(spectra.rows());
+  const int k0 = std::clamp(b.k0, 1, bins - 2);
+  auto power = [&](int k) { return std::max(spectra.row(k).cwiseAbs2().sum(), 1e-300); };
+  const double l0 = std::log(power(k0 - 1)), l1 = std::log(power(k0)), l2 = std::log(power(k0 + 1));
+  const double denom = l0 - 2 * l1 + l2;
+  const double shift = denom < 0.0 ? std::clamp(0.5 * (l0 - l2) / denom, -0.5, 0.5) : 0.0;
+  const double fd = (k0 + shift) * padded_bin_hz;
+  const double bandwidth_hz = (b.hl + b.hr + 1) * padded_bin_hz;  // -3 dB width of the Lorentzian
+  const double sigma_total = kPi * bandwidth_hz;                   // decay rate, 1/s
+  const double decay = std::max(0.0, sigma_total - window_rate);
+  const double wn = std::hypot(kTwoPi * fd, decay);
+  peak.frequency_hz = wn / kTwoPi;
+  peak.damped_frequency_hz = fd;
+  peak.damping_ratio = decay / wn;
+  peak.frequency_sigma_hz = padded_bin_hz;
+  peak.damping_sigma = kPi * padded_bin_hz / wn + peak.damping_ratio * 0.5;
+}
+
+/// Steps 6-7 on one band of `spectra` (bins x C of an n-sample record, FFT length m):
+/// frequency, damping and the local-fit sigmas (see the header), or the fallback when
+/// the fit is rank deficient or its pole lies outside the band or has a damping ratio
+/// outside (-0.05, 1).
 ModalPeak fit_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, int n, int m, double dt, double window_rate) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   const int channels = static_cast<int>(spectra.cols());
-  const int bins = static_cast<int>(spectra.rows());
   const double padded_bin_hz = 1.0 / (m * dt);
   const double pad = static_cast<double>(m) / n;
-  // With W(u) = (1 - z_w u)^2 the windowed residual line of the detrend (a double pole
-  // at z_w = exp(-dt/tau), known) and D(u) = 1 + a1 u + a2 u^2 the mode, X = N/D + L/W,
-  // hence X W D = P(v) + u^N Q(v), deg P = deg Q = 3 (+ kExtraDegree in P), linear in
-  // (a1, a2) and the polynomial coefficients. P and Q are written in the
-  // well-conditioned local variable v = (u - u_0)/h over the fit band with complex
-  // coefficients (a superset of the exact real-coefficient model); the extra degree
-  // absorbs the slowly varying tails of the neighbouring modes.
-  constexpr int kExtraDegree = 1;
-  constexpr int kDegP = 3 + kExtraDegree, kDegQ = 3;
-  const int per_channel = 2 * (kDegP + 1) + 2 * (kDegQ + 1);
-  const int unknowns = 2 + per_channel * channels;
+  const int unknowns = 2 + kPerChannel * channels;
   const cd zw = std::exp(-window_rate * dt);
   const int lo = b.lo, hi = b.hi, nb = hi - lo + 1;
   ModalPeak peak;
@@ -197,54 +297,10 @@ ModalPeak fit_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, int n, in
   PoleMap pm;
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
   if (2 * nb * channels > unknowns) {
-    const cd u_lo = std::polar(1.0, -kTwoPi * lo / m), u_hi = std::polar(1.0, -kTwoPi * hi / m);
-    const cd u0 = std::polar(1.0, -kTwoPi * 0.5 * (lo + hi) / m);
-    const double hv = std::max(0.5 * std::abs(u_hi - u_lo), 1e-300);
-    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * nb * channels, unknowns);
-    Eigen::VectorXd y(2 * nb * channels);
-    int row = 0;
-    for (int c = 0; c < channels; ++c)
-      for (int k = lo; k <= hi; ++k, row += 2) {
-        const cd u = std::polar(1.0, -kTwoPi * k / m);
-        const cd un = std::polar(1.0, -kTwoPi * static_cast<double>((static_cast<long long>(k) * n) % m) / m);  // u^N, exact phase
-        const cd v = (u - u0) / hv;
-        const cd xw = spectra(k, c) * (1.0 - zw * u) * (1.0 - zw * u);
-        auto put = [&](int col, cd value) {
-          a(row, col) = value.real();
-          a(row + 1, col) = value.imag();
-        };
-        put(0, xw * u);
-        put(1, xw * u * u);
-        int col = 2 + per_channel * c;
-        cd vj = 1.0;
-        for (int j = 0; j <= kDegP; ++j, vj *= v) {
-          put(col++, -vj);
-          put(col++, -cd(0.0, 1.0) * vj);
-        }
-        vj = un;
-        for (int j = 0; j <= kDegQ; ++j, vj *= v) {
-          put(col++, -vj);
-          put(col++, -cd(0.0, 1.0) * vj);
-        }
-        y[row] = -xw.real();
-        y[row + 1] = -xw.imag();
-      }
-    Eigen::VectorXd scale = a.colwise().norm().transpose();
-    for (int j = 0; j < unknowns; ++j)
-      if (!(scale[j] > 0.0)) scale[j] = 1.0;
-    const Eigen::MatrixXd as = a * scale.cwiseInverse().asDiagonal();
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(as);
-    if (qr.rank() == unknowns) {
-      const Eigen::VectorXd theta = scale.cwiseInverse().asDiagonal() * qr.solve(y);
-      const double dof = std::max(1, 2 * nb * channels - unknowns);
-      const double s2 = (a * theta - y).squaredNorm() / dof;
-      const Eigen::MatrixXd rinv = qr.matrixR().topLeftCorner(unknowns, unknowns).triangularView<Eigen::Upper>().solve(
-          Eigen::MatrixXd::Identity(unknowns, unknowns));
-      const Eigen::MatrixXd cov_scaled = qr.colsPermutation() * (rinv * rinv.transpose()) * qr.colsPermutation().transpose();
-      cov = s2 * pad * (scale.head(2).cwiseInverse().asDiagonal() * cov_scaled.topLeftCorner(2, 2) *
-                        scale.head(2).cwiseInverse().asDiagonal());
-      pm = pole_map(theta[0], theta[1], dt, window_rate);
-    }
+    Eigen::MatrixXd a;
+    Eigen::VectorXd y;
+    rational_fit_equations(spectra, lo, hi, n, m, zw, a, y);
+    solve_rational_fit(a, y, pad, dt, window_rate, pm, cov);
   }
   const double f_lo = lo * padded_bin_hz, f_hi = hi * padded_bin_hz;
   if (pm.ok && pm.omega_d / kTwoPi >= f_lo && pm.omega_d / kTwoPi <= f_hi && pm.zeta > -0.05 && pm.zeta < 1.0) {
@@ -255,115 +311,115 @@ ModalPeak fit_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, int n, in
     peak.frequency_sigma_hz = std::sqrt(std::max(0.0, c2(0, 0))) / kTwoPi;
     peak.damping_sigma = std::sqrt(std::max(0.0, c2(1, 1)));
   } else {
-    // Fallback (the local model does not hold, e.g. two modes within the band):
-    // parabola on log power for the frequency, half-power bandwidth for the damping,
-    // uncertainties of one padded bin and of the bandwidth's resolution.
-    const int k0 = std::clamp(b.k0, 1, bins - 2);
-    auto power = [&](int k) { return std::max(spectra.row(k).cwiseAbs2().sum(), 1e-300); };
-    const double l0 = std::log(power(k0 - 1)), l1 = std::log(power(k0)), l2 = std::log(power(k0 + 1));
-    const double denom = l0 - 2 * l1 + l2;
-    const double shift = denom < 0.0 ? std::clamp(0.5 * (l0 - l2) / denom, -0.5, 0.5) : 0.0;
-    const double fd = (k0 + shift) * padded_bin_hz;
-    const double bandwidth_hz = (b.hl + b.hr + 1) * padded_bin_hz;  // -3 dB width of the Lorentzian
-    const double sigma_total = kPi * bandwidth_hz;                   // decay rate, 1/s
-    const double decay = std::max(0.0, sigma_total - window_rate);
-    const double wn = std::hypot(kTwoPi * fd, decay);
-    peak.frequency_hz = wn / kTwoPi;
-    peak.damped_frequency_hz = fd;
-    peak.damping_ratio = decay / wn;
-    peak.frequency_sigma_hz = padded_bin_hz;
-    peak.damping_sigma = kPi * padded_bin_hz / wn + peak.damping_ratio * 0.5;
+    fallback_peak(spectra, b, padded_bin_hz, window_rate, peak);
   }
   return peak;
 }
 
-/// The time-domain model of a record for the bootstrap (step 9): per channel, a line
-/// plus one damped sinusoid exp(s_i t) (C cos + S sin) per peak, s_i = -a_i + i w_i
-/// shared by the channels. Start: the peaks' poles, linear least squares for the
-/// coefficients; then Gauss-Newton on all of them jointly (variable-projection
-/// quality: the poles at the time-domain least-squares optimum). Why: with the poles
-/// of step 6, off by their own error, a strong mode leaves a residual of Lorentzian
-/// tails well above the noise around it, which the bootstrap would count as noise.
-/// Normal equations on scaled columns (nearly orthogonal); the basis is generated by
-/// a complex recursion, one multiplication per sample and peak. Returns the fitted
-/// signals (n x C) in `model` and the model's natural frequency (Hz) and damping ratio
-/// per peak in `truth` (the bootstrap's truth).
-void time_domain_model(const Eigen::MatrixXd& signals, double dt, const std::vector<ModalPeak>& peaks,
-                       Eigen::MatrixXd& model, std::vector<std::pair<double, double>>& truth) {
-  const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
-  const int p = static_cast<int>(peaks.size()), cols = 2 + 2 * p;
-  std::vector<double> decay(static_cast<std::size_t>(p)), omega(static_cast<std::size_t>(p));
-  for (int i = 0; i < p; ++i) {
-    const auto& pk = peaks[static_cast<std::size_t>(i)];
-    decay[static_cast<std::size_t>(i)] = std::max(0.0, pk.damping_ratio) * 2.0 * kPi * pk.frequency_hz;
-    omega[static_cast<std::size_t>(i)] = 2.0 * kPi * pk.damped_frequency_hz;
-  }
-  // visit(sample, basis row, z_i = exp(s_i t_k)) for every sample.
-  auto basis = [&](auto&& visit) {
-    Eigen::VectorXd row(cols);
-    std::vector<cd> z(static_cast<std::size_t>(p), cd(1.0, 0.0)), step(static_cast<std::size_t>(p));
-    for (int i = 0; i < p; ++i)
-      step[static_cast<std::size_t>(i)] = std::exp(cd(-decay[static_cast<std::size_t>(i)] * dt, omega[static_cast<std::size_t>(i)] * dt));
-    for (int k = 0; k < n; ++k) {
-      row[0] = 1.0;
-      row[1] = 2.0 * k / std::max(1, n - 1) - 1.0;
-      for (int i = 0; i < p; ++i) {
-        const cd zi = z[static_cast<std::size_t>(i)];
-        row[2 + 2 * i] = zi.real();
-        row[3 + 2 * i] = zi.imag();
-      }
-      visit(k, row);
-      for (int i = 0; i < p; ++i) z[static_cast<std::size_t>(i)] *= step[static_cast<std::size_t>(i)];
+// The time-domain model of a record for the bootstrap (step 9): per channel, a line
+// plus one damped sinusoid exp(s_i t) (C cos + S sin) per peak, s_i = -a_i + i w_i
+// shared by the channels; decay[i] = a_i (1/s), omega[i] = w_i (rad/s).
+
+/// Visits visit(k, row) for every sample k of an n-sample record, `row` the model's
+/// basis at t_k = k dt: [1, the time scaled to [-1, 1], then Re z_i, Im z_i per peak],
+/// z_i = exp(s_i t_k), generated by a complex recursion (one multiplication per sample
+/// and peak).
+template <class Visit>
+void visit_basis(int n, double dt, const std::vector<double>& decay, const std::vector<double>& omega, Visit&& visit) {
+  const int p = static_cast<int>(decay.size()), cols = 2 + 2 * p;
+  Eigen::VectorXd row(cols);
+  std::vector<cd> z(static_cast<std::size_t>(p), cd(1.0, 0.0)), step(static_cast<std::size_t>(p));
+  for (int i = 0; i < p; ++i)
+    step[static_cast<std::size_t>(i)] = std::exp(cd(-decay[static_cast<std::size_t>(i)] * dt, omega[static_cast<std::size_t>(i)] * dt));
+  for (int k = 0; k < n; ++k) {
+    row[0] = 1.0;
+    row[1] = 2.0 * k / std::max(1, n - 1) - 1.0;
+    for (int i = 0; i < p; ++i) {
+      const cd zi = z[static_cast<std::size_t>(i)];
+      row[2 + 2 * i] = zi.real();
+      row[3 + 2 * i] = zi.imag();
     }
-  };
-  auto solve_scaled = [](const Eigen::MatrixXd& ata, const Eigen::MatrixXd& atb) {
-    const Eigen::VectorXd d = ata.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-    return Eigen::MatrixXd(d.asDiagonal() *
-                           Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(d.asDiagonal() * ata * d.asDiagonal())
-                               .solve(d.asDiagonal() * atb));
-  };
-  Eigen::MatrixXd coef;  // cols x channels
-  {
-    Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(cols, cols), atx = Eigen::MatrixXd::Zero(cols, channels);
-    basis([&](int k, const Eigen::VectorXd& row) {
-      ata.selfadjointView<Eigen::Lower>().rankUpdate(row);
-      atx.noalias() += row * signals.row(k);
-    });
-    ata = ata.selfadjointView<Eigen::Lower>();
-    coef = solve_scaled(ata, atx);
+    visit(k, row);
+    for (int i = 0; i < p; ++i) z[static_cast<std::size_t>(i)] *= step[static_cast<std::size_t>(i)];
   }
-  auto residual_ss = [&]() {
-    double ss = 0.0;
-    basis([&](int k, const Eigen::VectorXd& row) { ss += (signals.row(k) - row.transpose() * coef).squaredNorm(); });
-    return ss;
-  };
-  // Gauss-Newton: unknowns [coef(:, 0); ...; coef(:, C-1); a_1, w_1, ...], the
-  // derivatives d/da_i = -t (C Re z + S Im z), d/dw_i = t (S Re z - C Im z).
+}
+
+/// The solution of the normal equations ata x = atb, solved on scaled columns (unit
+/// diagonal of ata: the basis is nearly orthogonal) by column-pivoted QR.
+Eigen::MatrixXd solve_scaled(const Eigen::MatrixXd& ata, const Eigen::MatrixXd& atb) {
+  const Eigen::VectorXd d = ata.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  return Eigen::MatrixXd(d.asDiagonal() *
+                         Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(d.asDiagonal() * ata * d.asDiagonal())
+                             .solve(d.asDiagonal() * atb));
+}
+
+/// The model's coefficients (2 + 2 peaks x C) for fixed poles: linear least squares
+/// on `signals` (n x C).
+Eigen::MatrixXd linear_coefficients(const Eigen::MatrixXd& signals, double dt, const std::vector<double>& decay,
+                                    const std::vector<double>& omega) {
+  const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
+  const int cols = 2 + 2 * static_cast<int>(decay.size());
+  Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(cols, cols), atx = Eigen::MatrixXd::Zero(cols, channels);
+  visit_basis(n, dt, decay, omega, [&](int k, const Eigen::VectorXd& row) {
+    ata.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    atx.noalias() += row * signals.row(k);
+  });
+  ata = ata.selfadjointView<Eigen::Lower>();
+  return solve_scaled(ata, atx);
+}
+
+/// Sum over samples and channels of the squared residual of `signals` against the model.
+double residual_ss(const Eigen::MatrixXd& signals, double dt, const std::vector<double>& decay,
+                   const std::vector<double>& omega, const Eigen::MatrixXd& coef) {
+  double ss = 0.0;
+  visit_basis(static_cast<int>(signals.rows()), dt, decay, omega,
+              [&](int k, const Eigen::VectorXd& row) { ss += (signals.row(k) - row.transpose() * coef).squaredNorm(); });
+  return ss;
+}
+
+/// One Gauss-Newton step on the unknowns [coef(:, 0); ...; coef(:, C-1); a_1, w_1, ...],
+/// from the derivatives d/da_i = -t (C Re z + S Im z), d/dw_i = t (S Re z - C Im z).
+/// Returns the step (not necessarily finite).
+Eigen::VectorXd gauss_newton_step(const Eigen::MatrixXd& signals, double dt, const std::vector<double>& decay,
+                                  const std::vector<double>& omega, const Eigen::MatrixXd& coef) {
+  const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
+  const int p = static_cast<int>(decay.size()), cols = 2 + 2 * p;
   const int q = cols * channels + 2 * p;
-  constexpr int kGaussNewtonIterations = 2;
-  double ss = residual_ss();
-  for (int iter = 0; iter < kGaussNewtonIterations && p > 0; ++iter) {
-    Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(q, q);
-    Eigen::VectorXd jtr = Eigen::VectorXd::Zero(q);
-    Eigen::VectorXd jrow(q);
-    basis([&](int k, const Eigen::VectorXd& row) {
-      const double t = k * dt;
-      for (int c = 0; c < channels; ++c) {
-        jrow.setZero();
-        jrow.segment(c * cols, cols) = row;
-        for (int i = 0; i < p; ++i) {
-          const double cc = coef(2 + 2 * i, c), sc = coef(3 + 2 * i, c);
-          const double re = row[2 + 2 * i], im = row[3 + 2 * i];
-          jrow[cols * channels + 2 * i] = -t * (cc * re + sc * im);
-          jrow[cols * channels + 2 * i + 1] = t * (sc * re - cc * im);
-        }
-        const double r = signals(k, c) - row.dot(coef.col(c));
-        jtj.selfadjointView<Eigen::Lower>().rankUpdate(jrow);
-        jtr.noalias() += r * jrow;
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(q, q);
+  Eigen::VectorXd jtr = Eigen::VectorXd::Zero(q);
+  Eigen::VectorXd jrow(q);
+  visit_basis(n, dt, decay, omega, [&](int k, const Eigen::VectorXd& row) {
+    const double t = k * dt;
+    for (int c = 0; c < channels; ++c) {
+      jrow.setZero();
+      jrow.segment(c * cols, cols) = row;
+      for (int i = 0; i < p; ++i) {
+        const double cc = coef(2 + 2 * i, c), sc = coef(3 + 2 * i, c);
+        const double re = row[2 + 2 * i], im = row[3 + 2 * i];
+        jrow[cols * channels + 2 * i] = -t * (cc * re + sc * im);
+        jrow[cols * channels + 2 * i + 1] = t * (sc * re - cc * im);
       }
-    });
-    jtj = jtj.selfadjointView<Eigen::Lower>();
-    const Eigen::VectorXd delta = solve_scaled(jtj, jtr);
+      const double r = signals(k, c) - row.dot(coef.col(c));
+      jtj.selfadjointView<Eigen::Lower>().rankUpdate(jrow);
+      jtr.noalias() += r * jrow;
+    }
+  });
+  jtj = jtj.selfadjointView<Eigen::Lower>();
+  return solve_scaled(jtj, jtr);
+}
+
+/// Gauss-Newton on coef, decay and omega jointly (variable-projection quality: the poles
+/// at the time-domain least-squares optimum), at most kGaussNewtonIterations steps; a
+/// step that is not finite or does not lower the residual is not taken and ends the
+/// iteration, as does a relative gain below 1e-10.
+void refine_poles(const Eigen::MatrixXd& signals, double dt, Eigen::MatrixXd& coef, std::vector<double>& decay,
+                  std::vector<double>& omega) {
+  const int channels = static_cast<int>(signals.cols());
+  const int p = static_cast<int>(decay.size()), cols = 2 + 2 * p;
+  constexpr int kGaussNewtonIterations = 2;
+  double ss = residual_ss(signals, dt, decay, omega, coef);
+  for (int iter = 0; iter < kGaussNewtonIterations && p > 0; ++iter) {
+    const Eigen::VectorXd delta = gauss_newton_step(signals, dt, decay, omega, coef);
     if (!delta.allFinite()) break;
     const Eigen::MatrixXd coef_old = coef;
     const std::vector<double> decay_old = decay, omega_old = omega;
@@ -372,7 +428,7 @@ void time_domain_model(const Eigen::MatrixXd& signals, double dt, const std::vec
       decay[static_cast<std::size_t>(i)] += delta[cols * channels + 2 * i];
       omega[static_cast<std::size_t>(i)] += delta[cols * channels + 2 * i + 1];
     }
-    const double ss_new = residual_ss();
+    const double ss_new = residual_ss(signals, dt, decay, omega, coef);
     if (!(ss_new < ss)) {  // no progress: keep the previous model
       coef = coef_old;
       decay = decay_old;
@@ -383,8 +439,30 @@ void time_domain_model(const Eigen::MatrixXd& signals, double dt, const std::vec
     ss = ss_new;
     if (converged) break;
   }
+}
+
+/// The time-domain model of `signals` (n x C, step dt) with one damped sinusoid per peak
+/// of `peaks`. Start: the peaks' poles, linear least squares for the coefficients; then
+/// refine_poles. Why: with the poles of step 6, off by their own error, a strong mode
+/// leaves a residual of Lorentzian tails well above the noise around it, which the
+/// bootstrap would count as noise. Returns the fitted signals (n x C) in `model` and the
+/// model's natural frequency (Hz) and damping ratio per peak in `truth` (the bootstrap's
+/// truth).
+void time_domain_model(const Eigen::MatrixXd& signals, double dt, const std::vector<ModalPeak>& peaks,
+                       Eigen::MatrixXd& model, std::vector<std::pair<double, double>>& truth) {
+  const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
+  const int p = static_cast<int>(peaks.size());
+  std::vector<double> decay(static_cast<std::size_t>(p)), omega(static_cast<std::size_t>(p));
+  for (int i = 0; i < p; ++i) {
+    const auto& pk = peaks[static_cast<std::size_t>(i)];
+    decay[static_cast<std::size_t>(i)] = std::max(0.0, pk.damping_ratio) * 2.0 * kPi * pk.frequency_hz;
+    omega[static_cast<std::size_t>(i)] = 2.0 * kPi * pk.damped_frequency_hz;
+  }
+  Eigen::MatrixXd coef = linear_coefficients(signals, dt, decay, omega);  // cols x channels
+  refine_poles(signals, dt, coef, decay, omega);
   model.resize(n, channels);
-  basis([&](int k, const Eigen::VectorXd& row) { model.row(k).noalias() = row.transpose() * coef; });
+  visit_basis(n, dt, decay, omega,
+              [&](int k, const Eigen::VectorXd& row) { model.row(k).noalias() = row.transpose() * coef; });
   truth.clear();
   for (int i = 0; i < p; ++i) {
     const double wn = std::hypot(decay[static_cast<std::size_t>(i)], omega[static_cast<std::size_t>(i)]);
@@ -526,16 +604,44 @@ std::vector<Excitation> find_excitations(const VibrationRecord& record, double l
 
 namespace {
 
-/// analyse_spectrum on the whole of `record` (no excitation check). `lowest_hz` gets the
-/// lowest prominent peak's frequency as soon as it is known (0: none), also when a
-/// later step throws.
-void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options, SpectrumWorkspace::Impl& ws,
-                   SpectrumResult& res, double& lowest_hz) {
-  const std::string& src = record.source;
-  const int n = record.samples();
-  const int channels = record.channels();
-  const double dt = record.sample_interval;
-  lowest_hz = 0.0;
+/// The grid of one analysis: the record's size and sample interval (s), its duration
+/// (s), the window's decay rate (1/s), the zero-padded FFT length m (the power of 2
+/// >= pad_factor n) with its bins and actual oversampling pad = m / n, and (set by
+/// band_limits, step 5) the Nyquist frequency, the band's upper frequency fmax (Hz) and
+/// its padded bins kmin .. kmax.
+struct DecayGrid {
+  int n = 0, channels = 0;
+  double dt = 0.0, duration = 0.0, window_rate = 0.0;
+  int m = 1, bins = 0;
+  double pad = 0.0;
+  double nyquist = 0.0, fmax = 0.0;
+  int kmin = 0, kmax = 0;
+};
+
+/// A prominent peak of step 5: its padded bin, the valleys bounding it and its
+/// prominence (its detection power over the higher valley's).
+struct Candidate {
+  int k, left_valley, right_valley;
+  double prominence;
+};
+
+/// Step 8's outcome: indices into the refined peaks of the modes and of the lines, the
+/// description of the peaks discarded, and how many peaks were looked at (0 .. examined-1).
+struct Classification {
+  std::vector<int> modes_idx, lines_idx;
+  std::string discarded;
+  int examined = 0;
+};
+
+/// Clears every output of `res` for an analysis of `record`, sets its window decay rate
+/// and bin widths, and returns the grid (band not yet set).
+DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& options, SpectrumResult& res) {
+  DecayGrid g;
+  g.n = record.samples();
+  g.channels = record.channels();
+  g.dt = record.sample_interval;
+  const int n = g.n;
+  const double dt = g.dt;
   res.warnings.clear();
   res.peaks.clear();
   res.rejected_hz.clear();
@@ -549,25 +655,44 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
   const double window_rate = options.window_end < 1.0 ? std::log(1.0 / options.window_end) / duration : 0.0;
   int m = 1;
   while (m < options.pad_factor * n) m *= 2;
-  const int bins = m / 2 + 1;
-  const double pad = static_cast<double>(m) / n;  // actual oversampling of the spectrum
+  g.duration = duration;
+  g.window_rate = window_rate;
+  g.m = m;
+  g.bins = m / 2 + 1;
+  g.pad = static_cast<double>(m) / n;
   res.window_decay_rate = window_rate;
   res.bin_width_hz = 1.0 / duration;
   res.padded_bin_hz = 1.0 / (m * dt);
+  return g;
+}
 
-  // 1-4: detrend, normalise, window, FFT; keep every channel's complex spectrum.
+/// Steps 1-4: the window exp(-window_rate t) into ws.window, every channel's complex
+/// spectrum (channel_spectra on the m-point ws.fft, re-planned when m changes) into
+/// ws.spectra, the padded frequency axis (Hz) and the power summed over the channels
+/// into `res`. Returns the number of channels that are not constant.
+int record_spectra(const Eigen::MatrixXd& signals, const DecayGrid& g, SpectrumWorkspace::Impl& ws, SpectrumResult& res) {
+  const int n = g.n, m = g.m, bins = g.bins;
+  const double dt = g.dt, window_rate = g.window_rate;
   if (!ws.fft || ws.fft->size() != m) ws.fft = std::make_unique<RealFft>(m);
   RealFft& fft = *ws.fft;
   Eigen::VectorXd& window = ws.window;
   window.resize(n);
   for (int i = 0; i < n; ++i) window[i] = std::exp(-window_rate * i * dt);
-  const int live_channels = channel_spectra(record.signals, window, fft, ws.spectra);
+  const int live_channels = channel_spectra(signals, window, fft, ws.spectra);
   const Eigen::MatrixXcd& spectra = ws.spectra;
   res.frequency_hz.resize(bins);
   for (int k = 0; k < bins; ++k) res.frequency_hz[k] = k * res.padded_bin_hz;
   res.power.resize(bins);
   res.power.noalias() = spectra.cwiseAbs2().rowwise().sum();
-  // 5: band, noise floor, prominent peaks.
+  return live_channels;
+}
+
+/// Step 5, band: the Nyquist frequency, fmax (max_frequency capped at Nyquist, default
+/// 0.8 Nyquist) and the padded bins kmin (>= 3 record bins and >= min_frequency) .. kmax
+/// (<= fmax and <= bins - 3) into `g`. Throws InputError if fewer than 8 bins remain.
+void band_limits(const std::string& src, const SpectrumOptions& options, const SpectrumResult& res, DecayGrid& g) {
+  const double dt = g.dt, pad = g.pad, duration = g.duration;
+  const int bins = g.bins;
   const double nyquist = 0.5 / dt;
   const double fmax = options.max_frequency > 0.0 ? std::min(options.max_frequency, nyquist) : 0.8 * nyquist;
   const int kmin = std::max(static_cast<int>(std::ceil(3.0 * pad)),
@@ -577,65 +702,75 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
     throw InputError(src + ": record too short to resolve the modes: " + num(duration) + " s gives bins of " +
                      num(res.bin_width_hz) + " Hz, leaving " + std::to_string(std::max(0, kmax - kmin)) +
                      " bins in the band " + num(kmin * res.padded_bin_hz) + " .. " + num(fmax) + " Hz");
-  {
-    std::vector<double>& band = ws.band;
-    band.assign(res.power.data() + kmin, res.power.data() + kmax + 1);
-    auto mid = band.begin() + static_cast<std::ptrdiff_t>(band.size() / 2);
-    std::nth_element(band.begin(), mid, band.end());
-    res.noise_floor = *mid;
-  }
-  // Detection runs on the power averaged over one record bin (pad padded bins): this
-  // fills the nulls between a rectangular window's sinc sidelobes (which would
-  // otherwise look like prominent peaks) and the interpolation wiggles of zero padding,
-  // while a mode's main lobe (>= 2 record bins wide) keeps its shape.
-  Eigen::VectorXd& p = ws.p;
-  p.resize(bins);
-  {
-    const int w = std::max(1, static_cast<int>(std::lround(pad)));
-    const int h0 = w / 2;
-    Eigen::VectorXd& prefix = ws.prefix;
-    prefix.resize(bins + 1);
-    prefix[0] = 0.0;
-    for (int k = 0; k < bins; ++k) prefix[k + 1] = prefix[k] + res.power[k];
-    for (int k = 0; k < bins; ++k) {
-      const int a = std::max(0, k - h0), b = std::min(bins, k - h0 + w);
-      p[k] = (prefix[b] - prefix[a]) / (b - a);
-    }
-  }
-  if (live_channels == 0 || !(p.segment(kmin, kmax - kmin + 1).maxCoeff() > 0.0))
-    throw InputError(src + ": no peak above the noise floor: every channel is constant after detrending");
+  g.nyquist = nyquist;
+  g.fmax = fmax;
+  g.kmin = kmin;
+  g.kmax = kmax;
+}
 
-  struct Candidate {
-    int k, left_valley, right_valley;
-    double prominence;
-  };
-  std::vector<Candidate> accepted;
-  // Valleys in linear time: for every bin, the arg-minimum of P between it and the
-  // nearest strictly higher bin on each side (or the band edge), by a monotonic stack
-  // whose entries carry the minimum of the segment they close (a naive walk is
-  // quadratic: every noise wiggle on a long tail walks to the band's end).
-  std::vector<int>& left_valley = ws.left_valley;
-  std::vector<int>& right_valley = ws.right_valley;
+/// Step 5, noise floor: the median of `power` over the bins kmin .. kmax (`band`: scratch).
+double median_power(const Eigen::VectorXd& power, int kmin, int kmax, std::vector<double>& band) {
+  band.assign(power.data() + kmin, power.data() + kmax + 1);
+  auto mid = band.begin() + static_cast<std::ptrdiff_t>(band.size() / 2);
+  std::nth_element(band.begin(), mid, band.end());
+  return *mid;
+}
+
+/// Step 5, detection power: `power` averaged over one record bin (round(pad) padded
+/// bins) into `p` (same size; `prefix`: scratch). This fills the nulls between a
+/// rectangular window's sinc sidelobes (which would otherwise look like prominent peaks)
+/// and the interpolation wiggles of zero padding, while a mode's main lobe (>= 2 record
+/// bins wide) keeps its shape.
+void detection_power(const Eigen::VectorXd& power, double pad, Eigen::VectorXd& prefix, Eigen::VectorXd& p) {
+  const int bins = static_cast<int>(power.size());
+  p.resize(bins);
+  const int w = std::max(1, static_cast<int>(std::lround(pad)));
+  const int h0 = w / 2;
+  prefix.resize(bins + 1);
+  prefix[0] = 0.0;
+  for (int k = 0; k < bins; ++k) prefix[k + 1] = prefix[k] + power[k];
+  for (int k = 0; k < bins; ++k) {
+    const int a = std::max(0, k - h0), b = std::min(bins, k - h0 + w);
+    p[k] = (prefix[b] - prefix[a]) / (b - a);
+  }
+}
+
+/// Step 5, valleys in linear time: for every bin k in kmin .. kmax, the arg-minimum of
+/// `p` between k and the nearest strictly higher bin on each side (or the band edge)
+/// into left_valley[k] and right_valley[k] (both resized to p's size, -1 outside the
+/// band), by a monotonic stack (`stack`: scratch) whose entries carry the minimum of the
+/// segment they close (a naive walk is quadratic: every noise wiggle on a long tail walks
+/// to the band's end).
+void find_valleys(const Eigen::VectorXd& p, int kmin, int kmax, std::vector<ValleyEntry>& stack,
+                  std::vector<int>& left_valley, std::vector<int>& right_valley) {
+  const int bins = static_cast<int>(p.size());
   left_valley.assign(static_cast<std::size_t>(bins), -1);
   right_valley.assign(static_cast<std::size_t>(bins), -1);
-  {
-    std::vector<ValleyEntry>& stack = ws.stack;
-    stack.reserve(static_cast<std::size_t>(kmax - kmin + 1));
-    for (int dir = 0; dir < 2; ++dir) {
-      stack.clear();
-      auto& valley = dir == 0 ? left_valley : right_valley;
-      for (int step = 0; step <= kmax - kmin; ++step) {
-        const int k = dir == 0 ? kmin + step : kmax - step;
-        int arg = -1;
-        while (!stack.empty() && p[stack.back().idx] <= p[k]) {
-          if (arg < 0 || p[stack.back().seg_arg] < p[arg]) arg = stack.back().seg_arg;
-          stack.pop_back();
-        }
-        valley[static_cast<std::size_t>(k)] = arg < 0 ? k : arg;
-        stack.push_back({k, arg < 0 || p[k] < p[arg] ? k : arg});
+  stack.reserve(static_cast<std::size_t>(kmax - kmin + 1));
+  for (int dir = 0; dir < 2; ++dir) {
+    stack.clear();
+    auto& valley = dir == 0 ? left_valley : right_valley;
+    for (int step = 0; step <= kmax - kmin; ++step) {
+      const int k = dir == 0 ? kmin + step : kmax - step;
+      int arg = -1;
+      while (!stack.empty() && p[stack.back().idx] <= p[k]) {
+        if (arg < 0 || p[stack.back().seg_arg] < p[arg]) arg = stack.back().seg_arg;
+        stack.pop_back();
       }
+      valley[static_cast<std::size_t>(k)] = arg < 0 ? k : arg;
+      stack.push_back({k, arg < 0 || p[k] < p[arg] ? k : arg});
     }
   }
+}
+
+/// Step 5, prominent peaks: the local maxima k of `p` in (kmin, kmax) above
+/// noise_floor_factor x res.noise_floor whose prominence p[k] / max(p at its valleys) is
+/// >= prominence_factor, in increasing frequency. The other maxima above the floor go
+/// to res.rejected_hz (at most 1000).
+std::vector<Candidate> prominent_peaks(const Eigen::VectorXd& p, const std::vector<int>& left_valley,
+                                       const std::vector<int>& right_valley, const SpectrumOptions& options, int kmin,
+                                       int kmax, SpectrumResult& res) {
+  std::vector<Candidate> accepted;
   for (int k = kmin + 1; k < kmax; ++k) {
     if (!(p[k] > p[k - 1] && p[k] >= p[k + 1])) continue;
     if (!(p[k] > options.noise_floor_factor * res.noise_floor)) continue;
@@ -646,9 +781,17 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
     else if (res.rejected_hz.size() < 1000)
       res.rejected_hz.push_back(k * res.padded_bin_hz);
   }
-  if (!accepted.empty()) lowest_hz = accepted.front().k * res.padded_bin_hz;
-  // Power below the band (under 3 periods in the record) means the record is too short
-  // for the lowest modes: say so rather than "no peak" or "fewer peaks".
+  return accepted;
+}
+
+/// Step 5's verdict on the peaks `accepted` of the detection power `p`: throws
+/// InputError when power below the band (under 3 periods in the record) exceeds the
+/// floor and every accepted peak (the record is too short for the lowest modes: said so
+/// rather than "no peak" or "fewer peaks"), or when no peak was accepted.
+void check_detection(const std::string& src, const Eigen::VectorXd& p, const std::vector<Candidate>& accepted,
+                     const SpectrumOptions& options, const DecayGrid& g, const SpectrumResult& res) {
+  const int kmin = g.kmin;
+  const double duration = g.duration, fmax = g.fmax;
   const double below = p.segment(1, std::max(1, kmin - 1)).maxCoeff();
   if (static_cast<int>(accepted.size()) < options.modes && below > options.noise_floor_factor * res.noise_floor &&
       (accepted.empty() || below > p[accepted.front().k]))
@@ -660,15 +803,19 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
                      " x median power " + num(res.noise_floor) + ") with prominence >= " +
                      num(options.prominence_factor) + " in " + num(kmin * res.padded_bin_hz) + " .. " + num(fmax) +
                      " Hz");
+}
 
-  // 6-7: the local rational fit of the first modes + kExtraPeaks accepted peaks (the
-  // extra ones may turn out to be lines or harmonics in step 8, and all of them enter
-  // the bootstrap's time-domain model).
-  constexpr int kExtraPeaks = 10;
-  const int refined = std::min(static_cast<int>(accepted.size()), options.modes + kExtraPeaks);
+/// Steps 6-7 on the first `refined` peaks of `accepted`: the fit band (around the raw
+/// power maximum within one record bin of the candidate: at least fit_half_width, twice
+/// the half-power half width and the bins the rational fit needs, within the valleys)
+/// and the local fit (fit_peak) on `spectra`, with the peak's height over the noise floor
+/// and its prominence. Appends the bands to `bands` and the peaks to `peaks`.
+void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Eigen::MatrixXcd& spectra,
+                  const Eigen::VectorXd& p, const SpectrumOptions& options, const DecayGrid& g,
+                  const SpectrumResult& res, std::vector<PeakBand>& bands, std::vector<ModalPeak>& peaks) {
+  const int n = g.n, channels = g.channels, m = g.m, bins = g.bins;
+  const double dt = g.dt, window_rate = g.window_rate, pad = g.pad;
   const Eigen::VectorXd& raw = res.power;
-  std::vector<PeakBand> bands;
-  std::vector<ModalPeak> peaks;
   for (int j = 0; j < refined; ++j) {
     const auto& cand = accepted[static_cast<std::size_t>(j)];
     PeakBand b;
@@ -688,130 +835,186 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
     bands.push_back(b);
     peaks.push_back(peak);
   }
+}
 
-  // 9 (before 8, which uses its sigmas): the parametric bootstrap.
-  std::vector<std::pair<double, double>> truth;
-  if (options.bootstrap_replicas > 0 && refined > 0) {
-    time_domain_model(record.signals, dt, peaks, ws.model, truth);
-    // The replicas' noise is Gaussian with the residual's spectral level, bin by bin
-    // (coloured noise), not white noise of the residual's RMS: a mode that was not
-    // refined (too weak or too damped to be a prominent peak) stays in the residual,
-    // and as white noise it would flood every peak's band. The level is a running
-    // median of |R_k| over +-kLevelHalfWidth unpadded bins (x 1.2011: median to RMS of a
-    // Rayleigh magnitude): the residual of a refined mode whose pole is off by its
-    // error is narrow (a few bins at the mode) and would otherwise be counted as noise
-    // exactly where it matters.
-    Eigen::MatrixXd& magnitude = ws.residual_magnitude;
-    const int half_bins = n / 2 + 1;
-    magnitude.resize(half_bins, channels);
-    if (!ws.short_fft || ws.short_fft->size() != n) ws.short_fft = std::make_unique<RealFft>(n);
-    if (!ws.short_inverse || ws.short_inverse->size() != n) ws.short_inverse = std::make_unique<InverseRealFft>(n);
-    for (int c = 0; c < channels; ++c) {
-      double* in = ws.short_fft->input();
-      for (int i = 0; i < n; ++i) in[i] = record.signals(i, c) - ws.model(i, c);
-      ws.short_fft->execute();
-      std::vector<double> abs_r(static_cast<std::size_t>(half_bins));
-      for (int k = 0; k < half_bins; ++k) abs_r[static_cast<std::size_t>(k)] = std::abs(ws.short_fft->output(k)) / n;
-      constexpr int kLevelHalfWidth = 16;
-      std::vector<double> win;
-      for (int k = 0; k < half_bins; ++k) {
-        const int a = std::max(1, k - kLevelHalfWidth), b = std::min(half_bins - 1, k + kLevelHalfWidth);
-        win.assign(abs_r.begin() + a, abs_r.begin() + b + 1);
-        const auto mid = win.begin() + static_cast<std::ptrdiff_t>(win.size() / 2);
-        std::nth_element(win.begin(), mid, win.end());
-        magnitude(k, c) = 1.2011 * *mid;
-      }
-      magnitude(0, c) = 0.0;  // the detrend removes the mean anyway
+/// Step 9, the replicas' noise level: per channel, the level of |DFT| / n of the
+/// residual signals - ws.model (n x C) into ws.residual_magnitude (n/2 + 1 x C, zero at
+/// DC); plans ws.short_fft and ws.short_inverse (length n) when needed. The replicas'
+/// noise is Gaussian with the residual's spectral level, bin by bin (coloured noise), not
+/// white noise of the residual's RMS: a mode that was not refined (too weak or too damped
+/// to be a prominent peak) stays in the residual, and as white noise it would flood every
+/// peak's band. The level is a running median of |R_k| over +-kLevelHalfWidth unpadded
+/// bins (x 1.2011: median to RMS of a Rayleigh magnitude): the residual of a refined mode
+/// whose pole is off by its error is narrow (a few bins at the mode) and would otherwise
+/// be counted as noise exactly where it matters.
+void residual_level(const Eigen::MatrixXd& signals, SpectrumWorkspace::Impl& ws) {
+  const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
+  Eigen::MatrixXd& magnitude = ws.residual_magnitude;
+  const int half_bins = n / 2 + 1;
+  magnitude.resize(half_bins, channels);
+  if (!ws.short_fft || ws.short_fft->size() != n) ws.short_fft = std::make_unique<RealFft>(n);
+  if (!ws.short_inverse || ws.short_inverse->size() != n) ws.short_inverse = std::make_unique<InverseRealFft>(n);
+  for (int c = 0; c < channels; ++c) {
+    double* in = ws.short_fft->input();
+    for (int i = 0; i < n; ++i) in[i] = signals(i, c) - ws.model(i, c);
+    ws.short_fft->execute();
+    std::vector<double> abs_r(static_cast<std::size_t>(half_bins));
+    for (int k = 0; k < half_bins; ++k) abs_r[static_cast<std::size_t>(k)] = std::abs(ws.short_fft->output(k)) / n;
+    constexpr int kLevelHalfWidth = 16;
+    std::vector<double> win;
+    for (int k = 0; k < half_bins; ++k) {
+      const int a = std::max(1, k - kLevelHalfWidth), b = std::min(half_bins - 1, k + kLevelHalfWidth);
+      win.assign(abs_r.begin() + a, abs_r.begin() + b + 1);
+      const auto mid = win.begin() + static_cast<std::ptrdiff_t>(win.size() / 2);
+      std::nth_element(win.begin(), mid, win.end());
+      magnitude(k, c) = 1.2011 * *mid;
+    }
+    magnitude(0, c) = 0.0;  // the detrend removes the mean anyway
+  }
+}
+
+/// Step 9, one replica: ws.model (n x C) plus, per channel, Gaussian noise of spectral
+/// level ws.residual_magnitude, drawn from `rng` bin by bin and brought to the time
+/// domain by ws.short_inverse, into ws.replica (n x C, sized by the caller).
+void draw_replica(int n, int channels, std::mt19937_64& rng, std::normal_distribution<double>& normal,
+                  SpectrumWorkspace::Impl& ws) {
+  const int half_bins = n / 2 + 1;
+  const Eigen::MatrixXd& magnitude = ws.residual_magnitude;
+  for (int c = 0; c < channels; ++c) {
+    InverseRealFft& inv = *ws.short_inverse;
+    for (int k = 0; k < half_bins; ++k) {
+      // Complex Gaussian of RMS magnitude(k); the real bins (DC, and Nyquist for
+      // even n) a real Gaussian.
+      const bool real_bin = k == 0 || (n % 2 == 0 && k == n / 2);
+      const double re = normal(rng), im = real_bin ? 0.0 : normal(rng);
+      inv.set(k, real_bin ? cd(magnitude(k, c) * re, 0.0) : magnitude(k, c) * std::sqrt(0.5) * cd(re, im));
+    }
+    inv.execute();
+    for (int k = 0; k < n; ++k) ws.replica(k, c) = ws.model(k, c) + inv.output(k);
+  }
+}
+
+/// The median of `y` (the upper one for an even size).
+double median_of(std::vector<double> y) {
+  const auto mid = y.begin() + static_cast<std::ptrdiff_t>(y.size() / 2);
+  std::nth_element(y.begin(), mid, y.end());
+  return *mid;
+}
+
+/// Step 9, one estimate's sigma from its replicas `v`: replicas whose local fit failed
+/// (the fallback) or locked onto something else are outliers that would dominate a
+/// plain variance: those beyond 5 robust sigmas (1.4826 x the median absolute
+/// deviation) of the median are dropped, then sqrt(variance + (mean - model_value)^2).
+double replica_sigma(const Eigen::VectorXd& v, double model_value) {
+  std::vector<double> x(v.data(), v.data() + v.size());
+  const double med = median_of(x);
+  std::vector<double> dev(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) dev[i] = std::abs(x[i] - med);
+  const double robust = 1.4826 * median_of(dev);
+  double sum = 0.0, sum2 = 0.0;
+  int kept = 0;
+  for (double xi : x)
+    if (std::abs(xi - med) <= 5.0 * robust) {
+      sum += xi;
+      sum2 += xi * xi;
+      ++kept;
+    }
+  const double mean = sum / std::max(1, kept);
+  const double var = kept > 1 ? std::max(0.0, sum2 - kept * mean * mean) / (kept - 1) : 0.0;
+  return std::sqrt(var + (mean - model_value) * (mean - model_value));
+}
+
+/// Step 9, the parametric bootstrap of peaks 0 .. count-1 (their fits dominate the
+/// cost: only those that step 8 may need are done first): bootstrap_replicas replicas
+/// (draw_replica, seeded by record_seed of `signals`), each through steps 1-4 and
+/// fit_peak on the record's `bands`; each peak's frequency and damping sigmas become
+/// the bootstrap-t scaled replica_sigma about the model's values `truth`. Sets
+/// res.bootstrap_replicas. Needs ws.model (time_domain_model) and residual_level; does
+/// nothing without replicas or peaks.
+void bootstrap_sigmas(int count, const Eigen::MatrixXd& signals, const SpectrumOptions& options, const DecayGrid& g,
+                      const std::vector<PeakBand>& bands, const std::vector<std::pair<double, double>>& truth,
+                      SpectrumWorkspace::Impl& ws, std::vector<ModalPeak>& peaks, SpectrumResult& res) {
+  if (options.bootstrap_replicas <= 0 || count <= 0) return;
+  const int n = g.n, channels = g.channels, m = g.m;
+  const double dt = g.dt, window_rate = g.window_rate;
+  std::mt19937_64 rng(record_seed(signals, options.bootstrap_seed));
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int r = options.bootstrap_replicas;
+  Eigen::MatrixXd f(r, count), z(r, count);
+  ws.replica.resize(n, channels);
+  for (int rep = 0; rep < r; ++rep) {
+    draw_replica(n, channels, rng, normal, ws);
+    channel_spectra(ws.replica, ws.window, *ws.fft, ws.replica_spectra);
+    for (int j = 0; j < count; ++j) {
+      const ModalPeak q = fit_peak(ws.replica_spectra, bands[static_cast<std::size_t>(j)], n, m, dt, window_rate);
+      f(rep, j) = q.frequency_hz;
+      z(rep, j) = q.damping_ratio;
     }
   }
-  // The replicas for peaks 0 .. count-1 (their fits dominate the cost: only those that
-  // step 8 may need are done first).
-  auto bootstrap = [&](int count) {
-    if (options.bootstrap_replicas <= 0 || count <= 0) return;
-    const int half_bins = n / 2 + 1;
-    const Eigen::MatrixXd& magnitude = ws.residual_magnitude;
-    std::mt19937_64 rng(record_seed(record.signals, options.bootstrap_seed));
-    std::normal_distribution<double> normal(0.0, 1.0);
-    const int r = options.bootstrap_replicas;
-    Eigen::MatrixXd f(r, count), z(r, count);
-    ws.replica.resize(n, channels);
-    for (int rep = 0; rep < r; ++rep) {
-      for (int c = 0; c < channels; ++c) {
-        InverseRealFft& inv = *ws.short_inverse;
-        for (int k = 0; k < half_bins; ++k) {
-          // Complex Gaussian of RMS magnitude(k); the real bins (DC, and Nyquist for
-          // even n) a real Gaussian.
-          const bool real_bin = k == 0 || (n % 2 == 0 && k == n / 2);
-          const double re = normal(rng), im = real_bin ? 0.0 : normal(rng);
-          inv.set(k, real_bin ? cd(magnitude(k, c) * re, 0.0) : magnitude(k, c) * std::sqrt(0.5) * cd(re, im));
-        }
-        inv.execute();
-        for (int k = 0; k < n; ++k) ws.replica(k, c) = ws.model(k, c) + inv.output(k);
-      }
-      channel_spectra(ws.replica, window, fft, ws.replica_spectra);
-      for (int j = 0; j < count; ++j) {
-        const ModalPeak q = fit_peak(ws.replica_spectra, bands[static_cast<std::size_t>(j)], n, m, dt, window_rate);
-        f(rep, j) = q.frequency_hz;
-        z(rep, j) = q.damping_ratio;
-      }
-    }
-    // 2 sigma as the bootstrap-t interval: the replicas' variance has r - 1 degrees of
-    // freedom, so the Gaussian 2 is replaced by Student's t quantile at 97.72 %
-    // (Cornish-Fisher: t = z + (z^3 + z) / (4 nu) + (5 z^5 + 16 z^3 + 3 z) / (96 nu^2)).
-    const double nu = std::max(1, r - 1);
-    const double t_over_z = (2.0 + 10.0 / (4.0 * nu) + 294.0 / (96.0 * nu * nu)) / 2.0;
-    for (int j = 0; j < count; ++j) {
-      auto& pk = peaks[static_cast<std::size_t>(j)];
-      // Replicas whose local fit failed (the fallback) or locked onto something else are
-      // outliers that would dominate a plain variance: drop those beyond 5 robust sigmas
-      // (1.4826 x the median absolute deviation) of the median, then mean and variance.
-      auto sigma = [&](const Eigen::VectorXd& v, double model_value) {
-        std::vector<double> x(v.data(), v.data() + v.size());
-        auto median = [](std::vector<double> y) {
-          const auto mid = y.begin() + static_cast<std::ptrdiff_t>(y.size() / 2);
-          std::nth_element(y.begin(), mid, y.end());
-          return *mid;
-        };
-        const double med = median(x);
-        std::vector<double> dev(x.size());
-        for (std::size_t i = 0; i < x.size(); ++i) dev[i] = std::abs(x[i] - med);
-        const double robust = 1.4826 * median(dev);
-        double sum = 0.0, sum2 = 0.0;
-        int kept = 0;
-        for (double xi : x)
-          if (std::abs(xi - med) <= 5.0 * robust) {
-            sum += xi;
-            sum2 += xi * xi;
-            ++kept;
-          }
-        const double mean = sum / std::max(1, kept);
-        const double var = kept > 1 ? std::max(0.0, sum2 - kept * mean * mean) / (kept - 1) : 0.0;
-        return std::sqrt(var + (mean - model_value) * (mean - model_value));
-      };
-      pk.frequency_sigma_hz = t_over_z * sigma(f.col(j), truth[static_cast<std::size_t>(j)].first);
-      pk.damping_sigma = t_over_z * sigma(z.col(j), truth[static_cast<std::size_t>(j)].second);
-    }
-    res.bootstrap_replicas = r;
-  };
+  // 2 sigma as the bootstrap-t interval: the replicas' variance has r - 1 degrees of
+  // freedom, so the Gaussian 2 is replaced by Student's t quantile at 97.72 %
+  // (Cornish-Fisher: t = z + (z^3 + z) / (4 nu) + (5 z^5 + 16 z^3 + 3 z) / (96 nu^2)).
+  const double nu = std::max(1, r - 1);
+  const double t_over_z = (2.0 + 10.0 / (4.0 * nu) + 294.0 / (96.0 * nu * nu)) / 2.0;
+  for (int j = 0; j < count; ++j) {
+    auto& pk = peaks[static_cast<std::size_t>(j)];
+    pk.frequency_sigma_hz = t_over_z * replica_sigma(f.col(j), truth[static_cast<std::size_t>(j)].first);
+    pk.damping_sigma = t_over_z * replica_sigma(z.col(j), truth[static_cast<std::size_t>(j)].second);
+  }
+  res.bootstrap_replicas = r;
+}
 
-  // 8: which peaks are modes.
-  std::vector<int> modes_idx, lines_idx;
-  std::string discarded;
-  int examined = 0;  // peaks 0 .. examined-1 were looked at
-  auto near_prediction = [&](const ModalPeak& pk) {
-    for (double fp : options.predicted_modes_hz)
-      if (std::abs(pk.frequency_hz - fp) <= std::max(3.0 * pk.frequency_sigma_hz, 2.0 * res.bin_width_hz)) return true;
-    return false;
-  };
-  auto classify = [&]() {
+/// Whether `pk` lies within max(3 sigma, 2 record bins) of one of the predicted modes.
+bool near_prediction(const ModalPeak& pk, const SpectrumOptions& options, const SpectrumResult& res) {
+  for (double fp : options.predicted_modes_hz)
+    if (std::abs(pk.frequency_hz - fp) <= std::max(3.0 * pk.frequency_sigma_hz, 2.0 * res.bin_width_hz)) return true;
+  return false;
+}
+
+/// Step 8, harmonics: whether `pk` lies at k x the damped frequency of one of the
+/// peaks `lower` (indices into `peaks`) within 3 sigma, away from the predicted modes;
+/// if so, appends it to res.harmonics_hz and its description to `discarded`.
+bool is_harmonic(const ModalPeak& pk, const std::vector<ModalPeak>& peaks, const std::vector<int>& lower,
+                 const SpectrumOptions& options, SpectrumResult& res, std::string& discarded) {
+  for (int i : lower) {
+    const ModalPeak& base = peaks[static_cast<std::size_t>(i)];
+    const double ratio = pk.damped_frequency_hz / base.damped_frequency_hz;
+    const int k = static_cast<int>(std::lround(ratio));
+    // Low orders (2..5) are checked on every record: a beam's next mode is never that close to
+    // an integer multiple within the estimates' error unless something is nonlinear. Orders up
+    // to 20 only when a channel is clipped: a clean cantilever with a tip mass has
+    // f2 / f1 = 6.3 .. 15, where a 3-sigma test against k f1 (whose error grows with k) would
+    // otherwise reject real second modes of short records (seen at 14 x f1).
+    if (k < 2 || k > (res.clipped_channels.empty() ? 5 : 20)) continue;
+    const double tol = 3.0 * std::hypot(pk.frequency_sigma_hz, k * base.frequency_sigma_hz);
+    if (std::abs(pk.damped_frequency_hz - k * base.damped_frequency_hz) <= tol && !near_prediction(pk, options, res)) {
+      res.harmonics_hz.push_back(pk.frequency_hz);
+      discarded += (discarded.empty() ? "" : "; ") + num(pk.frequency_hz) + " Hz = " + std::to_string(k) + " x " +
+                   num(base.damped_frequency_hz) + " Hz (a harmonic, not a mode)";
+      return true;
+    }
+  }
+  return false;
+}
+
+/// Step 8: which of the first `refined` peaks are modes, in increasing frequency until
+/// options.modes are found. A peak that provably does not decay over the record's
+/// `duration` (s) is a line, one at an integer multiple of a lower mode or line a
+/// harmonic (is_harmonic), the others are modes. Rewrites `cls`, res.lines_hz and
+/// res.harmonics_hz.
+void classify_peaks(const std::vector<ModalPeak>& peaks, int refined, const SpectrumOptions& options, double duration,
+                    SpectrumResult& res, Classification& cls) {
+  std::vector<int>& modes_idx = cls.modes_idx;
+  std::vector<int>& lines_idx = cls.lines_idx;
+  std::string& discarded = cls.discarded;
   modes_idx.clear();
   lines_idx.clear();
   discarded.clear();
   res.lines_hz.clear();
   res.harmonics_hz.clear();
-  examined = 0;
+  cls.examined = 0;
   for (int j = 0; j < refined && static_cast<int>(modes_idx.size()) < options.modes; ++j) {
-    examined = j + 1;
+    cls.examined = j + 1;
     const ModalPeak& pk = peaks[static_cast<std::size_t>(j)];
     // ln(amplitude ratio) over T at the upper 2-sigma bound of the damping: a line is a peak that
     // provably does not decay. A weak mode of a short record (zeta = 0.01 +- 0.011, say) is
@@ -824,38 +1027,20 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
                    num(pk.damping_ratio) + " +- " + num(pk.damping_sigma) + ": a line, not a mode)";
       continue;
     }
-    bool harmonic = false;
     std::vector<int> lower = modes_idx;
     lower.insert(lower.end(), lines_idx.begin(), lines_idx.end());
-    for (int i : lower) {
-      const ModalPeak& base = peaks[static_cast<std::size_t>(i)];
-      const double ratio = pk.damped_frequency_hz / base.damped_frequency_hz;
-      const int k = static_cast<int>(std::lround(ratio));
-      // Low orders (2..5) are checked on every record: a beam's next mode is never that close to
-      // an integer multiple within the estimates' error unless something is nonlinear. Orders up
-      // to 20 only when a channel is clipped: a clean cantilever with a tip mass has
-      // f2 / f1 = 6.3 .. 15, where a 3-sigma test against k f1 (whose error grows with k) would
-      // otherwise reject real second modes of short records (seen at 14 x f1).
-      if (k < 2 || k > (res.clipped_channels.empty() ? 5 : 20)) continue;
-      const double tol = 3.0 * std::hypot(pk.frequency_sigma_hz, k * base.frequency_sigma_hz);
-      if (std::abs(pk.damped_frequency_hz - k * base.damped_frequency_hz) <= tol && !near_prediction(pk)) {
-        res.harmonics_hz.push_back(pk.frequency_hz);
-        discarded += (discarded.empty() ? "" : "; ") + num(pk.frequency_hz) + " Hz = " + std::to_string(k) + " x " +
-                     num(base.damped_frequency_hz) + " Hz (a harmonic, not a mode)";
-        harmonic = true;
-        break;
-      }
-    }
-    if (!harmonic) modes_idx.push_back(j);
+    if (!is_harmonic(pk, peaks, lower, options, res, discarded)) modes_idx.push_back(j);
   }
-  };
-  const int first = std::min(refined, options.modes + 2);
-  bootstrap(first);
-  classify();
-  if (examined > first) {  // step 8 looked beyond the peaks bootstrapped: all of them, again
-    bootstrap(refined);
-    classify();
-  }
+}
+
+/// Step 8's verdict: throws FewerModesError (the modes found, the band, the peaks
+/// discarded) when fewer than options.modes modes were found.
+void require_modes(const std::string& src, const std::vector<ModalPeak>& peaks, const Classification& cls,
+                   const SpectrumOptions& options, const DecayGrid& g, const SpectrumResult& res) {
+  const std::vector<int>& modes_idx = cls.modes_idx;
+  const std::string& discarded = cls.discarded;
+  const int kmin = g.kmin;
+  const double fmax = g.fmax, nyquist = g.nyquist;
   if (static_cast<int>(modes_idx.size()) < options.modes) {
     std::string found;
     std::vector<double> found_hz;
@@ -871,9 +1056,18 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
                               (discarded.empty() ? "" : "; discarded: " + discarded) + ")",
                           found_hz, fmax, nyquist);
   }
+}
+
+/// The final checks: a warning naming the peaks discarded; every mode must hold
+/// min_cycles periods in the record and lie beyond 3 record bins (else InputError);
+/// the modes into res.peaks.
+void accept_modes(const std::string& src, const std::vector<ModalPeak>& peaks, const std::vector<PeakBand>& bands,
+                  const Classification& cls, const SpectrumOptions& options, const DecayGrid& g, SpectrumResult& res) {
+  const std::string& discarded = cls.discarded;
+  const double duration = g.duration, pad = g.pad;
   if (!discarded.empty()) res.warnings.push_back(src + ": peaks that are not modes: " + discarded);
   const double cycles_needed = options.min_cycles / duration;
-  for (int i : modes_idx) {
+  for (int i : cls.modes_idx) {
     const ModalPeak& peak = peaks[static_cast<std::size_t>(i)];
     if (peak.frequency_hz < cycles_needed || bands[static_cast<std::size_t>(i)].k0 < 3 * pad)
       throw InputError(src + ": record too short to resolve the mode at " + num(peak.frequency_hz) + " Hz: " +
@@ -882,6 +1076,63 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
                        " Hz)");
     res.peaks.push_back(peak);
   }
+}
+
+/// analyse_spectrum on the whole of `record` (no excitation check). `lowest_hz` gets the
+/// lowest prominent peak's frequency as soon as it is known (0: none), also when a
+/// later step throws.
+void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options, SpectrumWorkspace::Impl& ws,
+                   SpectrumResult& res, double& lowest_hz) {
+  const std::string& src = record.source;
+  lowest_hz = 0.0;
+  DecayGrid g = start_analysis(record, options, res);
+
+  // 1-4: detrend, normalise, window, FFT; keep every channel's complex spectrum.
+  const int live_channels = record_spectra(record.signals, g, ws, res);
+
+  // 5: band, noise floor, prominent peaks.
+  band_limits(src, options, res, g);
+  res.noise_floor = median_power(res.power, g.kmin, g.kmax, ws.band);
+  detection_power(res.power, g.pad, ws.prefix, ws.p);
+  const Eigen::VectorXd& p = ws.p;
+  if (live_channels == 0 || !(p.segment(g.kmin, g.kmax - g.kmin + 1).maxCoeff() > 0.0))
+    throw InputError(src + ": no peak above the noise floor: every channel is constant after detrending");
+  find_valleys(p, g.kmin, g.kmax, ws.stack, ws.left_valley, ws.right_valley);
+  const std::vector<Candidate> accepted =
+      prominent_peaks(p, ws.left_valley, ws.right_valley, options, g.kmin, g.kmax, res);
+  if (!accepted.empty()) lowest_hz = accepted.front().k * res.padded_bin_hz;
+  check_detection(src, p, accepted, options, g, res);
+
+  // 6-7: the local rational fit of the first modes + kExtraPeaks accepted peaks (the
+  // extra ones may turn out to be lines or harmonics in step 8, and all of them enter
+  // the bootstrap's time-domain model).
+  constexpr int kExtraPeaks = 10;
+  const int refined = std::min(static_cast<int>(accepted.size()), options.modes + kExtraPeaks);
+  std::vector<PeakBand> bands;
+  std::vector<ModalPeak> peaks;
+  refine_peaks(accepted, refined, ws.spectra, p, options, g, res, bands, peaks);
+
+  // 9 (before 8, which uses its sigmas): the parametric bootstrap's model and noise level.
+  std::vector<std::pair<double, double>> truth;
+  if (options.bootstrap_replicas > 0 && refined > 0) {
+    time_domain_model(record.signals, g.dt, peaks, ws.model, truth);
+    residual_level(record.signals, ws);
+  }
+
+  // 8-9: the replicas of the peaks step 8 may need, which peaks are modes; if step 8
+  // looked beyond the peaks bootstrapped: all of them, again.
+  Classification cls;
+  const int first = std::min(refined, options.modes + 2);
+  bootstrap_sigmas(first, record.signals, options, g, bands, truth, ws, peaks, res);
+  classify_peaks(peaks, refined, options, g.duration, res, cls);
+  if (cls.examined > first) {
+    bootstrap_sigmas(refined, record.signals, options, g, bands, truth, ws, peaks, res);
+    classify_peaks(peaks, refined, options, g.duration, res, cls);
+  }
+
+  // The final checks.
+  require_modes(src, peaks, cls, options, g, res);
+  accept_modes(src, peaks, bands, cls, options, g, res);
 }
 
 }  // namespace
