@@ -62,7 +62,7 @@ find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 
-# The layers: lib (core, config, design) <- ocp, identification <- experiments.
+# The layers: lib (core, design) <- ocp, identification <- experiments (io, studies, cli).
 add_subdirectory(lib)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ocp/CMakeLists.txt)
   add_subdirectory(ocp)
@@ -78,7 +78,7 @@ if(MAGMAS_BUILD_TESTS OR MAGMAS_BUILD_BENCHMARKS)
 endif()
 
 # ---------------------------------------------------------------------------
-# Installed CMake package: find_package(magmas) -> magmas::core, magmas::config
+# Installed CMake package: find_package(magmas) -> magmas::core
 # ---------------------------------------------------------------------------
 install(EXPORT magmasTargets NAMESPACE magmas:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/magmas)
 configure_package_config_file(cmake/magmasConfig.cmake.in

@@ -1,10 +1,13 @@
 # The `magmas` command-line tool. Each verb lives in cli/verb_<name>.cpp and is
 # registered in cli/main.cpp.
+# The file readers (system, task, record files): magmas::io.
+add_subdirectory(io)
+
 # The studies (the paper's Sec. V, ...), a library so that tests can run them.
 file(GLOB MAGMAS_STUDY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies/*.cpp)
 add_library(magmas_studies STATIC ${MAGMAS_STUDY_SOURCES})
 target_include_directories(magmas_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(magmas_studies PUBLIC magmas::core magmas::config nlohmann_json::nlohmann_json
+target_link_libraries(magmas_studies PUBLIC magmas::core magmas::io nlohmann_json::nlohmann_json
                       PRIVATE magmas_warnings)
 if(TARGET magmas_ocp)
   target_link_libraries(magmas_studies PUBLIC magmas_ocp)  # lqr_vs_mpc: the linear MPC of ocp/
@@ -13,7 +16,7 @@ endif()
 file(GLOB MAGMAS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(magmas ${MAGMAS_CLI_SOURCES})
 target_include_directories(magmas PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(magmas PRIVATE magmas_studies magmas::core magmas::config CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(magmas PRIVATE magmas_studies magmas::core magmas::io CLI11::CLI11 nlohmann_json::nlohmann_json
                       magmas_warnings)
 foreach(opt magmas_ocp magmas_identification magmas_design)
   if(TARGET ${opt})

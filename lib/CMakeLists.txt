@@ -14,7 +14,6 @@ install(TARGETS magmas_core EXPORT magmasTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
-add_subdirectory(config)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/design/CMakeLists.txt)
   add_subdirectory(design)
 endif()

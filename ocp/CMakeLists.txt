@@ -17,5 +17,5 @@ add_library(magmas::ocp ALIAS magmas_ocp)
 set_target_properties(magmas_ocp PROPERTIES EXPORT_NAME ocp OUTPUT_NAME magmas_ocp)
 target_include_directories(magmas_ocp PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(magmas_ocp PUBLIC magmas::core magmas::config PkgConfig::IPOPT
+target_link_libraries(magmas_ocp PUBLIC magmas::core PkgConfig::IPOPT
                       PRIVATE $<BUILD_INTERFACE:magmas_warnings>)

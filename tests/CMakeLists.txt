@@ -1,5 +1,5 @@
 # GoogleTest suite (through ctest) and Google Benchmark programs, mirroring the sources:
-# tests/lib -> lib/, tests/config -> lib/config, tests/ocp -> ocp/, ...
+# tests/lib -> lib/, tests/ocp -> ocp/, tests/io -> experiments/io, ...
 find_package(GTest REQUIRED CONFIG)
 find_package(benchmark REQUIRED CONFIG)
 include(GoogleTest)

@@ -20,11 +20,11 @@
 
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
 #include "magmas/design/attachment_design.hpp"
+#include "magmas/io/system_file.hpp"
 #include "studies/gnuplot.hpp"
 
 namespace magmas::cli {
@@ -172,7 +172,7 @@ std::vector<std::string> write_map_figure(const std::string& dir, const design::
 void run_attach(const AttachOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string path = o.config.empty() ? default_config_path() : o.config;
-  const SystemConfig c = config::load_system(path);
+  const SystemConfig c = io::load_system(path);
 
   // (2) The problem.
   design::AttachmentProblem p;

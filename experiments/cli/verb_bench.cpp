@@ -10,7 +10,7 @@
 
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
-#include "magmas/config/yaml_config.hpp"
+#include "magmas/io/system_file.hpp"
 #include "studies/lqr_vs_mpc.hpp"
 #include "studies/paper_study.hpp"
 
@@ -72,7 +72,7 @@ std::string per_robot(const std::vector<double>& v, const char* format) {
 
 void run_bench(const BenchOptions& o) {
   const std::string path = o.config.empty() ? default_config_path() : o.config;
-  const SystemConfig config = config::load_system(path);
+  const SystemConfig config = io::load_system(path);
   studies::LqrVsMpcOptions so;
   so.out_dir = o.out;
   so.duration = o.duration;

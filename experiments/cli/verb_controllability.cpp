@@ -14,10 +14,10 @@
 
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/control/controllability.hpp"
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 
 namespace magmas::cli {
 
@@ -78,7 +78,7 @@ json report_json(const control::ControllabilityReport& r, const SystemConfig& c,
 }
 
 void run_controllability(const ControllabilityCliOptions& o) {
-  SystemConfig c = config::load_system(o.config.empty() ? default_config_path() : o.config);
+  SystemConfig c = io::load_system(o.config.empty() ? default_config_path() : o.config);
   if (c.k() == 0)
     throw InputError(c.source + ": key `aerial_robots`: expected at least one aerial robot for the analysis");
   if (!std::isnan(o.position)) {

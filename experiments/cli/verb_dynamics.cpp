@@ -13,8 +13,8 @@
 
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/model/magmas_model.hpp"
 
@@ -38,7 +38,7 @@ void print_matrix(const char* name, const Eigen::MatrixXd& a) {
 
 void run_dynamics(const DynamicsOptions& o) {
   const std::string config_path = o.config.empty() ? default_config_path() : o.config;
-  const MagmasModel model = MagmasModel::build(config::load_system(config_path));
+  const MagmasModel model = MagmasModel::build(io::load_system(config_path));
   const int nq = model.nq(), k = model.k();
   const Eigen::VectorXd q = o.q.empty() ? Eigen::VectorXd::Zero(nq) : parse_vector("--q", o.q, nq);
   const Eigen::VectorXd qd = o.qd.empty() ? Eigen::VectorXd::Zero(nq) : parse_vector("--qd", o.qd, nq);

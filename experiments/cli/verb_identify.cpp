@@ -33,6 +33,7 @@
 #include "magmas/identification/spectrum.hpp"
 #include "magmas/identification/tap_test.hpp"
 #include "magmas/identification/vibration_record.hpp"
+#include "magmas/io/record_file.hpp"
 #include "studies/gnuplot.hpp"
 
 namespace magmas::cli {
@@ -113,7 +114,7 @@ void make_example(const std::string& dir) {
     for (double z : e.damping) comment << ' ' << z;
     comment << "\nchannels: deflection at x = L (m), curvature at x = 0.25 m (1/m); noise " << 100 * s.noise_relative
             << " % of each channel's RMS (seed " << e.seed << ")";
-    write_vibration_csv(rec, path, 7, comment.str());
+    io::write_vibration_csv(rec, path, 7, comment.str());
     progress("identify", "wrote " + path);
   }
 }
@@ -295,7 +296,7 @@ void run_identify(const IdentifyOptions& o) {
       c.source = o.data[i];
       if (count > 1 || o.data.size() > 1)
         progress("identify", "[" + std::to_string(i + 1) + "/" + std::to_string(o.data.size()) + "] spectrum of " + c.source);
-      c.record = read_vibration_csv(c.source);
+      c.record = io::read_vibration_csv(c.source);
       try {
         analyse_spectrum(c.record, sopt, workspace, c.spectrum);
       } catch (const FewerModesError& e) {

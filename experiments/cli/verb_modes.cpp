@@ -8,8 +8,8 @@
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
 #include "magmas/beam/modal_beam.hpp"
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 
 namespace magmas::cli {
 
@@ -40,7 +40,7 @@ void run_modes(const ModesOptions& o) {
   if (!o.config.empty() || !beam_flags) {
     if (beam_flags) throw InputError("--config cannot be combined with --EI/--rhoA/--length/--mass");
     const std::string path = o.config.empty() ? default_config_path() : o.config;
-    const SystemConfig c = config::load_system(path);
+    const SystemConfig c = io::load_system(path);
     beam = {c.load.length, c.load.EI, c.load.rhoA};
     for (const auto& r : c.aerial_robots) masses.push_back({r.position, r.mass});
     if (modes < 0) modes = c.load.modes;

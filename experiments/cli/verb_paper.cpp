@@ -7,7 +7,7 @@
 
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
-#include "magmas/config/yaml_config.hpp"
+#include "magmas/io/system_file.hpp"
 #include "studies/paper_study.hpp"
 
 namespace magmas::cli {
@@ -24,7 +24,7 @@ struct PaperOptions {
 
 void run_paper(const PaperOptions& o) {
   const std::string path = o.config.empty() ? default_config_path() : o.config;
-  const SystemConfig config = config::load_system(path);
+  const SystemConfig config = io::load_system(path);
   studies::PaperStudyOptions so;
   so.out_dir = o.out;
   so.duration = o.duration;

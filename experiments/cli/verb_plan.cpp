@@ -28,10 +28,11 @@
 
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "magmas/io/system_file.hpp"
+#include "magmas/io/task_file.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 #include "studies/gnuplot.hpp"
@@ -155,9 +156,9 @@ json solution_json(const PlanOptions& o, const std::string& config_path, const M
 
 void run_plan(const PlanOptions& o) {
   const std::string config_path = o.config.empty() ? default_config_path() : o.config;
-  const SystemConfig cfg = config::load_system(config_path);
+  const SystemConfig cfg = io::load_system(config_path);
   const MagmasModel model = MagmasModel::build(cfg);
-  ocp::PlanTask task = ocp::load_task(o.task, cfg);
+  ocp::PlanTask task = io::load_task(o.task, cfg);
   if (o.intervals != 0) {
     if (o.intervals < 1 || o.intervals > 5000)
       throw InputError("--intervals: expected 1..5000, found " + std::to_string(o.intervals));

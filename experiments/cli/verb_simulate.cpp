@@ -23,9 +23,9 @@
 
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/sim/simulator.hpp"
@@ -54,7 +54,7 @@ json energies_json(const sim::Energies& e) {
 void run_simulate(const SimulateOptions& o) {
   // 1. System.
   const std::string config_path = o.config.empty() ? default_config_path() : o.config;
-  const SystemConfig cfg = config::load_system(config_path);
+  const SystemConfig cfg = io::load_system(config_path);
   const MagmasModel model = MagmasModel::build(cfg);
   const int n = model.n(), nq = model.nq(), k = model.k();
 

@@ -1,14 +1,17 @@
-#include "magmas/identification/vibration_record.hpp"
+#include "magmas/io/record_file.hpp"
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/input_file.hpp"
 
-namespace magmas::identification {
+namespace magmas::io {
+
+using identification::VibrationRecord;
+
 namespace {
 
 std::string trim(const std::string& s) {
@@ -28,10 +31,6 @@ std::vector<std::string> split(const std::string& line) {
     start = comma + 1;
   }
   return cells;
-}
-
-std::string where(const std::string& source, int line, int column, const std::string& name) {
-  return source + ":" + std::to_string(line) + ": column " + std::to_string(column) + " ('" + name + "')";
 }
 
 }  // namespace
@@ -58,19 +57,17 @@ VibrationRecord parse_vibration_csv(const std::string& text, const std::string& 
       header = cells;
       header_line = line_no;
       if (header.size() < 2)
-        throw InputError(source + ":" + std::to_string(line_no) + ": header '" + t +
-                         "' has " + std::to_string(header.size()) +
-                         " column(s), expected a time column and at least one signal column");
+        fail_at(line_place(source, line_no), "header '" + t + "' has " + std::to_string(header.size()) +
+                                                 " column(s), expected a time column and at least one signal column");
       for (std::size_t c = 0; c < header.size(); ++c)
         if (header[c].empty())
-          throw InputError(source + ":" + std::to_string(line_no) + ": column " + std::to_string(c + 1) +
-                           " of the header has no name");
+          fail_at(line_place(source, line_no), "column " + std::to_string(c + 1) + " of the header has no name");
       continue;
     }
     if (cells.size() != header.size())
-      throw InputError(source + ":" + std::to_string(line_no) + ": " + std::to_string(cells.size()) +
-                       " cells, expected " + std::to_string(header.size()) + " (as in the header on line " +
-                       std::to_string(header_line) + ")");
+      fail_at(line_place(source, line_no), std::to_string(cells.size()) + " cells, expected " +
+                                               std::to_string(header.size()) + " (as in the header on line " +
+                                               std::to_string(header_line) + ")");
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const std::string& cell = cells[c];
       double v = 0.0;
@@ -79,36 +76,35 @@ VibrationRecord parse_vibration_csv(const std::string& text, const std::string& 
       if (!cell.empty() && *first == '+') ++first;
       const auto [ptr, ec] = std::from_chars(first, last, v);
       if (cell.empty() || ec != std::errc() || ptr != last)
-        throw InputError(where(source, line_no, static_cast<int>(c + 1), header[c]) + ": '" + cell +
-                         "' is not a number");
+        fail_at(column_place(source, line_no, static_cast<int>(c + 1), header[c]), "'" + cell + "' is not a number");
       if (!std::isfinite(v))
-        throw InputError(where(source, line_no, static_cast<int>(c + 1), header[c]) + ": '" + cell +
-                         "', expected a finite number");
+        fail_at(column_place(source, line_no, static_cast<int>(c + 1), header[c]),
+                "'" + cell + "', expected a finite number");
       values.push_back(v);
     }
     data_lines.push_back(line_no);
   }
-  if (header.empty()) throw InputError(source + ": empty file, expected a header line and data lines");
+  if (header.empty()) fail_at(source, "empty file, expected a header line and data lines");
   const int cols = static_cast<int>(header.size());
   const int n = static_cast<int>(data_lines.size());
   if (n == 0)
-    throw InputError(source + ": only a header (line " + std::to_string(header_line) + "), no data lines");
+    fail_at(source, "only a header (line " + std::to_string(header_line) + "), no data lines");
   if (n < 16)
-    throw InputError(source + ": " + std::to_string(n) + " samples, expected at least 16");
+    fail_at(source, std::to_string(n) + " samples, expected at least 16");
   auto time = [&](int i) { return values[static_cast<std::size_t>(i) * cols]; };
   for (int i = 1; i < n; ++i)
     if (!(time(i) > time(i - 1)))
-      throw InputError(where(source, data_lines[i], 1, header[0]) + ": time " + std::to_string(time(i)) +
-                       " s does not increase (previous " + std::to_string(time(i - 1)) +
-                       " s on line " + std::to_string(data_lines[i - 1]) + ")");
+      fail_at(column_place(source, data_lines[i], 1, header[0]),
+              "time " + std::to_string(time(i)) + " s does not increase (previous " + std::to_string(time(i - 1)) +
+                  " s on line " + std::to_string(data_lines[i - 1]) + ")");
   const double dt = (time(n - 1) - time(0)) / (n - 1);
   for (int i = 1; i < n; ++i) {
     const double step = time(i) - time(i - 1);
     if (std::abs(step - dt) > max_step_jitter * dt) {
       std::ostringstream msg;
-      msg << where(source, data_lines[i], 1, header[0]) << ": time step " << step << " s, expected uniform sampling at "
-          << dt << " s (tolerance " << max_step_jitter * 100 << " %)";
-      throw InputError(msg.str());
+      msg << "time step " << step << " s, expected uniform sampling at " << dt << " s (tolerance "
+          << max_step_jitter * 100 << " %)";
+      fail_at(column_place(source, data_lines[i], 1, header[0]), msg.str());
     }
   }
   rec.start_time = time(0);
@@ -121,11 +117,8 @@ VibrationRecord parse_vibration_csv(const std::string& text, const std::string& 
 }
 
 VibrationRecord read_vibration_csv(const std::string& path, double max_step_jitter) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(path + ": cannot open the vibration record (missing or unreadable)");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parse_vibration_csv(ss.str(), path, max_step_jitter);
+  return parse_vibration_csv(read_input_file(path, "the vibration record (missing or unreadable)"), path,
+                             max_step_jitter);
 }
 
 void write_vibration_csv(const VibrationRecord& record, const std::string& path, int significant_digits,
@@ -152,4 +145,4 @@ void write_vibration_csv(const VibrationRecord& record, const std::string& path,
   file.commit();
 }
 
-}  // namespace magmas::identification
+}  // namespace magmas::io

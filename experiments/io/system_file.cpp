@@ -1,11 +1,11 @@
-#include "magmas/config/yaml_config.hpp"
+#include "magmas/io/system_file.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "magmas/core/error.hpp"
 
-namespace magmas::config {
+namespace magmas::io {
 
 namespace {
 
@@ -116,4 +116,4 @@ SystemConfig parse_system(const std::string& text, const std::string& source) {
 
 SystemConfig load_system(const std::string& path) { return read_system(Node::load_file(path)); }
 
-}  // namespace magmas::config
+}  // namespace magmas::io

@@ -1,19 +1,22 @@
-// Task files of the MAGMaS planner (magmas_plan.hpp, parse_task): YAML read
-// through magmas::config::Node, so every error names file, line and key.
+#include "magmas/io/task_file.hpp"
+
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "magmas/config/yaml_reader.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
-#include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/io/yaml_reader.hpp"
 
-namespace magmas::ocp {
+namespace magmas::io {
+
+using ocp::PlanTask;
+using ocp::TipWaypoint;
+using ocp::Transcription;
 
 namespace {
 
-Eigen::VectorXd per_item(const config::Node& node, int count, const char* what, bool positive) {
+Eigen::VectorXd per_item(const Node& node, int count, const char* what, bool positive) {
   std::vector<double> v = node.as_double_list();
   if (v.size() == 1 && count > 1) v.assign(count, v[0]);
   if (static_cast<int>(v.size()) != count)
@@ -25,7 +28,7 @@ Eigen::VectorXd per_item(const config::Node& node, int count, const char* what, 
   return Eigen::Map<Eigen::VectorXd>(v.data(), count);
 }
 
-Eigen::VectorXd fixed_list(const config::Node& node, int lo, int hi, const char* what) {
+Eigen::VectorXd fixed_list(const Node& node, int lo, int hi, const char* what) {
   std::vector<double> v = node.as_double_list();
   if (static_cast<int>(v.size()) < lo || static_cast<int>(v.size()) > hi)
     node.fail(std::string("expected ") + what + ", found " + node.value_text());
@@ -34,7 +37,7 @@ Eigen::VectorXd fixed_list(const config::Node& node, int lo, int hi, const char*
   return Eigen::Map<Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
-PlanTask read_task(const config::Node& root, const SystemConfig& sys) {
+PlanTask read_task(const Node& root, const SystemConfig& sys) {
   PlanTask t;
   const int n = sys.n(), k = sys.k();
   root.reject_unknown({"transcription", "intervals", "horizon", "initial", "target", "waypoints", "weights",
@@ -46,7 +49,7 @@ PlanTask read_task(const config::Node& root, const SystemConfig& sys) {
     else tr->fail("expected hermite-simpson or trapezoidal, found '" + s + "'");
   }
   if (auto iv = root.optional("intervals")) t.intervals = iv->int_in_range(1, 5000);
-  const config::Node hz = root["horizon"];
+  const Node hz = root["horizon"];
   t.free_final_time = hz.has("free") && hz["free"].as_bool();
   if (t.free_final_time)
     hz.reject_unknown({"free", "min", "max", "guess", "time_weight"});
@@ -61,7 +64,7 @@ PlanTask read_task(const config::Node& root, const SystemConfig& sys) {
   } else {
     t.final_time = hz["final_time"].in_range(1e-3, 1e4);
   }
-  const config::Node ini = root["initial"];
+  const Node ini = root["initial"];
   ini.reject_unknown({"tip", "joint_angles"});
   if (ini.has("joint_angles")) {
     t.initial_joint_angles = per_item(ini["joint_angles"], n, "joint", false);
@@ -69,14 +72,14 @@ PlanTask read_task(const config::Node& root, const SystemConfig& sys) {
     const Eigen::VectorXd tip = fixed_list(ini["tip"], 3, 3, "[x, y, angle] (m, m, rad)");
     t.initial_tip = tip;
   }
-  const config::Node tg = root["target"];
+  const Node tg = root["target"];
   tg.reject_unknown({"tip", "tip_deflection"});
   const Eigen::VectorXd tip = fixed_list(tg["tip"], 2, 3, "[x, y] or [x, y, angle] (m, m, rad)");
   t.target_tip = tip.head<2>();
   if (tip.size() == 3) t.target_tip_angle = tip(2);
   if (tg.has("tip_deflection")) t.target_tip_deflection = tg["tip_deflection"].in_range(-1.0, 1.0);
   if (auto wp = root.optional("waypoints")) {
-    for (const config::Node& e : wp->elements()) {
+    for (const Node& e : wp->elements()) {
       e.reject_unknown({"time", "tip"});
       TipWaypoint w;
       w.time = e["time"].in_range(0.0, t.final_time);
@@ -170,15 +173,15 @@ PlanTask read_task(const config::Node& root, const SystemConfig& sys) {
 }  // namespace
 
 PlanTask load_task(const std::string& path, const SystemConfig& system) {
-  PlanTask t = read_task(config::Node::load_file(path), system);
+  PlanTask t = read_task(Node::load_file(path), system);
   t.source = path;
   return t;
 }
 
 PlanTask parse_task(const std::string& yaml, const SystemConfig& system, const std::string& source) {
-  PlanTask t = read_task(config::Node::load_string(yaml, source), system);
+  PlanTask t = read_task(Node::load_string(yaml, source), system);
   t.source = source;
   return t;
 }
 
-}  // namespace magmas::ocp
+}  // namespace magmas::io

@@ -1,13 +1,13 @@
-#include "magmas/config/yaml_reader.hpp"
+#include "magmas/io/yaml_reader.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include "magmas/core/error.hpp"
+#include "magmas/io/input_file.hpp"
 
-namespace magmas::config {
+namespace magmas::io {
 
 namespace {
 
@@ -50,11 +50,7 @@ std::string closest_key(const std::string& key, const std::vector<std::string>& 
 }
 
 Node Node::load_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the file for reading");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_string(ss.str(), path);
+  return load_string(read_input_file(path, "the file for reading"), path);
 }
 
 Node Node::load_string(const std::string& text, const std::string& source) {
@@ -71,12 +67,8 @@ Node Node::load_string(const std::string& text, const std::string& source) {
 }
 
 std::string Node::where() const {
-  std::ostringstream s;
-  s << *source_;
   const auto mark = node_.Mark();
-  if (!mark.is_null()) s << ':' << (mark.line + 1);
-  if (!path_.empty()) s << ": key `" << path_ << '`';
-  return s.str();
+  return key_place(*source_, mark.is_null() ? 0 : mark.line + 1, path_);
 }
 
 std::string Node::value_text() const {
@@ -87,7 +79,7 @@ std::string Node::value_text() const {
   return out.c_str();
 }
 
-void Node::fail(const std::string& message) const { throw InputError(where() + ": " + message); }
+void Node::fail(const std::string& message) const { fail_at(where(), message); }
 
 bool Node::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
 
@@ -209,4 +201,4 @@ void Node::reject_unknown(const std::vector<std::string>& known) const {
   }
 }
 
-}  // namespace magmas::config
+}  // namespace magmas::io

@@ -11,6 +11,7 @@
 
 #include "magmas/identification/free_decay.hpp"
 #include "magmas/identification/vibration_record.hpp"
+#include "magmas/io/record_file.hpp"
 #include "support/cli_run.hpp"
 
 using magmas::test::run_cli;
@@ -115,7 +116,7 @@ std::string write_record(const std::string& name, int modes, double duration, do
     rec.signals.bottomRows(late.samples()) += late.signals.topRows(late.samples());
   }
   const auto path = (std::filesystem::temp_directory_path() / name).string();
-  write_vibration_csv(rec, path, 8);
+  magmas::io::write_vibration_csv(rec, path, 8);
   return path;
 }
 

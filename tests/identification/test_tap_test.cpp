@@ -11,6 +11,7 @@
 #include "magmas/identification/beam_fit.hpp"
 #include "magmas/identification/spectrum.hpp"
 #include "magmas/identification/tap_test.hpp"
+#include "magmas/io/record_file.hpp"
 
 using magmas::BeamProperties;
 using magmas::InputError;
@@ -185,7 +186,7 @@ TEST(TapTest, ShippedExampleRecordsRecoverTheBeam) {
   BeamFitProblem prob;
   prob.length = kPaper.length;
   for (const auto& [file, tip] : std::vector<std::pair<std::string, double>>{{"tap_tip0.5kg.csv", 0.5}, {"tap_tip1kg.csv", 1.0}}) {
-    const VibrationRecord rec = read_vibration_csv(dir + file);
+    const VibrationRecord rec = magmas::io::read_vibration_csv(dir + file);
     EXPECT_EQ(rec.channels(), 2);
     EXPECT_NEAR(rec.duration(), 25.0, 1e-9);
     prob.configurations.push_back(configuration_of(rec, {{kPaper.length, tip}}, 2));

@@ -1,1 +1,3 @@
-magmas_add_test(test_config SOURCES test_config.cpp LIBS magmas::config)
+# Tests of magmas::io (experiments/io): the system file and the vibration-record CSV.
+# (The task file is tested with the planner, tests/ocp/test_collocation_*.)
+magmas_add_test(test_io SOURCES test_system_file.cpp test_record_file.cpp LIBS magmas::io)

@@ -1,5 +1,5 @@
 // CSV reader of vibration records: every bad file gives an InputError naming the file,
-// the line and the column (issue: empty file, header only, non-numeric cells, NaN,
+// the line and the column (empty file, header only, non-numeric cells, NaN,
 // non-uniform or decreasing time stamps).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,10 +10,11 @@
 #include <string>
 
 #include "magmas/core/error.hpp"
-#include "magmas/identification/vibration_record.hpp"
+#include "magmas/io/record_file.hpp"
 
 using magmas::InputError;
-using namespace magmas::identification;
+using magmas::identification::VibrationRecord;
+using namespace magmas::io;
 using ::testing::HasSubstr;
 
 namespace {

@@ -5,11 +5,11 @@
 
 #include <string>
 
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 
 using magmas::InputError;
-using magmas::config::parse_system;
+using magmas::io::parse_system;
 using ::testing::HasSubstr;
 
 namespace {
@@ -66,7 +66,7 @@ TEST(Config, PaperSystemParses) {
 }
 
 TEST(Config, ShippedPaperFileMatchesPaperSystem) {
-  const auto c = magmas::config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const auto c = magmas::io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const auto p = magmas::paper_system();
   EXPECT_EQ(c.n(), p.n());
   EXPECT_EQ(c.m(), p.m());
@@ -84,7 +84,7 @@ TEST(Config, NotYaml) {
 
 TEST(Config, MissingFile) {
   try {
-    magmas::config::load_system("/nonexistent/x.yaml");
+    magmas::io::load_system("/nonexistent/x.yaml");
     FAIL();
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("/nonexistent/x.yaml"));

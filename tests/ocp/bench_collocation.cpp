@@ -17,10 +17,11 @@
 #include <string>
 #include <vector>
 
-#include "magmas/config/yaml_config.hpp"
+#include "magmas/control/trajectory.hpp"
+#include "magmas/io/system_file.hpp"
+#include "magmas/io/task_file.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
-#include "magmas/control/trajectory.hpp"
 
 namespace {
 
@@ -31,9 +32,9 @@ enum Mode { kExact = 0, kLbfgs = 1, kFd = 2 };
 void BM_RestToRest(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
   const Mode mode = static_cast<Mode>(state.range(1));
-  const SystemConfig cfg = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const SystemConfig cfg = io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const MagmasModel model = MagmasModel::build(cfg);
-  ocp::PlanTask task = ocp::load_task(std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml", cfg);
+  ocp::PlanTask task = io::load_task(std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml", cfg);
   task.intervals = N;
   task.solver.exact_hessian = mode != kLbfgs;
   // Limited memory does not converge on this task: at N = 100 with a cap of 3000
@@ -64,7 +65,7 @@ BENCHMARK(BM_RestToRest)
 /// 0 value, 1 value+Jacobian (AD1), 2 + Hessian by the second-order adjoint (default),
 /// 3 + Hessian by nested forward AD, 4 + Hessian by central differences (the FD baseline).
 void BM_PointFunction(benchmark::State& state) {
-  const SystemConfig cfg = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const SystemConfig cfg = io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const MagmasModel model = MagmasModel::build(cfg);
   const int what = static_cast<int>(state.range(0));
   auto make = [&](ocp::HessianMethod m) {
@@ -98,7 +99,7 @@ BENCHMARK(BM_PointFunction)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 /// median and max solve time (ms), mean Ipopt iterations, the share of the
 /// solve spent outside Ipopt (NLP set-up), and the real-time factor.
 void BM_NmpcClosedLoop(benchmark::State& state) {
-  const SystemConfig cfg0 = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const SystemConfig cfg0 = io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const MagmasModel model0 = MagmasModel::build(cfg0);
   const control::EightShapedTrajectory reference(cfg0.control.nominal_pose);
   const Eigen::Vector3d theta0 = control::inverse_kinematics_3link(model0, reference(0.0).pose, cfg0.control.elbow);

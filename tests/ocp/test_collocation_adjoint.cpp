@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "magmas/config/yaml_config.hpp"
+#include "magmas/io/system_file.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 #include "magmas/ocp/point_function.hpp"
 
@@ -90,7 +90,7 @@ TEST(SecondOrderAdjoint, ConstantOutputsAndNoActiveTape) {
 }
 
 TEST(SecondOrderAdjoint, MagmasPointMatchesForwardOverForwardAndFiniteDifferences) {
-  const SystemConfig cfg = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const SystemConfig cfg = io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const MagmasModel model = MagmasModel::build(cfg);
   const Eigen::VectorXd tau_max = Eigen::VectorXd::Constant(3, 150.0), thrust_max = Eigen::VectorXd::Constant(1, 30.0);
   const Eigen::Vector2d fs(-1.0, 12.0);

@@ -6,16 +6,17 @@
 #include <cmath>
 #include <string>
 
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
+#include "magmas/io/task_file.hpp"
 #include "studies/plan_compare.hpp"
 
 namespace magmas::studies {
 namespace {
 
 TEST(PlanCompare, PlanLeavesLessResidualVibrationThanThePapersWay) {
-  const SystemConfig cfg = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
-  ocp::PlanTask task = ocp::load_task(std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml", cfg);
+  const SystemConfig cfg = io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  ocp::PlanTask task = io::load_task(std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml", cfg);
   task.intervals = 25;  // small and fast; the claim holds at every N of the benchmark
   PlanCompareOptions o;  // no out_dir: nothing written
   const PlanCompareResult r = run_plan_compare(cfg, task, o);
@@ -45,9 +46,9 @@ TEST(PlanCompare, PlanLeavesLessResidualVibrationThanThePapersWay) {
 }
 
 TEST(PlanCompare, BadOptionsAreInputErrors) {
-  const SystemConfig cfg = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const SystemConfig cfg = io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const ocp::PlanTask task =
-      ocp::load_task(std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml", cfg);
+      io::load_task(std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml", cfg);
   PlanCompareOptions o;
   o.settle_time = -1.0;
   try {

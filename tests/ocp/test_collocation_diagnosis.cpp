@@ -14,12 +14,15 @@
 #include <string>
 
 #include "magmas/core/error.hpp"
+#include "magmas/io/task_file.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 #include "test_collocation_support.hpp"
 
 namespace magmas::ocp {
 namespace {
+
+using io::parse_task;
 
 /// The shipped manoeuvre (experiments/tasks/rest_to_rest.yaml) at a small N.
 const char* kTask = R"(

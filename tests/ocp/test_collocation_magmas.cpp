@@ -9,8 +9,9 @@
 #include <random>
 #include <string>
 
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
+#include "magmas/io/task_file.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 #include "test_collocation_support.hpp"
@@ -20,8 +21,10 @@ namespace {
 
 const std::string kTask = std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml";
 
-SystemConfig paper() { return config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml"); }
+SystemConfig paper() { return io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml"); }
 
+using io::load_task;
+using io::parse_task;
 using test::kSmallTask;
 
 using test::expect_input_error;

@@ -9,8 +9,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 #include "magmas/ocp/linear_mpc.hpp"
 #include "studies/gnuplot.hpp"
 #include "studies/lqr_vs_mpc.hpp"
@@ -23,7 +23,7 @@ using magmas::control::PaperMagmasController;
 
 const magmas::SystemConfig& paper_config() {
   static const magmas::SystemConfig cfg =
-      magmas::config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+      magmas::io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   return cfg;
 }
 

@@ -7,8 +7,8 @@
 
 #include <cmath>
 
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
 #include "studies/paper_study.hpp"
@@ -19,7 +19,7 @@ using namespace magmas;
 
 const SystemConfig& paper_config() {
   static const SystemConfig cfg =
-      config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+      io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   return cfg;
 }
 

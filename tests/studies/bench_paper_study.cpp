@@ -3,15 +3,15 @@
 //   ./bench_paper_study --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
 
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/control/magmas_controllers.hpp"
+#include "magmas/io/system_file.hpp"
 #include "studies/paper_study.hpp"
 
 namespace {
 
 const magmas::SystemConfig& cfg() {
   static const magmas::SystemConfig c =
-      magmas::config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+      magmas::io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   return c;
 }
 

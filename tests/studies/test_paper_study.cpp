@@ -10,7 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "magmas/config/yaml_config.hpp"
+#include "magmas/io/system_file.hpp"
 #include "studies/paper_study.hpp"
 
 namespace {
@@ -21,7 +21,7 @@ using magmas::studies::PaperStudyResult;
 
 const magmas::SystemConfig& paper_config() {
   static const magmas::SystemConfig cfg =
-      magmas::config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+      magmas::io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   return cfg;
 }
 

@@ -4,7 +4,7 @@
 /// uniform Euler-Bernoulli load clamped to its end-effector, and k aerial
 /// robots attached to the load as point masses. Plain data, SI units, angles in
 /// radians. `validate()` checks every physical value; the YAML reader
-/// (magmas/config/yaml_config.hpp) fills this struct and calls it, and a Model
+/// (magmas/io/system_file.hpp) fills this struct and calls it, and a Model
 /// is only ever built from a validated SystemConfig.
 #include <optional>
 #include <string>

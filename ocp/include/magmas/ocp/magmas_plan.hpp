@@ -86,7 +86,7 @@ struct TipWaypoint {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< m, world
 };
 
-/// A planning task (experiments/tasks/*.yaml). See parse_task for the schema.
+/// A planning task (experiments/tasks/*.yaml; schema and reader: magmas/io/task_file.hpp).
 struct PlanTask {
   Transcription transcription = Transcription::kHermiteSimpson;
   int intervals = 50;
@@ -115,27 +115,6 @@ struct PlanTask {
   SolverOptions solver;
   std::string source = "<task>";  ///< file name, for messages
 };
-
-/// Reads a task file. Schema (SI units, radians):
-///   transcription: hermite-simpson | trapezoidal        (default hermite-simpson)
-///   intervals: N                                         (default 50, 1..5000)
-///   horizon: {final_time: T}  or  {free: true, min: a, max: b, guess: T, time_weight: w}
-///   initial: {tip: [x, y, angle]}  or  {joint_angles: [..n..]}
-///   target: {tip: [x, y]}  or  {tip: [x, y, angle]}, optional tip_deflection: w (m)
-///            (x, y: the load tip, m; angle: the rigid load angle theta_bar_l, rad,
-///            for both initial and target)
-///   waypoints: [{time: t, tip: [x, y]}, ...]             (optional, fixed horizon only)
-///   weights: {effort, thrust_deviation, vibration, smoothness}   (optional, >= 0)
-///   bounds: {joint_angle: {lower: .., upper: ..}, joint_velocity: .., torque: ..,
-///            thrust_max: .., thrust_min: .., min_height: h}    (scalar or one per joint/robot;
-///            defaults: +-pi, 5 rad/s, the config's torque_limit or 200 N m,
-///            the config's thrust limits, no height bound)
-///   elbow: 1 | -1                                        (default 1)
-///   solver: {hessian: exact | limited-memory, max_iterations, tolerance,
-///            mu_strategy: monotone | adaptive, scaling: gradient-based | none}
-/// Unknown keys are errors with a did-you-mean; every error names file, line and key.
-PlanTask load_task(const std::string& path, const SystemConfig& system);
-PlanTask parse_task(const std::string& yaml, const SystemConfig& system, const std::string& source = "<string>");
 
 /// Static equilibrium of the paper's feedforward (15) at arm angles theta (dim n):
 /// q = (theta, delta) (dim n+m) and u = (tau, f) (dim n + 2k). Needs m >= 1, k >= 1.

@@ -4,9 +4,9 @@
 ///
 /// Every accessor checks the type and the range and throws magmas::InputError
 /// with the file, the line, the key path (`load.EI`), the value found and what
-/// was expected. `reject_unknown()` turns any key that was not read into an
-/// error with a "did you mean" suggestion. The same reader serves system
-/// configs (yaml_config.hpp) and task files (ocp/).
+/// was expected (the places of input_file.hpp). `reject_unknown()` turns any key
+/// that was not read into an error with a "did you mean" suggestion. The same
+/// reader serves system files (system_file.hpp) and task files (task_file.hpp).
 #include <yaml-cpp/yaml.h>
 
 #include <functional>
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-namespace magmas::config {
+namespace magmas::io {
 
 class Node {
  public:
@@ -78,4 +78,4 @@ class Node {
 /// The known key closest to `key` by edit distance, or "" if none is close.
 std::string closest_key(const std::string& key, const std::vector<std::string>& known);
 
-}  // namespace magmas::config
+}  // namespace magmas::io
