@@ -14,5 +14,4 @@ install(TARGETS magmas_core EXPORT magmasTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
-add_subdirectory(config)
 add_subdirectory(design)

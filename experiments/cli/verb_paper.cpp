@@ -7,7 +7,7 @@
 
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
-#include "magmas/config/yaml_config.hpp"
+#include "magmas/io/system_file.hpp"
 #include "studies/paper_study.hpp"
 
 namespace magmas::cli {
@@ -24,7 +24,7 @@ struct PaperOptions {
 
 void run_paper(const PaperOptions& o) {
   const std::string path = o.config.empty() ? default_config_path() : o.config;
-  const config::SystemFile file = config::load_system_file(path);
+  const io::SystemFile file = io::load_system_file(path);
   const SystemConfig& config = file.system;
   studies::PaperStudyOptions so;
   so.gains = file.gains;

@@ -9,8 +9,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 #include "magmas/ocp/linear_mpc.hpp"
 #include "studies/gnuplot.hpp"
 #include "studies/lqr_vs_mpc.hpp"
@@ -21,9 +21,9 @@ namespace {
 using magmas::control::PaperController;
 using magmas::control::PaperMagmasController;
 
-const magmas::config::SystemFile& paper_file() {
-  static const magmas::config::SystemFile file =
-      magmas::config::load_system_file(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+const magmas::io::SystemFile& paper_file() {
+  static const magmas::io::SystemFile file =
+      magmas::io::load_system_file(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   return file;
 }
 const magmas::SystemConfig& paper_config() { return paper_file().system; }

@@ -7,8 +7,8 @@
 
 #include <cmath>
 
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
 #include "studies/paper_study.hpp"
@@ -17,9 +17,9 @@ namespace {
 
 using namespace magmas;
 
-const config::SystemFile& paper_file() {
-  static const config::SystemFile file =
-      config::load_system_file(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+const io::SystemFile& paper_file() {
+  static const io::SystemFile file =
+      io::load_system_file(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   return file;
 }
 const SystemConfig& paper_config() { return paper_file().system; }

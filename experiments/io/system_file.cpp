@@ -1,11 +1,11 @@
-#include "magmas/config/yaml_config.hpp"
+#include "magmas/io/system_file.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "magmas/core/error.hpp"
 
-namespace magmas::config {
+namespace magmas::io {
 
 namespace {
 
@@ -123,4 +123,4 @@ SystemConfig parse_system(const std::string& text, const std::string& source) {
   return parse_system_file(text, source).system;
 }
 
-}  // namespace magmas::config
+}  // namespace magmas::io

@@ -5,11 +5,11 @@
 
 #include <string>
 
-#include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 
 using magmas::InputError;
-using magmas::config::parse_system;
+using magmas::io::parse_system;
 using ::testing::HasSubstr;
 
 namespace {
@@ -66,7 +66,7 @@ TEST(Config, PaperSystemParses) {
 }
 
 TEST(Config, ShippedPaperFileMatchesPaperSystem) {
-  const auto c = magmas::config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const auto c = magmas::io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const auto p = magmas::paper_system();
   EXPECT_EQ(c.n(), p.n());
   EXPECT_EQ(c.m(), p.m());
@@ -79,7 +79,7 @@ TEST(Config, ShippedPaperFileMatchesPaperSystem) {
 
 TEST(Config, ShippedPaperFileHasThePaperGains) {
   // paper.yaml has no `control:` block: its gains are the defaults, the paper study's.
-  const auto f = magmas::config::load_system_file(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const auto f = magmas::io::load_system_file(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const magmas::control::ControlGains d;
   EXPECT_EQ(f.gains.Ke, d.Ke);
   EXPECT_EQ(f.gains.De, d.De);
@@ -92,7 +92,7 @@ TEST(Config, ShippedPaperFileHasThePaperGains) {
 }
 
 TEST(Config, ControlBlockSetsTheGainsNotTheSystem) {
-  const auto f = magmas::config::parse_system_file(
+  const auto f = magmas::io::parse_system_file(
       std::string(kPaper) + "control:\n  Ke: [100, 200, 30]\n  lqr_r_thrust: 0.01\n  elbow: -1\n", "gains.yaml");
   EXPECT_EQ(f.gains.Ke, Eigen::Vector3d(100.0, 200.0, 30.0));
   EXPECT_EQ(f.gains.lqr_r_thrust, 0.01);
@@ -109,7 +109,7 @@ TEST(Config, NotYaml) {
 
 TEST(Config, MissingFile) {
   try {
-    magmas::config::load_system("/nonexistent/x.yaml");
+    magmas::io::load_system("/nonexistent/x.yaml");
     FAIL();
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("/nonexistent/x.yaml"));

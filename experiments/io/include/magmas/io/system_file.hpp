@@ -1,5 +1,5 @@
 #pragma once
-/// \file yaml_config.hpp
+/// \file system_file.hpp
 /// Reading a system file: the description of a MAGMaS (magmas::SystemConfig,
 /// paper Sec. II, V) and the gains of the paper's controllers
 /// (control::ControlGains, Sec. IV; the file's optional `control:` block, absent:
@@ -7,11 +7,11 @@
 /// ("Configuration", "Control gains").
 #include <string>
 
-#include "magmas/config/yaml_reader.hpp"
+#include "magmas/io/yaml_reader.hpp"
 #include "magmas/control/control_gains.hpp"
 #include "magmas/model/system_config.hpp"
 
-namespace magmas::config {
+namespace magmas::io {
 
 /// What a system file holds: the system (validated) and the controller gains.
 struct SystemFile {
@@ -33,4 +33,4 @@ SystemConfig load_system(const std::string& path);
 /// parse_system_file(text, source).system.
 SystemConfig parse_system(const std::string& text, const std::string& source = "<string>");
 
-}  // namespace magmas::config
+}  // namespace magmas::io

@@ -1,1 +1,0 @@
-magmas_add_test(test_config SOURCES test_config.cpp LIBS magmas::config)
