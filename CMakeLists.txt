@@ -64,12 +64,8 @@ find_package(PkgConfig REQUIRED)
 
 # The layers: lib (core, config, design) <- ocp, identification <- experiments.
 add_subdirectory(lib)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ocp/CMakeLists.txt)
-  add_subdirectory(ocp)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/identification/CMakeLists.txt)
-  add_subdirectory(identification)
-endif()
+add_subdirectory(ocp)
+add_subdirectory(identification)
 add_subdirectory(experiments)
 
 if(MAGMAS_BUILD_TESTS OR MAGMAS_BUILD_BENCHMARKS)

@@ -5,21 +5,13 @@ file(GLOB MAGMAS_STUDY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stu
 add_library(magmas_studies STATIC ${MAGMAS_STUDY_SOURCES})
 target_include_directories(magmas_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(magmas_studies PUBLIC magmas::core magmas::config nlohmann_json::nlohmann_json
-                      PRIVATE magmas_warnings)
-if(TARGET magmas_ocp)
-  target_link_libraries(magmas_studies PUBLIC magmas_ocp)  # lqr_vs_mpc: the linear MPC of ocp/
-endif()
+                      magmas_ocp magmas_identification magmas_design PRIVATE magmas_warnings)
 
 file(GLOB MAGMAS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(magmas ${MAGMAS_CLI_SOURCES})
 target_include_directories(magmas PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(magmas PRIVATE magmas_studies magmas::core magmas::config CLI11::CLI11 nlohmann_json::nlohmann_json
                       magmas_warnings)
-foreach(opt magmas_ocp magmas_identification magmas_design)
-  if(TARGET ${opt})
-    target_link_libraries(magmas PRIVATE ${opt})
-  endif()
-endforeach()
 target_compile_definitions(magmas PRIVATE MAGMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS magmas RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY configs tasks DESTINATION ${CMAKE_INSTALL_DATADIR}/magmas OPTIONAL)

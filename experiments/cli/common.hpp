@@ -10,12 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "studies/number_list.hpp"
+
 namespace magmas::cli {
 
 using json = nlohmann::json;
 
 /// "v1,v2,..." -> numbers; throws InputError naming the flag and the bad item.
-std::vector<double> parse_number_list(const std::string& flag, const std::string& text);
+using studies::parse_number_list;
 Eigen::VectorXd parse_vector(const std::string& flag, const std::string& text, int expected_size);
 
 /// A column vector (compile-time one column) -> list; any other matrix -> list of rows.

@@ -1,6 +1,6 @@
 // `magmas bench lqr-vs-mpc`: LQR with saturation against linear MPC as the
 // vibration law of the paper's controller 1, and nonlinear MPC of the whole
-// system, on the full model (issue 7).
+// system, on the full model (studies/lqr_vs_mpc.hpp).
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -11,6 +11,7 @@
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
 #include "magmas/config/yaml_config.hpp"
+#include "magmas/core/error.hpp"
 #include "studies/lqr_vs_mpc.hpp"
 #include "studies/paper_study.hpp"
 
@@ -18,19 +19,11 @@ namespace magmas::cli {
 
 namespace {
 
-struct BenchOptions {
+/// The flags that are not study options: the config file and the output form; the name
+/// lists, split into the study's vectors.
+struct BenchFlags {
   std::string config;
-  std::string out = "results/lqr_vs_mpc";
-  double duration = 30.0;
-  double mpc_rate = 100.0;
-  int horizon = 50;
-  double nmpc_rate = 20.0, nmpc_horizon = 1.0;
-  int nmpc_intervals = 20;
-  double bound_margin = 1.0;
-  double rate_limit = 20.0, tip_bound = 0.015;
   std::string scenarios, controllers;
-  bool no_figures = false;
-  bool logs = false;
   bool json = false;
 };
 
@@ -70,31 +63,19 @@ std::string per_robot(const std::vector<double>& v, const char* format) {
   return out;
 }
 
-void run_bench(const BenchOptions& o) {
-  const std::string path = o.config.empty() ? default_config_path() : o.config;
+void run_bench(studies::LqrVsMpcOptions so, const BenchFlags& f) {
+  const std::string path = f.config.empty() ? default_config_path() : f.config;
   const SystemConfig config = config::load_system(path);
-  studies::LqrVsMpcOptions so;
-  so.out_dir = o.out;
-  so.duration = o.duration;
-  so.mpc_rate = o.mpc_rate;
-  so.horizon = o.horizon;
-  so.nmpc_rate = o.nmpc_rate;
-  so.nmpc_horizon = o.nmpc_horizon;
-  so.nmpc_intervals = o.nmpc_intervals;
-  so.bound_margin = o.bound_margin;
-  so.rate_limit = o.rate_limit;
-  so.tip_deflection_max = o.tip_bound;
-  so.scenarios = split_names(o.scenarios);
-  so.controllers = split_names(o.controllers);
-  so.figures = !o.no_figures;
-  so.logs = o.logs;
+  so.scenarios = split_names(f.scenarios);
+  so.controllers = split_names(f.controllers);
+  require_valid(so.validate());
   so.progress = [](const std::string& m) { progress("bench lqr-vs-mpc", m); };
   const auto r = studies::run_lqr_vs_mpc(config, so);
-  if (o.json) {
+  if (f.json) {
     std::cout << studies::lqr_vs_mpc_json(config, so, r);
     return;
   }
-  std::printf("LQR vs MPC on %s, %g s per run, %zu runs in %.2f s\n", path.c_str(), o.duration, r.runs.size(),
+  std::printf("LQR vs MPC on %s, %g s per run, %zu runs in %.2f s\n", path.c_str(), so.duration, r.runs.size(),
               r.wall_time);
   for (std::size_t j = 0; j < r.thrust_lo.size(); ++j)
     std::printf("binding bounds of robot %zu: [%.3f, %.3f] N around its lambda_ff(0) = %.3f N\n", j + 1,
@@ -115,7 +96,7 @@ void run_bench(const BenchOptions& o) {
                 missed, m.real_time_factor,
                 m.status == "success" ? "" : ("  [" + m.status + ": " + m.message + "]").c_str());
   }
-  print_study_footer(r.runs, studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()), o.out,
+  print_study_footer(r.runs, studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()), so.out_dir,
                      r.files.size());
 }
 
@@ -124,7 +105,8 @@ void run_bench(const BenchOptions& o) {
 void add_bench_verb(CLI::App& app) {
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks of the toolkit's controllers on the full model");
   bench->require_subcommand(1);
-  auto o = std::make_shared<BenchOptions>();
+  auto o = std::make_shared<studies::LqrVsMpcOptions>();
+  auto f = std::make_shared<BenchFlags>();
   std::string names;
   for (const auto& [n, d] : studies::lqr_vs_mpc_scenarios()) {
     if (!names.empty()) names += ", ";
@@ -136,33 +118,28 @@ void add_bench_verb(CLI::App& app) {
       "full model: RMS/peak tip deflection, settling, bound violations, effort, solve time per step, missed "
       "deadlines, real-time factor. All scenarios x 4 controllers take several minutes (nmpc dominates; progress "
       "on stderr); --controllers lqr,dlqr,mpc runs in seconds");
-  cmd->add_option("--config", o->config, "System file (default: experiments/configs/paper.yaml)");
-  cmd->add_option("--out", o->out, "Output directory: results.json, summary.md, figures (default: results/lqr_vs_mpc)");
-  cmd->add_option("--duration", o->duration, "Simulated time per run, s (default 30)")->check(CLI::Range(0.1, 3600.0));
-  cmd->add_option("--mpc-rate", o->mpc_rate, "Rate of MPC and discrete LQR, Hz (default 100)")
-      ->check(CLI::Range(1.0, 1000.0));
-  cmd->add_option("--horizon", o->horizon, "MPC horizon, steps (default 50)")->check(CLI::Range(1, 1000));
-  cmd->add_option("--nmpc-rate", o->nmpc_rate, "Rate of the nonlinear MPC, Hz (default 20)")
-      ->check(CLI::Range(1.0, 1000.0));
-  cmd->add_option("--nmpc-horizon", o->nmpc_horizon, "Nonlinear MPC horizon, s (default 1)")
-      ->check(CLI::Range(0.05, 20.0));
-  cmd->add_option("--nmpc-intervals", o->nmpc_intervals,
-                  "Nonlinear MPC collocation intervals, Hermite-Simpson (default 20)")
-      ->check(CLI::Range(2, 500));
-  cmd->add_option("--bound-margin", o->bound_margin,
-                  "Half width of the binding thrust bounds around lambda_ff(0), N (default 1)")
-      ->check(CLI::Range(1e-3, 1e3));
-  cmd->add_option("--rate-limit", o->rate_limit, "Thrust rate limit of the rate-limited scenario, N/s (default 20)")
-      ->check(CLI::Range(1e-3, 1e6));
-  cmd->add_option("--tip-bound", o->tip_bound, "Soft bound on |w(L)| of the tip-bound scenario, m (default 0.015)")
-      ->check(CLI::Range(1e-5, 10.0));
-  cmd->add_option("--scenarios", o->scenarios, "Comma-separated subset of: " + names + " (default all)");
-  cmd->add_option("--controllers", o->controllers, "Comma-separated subset of: lqr, dlqr, mpc, nmpc (default all)");
-  cmd->add_flag("--no-figures", o->no_figures, "Do not draw the PNG figures (no gnuplot needed)");
+  cmd->add_option("--config", f->config, "System file (default: experiments/configs/paper.yaml)");
+  cmd->add_option("--out", o->out_dir, "Output directory: results.json, summary.md, figures")->capture_default_str();
+  cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str();
+  cmd->add_option("--mpc-rate", o->mpc.rate, "Rate of MPC and discrete LQR, Hz")->capture_default_str();
+  cmd->add_option("--horizon", o->mpc.horizon, "MPC horizon, steps")->capture_default_str();
+  cmd->add_option("--nmpc-rate", o->nmpc.rate, "Rate of the nonlinear MPC, Hz")->capture_default_str();
+  cmd->add_option("--nmpc-horizon", o->nmpc.horizon, "Nonlinear MPC horizon, s")->capture_default_str();
+  cmd->add_option("--nmpc-intervals", o->nmpc.intervals, "Nonlinear MPC collocation intervals, Hermite-Simpson")
+      ->capture_default_str();
+  cmd->add_option("--bound-margin", o->bound_margin, "Half width of the binding thrust bounds around lambda_ff(0), N")
+      ->capture_default_str();
+  cmd->add_option("--rate-limit", o->rate_limit, "Thrust rate limit of the rate-limited scenario, N/s")
+      ->capture_default_str();
+  cmd->add_option("--tip-bound", o->tip_deflection_max, "Soft bound on |w(L)| of the tip-bound scenario, m")
+      ->capture_default_str();
+  cmd->add_option("--scenarios", f->scenarios, "Comma-separated subset of: " + names + " (default all)");
+  cmd->add_option("--controllers", f->controllers, "Comma-separated subset of: lqr, dlqr, mpc, nmpc (default all)");
+  cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw the PNG figures (no gnuplot needed)");
   cmd->add_flag("--logs", o->logs,
                 "Also write each run's simulator log, one row per control tick: log_<scenario>_<controller>.csv");
-  cmd->add_flag("--json", o->json, "Print results.json to stdout instead of a table");
-  cmd->callback([o]() { run_bench(*o); });
+  cmd->add_flag("--json", f->json, "Print results.json to stdout instead of a table");
+  cmd->callback([o, f]() { run_bench(*o, *f); });
 }
 
 }  // namespace magmas::cli

@@ -8,34 +8,24 @@
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
 #include "magmas/config/yaml_config.hpp"
+#include "magmas/core/error.hpp"
 #include "studies/paper_study.hpp"
 
 namespace magmas::cli {
 
 namespace {
 
-struct PaperOptions {
-  std::string config;
-  std::string out = "results/paper";
-  double duration = 30.0;
-  bool no_figures = false;
-  bool json = false;
-};
-
-void run_paper(const PaperOptions& o) {
-  const std::string path = o.config.empty() ? default_config_path() : o.config;
+void run_paper(studies::PaperStudyOptions so, const std::string& config_path, bool json) {
+  const std::string path = config_path.empty() ? default_config_path() : config_path;
   const SystemConfig config = config::load_system(path);
-  studies::PaperStudyOptions so;
-  so.out_dir = o.out;
-  so.duration = o.duration;
-  so.figures = !o.no_figures;
+  require_valid(so.validate());
   so.progress = [](const std::string& m) { progress("paper", m); };
   const auto r = studies::run_paper_study(config, so);
-  if (o.json) {
+  if (json) {
     std::cout << studies::metrics_json(config, so, r);
     return;
   }
-  std::printf("The paper's study (Sec. V) on %s, %g s per run, %zu runs in %.2f s\n\n", path.c_str(), o.duration,
+  std::printf("The paper's study (Sec. V) on %s, %g s per run, %zu runs in %.2f s\n\n", path.c_str(), so.duration,
               r.runs.size(), r.wall_time);
   // One "max thrust" column per aerial robot.
   std::printf("%-3s %-45s %10s %10s %10s %12s %12s", "sc.", "controller", "RMS w(mm)", "peak w(mm)", "RMS e_ee(mm)",
@@ -57,22 +47,24 @@ void run_paper(const PaperOptions& o) {
     if (m.status != "success") ++failed;
     std::printf("%s\n", m.status == "success" ? "" : ("  [" + m.status + ": " + m.message + "]").c_str());
   }
-  print_study_footer(r.runs, studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()), o.out,
+  print_study_footer(r.runs, studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()), so.out_dir,
                      r.files.size());
 }
 
 }  // namespace
 
 void add_paper_verb(CLI::App& app) {
-  auto o = std::make_shared<PaperOptions>();
+  auto o = std::make_shared<studies::PaperStudyOptions>();
+  auto config = std::make_shared<std::string>();
+  auto json_flag = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand(
       "paper", "Reproduce the paper's simulation study (Sec. V, Fig. 5 and 6): 2 scenarios x 3 controllers");
-  cmd->add_option("--config", o->config, "System file (default: experiments/configs/paper.yaml)");
-  cmd->add_option("--out", o->out, "Output directory (default: results/paper)");
-  cmd->add_option("--duration", o->duration, "Simulated time per run, s (default 30)")->check(CLI::Range(1.0, 3600.0));
-  cmd->add_flag("--no-figures", o->no_figures, "Do not draw the PNG figures (no gnuplot needed)");
-  cmd->add_flag("--json", o->json, "Print metrics.json to stdout instead of a table");
-  cmd->callback([o]() { run_paper(*o); });
+  cmd->add_option("--config", *config, "System file (default: experiments/configs/paper.yaml)");
+  cmd->add_option("--out", o->out_dir, "Output directory")->capture_default_str();
+  cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str();
+  cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw the PNG figures (no gnuplot needed)");
+  cmd->add_flag("--json", *json_flag, "Print metrics.json to stdout instead of a table");
+  cmd->callback([o, config, json_flag]() { run_paper(*o, *config, *json_flag); });
 }
 
 }  // namespace magmas::cli

@@ -221,12 +221,12 @@ void run_plan(const PlanOptions& o) {
     }
     if (cmp) {
       std::printf("compare     residual vibration over %g s after T (RMS / peak w(L), mm), peak thrust (N), "
-                  "int tau^2 dt, int lambda^2 dt:\n", 2.0);
+                  "int tau^2 dt, int lambda^2 dt:\n", studies::PlanCompareOptions{}.settle_time);
       for (const studies::ApproachRun* a : {&cmp->paper, &cmp->reference_only, &cmp->optimal})
         std::printf("  %-14s %.4g / %.4g mm, %.4g N, %.5g N^2 m^2 s, %.5g N^2 s (%s)\n", a->name.c_str(),
                     1e3 * a->residual_rms_tip_deflection, 1e3 * a->residual_peak_tip_deflection, a->peak_thrust,
                     a->torque_effort, a->thrust_effort, a->status.c_str());
-      std::printf("  wrote %s/compare/summary.md%s\n", o.out.c_str(), cmp->figure_note.empty() ? "" : "");
+      std::printf("  wrote %s/compare/summary.md\n", o.out.c_str());
       if (!cmp->figure_note.empty()) std::printf("  %s\n", cmp->figure_note.c_str());
     }
     if (!r.diagnosis.empty()) std::printf("diagnosis   %s\n", r.diagnosis.c_str());

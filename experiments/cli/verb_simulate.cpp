@@ -36,11 +36,11 @@ namespace {
 
 struct SimulateOptions {
   std::string config;
-  double duration = 10.0;
-  double dt = 1e-3;
+  /// duration, dt and log_rate bound to the flags; the integrator, rates, log path and
+  /// progress set from the other flags.
+  sim::SimulationOptions sim;
   std::string integrator = "rk4";
   double rate = 0.0;  ///< Hz; 0: one tick per dt (RK4) or 1 kHz (adaptive): the input is constant
-  double log_rate = 100.0;
   double rtol = 1e-9;
   std::string q0, qd0, tau, thrust;
   std::string out = "results/simulate";
@@ -75,9 +75,7 @@ void run_simulate(const SimulateOptions& o) {
     if (k == 0) throw InputError("--thrust: the system in " + config_path + " has no aerial robots");
     u.thrust = parse_vector("--thrust", o.thrust, k);
   }
-  sim::SimulationOptions so;
-  so.duration = o.duration;
-  so.dt = o.dt;
+  sim::SimulationOptions so = o.sim;
   if (o.integrator == "rk4") {
     so.integrator = sim::IntegratorKind::kRk4;
   } else if (o.integrator == "adaptive") {
@@ -89,13 +87,12 @@ void run_simulate(const SimulateOptions& o) {
   }
   // A constant input needs no ticks of its own: by default they fall on the RK4 steps, so
   // that they do not shorten them (a 1 kHz default made --dt above 1 ms a silent no-op).
-  so.control_rate = o.rate > 0.0 ? o.rate : (o.integrator == "rk4" ? 1.0 / o.dt : 1000.0);
-  so.log_rate = o.log_rate;
+  so.control_rate = o.rate > 0.0 ? o.rate : (o.integrator == "rk4" ? 1.0 / so.dt : 1000.0);
   make_directories(o.out);
   so.log_path = o.out + "/simulation.csv";
-  if (o.duration >= 5.0) {
-    so.progress_interval = o.duration / 10.0;
-    so.progress = [d = o.duration](double t) {
+  if (so.duration >= 5.0) {
+    so.progress_interval = so.duration / 10.0;
+    so.progress = [d = so.duration](double t) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "t = %.3g / %.3g s", t, d);
       progress("simulate", buf);
@@ -120,8 +117,8 @@ void run_simulate(const SimulateOptions& o) {
     j["status"] = sim::to_string(r.status);
     j["message"] = r.message;
     j["integrator"] = o.integrator;
-    j["duration"] = o.duration;
-    j["dt"] = o.dt;
+    j["duration"] = so.duration;
+    j["dt"] = so.dt;
     j["step"] = r.step;  // RK4 step used (dt / substeps)
     j["substeps"] = r.substeps;
     j["max_step_taken"] = r.max_step_taken;
@@ -152,10 +149,10 @@ void run_simulate(const SimulateOptions& o) {
     j["wall_time"] = r.wall_time;
     print_json(j);
   } else {
-    std::printf("Simulation of %s: %s, %g s, %s", config_path.c_str(), sim::to_string(r.status), o.duration,
+    std::printf("Simulation of %s: %s, %g s, %s", config_path.c_str(), sim::to_string(r.status), so.duration,
                 o.integrator.c_str());
     if (o.integrator == "rk4")
-      std::printf(" (dt = %g s, steps of %g s, longest taken %g s; omega_max = %g rad/s)", o.dt, r.step,
+      std::printf(" (dt = %g s, steps of %g s, longest taken %g s; omega_max = %g rad/s)", so.dt, r.step,
                   r.max_step_taken, r.omega_max);
     std::printf(", input held at %g Hz\n", so.control_rate);
     if (!r.note.empty()) std::printf("note: %s\n", r.note.c_str());
@@ -202,13 +199,14 @@ void add_simulate_verb(CLI::App& app) {
   auto o = std::make_shared<SimulateOptions>();
   CLI::App* cmd = app.add_subcommand("simulate", "Free or constant-input response of the MAGMaS (eq. (10))");
   cmd->add_option("--config", o->config, "System file (YAML); default experiments/configs/paper.yaml");
-  cmd->add_option("--duration", o->duration, "Simulated time, s (default 10)");
-  cmd->add_option("--dt", o->dt, "RK4 step, s (default 1e-3)");
+  cmd->add_option("--duration", o->sim.duration, "Simulated time, s")->capture_default_str();
+  cmd->add_option("--dt", o->sim.dt, "RK4 step, s")->capture_default_str();
   cmd->add_option("--integrator", o->integrator, "rk4 (fixed step) or adaptive (Dormand-Prince 5(4))");
   cmd->add_option("--rate", o->rate,
                   "Input (zero-order hold) rate, Hz (default: one tick per --dt for rk4, 1000 for adaptive)");
-  cmd->add_option("--log-rate", o->log_rate, "CSV rows per second, Hz (default 100)");
-  cmd->add_option("--rtol", o->rtol, "Relative tolerance of the adaptive integrator (atol = rtol / 100)");
+  cmd->add_option("--log-rate", o->sim.log_rate, "CSV rows per second, Hz")->capture_default_str();
+  cmd->add_option("--rtol", o->rtol, "Relative tolerance of the adaptive integrator (atol = rtol / 100)")
+      ->capture_default_str();
   cmd->add_option("--q0", o->q0, "Initial q = theta (rad, n) then delta (m modal coordinates): v1,v2,...");
   cmd->add_option("--qd0", o->qd0, "Initial qdot (n + m values)");
   cmd->add_option("--tau", o->tau, "Constant joint torques, N m (n values; default 0)");

@@ -35,23 +35,36 @@ struct Scenario {
 
 const std::vector<Scenario>& all_scenarios() {
   static const std::vector<Scenario> s = {
-      {"tracking", "paper scenario 1: eight-shaped tracking, nominal thrust bounds", false, false},
-      {"pulse", "paper scenario 2: tracking + tip pulses, nominal thrust bounds", true, false},
-      {"pulse-bounded", "scenario 2 with thrust bounds that bind", true, true},
-      {"ei+20", "pulse-bounded, plant EI +20 %", true, true, false, false, 1.2, 1.0},
-      {"ei-20", "pulse-bounded, plant EI -20 %", true, true, false, false, 0.8, 1.0},
-      {"ei-20-wide", "pulse, nominal (non-binding) thrust bounds, plant EI -20 %", true, false, false, false, 0.8, 1.0},
-      {"rhoa+10", "pulse-bounded, plant rhoA +10 %", true, true, false, false, 1.0, 1.1},
-      {"rhoa-10", "pulse-bounded, plant rhoA -10 %", true, true, false, false, 1.0, 0.9},
-      {"mode3", "pulse-bounded, plant with an unmodelled 3rd mode", true, true, false, false, 1.0, 1.0, 1},
-      {"noise", "pulse-bounded, noise on the measured deflections", true, true, true, false},
-      {"delay", "pulse-bounded, one step of delay of the vibration law", true, true, false, true},
-      {"rate-limited", "pulse, nominal thrust bounds, thrust rate limit (every law's command is rate-limited; mpc "
-                       "plans with it)",
-       true, false, false, false, 1.0, 1.0, 0, true, false},
-      {"tip-bound", "pulse, nominal thrust bounds, soft bound on |w(L)| (mpc plans with it; the metric is the time "
-                    "above it)",
-       true, false, false, false, 1.0, 1.0, 0, false, true},
+      {.name = "tracking",
+       .description = "paper scenario 1: eight-shaped tracking, nominal thrust bounds",
+       .pulses = false,
+       .bounded = false},
+      {.name = "pulse",
+       .description = "paper scenario 2: tracking + tip pulses, nominal thrust bounds",
+       .pulses = true,
+       .bounded = false},
+      {.name = "pulse-bounded", .description = "scenario 2 with thrust bounds that bind", .pulses = true, .bounded = true},
+      {.name = "ei+20", .description = "pulse-bounded, plant EI +20 %", .ei_scale = 1.2},
+      {.name = "ei-20", .description = "pulse-bounded, plant EI -20 %", .ei_scale = 0.8},
+      {.name = "ei-20-wide",
+       .description = "pulse, nominal (non-binding) thrust bounds, plant EI -20 %",
+       .bounded = false,
+       .ei_scale = 0.8},
+      {.name = "rhoa+10", .description = "pulse-bounded, plant rhoA +10 %", .rhoa_scale = 1.1},
+      {.name = "rhoa-10", .description = "pulse-bounded, plant rhoA -10 %", .rhoa_scale = 0.9},
+      {.name = "mode3", .description = "pulse-bounded, plant with an unmodelled 3rd mode", .extra_modes = 1},
+      {.name = "noise", .description = "pulse-bounded, noise on the measured deflections", .noise = true},
+      {.name = "delay", .description = "pulse-bounded, one step of delay of the vibration law", .delay = true},
+      {.name = "rate-limited",
+       .description = "pulse, nominal thrust bounds, thrust rate limit (every law's command is rate-limited; mpc "
+                      "plans with it)",
+       .bounded = false,
+       .rate_limited = true},
+      {.name = "tip-bound",
+       .description = "pulse, nominal thrust bounds, soft bound on |w(L)| (mpc plans with it; the metric is the time "
+                      "above it)",
+       .bounded = false,
+       .tip_bounded = true},
   };
   return s;
 }
@@ -63,12 +76,12 @@ const std::vector<std::string>& all_controllers() {
 
 std::string describe_controller(const std::string& c, const LqrVsMpcOptions& o) {
   if (c == "lqr") return "LQR (19) at " + format_number(o.control_rate, 4) + " Hz, saturated";
-  if (c == "dlqr") return "discrete LQR at " + format_number(o.mpc_rate, 4) + " Hz, saturated";
+  if (c == "dlqr") return "discrete LQR at " + format_number(o.mpc.rate, 4) + " Hz, saturated";
   if (c == "nmpc")
-    return "nonlinear MPC of the full model at " + format_number(o.nmpc_rate, 4) + " Hz, horizon " +
-           format_number(o.nmpc_horizon, 4) + " s, " + std::to_string(o.nmpc_intervals) +
+    return "nonlinear MPC of the full model at " + format_number(o.nmpc.rate, 4) + " Hz, horizon " +
+           format_number(o.nmpc.horizon, 4) + " s, " + std::to_string(o.nmpc.intervals) +
            " Hermite-Simpson intervals (arm and thrust)";
-  return "linear MPC at " + format_number(o.mpc_rate, 4) + " Hz, N = " + std::to_string(o.horizon);
+  return "linear MPC at " + format_number(o.mpc.rate, 4) + " Hz, N = " + std::to_string(o.mpc.horizon);
 }
 
 /// Per-tick samples of one run: thrust[j] robot j's applied thrust (N),
@@ -222,23 +235,19 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   const MagmasModel ctrl_model = MagmasModel::build(ctrl_cfg);
   const control::EightShapedTrajectory reference(nominal.control.nominal_pose);
   control::PaperMagmasController ctrl(ctrl_model, nominal.control, control::PaperController::kProposed, reference);
-  ocp::SampledLawSettings ls;
+  ocp::SampledLawSettings ls = o.mpc;
   ls.kind = controller == "lqr"    ? ocp::SampledLawSettings::Kind::kLqr
             : controller == "dlqr" ? ocp::SampledLawSettings::Kind::kDiscreteLqr
                                    : ocp::SampledLawSettings::Kind::kMpc;
-  ls.rate = controller == "lqr" ? o.control_rate : o.mpc_rate;
-  ls.horizon = o.horizon;
+  ls.rate = controller == "lqr" ? o.control_rate : o.mpc.rate;
   ls.delay_steps = sc.delay ? 1 : 0;
   if (sc.rate_limited) ls.rate_limit = o.rate_limit;
   if (sc.tip_bounded) ls.tip_deflection_max = o.tip_deflection_max;
   ocp::SampledVibrationLaw law(ctrl_model, nominal.control, ls);
   std::unique_ptr<ocp::NonlinearMpc> nmpc;
   if (controller == "nmpc") {
-    ocp::NmpcSettings ns;
-    ns.rate = o.nmpc_rate;
+    ocp::NmpcSettings ns = o.nmpc;
     ns.control_rate = o.control_rate;
-    ns.horizon = o.nmpc_horizon;
-    ns.intervals = o.nmpc_intervals;
     ns.elbow = nominal.control.elbow;
     ns.delay_ticks = sc.delay ? 1 : 0;
     nmpc = std::make_unique<ocp::NonlinearMpc>(ctrl_model, nominal.control, reference, ns);
@@ -305,7 +314,7 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   r.time_above_tip_bound = harness.time_above_tip_bound();
   r.max_slack = nmpc ? 0.0 : law.max_slack();
   r.lqr_cost = harness.cost();
-  r.law_rate = nmpc ? o.nmpc_rate : ls.rate;
+  r.law_rate = nmpc ? o.nmpc.rate : ls.rate;
   const std::vector<double> st = nmpc ? nmpc->solve_seconds() : law.solve_seconds();
   r.solves = static_cast<long>(st.size());
   r.solve_median = quantile(st, 0.5);
@@ -322,12 +331,6 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   r.real_time_factor = r.solve_median * r.law_rate;
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return out;
-}
-
-std::string fmt(double v, int prec = 4) {
-  std::ostringstream os;
-  os << std::setprecision(prec) << v;
-  return os.str();
 }
 
 std::string fmt_settle(const LqrVsMpcRun& m) {
@@ -412,8 +415,8 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
           "robot: its own lambda_ff(0) -+ "
        << o.bound_margin << " N within its thrust limits:";
     for (std::size_t j = 0; j < r.thrust_lo.size(); ++j)
-      md << (j ? "," : "") << " robot " << j + 1 << " [" << fmt(r.thrust_lo[j]) << ", " << fmt(r.thrust_hi[j])
-         << "] N (lambda_ff(0) = " << fmt(r.lambda_ff0[j]) << " N)";
+      md << (j ? "," : "") << " robot " << j + 1 << " [" << format_number(r.thrust_lo[j], 4) << ", " << format_number(r.thrust_hi[j], 4)
+         << "] N (lambda_ff(0) = " << format_number(r.lambda_ff0[j], 4) << " N)";
     md << ". ";
   }
   md << "Pulses (" << o.pulse_force_x << ", " << o.pulse_force_y << ") N for " << o.pulse_duration << " s at t =";
@@ -444,14 +447,14 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
     failed += m.status == "success" ? 0 : 1;
     md << "| " << m.scenario << " | " << m.controller << " | "
        << (m.status == "success" ? m.status : "**" + m.status + "**: " + m.message) << " | "
-       << fmt(1e3 * m.rms_tip_deflection) << " | " << fmt(1e3 * m.peak_tip_deflection) << " | " << fmt_settle(m)
+       << format_number(1e3 * m.rms_tip_deflection, 4) << " | " << format_number(1e3 * m.peak_tip_deflection, 4) << " | " << fmt_settle(m)
        << " | ";
-    for (std::size_t j = 0; j < k; ++j) md << fmt(m.bound_violation_time[j], 3) << " | ";
-    for (std::size_t j = 0; j < k; ++j) md << fmt(m.thrust_min[j], 4) << "..." << fmt(m.thrust_max[j], 4) << " | ";
-    for (std::size_t j = 0; j < k; ++j) md << fmt(m.rms_effort[j], 3) << " | ";
-    md << fmt(m.peak_torque, 4) << " | " << fmt(m.lqr_cost, 4) << " | " << fmt(1e6 * m.solve_median, 3) << " / "
-       << fmt(1e6 * m.solve_p99, 3) << " / " << fmt(1e6 * m.solve_max, 3) << " | " << m.missed_deadlines << " / "
-       << m.solves << " | " << fmt(m.real_time_factor, 3) << " | " << fmt(m.qp_iterations_mean, 3) << " |\n";
+    for (std::size_t j = 0; j < k; ++j) md << format_number(m.bound_violation_time[j], 3) << " | ";
+    for (std::size_t j = 0; j < k; ++j) md << format_number(m.thrust_min[j], 4) << "..." << format_number(m.thrust_max[j], 4) << " | ";
+    for (std::size_t j = 0; j < k; ++j) md << format_number(m.rms_effort[j], 3) << " | ";
+    md << format_number(m.peak_torque, 4) << " | " << format_number(m.lqr_cost, 4) << " | " << format_number(1e6 * m.solve_median, 3) << " / "
+       << format_number(1e6 * m.solve_p99, 3) << " / " << format_number(1e6 * m.solve_max, 3) << " | " << m.missed_deadlines << " / "
+       << m.solves << " | " << format_number(m.real_time_factor, 3) << " | " << format_number(m.qp_iterations_mean, 3) << " |\n";
   }
   if (failed > 0) md << "\n**" << failed_runs_warning(failed, r.runs.size()) << "**\n";
   bool extra = false;
@@ -463,12 +466,12 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
        << "| scenario | controller | rate-clipped (s) | above bound (s) | slack (mm) |\n|---|---|---|---|---|\n";
     for (const auto& m : r.runs)
       if (m.scenario == "rate-limited" || m.scenario == "tip-bound")
-        md << "| " << m.scenario << " | " << m.controller << " | " << fmt(m.rate_clipped_time, 3) << " | "
-           << fmt(m.time_above_tip_bound, 3) << " | " << fmt(1e3 * m.max_slack, 3) << " |\n";
+        md << "| " << m.scenario << " | " << m.controller << " | " << format_number(m.rate_clipped_time, 3) << " | "
+           << format_number(m.time_above_tip_bound, 3) << " | " << format_number(1e3 * m.max_slack, 3) << " |\n";
   }
   md << "\nFigures: `<scenario>.png` (tip deflection and each robot's applied thrust) for pulse and pulse-bounded. Numbers: "
         "`results.json`. Whole benchmark: "
-     << fmt(r.wall_time, 3) << " s wall time.\n";
+     << format_number(r.wall_time, 3) << " s wall time.\n";
   return md.str();
 }
 
@@ -506,30 +509,36 @@ const LqrVsMpcRun& LqrVsMpcResult::get(const std::string& scenario, const std::s
   throw InputError("lqr-vs-mpc: no run for scenario " + scenario + ", controller " + controller);
 }
 
+ValidationError LqrVsMpcOptions::validate() const {
+  const LqrVsMpcOptions& o = *this;
+  const auto fail = [](const std::string& what) { return ValidationError("lqr-vs-mpc: " + what); };
+  if (!(std::isfinite(o.duration) && o.duration > 0.0 && o.duration <= 3600.0))
+    return fail("duration = " + format_number(o.duration) + " s, expected in (0, 3600]");
+  if (!(std::isfinite(o.mpc.rate) && o.mpc.rate > 0.0 && o.mpc.rate <= o.control_rate))
+    return fail("mpc rate = " + format_number(o.mpc.rate) + " Hz, expected in (0, control rate = " +
+                format_number(o.control_rate) + "]");
+  if (!(o.mpc.horizon >= 1 && o.mpc.horizon <= 1000))
+    return fail("horizon = " + std::to_string(o.mpc.horizon) + ", expected 1..1000");
+  if (!(std::isfinite(o.nmpc.rate) && o.nmpc.rate > 0.0 && o.nmpc.rate <= o.control_rate))
+    return fail("nmpc rate = " + format_number(o.nmpc.rate) + " Hz, expected in (0, control rate = " +
+                format_number(o.control_rate) + "]");
+  if (!(std::isfinite(o.nmpc.horizon) && o.nmpc.horizon > 0.0 && o.nmpc.horizon <= 20.0))
+    return fail("nmpc horizon = " + format_number(o.nmpc.horizon) + " s, expected in (0, 20]");
+  if (!(o.nmpc.intervals >= 2 && o.nmpc.intervals <= 500))
+    return fail("nmpc intervals = " + std::to_string(o.nmpc.intervals) + ", expected 2..500");
+  if (!(std::isfinite(o.bound_margin) && o.bound_margin > 0.0 && o.bound_margin <= 1e3))
+    return fail("bound margin = " + format_number(o.bound_margin) + " N, expected in (0, 1000]");
+  if (!(o.noise_deflection >= 0.0 && o.noise_rate >= 0.0)) return fail("noise levels must be >= 0");
+  if (!(std::isfinite(o.rate_limit) && o.rate_limit > 0.0 && o.rate_limit <= 1e6))
+    return fail("rate limit = " + format_number(o.rate_limit) + " N/s, expected in (0, 1e+06]");
+  if (!(std::isfinite(o.tip_deflection_max) && o.tip_deflection_max > 0.0 && o.tip_deflection_max <= 10.0))
+    return fail("tip deflection bound = " + format_number(o.tip_deflection_max) + " m, expected in (0, 10]");
+  return std::nullopt;
+}
+
 LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto check = [](bool ok, const std::string& what) {
-    if (!ok) throw InputError("lqr-vs-mpc: " + what);
-  };
-  check(std::isfinite(o.duration) && o.duration > 0.0, "duration = " + format_number(o.duration) + " s, expected > 0");
-  check(std::isfinite(o.mpc_rate) && o.mpc_rate > 0.0 && o.mpc_rate <= o.control_rate,
-        "mpc rate = " + format_number(o.mpc_rate) + " Hz, expected in (0, control rate = " +
-            format_number(o.control_rate) + "]");
-  check(o.horizon >= 1 && o.horizon <= 1000, "horizon = " + std::to_string(o.horizon) + ", expected 1..1000");
-  check(std::isfinite(o.nmpc_rate) && o.nmpc_rate > 0.0 && o.nmpc_rate <= o.control_rate,
-        "nmpc rate = " + format_number(o.nmpc_rate) + " Hz, expected in (0, control rate = " +
-            format_number(o.control_rate) + "]");
-  check(std::isfinite(o.nmpc_horizon) && o.nmpc_horizon > 0.0,
-        "nmpc horizon = " + format_number(o.nmpc_horizon) + " s, expected > 0");
-  check(o.nmpc_intervals >= 2 && o.nmpc_intervals <= 500,
-        "nmpc intervals = " + std::to_string(o.nmpc_intervals) + ", expected 2..500");
-  check(std::isfinite(o.bound_margin) && o.bound_margin > 0.0,
-        "bound margin = " + format_number(o.bound_margin) + " N, expected > 0");
-  check(o.noise_deflection >= 0.0 && o.noise_rate >= 0.0, "noise levels must be >= 0");
-  check(std::isfinite(o.rate_limit) && o.rate_limit > 0.0,
-        "rate limit = " + format_number(o.rate_limit) + " N/s, expected > 0");
-  check(std::isfinite(o.tip_deflection_max) && o.tip_deflection_max > 0.0,
-        "tip deflection bound = " + format_number(o.tip_deflection_max) + " m, expected > 0");
+  require_valid(o.validate());
   const auto scenarios =
       select<Scenario>(all_scenarios(), o.scenarios, [](const Scenario& s) { return s.name; }, "scenario");
   const auto controllers =
@@ -620,11 +629,11 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
   j["duration_s"] = o.duration;
   j["dt_s"] = o.dt;
   j["control_rate_hz"] = o.control_rate;
-  j["mpc_rate_hz"] = o.mpc_rate;
-  j["horizon"] = o.horizon;
+  j["mpc_rate_hz"] = o.mpc.rate;
+  j["horizon"] = o.mpc.horizon;
   j["rate_limit_n_per_s"] = o.rate_limit;
   j["tip_deflection_max_m"] = o.tip_deflection_max;
-  j["nmpc"] = {{"rate_hz", o.nmpc_rate}, {"horizon_s", o.nmpc_horizon}, {"intervals", o.nmpc_intervals}};
+  j["nmpc"] = {{"rate_hz", o.nmpc.rate}, {"horizon_s", o.nmpc.horizon}, {"intervals", o.nmpc.intervals}};
   j["lambda_ff0_n"] = r.lambda_ff0;
   // Per robot [lo, hi]; empty when no bounded scenario ran.
   j["binding_thrust_bounds_n"] = json::array();

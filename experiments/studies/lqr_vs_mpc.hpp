@@ -3,7 +3,7 @@
 /// Benchmark of the vibration laws of controller 1 (the paper's (12) + (19)) on
 /// the full nonlinear model: LQR with saturation against linear MPC
 /// (ocp/linear_mpc.hpp), over scenarios where thrust bounds bind, the model is
-/// wrong, the measurement is noisy or late (issue 7).
+/// wrong, the measurement is noisy or late.
 ///
 /// Every run is the paper's closed loop (paper_study.hpp: eight-shaped
 /// reference, initial state, RK4 at dt, arm control (12) at control_rate) with
@@ -48,20 +48,25 @@
 #include <string>
 #include <vector>
 
+#include "magmas/core/error.hpp"
 #include "magmas/core/system_config.hpp"
+#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/ocp/nonlinear_mpc.hpp"
+#include "studies/paper_study.hpp"
 
 namespace magmas::studies {
 
 struct LqrVsMpcOptions {
   std::string out_dir = "results/lqr_vs_mpc";  ///< created if missing; empty: write nothing
   double duration = 30.0;                      ///< s per run
-  double dt = 1e-3;                            ///< RK4 step, s
-  double control_rate = 1000.0;                ///< arm control (12) and lqr, Hz
-  double mpc_rate = 100.0;                     ///< mpc and dlqr, Hz
-  int horizon = 50;                            ///< MPC horizon, steps
-  double nmpc_rate = 20.0;                     ///< nmpc, Hz (measured RTF 0.62 on a quiet core)
-  double nmpc_horizon = 1.0;                   ///< nmpc horizon, s
-  int nmpc_intervals = 20;                     ///< nmpc collocation intervals (Hermite-Simpson)
+  double dt = PaperStudyOptions{}.dt;                      ///< RK4 step, s
+  double control_rate = PaperStudyOptions{}.control_rate;  ///< arm control (12) and lqr, Hz
+  /// mpc and dlqr: rate (Hz) and horizon (steps) of the sampled law; kind, delay_steps,
+  /// rate_limit and tip_deflection_max are set per controller and scenario.
+  ocp::SampledLawSettings mpc;
+  /// nmpc: rate (Hz), horizon (s), intervals (Hermite-Simpson), ...; control_rate, elbow and
+  /// delay_ticks are set from the study and the scenario.
+  ocp::NmpcSettings nmpc;
   double bound_margin = 1.0;                   ///< N, half width of the binding thrust bounds
   double noise_deflection = 5e-4;              ///< std of the noise on each measured delta_i (modal units)
   double noise_rate = 5e-3;                    ///< std on each measured delta'_i (modal units / s)
@@ -72,10 +77,12 @@ struct LqrVsMpcOptions {
   /// metric is the time above it). 15 mm: below the 18.7 mm peak of the LQR on `pulse`.
   double tip_deflection_max = 0.015;
   unsigned seed = 7;                           ///< noise seed
-  std::vector<double> pulse_times{8.0, 16.0};  ///< s
-  double pulse_duration = 0.05;                ///< s
-  double pulse_force_x = 5.0, pulse_force_y = 15.0;  ///< N, world frame, at the tip
-  double settling_band = 0.05;
+  // The pulses of the paper's scenario 2 and the settling band (paper_study.hpp).
+  std::vector<double> pulse_times = PaperStudyOptions{}.pulse_times;  ///< s
+  double pulse_duration = PaperStudyOptions{}.pulse_duration;        ///< s
+  double pulse_force_x = PaperStudyOptions{}.pulse_force.x();        ///< N, world frame, at the tip
+  double pulse_force_y = PaperStudyOptions{}.pulse_force.y();        ///< N
+  double settling_band = PaperStudyOptions{}.settling_band;          ///< fraction of the pulse response's peak
   std::vector<std::string> scenarios;    ///< subset by name; empty: all
   std::vector<std::string> controllers;  ///< subset of lqr, dlqr, mpc, nmpc; empty: all
   bool figures = true;
@@ -83,6 +90,11 @@ struct LqrVsMpcOptions {
   /// tick) as out_dir/log_<scenario>_<controller>.csv (not the twins without pulses).
   bool logs = false;
   std::function<void(const std::string&)> progress;
+
+  /// duration in (0, 3600] s; mpc.rate and nmpc.rate in (0, control_rate]; mpc.horizon in
+  /// 1..1000; nmpc.horizon in (0, 20] s; nmpc.intervals in 2..500; bound_margin in (0, 1e3] N;
+  /// noise levels >= 0; rate_limit in (0, 1e6] N/s; tip_deflection_max in (0, 10] m.
+  ValidationError validate() const;
 };
 
 struct LqrVsMpcRun {

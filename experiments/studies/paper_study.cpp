@@ -11,6 +11,7 @@
 
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/sim/simulator.hpp"
 #include "studies/gnuplot.hpp"
@@ -80,12 +81,6 @@ class Recorder final : public sim::Controller {
   MagmasData<double> data_;
   double snapshot_period_, next_snapshot_ = 0.0;
 };
-
-std::string fmt(double v, int prec = 4) {
-  std::ostringstream os;
-  os << std::setprecision(prec) << v;
-  return os.str();
-}
 
 void write_fig6(const std::string& dir, const std::vector<std::vector<Trace>>& traces, const PaperStudyOptions& o,
                 std::vector<std::string>& files) {
@@ -192,7 +187,7 @@ void write_fig5(const std::string& dir, const MagmasModel& model, const Trace& t
   std::ostringstream gp;
   gp << "set terminal pngcairo size 1200,700 font 'Sans,11'\nset output '@OUT@'\n"
      << "set title 'Eight-shaped tracking with the proposed controller: snapshots every "
-     << fmt(tr.snapshot_t.size() > 1 ? tr.snapshot_t[1] - tr.snapshot_t[0] : 0.0, 3)
+     << format_number(tr.snapshot_t.size() > 1 ? tr.snapshot_t[1] - tr.snapshot_t[0] : 0.0, 3)
      << " s (cf. paper Fig. 5); colour: load deflection w(x) relative to the rigid load'\n"
      << "set size ratio -1\nset grid\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
      << "set palette defined (-1 '#2166ac', 0 '#f7f7f7', 1 '#b2182b')\nset cbrange [" << -cb << ":" << cb << "]\n"
@@ -242,18 +237,18 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
   for (const auto& m : r.runs) {
     md << "| " << m.scenario << " | " << control::to_string(m.controller) << " | "
        << (m.status == "success" ? m.status : "**" + m.status + "**: " + m.message) << " | "
-       << fmt(1e3 * m.rms_tip_deflection) << " | " << fmt(1e3 * m.peak_tip_deflection) << " | "
-       << fmt(1e3 * m.rms_ee_position_error) << " | " << fmt(1e3 * m.rms_ee_angle_error) << " | "
-       << fmt(1e3 * m.rms_tip_position_error) << " | ";
+       << format_number(1e3 * m.rms_tip_deflection, 4) << " | " << format_number(1e3 * m.peak_tip_deflection, 4) << " | "
+       << format_number(1e3 * m.rms_ee_position_error, 4) << " | " << format_number(1e3 * m.rms_ee_angle_error, 4) << " | "
+       << format_number(1e3 * m.rms_tip_position_error, 4) << " | ";
     for (std::size_t p = 0; p < 2; ++p)
       md << (p < m.settling_time.size() ? settling_text(m.settling_time[p], m.pulse_applied[p]) : std::string("-"))
          << " | ";
-    for (std::size_t j = 0; j < k; ++j) md << fmt(m.min_thrust[j], 3) << "..." << fmt(m.peak_thrust[j], 3) << " | ";
-    md << fmt(m.peak_torque.maxCoeff(), 3) << " | ";
+    for (std::size_t j = 0; j < k; ++j) md << format_number(m.min_thrust[j], 3) << "..." << format_number(m.peak_thrust[j], 3) << " | ";
+    md << format_number(m.peak_torque.maxCoeff(), 3) << " | ";
     double torque_sat = 0.0;
     for (double v : m.torque_saturation_time) torque_sat += v;
-    for (std::size_t j = 0; j < k; ++j) md << fmt(m.thrust_saturation_time[j], 3) << " | ";
-    md << fmt(torque_sat, 3) << " |\n";
+    for (std::size_t j = 0; j < k; ++j) md << format_number(m.thrust_saturation_time[j], 3) << " | ";
+    md << format_number(torque_sat, 3) << " |\n";
   }
   std::size_t failed = 0;
   for (const auto& m : r.runs) failed += m.status == "success" ? 0 : 1;
@@ -262,7 +257,7 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
         "system along the trajectory, proposed controller, scenario 1), `thrust.png` (each robot's applied thrust, "
         "scenario 2). Logs: `scenario<S>_<controller>.csv`. "
         "Numbers: `metrics.json`. Whole study: "
-     << fmt(r.wall_time, 3) << " s wall time.\n";
+     << format_number(r.wall_time, 3) << " s wall time.\n";
   return md.str();
 }
 
@@ -334,7 +329,7 @@ std::string failed_runs_warning(std::size_t failed, std::size_t total) {
 
 std::string settling_text(const std::optional<double>& time, bool applied, int precision) {
   if (!applied) return "not applied";
-  return time ? fmt(*time, precision) + " s" : "not settled";
+  return time ? format_number(*time, precision) + " s" : "not settled";
 }
 
 const RunMetrics& PaperStudyResult::get(int scenario, PaperController c) const {
@@ -343,7 +338,19 @@ const RunMetrics& PaperStudyResult::get(int scenario, PaperController c) const {
   throw InputError("paper study: no run for scenario " + std::to_string(scenario));
 }
 
+ValidationError PaperStudyOptions::validate() const {
+  if (!(std::isfinite(duration) && duration > 0.0 && duration <= 3600.0))
+    return "--duration: " + format_number(duration) + " s, expected in (0, 3600]";
+  if (!(dt > 0.0) || !(control_rate > 0.0) || !(log_rate > 0.0))
+    return "paper study: dt, control_rate and log_rate must be > 0 (got " + format_number(dt) + " s, " +
+           format_number(control_rate) + " Hz, " + format_number(log_rate) + " Hz)";
+  if (!(settling_band > 0.0 && settling_band < 1.0))
+    return "paper study: settling_band = " + format_number(settling_band) + ", expected in (0, 1)";
+  return std::nullopt;
+}
+
 PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOptions& o) {
+  require_valid(o.validate());
   const auto t0 = std::chrono::steady_clock::now();
   const MagmasModel model = MagmasModel::build(config);
   if (model.n() != 3 || model.m() < 1 || model.k() < 1)

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "magmas/control/magmas_controllers.hpp"
+#include "magmas/core/error.hpp"
 #include "magmas/core/system_config.hpp"
 #include "magmas/sim/simulator.hpp"
 
@@ -40,15 +41,18 @@ namespace magmas::studies {
 struct PaperStudyOptions {
   std::string out_dir = "results/paper";  ///< created if missing; empty: write nothing
   double duration = 30.0;                 ///< s per run
-  double dt = 1e-3;                       ///< RK4 step, s
-  double control_rate = 1000.0;           ///< Hz
-  double log_rate = 100.0;                ///< CSV rows per second, Hz
+  double dt = sim::SimulationOptions{}.dt;                      ///< RK4 step, s
+  double control_rate = sim::SimulationOptions{}.control_rate;  ///< Hz
+  double log_rate = sim::SimulationOptions{}.log_rate;          ///< CSV rows per second, Hz
   bool figures = true;                    ///< draw the PNG figures (needs gnuplot)
   std::vector<double> pulse_times{8.0, 16.0};   ///< s, scenario 2
   double pulse_duration = 0.05;                 ///< s
   Eigen::Vector2d pulse_force{5.0, 15.0};       ///< N, world frame, at the load tip
   double settling_band = 0.05;                  ///< fraction of the pulse response's peak
   std::function<void(const std::string&)> progress;  ///< progress lines (stderr in the CLI)
+
+  /// duration in (0, 3600] s, dt, control_rate and log_rate > 0, settling_band in (0, 1).
+  ValidationError validate() const;
 };
 
 struct RunMetrics {

@@ -223,12 +223,16 @@ std::string mm(double v) { return format_number(1e3 * v, 3); }
 
 }  // namespace
 
+ValidationError PlanCompareOptions::validate() const {
+  if (!(settle_time > 0.0) || !(dt > 0.0) || !(control_rate > 0.0))
+    return "plan compare: settle_time, dt and control_rate must be > 0 (got " + format_number(settle_time) + " s, " +
+           format_number(dt) + " s, " + format_number(control_rate) + " Hz)";
+  return std::nullopt;
+}
+
 PlanCompareResult run_plan_compare(const SystemConfig& config, const ocp::PlanTask& task,
                                    const PlanCompareOptions& o, const ocp::PlanReport* solved) {
-  if (!(o.settle_time > 0.0) || !(o.dt > 0.0) || !(o.control_rate > 0.0))
-    throw InputError("plan compare: settle_time, dt and control_rate must be > 0 (got " +
-                     format_number(o.settle_time) + " s, " + format_number(o.dt) + " s, " +
-                     format_number(o.control_rate) + " Hz)");
+  require_valid(o.validate());
   const MagmasModel model = MagmasModel::build(config);
   const int n = model.n(), nq = model.nq(), k = model.k();
   auto say = [&](const std::string& s) {

@@ -1,6 +1,6 @@
 #pragma once
 /// \file plan_compare.hpp
-/// Comparison study of issue 6, item 4: one rest-to-rest manoeuvre of the load
+/// Comparison study of planning against the paper's reference: one rest-to-rest manoeuvre of the load
 /// tip (a planning task, e.g. experiments/tasks/rest_to_rest.yaml) done two ways,
 /// both closed loop through lib's simulator with THE SAME controllers, the
 /// paper's proposed pair: workspace control (12) of the arm + LQR vibration
@@ -22,8 +22,7 @@
 ///     lambda = |f_plan| - K_lqr [delta' - delta'_plan; delta - delta_plan]. A
 ///     wrapper replaces the controller's thrust after compute() and corrects its
 ///     arm torque for the applied thrust (plan_compare.cpp, PlanThrustFeedforward);
-///     the controller is unchanged. (Written before PaperMagmasController got
-///     set_vibration_law, which could now carry the same law.)
+///     the controller is unchanged.
 ///     Why both 2 and 3: the plan's zero residual vibration needs its thrust
 ///     profile too; tracking its arm motion alone is not enough (the table
 ///     shows it).
@@ -43,18 +42,23 @@
 #include <string>
 #include <vector>
 
+#include "magmas/core/error.hpp"
 #include "magmas/core/system_config.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/sim/simulator.hpp"
 
 namespace magmas::studies {
 
 struct PlanCompareOptions {
   std::string out_dir;              ///< created if missing; empty: write nothing
   double settle_time = 2.0;         ///< s simulated after T (residual-vibration window)
-  double dt = 1e-3;                 ///< RK4 step, s
-  double control_rate = 1000.0;     ///< Hz
+  double dt = sim::SimulationOptions{}.dt;                      ///< RK4 step, s
+  double control_rate = sim::SimulationOptions{}.control_rate;  ///< Hz
   bool figures = true;              ///< compare.png (needs gnuplot)
   std::function<void(const std::string&)> progress;  ///< progress lines (stderr in the CLI)
+
+  /// settle_time, dt and control_rate > 0.
+  ValidationError validate() const;
 };
 
 struct ApproachRun {

@@ -180,7 +180,7 @@ TEST(LqrVsMpcHarness, NonlinearMpcRunsInTheHarnessWithDelay) {
   o.out_dir = "";
   o.duration = 0.6;
   o.pulse_times = {0.2};
-  o.nmpc_rate = 25.0;
+  o.nmpc.rate = 25.0;
   o.scenarios = {"delay"};
   o.controllers = {"nmpc"};
   const auto r = magmas::studies::run_lqr_vs_mpc(paper_config(), o);

@@ -85,12 +85,12 @@ TEST(PaperStudy, MetricsRegression) {
     double rms_w, peak_w;
   };
   const Expected table[] = {
-      {1, PaperController::kProposed, 1.254e-3, 1.742e-3},
-      {1, PaperController::kFeedforwardOnly, 11.327e-3, 19.545e-3},
-      {1, PaperController::kPdBaseline, 12.227e-3, 28.976e-3},
-      {2, PaperController::kProposed, 2.610e-3, 18.705e-3},
-      {2, PaperController::kFeedforwardOnly, 185.709e-3, 358.873e-3},
-      {2, PaperController::kPdBaseline, 74.022e-3, 223.169e-3},
+      {.scenario = 1, .c = PaperController::kProposed, .rms_w = 1.254e-3, .peak_w = 1.742e-3},
+      {.scenario = 1, .c = PaperController::kFeedforwardOnly, .rms_w = 11.327e-3, .peak_w = 19.545e-3},
+      {.scenario = 1, .c = PaperController::kPdBaseline, .rms_w = 12.227e-3, .peak_w = 28.976e-3},
+      {.scenario = 2, .c = PaperController::kProposed, .rms_w = 2.610e-3, .peak_w = 18.705e-3},
+      {.scenario = 2, .c = PaperController::kFeedforwardOnly, .rms_w = 185.709e-3, .peak_w = 358.873e-3},
+      {.scenario = 2, .c = PaperController::kPdBaseline, .rms_w = 74.022e-3, .peak_w = 223.169e-3},
   };
   for (const auto& e : table) {
     const auto& r = study().get(e.scenario, e.c);

@@ -149,7 +149,7 @@ TEST(StudySettling, ADecayingResponseSettlesAtItsEnvelopeTime) {
   EXPECT_TRUE(applied[0]);
 }
 
-/// One test per system of the battery (each a few hundred ms).
+/// One test per system of the battery.
 class Battery : public ::testing::TestWithParam<NamedSystem> {};
 std::string system_name(const ::testing::TestParamInfo<NamedSystem>& info) {
   std::string name = info.param.name;

@@ -1,0 +1,67 @@
+#pragma once
+/// \file attach_study.hpp
+/// Attachment design: where k aerial robots should hold the load (Theorem 1's design
+/// condition turned into a design tool, the paper's future work, Fig. 1); what
+/// `magmas attach` runs. magmas/design/attachment_design.hpp holds the search,
+/// magmas/control/attachment_measure.hpp the measure (the worst mode's input gain, with the
+/// modes recomputed for the robots' masses).
+///
+/// Steps: (1) the load and its modes from the system config; (2) the problem from the
+/// options (k robots, masses, range, spacing, fixed tip); (3) the NLopt search (global, then
+/// local polishing); (4) the report (attach.json's keys); with out_dir: out_dir/attach.json
+/// and, for k = 1, out_dir/attach_measure.png (the measure and each mode's gain over x, the
+/// mode nodes and the optimum marked); for k = 2, out_dir/attach_map.png (the measure over
+/// (x1, x2), the optimum marked). Data files and gnuplot scripts are kept beside the figures.
+/// Units: SI (m, kg); the measure in 1/kg.
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "magmas/core/error.hpp"
+#include "magmas/core/system_config.hpp"
+#include "magmas/design/attachment_design.hpp"
+
+namespace magmas::studies {
+
+struct AttachOptions {
+  int robots = 0;             ///< k, number of aerial robots (1..12)
+  /// "M1,..." robot masses in kg from the clamp outwards (one value: all); empty: the
+  /// config's robots (exactly k of them), else the config's first robot's mass for every robot.
+  std::string masses;
+  int modes = -1;             ///< modes m of the measure; < 0: the config's load.modes
+  double x_min = 0.25;        ///< m, lowest allowed position from the clamp
+  double min_spacing = 0.3;   ///< m, minimum distance between robots
+  bool fix_tip = false;       ///< the last robot fixed at the tip x = L
+  std::string measure = "gain";  ///< gain (worst mode's input gain) or gramian
+  double horizon = 0.0;       ///< s, Gramian horizon (measure gramian; 0: automatic)
+  design::SearchOptions search;  ///< the NLopt search (global, local algorithm, budgets)
+  int profile_samples = 401;  ///< k = 1 figure: positions (>= 2)
+  int map_samples = 81;       ///< k = 2 figure: grid points per axis (>= 2)
+  std::string out_dir;        ///< attach.json and the figures; empty: write nothing
+  std::function<void(const std::string&)> progress;  ///< progress lines (stderr in the CLI)
+
+  /// The checks on the options alone: robots in 1..12, modes (if given) in 1..30, measure
+  /// gain or gramian, the sample counts; messages name the CLI's flags.
+  ValidationError validate() const;
+};
+
+struct AttachResult {
+  design::AttachmentProblem problem;  ///< as solved
+  design::AttachmentProblem plotted;  ///< as drawn: [x_min, L] without the fixed tip
+  design::AttachmentDesign design;
+  design::MeasureProfile profile;     ///< k = 1: the measure over x and the mode nodes
+  double search_time = 0.0;           ///< s, wall time of the search
+  nlohmann::json report;              ///< attach.json content
+  std::vector<std::string> files;     ///< everything written
+};
+
+/// Runs the design on `config`'s load. Throws InputError on invalid options, a config
+/// without modes or robot masses, an infeasible problem (AttachmentProblem::validate), or an
+/// unwritable out_dir; std::runtime_error when the search fails.
+AttachResult run_attach(const SystemConfig& config, const AttachOptions& options);
+
+/// The human report of a result (stdout).
+void print_attach_report(const AttachResult& r, const AttachOptions& options, const SystemConfig& config);
+
+}  // namespace magmas::studies
