@@ -138,7 +138,7 @@ class ApproachObserver final : public sim::Observer {
 };
 
 /// thrust_plan: feed the plan's thrust forward (PlanThrustFeedforward), else (15) + (19).
-ApproachRun run_approach(const MagmasModel& model, const SystemConfig& config, const std::string& name,
+ApproachRun run_approach(const MagmasModel& model, const std::string& name,
                          control::PaperMagmasController::Reference reference, const sim::SimState& x0, double T,
                          const Eigen::Vector2d& target, const PlanCompareOptions& o,
                          const ocp::CollocationResult* thrust_plan = nullptr) {
@@ -260,16 +260,16 @@ PlanCompareResult run_plan_compare(const SystemConfig& config, const ocp::PlanTa
   const control::MinimumJerkTrajectory path(rigid0, tip1, T);
   say("plan compare: simulating the paper's way (minimum-jerk rigid reference, (12) + (19))");
   r.paper = run_approach(
-      model, config, "paper", [&](double t) { return control::end_effector_from_rigid_tip(model, path(t)); }, x0, T,
+      model, "paper", [&](double t) { return control::end_effector_from_rigid_tip(model, path(t)); }, x0, T,
       task.target_tip, o);
 
   // 2) The optimal plan's end-effector trajectory, same controllers.
   auto ref = std::make_shared<PlanReference>(model, r.plan.solution, *tt.point_function);
   say("plan compare: simulating the optimal plan's reference tracked by (12) + (15) + (19)");
   r.reference_only =
-      run_approach(model, config, "plan-reference", [ref](double t) { return (*ref)(t); }, x0, T, task.target_tip, o);
+      run_approach(model, "plan-reference", [ref](double t) { return (*ref)(t); }, x0, T, task.target_tip, o);
   say("plan compare: simulating the optimal plan tracked by (12), its thrust fed forward, (19) on the deviation");
-  r.optimal = run_approach(model, config, "plan", [ref](double t) { return (*ref)(t); }, x0, T, task.target_tip, o,
+  r.optimal = run_approach(model, "plan", [ref](double t) { return (*ref)(t); }, x0, T, task.target_tip, o,
                            &r.plan.solution);
 
   if (!o.out_dir.empty()) write_outputs(r, o, r.files, r.figure_note);
