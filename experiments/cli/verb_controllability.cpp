@@ -27,7 +27,7 @@ struct ControllabilityCliOptions {
   std::string config;
   double position = std::numeric_limits<double>::quiet_NaN();
   double theta = 0.0;
-  double horizon = 0.0;
+  control::ControllabilityOptions analysis;  ///< --horizon bound to analysis.horizon
   bool sweep = false;
   int sweep_positions = 50, sweep_angles = 37;
   bool json = false;
@@ -89,11 +89,10 @@ void run_controllability(const ControllabilityCliOptions& o) {
     c.validate();  // e.g. two robots at one position
   }
   if (!std::isfinite(o.theta)) throw InputError("--theta-ar-rel: expected a finite angle in rad");
-  if (!(std::isfinite(o.horizon) && o.horizon >= 0.0))
-    throw InputError("--horizon: " + std::to_string(o.horizon) + ", expected T > 0 s (0: 3 periods of mode 1)");
+  if (!(std::isfinite(o.analysis.horizon) && o.analysis.horizon >= 0.0))
+    throw InputError("--horizon: " + std::to_string(o.analysis.horizon) + ", expected T > 0 s (0: 3 periods of mode 1)");
   if (c.m() < 1) throw InputError(c.source + ": key `load.modes`: expected at least 1 mode for the analysis");
-  control::ControllabilityOptions opt;
-  opt.horizon = o.horizon;
+  const control::ControllabilityOptions& opt = o.analysis;
   const auto rep = control::analyse_controllability(c, {o.theta}, opt);
   json j = report_json(rep, c, o.theta);
 
@@ -172,7 +171,7 @@ void add_controllability_verb(CLI::App& app) {
   cmd->add_option("--config", o->config, "System file (YAML); default experiments/configs/paper.yaml");
   cmd->add_option("--position", o->position, "Attachment position of aerial robot 1, m from the clamp");
   cmd->add_option("--theta-ar-rel", o->theta, "Thrust angle relative to the load frame, rad (default 0)");
-  cmd->add_option("--horizon", o->horizon, "Gramian horizon T, s (default: 3 periods of mode 1)");
+  cmd->add_option("--horizon", o->analysis.horizon, "Gramian horizon T, s (default: 3 periods of mode 1)");
   cmd->add_flag("--sweep", o->sweep, "Also sweep robot 1's position and thrust angle");
   cmd->add_option("--sweep-positions", o->sweep_positions, "Sweep: number of positions in (0, L] (default 50)");
   cmd->add_option("--sweep-angles", o->sweep_angles, "Sweep: number of angles in [-pi/2, pi/2] (default 37)");

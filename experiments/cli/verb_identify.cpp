@@ -60,12 +60,10 @@ void add_identify_verb(CLI::App& app) {
   cmd->add_option("--frequency-sigma", o->frequency_sigma, "1-sigma of --frequencies values, Hz")
       ->capture_default_str();
   cmd->add_option("--modes", o->modes, "Modes to find in each record")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 30));
+      ->capture_default_str();
   cmd->add_option("--bootstrap", o->bootstrap,
                   "Bootstrap replicas behind each record's frequency sigmas (0: the local fit's, too small)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1000));
+      ->capture_default_str();
   cmd->add_option("--min-frequency", o->min_frequency, "Lowest frequency searched in records, Hz (default: 3 bins)");
   cmd->add_option("--max-frequency", o->max_frequency, "Highest frequency searched, Hz (default: 0.8 Nyquist)");
   cmd->add_option("--out", o->out_dir, "Write DIR/identify.json, DIR/load.yaml and DIR/spectrum.png");

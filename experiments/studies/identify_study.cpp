@@ -201,6 +201,8 @@ ValidationError IdentifyOptions::validate() const {
   if (o.beam_mass > 0.0 && o.rhoA > 0.0) return std::string("--beam-mass and --rhoA say the same thing: give one");
   if (o.beam_mass < 0.0 || o.rhoA < 0.0 || o.beam_mass_sigma < 0.0)
     return std::string("--beam-mass, --rhoA, --beam-mass-sigma: expected > 0 (kg, kg/m, kg)");
+  if (o.modes < 1 || o.modes > 30) return "--modes: " + std::to_string(o.modes) + ", expected 1..30";
+  if (o.bootstrap < 0 || o.bootstrap > 1000) return "--bootstrap: " + std::to_string(o.bootstrap) + ", expected 0..1000";
   if ((o.static_load != 0.0 || o.static_deflection != 0.0) && (o.static_load == 0.0 || o.static_deflection == 0.0))
     return "--static-load and --static-deflection go together (N and m, same sign), found " +
            format_number(o.static_load, 6) + " N and " + format_number(o.static_deflection, 6) + " m";

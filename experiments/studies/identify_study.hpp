@@ -52,8 +52,9 @@ struct IdentifyOptions {
   std::function<void(const std::string&)> progress;  ///< progress lines (stderr in the CLI)
 
   /// The checks that need no file: the length, one tip mass per configuration (each >= 0),
-  /// the tip position in (0, L], the sigmas, beam mass or rhoA (not both), the static test's
-  /// load and deflection together. Messages name the CLI's flags.
+  /// the tip position in (0, L], the sigmas, beam mass or rhoA (not both), modes in 1..30,
+  /// bootstrap in 0..1000, the static test's load and deflection together. Messages name the
+  /// CLI's flags.
   ValidationError validate() const;
 };
 
