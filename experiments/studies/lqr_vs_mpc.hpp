@@ -10,10 +10,10 @@
 /// only the vibration law replaced (PaperMagmasController::set_vibration_law):
 ///  - lqr:  (19), u = -K x with the continuous LQR gain, at control_rate
 ///          (exactly the paper's controller 1), saturated by the simulator;
-///  - dlqr: the discrete LQR of the MPC's problem at mpc_rate (ZOH), saturated:
+///  - dlqr: the discrete LQR of the MPC's problem at mpc.rate (ZOH), saturated:
 ///          what MPC reproduces when no bound binds (same rate as MPC);
-///  - mpc:  linear MPC at mpc_rate, horizon N, thrust bounds;
-///  - nmpc: nonlinear MPC on the full model (ocp/nonlinear_mpc.hpp) at nmpc_rate,
+///  - mpc:  linear MPC at mpc.rate, horizon N = mpc.horizon, thrust bounds;
+///  - nmpc: nonlinear MPC on the full model (ocp/nonlinear_mpc.hpp) at nmpc.rate,
 ///          which replaces the whole controller (arm and thrust); the paper's
 ///          controller still runs beside it, unused, for the metrics' lambda_ff
 ///          and delta_e. Its solve time is wall time of a non-real-time solve:
