@@ -1,21 +1,52 @@
-# magmas::ocp — optimal control on top of magmas::core: direct collocation of the flexible
-# MAGMaS dynamics solved by Ipopt (collocation_*), and linear MPC (mpc_*, engineer "control").
-# Depends on Ipopt (MUMPS only), which is why it is a layer of its own and not part of lib/.
+# Optimal control on top of magmas::core, two targets:
+#  - magmas::qp (magmas_qp): the QP solvers and the linear MPC, Eigen and magmas::core only:
+#    dense_qp (Goldfarb-Idnani), box_qp (primal active set), linear_mpc (condensed MPC with the
+#    DARE terminal cost), sampled_vibration_law (the MPC / LQR as a control::VibrationLaw).
+#  - magmas::ocp (magmas_ocp): direct collocation of the flexible MAGMaS dynamics solved by
+#    Ipopt (collocation*, the plan*, nonlinear_mpc) and the Ipopt reference solver of the QPs
+#    (qp_ipopt); links magmas::qp. Depends on Ipopt (MUMPS only), which is why it is a layer of
+#    its own and not part of lib/.
+# Headers of both: ocp/include/magmas/ocp/, namespace magmas::ocp.
 #
-# Not exported in the installed CMake package (no install(TARGETS ... EXPORT)): exporting it
-# would force cmake/magmasConfig.cmake.in to find_dependency(PkgConfig) + pkg_check_modules(ipopt)
-# for every downstream user of magmas::core. Build-tree users (the CLI, tests) link it directly.
+# Neither is exported in the installed CMake package (no install(TARGETS ... EXPORT)): exporting
+# magmas::ocp would force cmake/magmasConfig.cmake.in to find_dependency(PkgConfig) +
+# pkg_check_modules(ipopt) for every downstream user of magmas::core. Build-tree users (the CLI,
+# tests) link them directly.
+add_library(magmas_qp
+  src/dense_qp.cpp
+  src/box_qp.cpp
+  src/linear_mpc.cpp
+  src/sampled_vibration_law.cpp)
+add_library(magmas::qp ALIAS magmas_qp)
+set_target_properties(magmas_qp PROPERTIES EXPORT_NAME qp OUTPUT_NAME magmas_qp)
+target_include_directories(magmas_qp PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(magmas_qp PUBLIC magmas::core PRIVATE $<BUILD_INTERFACE:magmas_warnings>)
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
-file(GLOB MAGMAS_OCP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-if(NOT MAGMAS_OCP_SOURCES)
-  return()  # nothing to build yet
-endif()
-add_library(magmas_ocp ${MAGMAS_OCP_SOURCES})
+add_library(magmas_ocp
+  src/qp_ipopt.cpp
+  src/numdiff_point_function.cpp
+  src/collocation_problem.cpp
+  src/collocation_nlp_structure.cpp
+  src/constraint_violation.cpp
+  src/collocation.cpp
+  src/collocation_interpolation.cpp
+  src/open_loop_replay.cpp
+  src/plan_task_file.cpp
+  src/static_equilibrium.cpp
+  src/plan_kinematics.cpp
+  src/magmas_point_function.cpp
+  src/plan_warnings.cpp
+  src/plan_transcription.cpp
+  src/plan_replay.cpp
+  src/magmas_plan.cpp
+  src/nonlinear_mpc.cpp)
 add_library(magmas::ocp ALIAS magmas_ocp)
 set_target_properties(magmas_ocp PROPERTIES EXPORT_NAME ocp OUTPUT_NAME magmas_ocp)
 target_include_directories(magmas_ocp PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(magmas_ocp PUBLIC magmas::core magmas::config PkgConfig::IPOPT
+target_link_libraries(magmas_ocp PUBLIC magmas::qp magmas::core magmas::config PkgConfig::IPOPT
                       PRIVATE $<BUILD_INTERFACE:magmas_warnings>)

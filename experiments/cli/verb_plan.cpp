@@ -34,6 +34,7 @@
 #include "magmas/core/format.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/ocp/plan_task_file.hpp"
 #include "studies/gnuplot.hpp"
 #include "studies/plan_compare.hpp"
 
@@ -110,8 +111,8 @@ json solution_json(const PlanOptions& o, const std::string& config_path, const M
   json j;
   j["config"] = config_path;
   j["task"] = o.task;
-  j["transcription"] = ocp::to_string(task.transcription);
-  j["intervals"] = task.intervals;
+  j["transcription"] = ocp::to_string(task.grid.transcription);
+  j["intervals"] = task.grid.intervals;
   j["hessian"] = task.solver.exact_hessian ? "exact" : "limited-memory";
   j["success"] = s.success;
   j["outcome"] = r.outcome;
@@ -134,7 +135,7 @@ json solution_json(const PlanOptions& o, const std::string& config_path, const M
   j["final_time"] = s.final_time;
   {
     ocp::PlanTask solved = task;
-    solved.final_time = s.final_time > 0.0 ? s.final_time : task.final_time;
+    solved.grid.final_time = s.final_time > 0.0 ? s.final_time : task.grid.final_time;
     j["grid_omega_h"] = ocp::grid_omega_h(model, solved);
   }
   j["min_height"] = task.min_height ? json(*task.min_height) : json(nullptr);
@@ -161,11 +162,11 @@ void run_plan(const PlanOptions& o) {
   if (o.intervals != 0) {
     if (o.intervals < 1 || o.intervals > 5000)
       throw InputError("--intervals: expected 1..5000, found " + std::to_string(o.intervals));
-    task.intervals = o.intervals;
+    task.grid.intervals = o.intervals;
   }
   if (!o.transcription.empty()) {
-    if (o.transcription == "hermite-simpson") task.transcription = ocp::Transcription::kHermiteSimpson;
-    else if (o.transcription == "trapezoidal") task.transcription = ocp::Transcription::kTrapezoidal;
+    if (o.transcription == "hermite-simpson") task.grid.transcription = ocp::Transcription::kHermiteSimpson;
+    else if (o.transcription == "trapezoidal") task.grid.transcription = ocp::Transcription::kTrapezoidal;
     else throw InputError("--transcription: expected hermite-simpson or trapezoidal, found '" + o.transcription + "'");
   }
   if (!o.hessian.empty()) {
@@ -175,8 +176,8 @@ void run_plan(const PlanOptions& o) {
   }
   make_directories(o.out);
   (void)ocp::transcribe(model, task);  // task errors (reach, thrust, bounds) before the progress line
-  progress("plan", "solving " + std::string(ocp::to_string(task.transcription)) + ", N = " +
-                       std::to_string(task.intervals) + ", T = " + format_number(task.final_time) + " s (Ipopt, " +
+  progress("plan", "solving " + std::string(ocp::to_string(task.grid.transcription)) + ", N = " +
+                       std::to_string(task.grid.intervals) + ", T = " + format_number(task.grid.final_time) + " s (Ipopt, " +
                        (task.solver.exact_hessian ? "exact" : "limited-memory") + " Hessian)");
   const ocp::PlanReport r = ocp::plan(model, task);
   const ocp::CollocationResult& s = r.solution;
@@ -203,7 +204,7 @@ void run_plan(const PlanOptions& o) {
     print_json(j);
   } else {
     std::printf("Plan of %s on %s: %s, N = %d, T = %g s\n", o.task.c_str(), config_path.c_str(),
-                ocp::to_string(task.transcription), task.intervals, s.final_time);
+                ocp::to_string(task.grid.transcription), task.grid.intervals, s.final_time);
     std::printf("outcome     %s\n", r.outcome.c_str());
     std::printf("status      %s\n", s.status.c_str());
     for (const ocp::PlanWarning& w : r.warnings) std::printf("warning     %s: %s\n", w.code.c_str(), w.message.c_str());

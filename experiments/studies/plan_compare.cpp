@@ -16,6 +16,7 @@
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
 #include "magmas/model/dynamics.hpp"
+#include "magmas/ocp/collocation_interpolation.hpp"
 #include "studies/gnuplot.hpp"
 
 namespace magmas::studies {
@@ -235,12 +236,12 @@ PlanCompareResult run_plan_compare(const SystemConfig& config, const ocp::PlanTa
     if (o.progress) o.progress(s);
   };
   PlanCompareResult r;
-  r.final_time = task.final_time;
+  r.final_time = task.grid.final_time;
   const ocp::TranscribedTask tt = ocp::transcribe(model, task);
   if (solved != nullptr) {
     r.plan = *solved;
   } else {
-    say("plan compare: solving the optimal plan (N = " + std::to_string(task.intervals) + ")");
+    say("plan compare: solving the optimal plan (N = " + std::to_string(task.grid.intervals) + ")");
     r.plan = ocp::plan(model, task);
   }
   if (!r.plan.solution.success)

@@ -1,7 +1,7 @@
 # Rest-to-rest manoeuvre of the paper's MAGMaS (experiments/configs/paper.yaml):
 # lift the load tip 0.5 m in 3 s, from static equilibrium to static equilibrium,
 # with zero modal velocities at the end (no residual vibration).
-# Schema: ocp/include/magmas/ocp/magmas_plan.hpp (parse_task); README.md, "Plan".
+# Schema: ocp/include/magmas/ocp/plan_task_file.hpp (parse_task); README.md, "Plan".
 # SI units, radians.
 transcription: hermite-simpson   # or trapezoidal
 intervals: 50

@@ -233,6 +233,12 @@ void DenseQpWorkspace::resize(Eigen::Index n, Eigen::Index m) {
   act.resize(static_cast<std::size_t>(n));
 }
 
+ValidationError DenseQpOptions::validate() const {
+  if (max_iterations < 0)
+    return "solve_dense_qp: max_iterations = " + std::to_string(max_iterations) + ", expected >= 0 (0: the default)";
+  return std::nullopt;
+}
+
 void solve_dense_qp(const DenseQpHessian& Hf, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
                     const Eigen::VectorXd& hi, const Eigen::MatrixXd& A, const Eigen::VectorXd& bl,
                     const Eigen::VectorXd& bu, const DenseQpOptions& options, DenseQpWorkspace& ws,

@@ -10,34 +10,42 @@
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
 #include "magmas/model/dynamics.hpp"
+#include "magmas/ocp/collocation_interpolation.hpp"
 
 namespace magmas::ocp {
 
 namespace {
 
-void check_setting(bool ok, const std::string& name, double value, const std::string& expected) {
-  if (!ok) throw InputError("nmpc: " + name + " = " + format_number(value) + ", expected " + expected);
+ValidationError check_setting(bool ok, const std::string& name, double value, const std::string& expected) {
+  if (!ok) return "nmpc: " + name + " = " + format_number(value) + ", expected " + expected;
+  return std::nullopt;
 }
 
 }  // namespace
 
-NonlinearMpc::NonlinearMpc(const MagmasModel& model, const control::ControlGains& gains, Reference reference,
-                           const NmpcSettings& s)
-    : model_(model), reference_(std::move(reference)), settings_(s), ref_data_(model), ref_J_(3, model.n()) {
-  check_setting(std::isfinite(s.rate) && s.rate > 0.0, "rate", s.rate, "> 0 Hz");
-  check_setting(std::isfinite(s.control_rate) && s.control_rate >= s.rate, "control_rate", s.control_rate,
-                ">= rate = " + format_number(s.rate) + " Hz");
-  check_setting(std::isfinite(s.horizon) && s.horizon > 0.0, "horizon", s.horizon, "> 0 s");
-  check_setting(s.intervals >= 2, "intervals", s.intervals, ">= 2");
-  check_setting(s.max_iterations >= 1, "max_iterations", s.max_iterations, ">= 1");
-  check_setting(std::isfinite(s.tolerance) && s.tolerance > 0.0, "tolerance", s.tolerance, "> 0");
-  check_setting(s.delay_ticks == 0 || s.delay_ticks == 1, "delay_ticks", s.delay_ticks, "0 or 1");
-  const NmpcWeights& w = s.weights;
+ValidationError NmpcSettings::validate() const {
+  if (auto e = check_setting(std::isfinite(rate) && rate > 0.0, "rate", rate, "> 0 Hz")) return e;
+  if (auto e = check_setting(std::isfinite(control_rate) && control_rate >= rate, "control_rate", control_rate,
+                             ">= rate = " + format_number(rate) + " Hz")) return e;
+  if (auto e = check_setting(std::isfinite(horizon) && horizon > 0.0, "horizon", horizon, "> 0 s")) return e;
+  if (auto e = check_setting(intervals >= 2, "intervals", intervals, ">= 2")) return e;
+  if (auto e = check_setting(max_iterations >= 1, "max_iterations", max_iterations, ">= 1")) return e;
+  if (auto e = check_setting(std::isfinite(tolerance) && tolerance > 0.0, "tolerance", tolerance, "> 0")) return e;
+  if (auto e = check_setting(delay_ticks == 0 || delay_ticks == 1, "delay_ticks", delay_ticks, "0 or 1")) return e;
+  const NmpcWeights& w = weights;
   for (auto [name, v] : {std::pair<const char*, double>{"weights.joint_angle", w.joint_angle},
                          {"weights.joint_rate", w.joint_rate}, {"weights.torque", w.torque},
                          {"weights.terminal_factor", w.terminal_factor},
                          {"weights.vibration_scale", w.vibration_scale}})
-    check_setting(std::isfinite(v) && v >= 0.0, name, v, ">= 0");
+    if (auto e = check_setting(std::isfinite(v) && v >= 0.0, name, v, ">= 0")) return e;
+  return std::nullopt;
+}
+
+NonlinearMpc::NonlinearMpc(const MagmasModel& model, const control::ControlGains& gains, Reference reference,
+                           const NmpcSettings& s)
+    : model_(model), reference_(std::move(reference)), settings_(s), ref_data_(model), ref_J_(3, model.n()) {
+  require_valid(s.validate());
+  const NmpcWeights& w = s.weights;
   if (!reference_) throw InputError("nmpc: no reference");
   const int n = model.n(), m = model.m(), k = model.k(), nq = model.nq(), nx = 2 * nq, nu = n + 2 * k;
   if (n != 3 || m < 1 || k < 1)
@@ -92,7 +100,7 @@ NonlinearMpc::NonlinearMpc(const MagmasModel& model, const control::ControlGains
   tc.control_reference.setZero(nu, P);
   guess_.states.resize(nx, P);
   guess_.controls.resize(nu, P);
-  validate(pb, *fn_);
+  require_valid(validate(pb, *fn_));
 }
 
 void NonlinearMpc::reference_at(double t, Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> u) const {

@@ -1,18 +1,18 @@
-# Tests and benchmarks of magmas::ocp (collocation: test_collocation_*, MPC: test_mpc_*).
+# Tests and benchmarks of ocp/: the QP solvers and the linear MPC without Ipopt (test_qp, links
+# magmas::qp only), collocation (test_collocation_*), MPC against Ipopt and the studies (test_mpc_*).
+if(TARGET magmas_qp)
+  magmas_add_test(test_ocp_qp SOURCES test_mpc_linear.cpp LIBS magmas::qp)
+endif()
 if(NOT TARGET magmas_ocp)
   return()
 endif()
-file(GLOB MAGMAS_OCP_COLLOCATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_collocation_*.cpp)
-if(MAGMAS_OCP_COLLOCATION_TESTS)
-  magmas_add_test(test_ocp_collocation SOURCES ${MAGMAS_OCP_COLLOCATION_TESTS} LIBS magmas::ocp magmas_studies)  # plan_compare: studies/
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_collocation.cpp)
-  magmas_add_benchmark(bench_collocation SOURCES bench_collocation.cpp LIBS magmas::ocp)
-endif()
-file(GLOB MAGMAS_OCP_MPC_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_mpc_*.cpp)
-if(MAGMAS_OCP_MPC_TESTS)
-  magmas_add_test(test_ocp_mpc SOURCES ${MAGMAS_OCP_MPC_TESTS} LIBS magmas::ocp magmas_studies)  # closed loop: studies/
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_mpc.cpp)
-  magmas_add_benchmark(bench_mpc SOURCES bench_mpc.cpp LIBS magmas::ocp)
-endif()
+magmas_add_test(test_ocp_collocation
+  SOURCES test_collocation_adjoint.cpp test_collocation_compare.cpp test_collocation_diagnosis.cpp
+          test_collocation_known.cpp test_collocation_magmas.cpp
+  LIBS magmas::ocp magmas_studies)  # plan_compare: studies/
+magmas_add_benchmark(bench_collocation SOURCES bench_collocation.cpp LIBS magmas::ocp)
+magmas_add_test(test_ocp_mpc
+  SOURCES test_mpc_closed_loop.cpp test_mpc_dense_qp.cpp test_mpc_ipopt.cpp test_mpc_nonlinear.cpp
+          test_mpc_options.cpp
+  LIBS magmas::ocp magmas_studies)  # closed loop: studies/
+magmas_add_benchmark(bench_mpc SOURCES bench_mpc.cpp LIBS magmas::ocp)

@@ -19,7 +19,9 @@
 
 #include "magmas/config/yaml_config.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/ocp/plan_task_file.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
+#include "magmas/ocp/numdiff_point_function.hpp"
 #include "magmas/control/trajectory.hpp"
 
 namespace {
@@ -34,7 +36,7 @@ void BM_RestToRest(benchmark::State& state) {
   const SystemConfig cfg = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const MagmasModel model = MagmasModel::build(cfg);
   ocp::PlanTask task = ocp::load_task(std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml", cfg);
-  task.intervals = N;
+  task.grid.intervals = N;
   task.solver.exact_hessian = mode != kLbfgs;
   // Limited memory does not converge on this task: at N = 100 with a cap of 3000
   // it stopped after 1906 iterations (41 s) with Restoration_Failed. The cap of

@@ -13,6 +13,7 @@
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/dense_qp.hpp"
 #include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/ocp/qp_ipopt.hpp"
 #include "mpc_test_support.hpp"
 
 namespace {

@@ -9,6 +9,7 @@
 
 #include "magmas/config/yaml_config.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/ocp/numdiff_point_function.hpp"
 #include "magmas/ocp/point_function.hpp"
 
 namespace magmas::ocp {

@@ -8,6 +8,7 @@
 
 #include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/ocp/plan_task_file.hpp"
 #include "studies/plan_compare.hpp"
 
 namespace magmas::studies {
@@ -16,7 +17,7 @@ namespace {
 TEST(PlanCompare, PlanLeavesLessResidualVibrationThanThePapersWay) {
   const SystemConfig cfg = config::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   ocp::PlanTask task = ocp::load_task(std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml", cfg);
-  task.intervals = 25;  // small and fast; the claim holds at every N of the benchmark
+  task.grid.intervals = 25;  // small and fast; the claim holds at every N of the benchmark
   PlanCompareOptions o;  // no out_dir: nothing written
   const PlanCompareResult r = run_plan_compare(cfg, task, o);
   ASSERT_TRUE(r.plan.solution.success) << r.plan.solution.status;

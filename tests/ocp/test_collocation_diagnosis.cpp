@@ -15,7 +15,9 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/model/dynamics.hpp"
+#include "magmas/ocp/collocation_nlp_structure.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/ocp/plan_task_file.hpp"
 #include "test_collocation_support.hpp"
 
 namespace magmas::ocp {
@@ -170,8 +172,8 @@ TEST(PlanDiagnosis, InfeasibleSolveNamesTheLargestViolations) {
   const SystemConfig cfg = paper_system();
   const MagmasModel model = MagmasModel::build(cfg);
   PlanTask task = parse_task(kTask, cfg, "infeasible.yaml");
-  task.final_time = 0.4;
-  task.intervals = 8;
+  task.grid.final_time = 0.4;
+  task.grid.intervals = 8;
   task.joint_velocity_max.setConstant(0.3);
   task.solver.max_iterations = 200;
   const PlanReport r = plan(model, task);
@@ -188,7 +190,7 @@ TEST(PlanDiagnosis, InfeasibleSolveNamesTheLargestViolations) {
   EXPECT_GT(top.scaled, 1e-3);
   EXPECT_FALSE(top.name.empty());
   EXPECT_GE(top.time_begin, 0.0);
-  EXPECT_LE(top.time_end, task.final_time + 1e-12);
+  EXPECT_LE(top.time_end, task.grid.final_time + 1e-12);
   // The diagnosis carries the names.
   EXPECT_NE(r.diagnosis.find("largest violations"), std::string::npos) << r.diagnosis;
   EXPECT_NE(r.diagnosis.find(top.describe()), std::string::npos) << r.diagnosis;
@@ -200,7 +202,7 @@ TEST(PlanDiagnosis, ViolationNamesAndTimesOfKnownRows) {
   const SystemConfig cfg = paper_system();
   const MagmasModel model = MagmasModel::build(cfg);
   PlanTask task = parse_task(kTask, cfg, "known.yaml");
-  task.intervals = 4;
+  task.grid.intervals = 4;
   const TranscribedTask tt = transcribe(model, task);
   CollocationNlpStructure st(tt.problem, *tt.point_function);
   // A consistent point: rest at the initial equilibrium everywhere (all defects 0).
@@ -296,12 +298,12 @@ TEST(PlanDiagnosis, GridResolutionIsTheSpacingOfThePointsTimesTheHighestMode) {
     const SystemConfig cfg = system_of(sys);
     const MagmasModel model = MagmasModel::build(cfg);
     PlanTask task = parse_task(kTask, cfg, "grid.yaml");
-    task.intervals = 50;
+    task.grid.intervals = 50;
     const double w2 = model.omega().maxCoeff();
     EXPECT_NEAR(grid_omega_h(model, task), 3.0 / 100.0 * w2, 1e-12);
-    task.transcription = Transcription::kTrapezoidal;
+    task.grid.transcription = Transcription::kTrapezoidal;
     EXPECT_NEAR(grid_omega_h(model, task), 3.0 / 50.0 * w2, 1e-12);
-    task.transcription = Transcription::kHermiteSimpson;
+    task.grid.transcription = Transcription::kHermiteSimpson;
     CollocationResult s;
     s.final_time = 3.0;
     const std::vector<PlanWarning> w = plan_warnings(model, task, s);
@@ -309,8 +311,8 @@ TEST(PlanDiagnosis, GridResolutionIsTheSpacingOfThePointsTimesTheHighestMode) {
     EXPECT_EQ(w.size(), sys == System::kStiff ? 1u : 0u) << (w.empty() ? "" : w[0].message);
     if (!w.empty()) {
       EXPECT_EQ(w[0].code, "grid_resolution");
-      task.intervals = static_cast<int>(std::ceil(3.0 * w2 / 4.0));  // the N the warning asks for
-      EXPECT_NE(w[0].message.find("intervals >= " + std::to_string(task.intervals)), std::string::npos) << w[0].message;
+      task.grid.intervals = static_cast<int>(std::ceil(3.0 * w2 / 4.0));  // the N the warning asks for
+      EXPECT_NE(w[0].message.find("intervals >= " + std::to_string(task.grid.intervals)), std::string::npos) << w[0].message;
       EXPECT_LE(grid_omega_h(model, task), 2.0);
       EXPECT_TRUE(plan_warnings(model, task, s).empty());
     }
@@ -451,7 +453,7 @@ TEST(PlanDiagnosis, MinHeightKeepsTheArmAndTheLoadAboveIt) {
   const MagmasModel model = MagmasModel::build(cfg);
   PlanTask task = parse_task(kTask, cfg, "low.yaml");
   task.target_tip = Eigen::Vector2d(3.3, 0.0);
-  task.intervals = 10;
+  task.grid.intervals = 10;
   const PlanReport free_plan = plan(model, task);
   ASSERT_TRUE(free_plan.solution.success) << free_plan.diagnosis;
   const double low_free = lowest_point(model, free_plan.solution);

@@ -7,6 +7,8 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/ocp/collocation.hpp"
+#include "magmas/ocp/collocation_nlp_structure.hpp"
+#include "magmas/ocp/open_loop_replay.hpp"
 
 namespace magmas::ocp {
 namespace {

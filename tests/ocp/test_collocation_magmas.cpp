@@ -12,7 +12,9 @@
 #include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/model/dynamics.hpp"
+#include "magmas/ocp/collocation_nlp_structure.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/ocp/plan_task_file.hpp"
 #include "test_collocation_support.hpp"
 
 namespace magmas::ocp {
@@ -98,8 +100,8 @@ TEST_P(MagmasDerivatives, JacobianAndHessianMatchFiniteDifferences) {
   const SystemConfig cfg = paper();
   const MagmasModel model = MagmasModel::build(cfg);
   PlanTask task = parse_task(kSmallTask, cfg, "small");
-  task.intervals = 2;
-  task.transcription = GetParam();
+  task.grid.intervals = 2;
+  task.grid.transcription = GetParam();
   task.waypoints.push_back({1.5, Eigen::Vector2d(2.9, 0.45)});
   // Every kind of point-output row: the target load angle and the height bounds too.
   task.target_tip_angle = 0.02;
@@ -165,7 +167,7 @@ TEST(MagmasPlan, ReplayErrorShrinksWithN) {
   std::vector<double> err;
   for (int N : {10, 20, 40}) {
     PlanTask task = parse_task(kSmallTask, cfg, "small");
-    task.intervals = N;
+    task.grid.intervals = N;
     const PlanReport r = plan(model, task);
     ASSERT_TRUE(r.solution.success) << r.solution.status;
     ASSERT_TRUE(r.replayed);
@@ -179,9 +181,9 @@ TEST(MagmasPlan, ShippedTaskSolvesRestToRest) {
   const SystemConfig cfg = paper();
   const MagmasModel model = MagmasModel::build(cfg);
   PlanTask task = load_task(kTask, cfg);
-  EXPECT_EQ(task.transcription, Transcription::kHermiteSimpson);
-  EXPECT_DOUBLE_EQ(task.final_time, 3.0);
-  task.intervals = 20;  // the shipped N = 50 is checked by `magmas plan` and the benchmark
+  EXPECT_EQ(task.grid.transcription, Transcription::kHermiteSimpson);
+  EXPECT_DOUBLE_EQ(task.grid.final_time, 3.0);
+  task.grid.intervals = 20;  // the shipped N = 50 is checked by `magmas plan` and the benchmark
   const PlanReport r = plan(model, task);
   ASSERT_TRUE(r.solution.success) << r.solution.status;
   const CollocationResult& s = r.solution;

@@ -11,7 +11,7 @@
 
 #include "magmas/config/yaml_config.hpp"
 #include "magmas/core/error.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/ocp/sampled_vibration_law.hpp"
 #include "studies/gnuplot.hpp"
 #include "studies/lqr_vs_mpc.hpp"
 #include "studies/paper_study.hpp"

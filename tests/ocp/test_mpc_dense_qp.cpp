@@ -13,7 +13,8 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/ocp/dense_qp.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/ocp/box_qp.hpp"
+#include "magmas/ocp/qp_ipopt.hpp"
 
 namespace {
 

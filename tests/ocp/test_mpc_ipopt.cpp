@@ -10,6 +10,7 @@
 #include "magmas/core/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/ocp/qp_ipopt.hpp"
 #include "mpc_test_support.hpp"
 
 namespace {

@@ -42,6 +42,8 @@
 #include <string>
 #include <vector>
 
+#include "magmas/core/error.hpp"
+
 namespace magmas::ocp {
 
 /// Outcome of a QP solve (shared with BoxQpResult of linear_mpc.hpp).
@@ -97,6 +99,10 @@ struct DenseQpWorkspace {
 struct DenseQpOptions {
   int max_iterations = 0;  ///< 0: 10 (n + m) + 10
   const std::vector<QpConstraint>* warm_start = nullptr;  ///< guessed active set; entries naming no finite bound are ignored
+  /// Empty when every field holds (max_iterations >= 0), else the message naming the
+  /// field and its value. solve_dense_qp does not call it: it takes max_iterations <= 0
+  /// as the default.
+  ValidationError validate() const;
 };
 
 /// Solve the QP. Dimensions: g, lo, hi dim n = H.size(); A m x n (m may be 0),
@@ -112,16 +118,5 @@ void solve_dense_qp(const DenseQpHessian& H, const Eigen::VectorXd& g, const Eig
 DenseQpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
                              const Eigen::VectorXd& hi, const Eigen::MatrixXd& A, const Eigen::VectorXd& bl,
                              const Eigen::VectorXd& bu, const DenseQpOptions& options = {});
-
-/// The same QP by Ipopt (interior point, MUMPS; ocp/src/mpc_ipopt_qp.cpp), the
-/// reference solver: bounds as variable bounds, rows as constraints with the
-/// constant sparse Jacobian A, the constant lower triangle of H as Hessian
-/// (`jac_c_constant`, `jac_d_constant`, `hessian_constant`), `tol` = tolerance,
-/// `bound_relax_factor` 0 (Ipopt's default relaxes every bound by 1e-8).
-/// z0 is the starting point. Multipliers converted to the signs above; `active`
-/// = the constraints within 1e-9 (1 + |z|) of a finite bound.
-DenseQpResult solve_dense_qp_ipopt(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
-                                   const Eigen::VectorXd& hi, const Eigen::MatrixXd& A, const Eigen::VectorXd& bl,
-                                   const Eigen::VectorXd& bu, const Eigen::VectorXd& z0, double tolerance = 1e-10);
 
 }  // namespace magmas::ocp

@@ -44,6 +44,7 @@
 
 #include "magmas/control/magmas_controllers.hpp"
 #include "magmas/control/trajectory.hpp"
+#include "magmas/core/error.hpp"
 #include "magmas/ocp/collocation.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 #include "magmas/sim/simulator.hpp"
@@ -78,6 +79,9 @@ struct NmpcSettings {
   /// 0, or 1: the plan solved at tick j is applied from tick j + 1 on (one tick of
   /// computation delay, as the linear MPC's delay_steps; the first plan is applied at once).
   int delay_ticks = 0;
+  /// Empty when every field holds, else the message naming the field, its value and
+  /// what is expected (the constructor of NonlinearMpc throws it as InputError).
+  ValidationError validate() const;
 };
 
 /// One NMPC solve, for the statistics.

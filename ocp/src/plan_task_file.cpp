@@ -1,5 +1,7 @@
-// Task files of the MAGMaS planner (magmas_plan.hpp, parse_task): YAML read
+// Task files of the MAGMaS planner (plan_task_file.hpp, parse_task): YAML read
 // through magmas::config::Node, so every error names file, line and key.
+#include "magmas/ocp/plan_task_file.hpp"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -7,7 +9,7 @@
 #include "magmas/config/yaml_reader.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
-#include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/ocp/plan_task.hpp"
 
 namespace magmas::ocp {
 
@@ -41,25 +43,25 @@ PlanTask read_task(const config::Node& root, const SystemConfig& sys) {
                        "bounds", "elbow", "solver"});
   if (auto tr = root.optional("transcription")) {
     const std::string s = tr->as_string();
-    if (s == "hermite-simpson") t.transcription = Transcription::kHermiteSimpson;
-    else if (s == "trapezoidal") t.transcription = Transcription::kTrapezoidal;
+    if (s == "hermite-simpson") t.grid.transcription = Transcription::kHermiteSimpson;
+    else if (s == "trapezoidal") t.grid.transcription = Transcription::kTrapezoidal;
     else tr->fail("expected hermite-simpson or trapezoidal, found '" + s + "'");
   }
-  if (auto iv = root.optional("intervals")) t.intervals = iv->int_in_range(1, 5000);
+  if (auto iv = root.optional("intervals")) t.grid.intervals = iv->int_in_range(1, 5000);
   const config::Node hz = root["horizon"];
-  t.free_final_time = hz.has("free") && hz["free"].as_bool();
-  if (t.free_final_time)
+  t.grid.free_final_time = hz.has("free") && hz["free"].as_bool();
+  if (t.grid.free_final_time)
     hz.reject_unknown({"free", "min", "max", "guess", "time_weight"});
   else
     hz.reject_unknown({"final_time", "free"});
-  if (t.free_final_time) {
-    t.final_time_min = hz.get_positive("min");
-    t.final_time_max = hz["max"].in_range(t.final_time_min, 1e4);
-    t.final_time = hz.has("guess") ? hz["guess"].in_range(t.final_time_min, t.final_time_max)
-                                   : 0.5 * (t.final_time_min + t.final_time_max);
-    t.time_weight = hz.has("time_weight") ? hz["time_weight"].non_negative() : 1.0;
+  if (t.grid.free_final_time) {
+    t.grid.final_time_min = hz.get_positive("min");
+    t.grid.final_time_max = hz["max"].in_range(t.grid.final_time_min, 1e4);
+    t.grid.final_time = hz.has("guess") ? hz["guess"].in_range(t.grid.final_time_min, t.grid.final_time_max)
+                                        : 0.5 * (t.grid.final_time_min + t.grid.final_time_max);
+    t.grid.time_weight = hz.has("time_weight") ? hz["time_weight"].non_negative() : 1.0;
   } else {
-    t.final_time = hz["final_time"].in_range(1e-3, 1e4);
+    t.grid.final_time = hz["final_time"].in_range(1e-3, 1e4);
   }
   const config::Node ini = root["initial"];
   ini.reject_unknown({"tip", "joint_angles"});
@@ -79,8 +81,8 @@ PlanTask read_task(const config::Node& root, const SystemConfig& sys) {
     for (const config::Node& e : wp->elements()) {
       e.reject_unknown({"time", "tip"});
       TipWaypoint w;
-      w.time = e["time"].in_range(0.0, t.final_time);
-      if (t.free_final_time) e.fail("waypoints need a fixed horizon (horizon.final_time)");
+      w.time = e["time"].in_range(0.0, t.grid.final_time);
+      if (t.grid.free_final_time) e.fail("waypoints need a fixed horizon (horizon.final_time)");
       w.position = fixed_list(e["tip"], 2, 2, "[x, y] (m)");
       t.waypoints.push_back(w);
     }

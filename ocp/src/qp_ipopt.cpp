@@ -1,6 +1,5 @@
-// The QPs of the linear MPC solved by Ipopt: the reference solver that
-// solve_box_qp and solve_dense_qp are tested against (tests/ocp/test_mpc_ipopt.cpp,
-// test_mpc_dense_qp.cpp) and timed against (tests/ocp/bench_mpc.cpp).
+#include "magmas/ocp/qp_ipopt.hpp"
+
 #include <cmath>
 #include <limits>
 #include <string>
@@ -11,8 +10,6 @@
 #include "IpSolveStatistics.hpp"
 #include "IpTNLP.hpp"
 #include "magmas/core/error.hpp"
-#include "magmas/ocp/dense_qp.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
 
 namespace magmas::ocp {
 

@@ -1,5 +1,7 @@
 // SampledVibrationLaw: linear MPC (or its LQR limits) of (16) as the vibration
 // law of the paper's controller 1, at its own rate with zero-order hold.
+#include "magmas/ocp/sampled_vibration_law.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -7,7 +9,6 @@
 #include "magmas/control/linear_system.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
 
 namespace magmas::ocp {
 
@@ -20,27 +21,32 @@ const char* to_string(SampledLawSettings::Kind kind) {
   return "?";
 }
 
+ValidationError SampledLawSettings::validate() const {
+  if (!(std::isfinite(rate) && rate > 0.0))
+    return "vibration law: rate = " + format_number(rate) + " Hz, expected a finite rate > 0";
+  if (horizon < 1) return "vibration law: horizon = " + std::to_string(horizon) + ", expected >= 1";
+  if (delay_steps != 0 && delay_steps != 1)
+    return "vibration law: delay_steps = " + std::to_string(delay_steps) + ", expected 0 or 1";
+  if (max_iterations < 1)
+    return "vibration law: max_iterations = " + std::to_string(max_iterations) + ", expected >= 1";
+  if (std::isnan(rate_limit) || rate_limit < 0.0)
+    return "vibration law: rate_limit = " + format_number(rate_limit) +
+           " N/s, expected >= 0 (+inf = off)";
+  if (std::isnan(tip_deflection_max) || tip_deflection_max < 0.0)
+    return "vibration law: tip_deflection_max = " + format_number(tip_deflection_max) +
+           " m, expected >= 0 (+inf = off)";
+  if (!(std::isfinite(soft_linear_weight) && soft_linear_weight >= 0.0))
+    return "vibration law: soft_linear_weight = " + format_number(soft_linear_weight) + ", expected >= 0";
+  if (!(std::isfinite(soft_quadratic_weight) && soft_quadratic_weight > 0.0))
+    return "vibration law: soft_quadratic_weight = " + format_number(soft_quadratic_weight) +
+                     ", expected > 0";
+  return std::nullopt;
+}
+
 SampledVibrationLaw::SampledVibrationLaw(const MagmasModel& model, const control::ControlGains& gains,
                                          const SampledLawSettings& s)
     : settings_(s) {
-  if (!(std::isfinite(s.rate) && s.rate > 0.0))
-    throw InputError("vibration law: rate = " + format_number(s.rate) + " Hz, expected a finite rate > 0");
-  if (s.horizon < 1) throw InputError("vibration law: horizon = " + std::to_string(s.horizon) + ", expected >= 1");
-  if (s.delay_steps != 0 && s.delay_steps != 1)
-    throw InputError("vibration law: delay_steps = " + std::to_string(s.delay_steps) + ", expected 0 or 1");
-  if (s.max_iterations < 1)
-    throw InputError("vibration law: max_iterations = " + std::to_string(s.max_iterations) + ", expected >= 1");
-  if (std::isnan(s.rate_limit) || s.rate_limit < 0.0)
-    throw InputError("vibration law: rate_limit = " + format_number(s.rate_limit) +
-                     " N/s, expected >= 0 (+inf = off)");
-  if (std::isnan(s.tip_deflection_max) || s.tip_deflection_max < 0.0)
-    throw InputError("vibration law: tip_deflection_max = " + format_number(s.tip_deflection_max) +
-                     " m, expected >= 0 (+inf = off)");
-  if (!(std::isfinite(s.soft_linear_weight) && s.soft_linear_weight >= 0.0))
-    throw InputError("vibration law: soft_linear_weight = " + format_number(s.soft_linear_weight) + ", expected >= 0");
-  if (!(std::isfinite(s.soft_quadratic_weight) && s.soft_quadratic_weight > 0.0))
-    throw InputError("vibration law: soft_quadratic_weight = " + format_number(s.soft_quadratic_weight) +
-                     ", expected > 0");
+  require_valid(s.validate());
   const control::VibrationLqrProblem p = control::vibration_lqr_problem(model, gains);
   if (s.kind == SampledLawSettings::Kind::kLqr) {
     const control::LqrResult r = control::lqr(p.F, p.G, p.Q, p.R);

@@ -1,0 +1,32 @@
+#pragma once
+/// \file plan_task_file.hpp
+/// Reading a planning task (plan_task.hpp) from YAML.
+#include <string>
+
+#include "magmas/core/system_config.hpp"
+#include "magmas/ocp/plan_task.hpp"
+
+namespace magmas::ocp {
+
+/// Reads a task file. Schema (SI units, radians):
+///   transcription: hermite-simpson | trapezoidal        (default hermite-simpson)
+///   intervals: N                                         (default 50, 1..5000)
+///   horizon: {final_time: T}  or  {free: true, min: a, max: b, guess: T, time_weight: w}
+///   initial: {tip: [x, y, angle]}  or  {joint_angles: [..n..]}
+///   target: {tip: [x, y]}  or  {tip: [x, y, angle]}, optional tip_deflection: w (m)
+///            (x, y: the load tip, m; angle: the rigid load angle theta_bar_l, rad,
+///            for both initial and target)
+///   waypoints: [{time: t, tip: [x, y]}, ...]             (optional, fixed horizon only)
+///   weights: {effort, thrust_deviation, vibration, smoothness}   (optional, >= 0)
+///   bounds: {joint_angle: {lower: .., upper: ..}, joint_velocity: .., torque: ..,
+///            thrust_max: .., thrust_min: .., min_height: h}    (scalar or one per joint/robot;
+///            defaults: +-pi, 5 rad/s, the config's torque_limit or 200 N m,
+///            the config's thrust limits, no height bound)
+///   elbow: 1 | -1                                        (default 1)
+///   solver: {hessian: exact | limited-memory, max_iterations, tolerance,
+///            mu_strategy: monotone | adaptive, scaling: gradient-based | none}
+/// Unknown keys are errors with a did-you-mean; every error names file, line and key.
+PlanTask load_task(const std::string& path, const SystemConfig& system);
+PlanTask parse_task(const std::string& yaml, const SystemConfig& system, const std::string& source = "<string>");
+
+}  // namespace magmas::ocp
