@@ -6,7 +6,7 @@
 #include <string>
 
 #include "magmas/model/system_config.hpp"
-#include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/ocp/plan_task.hpp"
 
 namespace magmas::io {
 
