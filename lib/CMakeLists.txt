@@ -1,6 +1,6 @@
 # magmas::core — modal beam models, the MAGMaS model, simulator, controllers,
 # controllability, design measures. Depends on Eigen and header-only Boost.Math only.
-file(GLOB MAGMAS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB_RECURSE MAGMAS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)  # src/<layer>/*.cpp
 add_library(magmas_core ${MAGMAS_CORE_SOURCES})
 add_library(magmas::core ALIAS magmas_core)
 set_target_properties(magmas_core PROPERTIES EXPORT_NAME core OUTPUT_NAME magmas_core)

@@ -6,17 +6,18 @@
 #    Ipopt (collocation*, the plan*, nonlinear_mpc) and the Ipopt reference solver of the QPs
 #    (qp_ipopt); links magmas::qp. Depends on Ipopt (MUMPS only), which is why it is a layer of
 #    its own and not part of lib/.
-# Headers of both: ocp/include/magmas/ocp/, namespace magmas::ocp.
+# Headers: ocp/include/magmas/qp/ (sources ocp/src/qp/) and ocp/include/magmas/ocp/ (ocp/src/);
+# one namespace, magmas::ocp (the QP layer is the part of the optimal control that needs no Ipopt).
 #
 # Neither is exported in the installed CMake package (no install(TARGETS ... EXPORT)): exporting
 # magmas::ocp would force cmake/magmasConfig.cmake.in to find_dependency(PkgConfig) +
 # pkg_check_modules(ipopt) for every downstream user of magmas::core. Build-tree users (the CLI,
 # tests) link them directly.
 add_library(magmas_qp
-  src/dense_qp.cpp
-  src/box_qp.cpp
-  src/linear_mpc.cpp
-  src/sampled_vibration_law.cpp)
+  src/qp/dense_qp.cpp
+  src/qp/box_qp.cpp
+  src/qp/linear_mpc.cpp
+  src/qp/sampled_vibration_law.cpp)
 add_library(magmas::qp ALIAS magmas_qp)
 set_target_properties(magmas_qp PROPERTIES EXPORT_NAME qp OUTPUT_NAME magmas_qp)
 target_include_directories(magmas_qp PUBLIC

@@ -8,7 +8,7 @@ if [ "${1:-}" = "--sanitize" ]; then
   BUILD="$ROOT/build-asan"
   # -O1 -g1 (line tables only): the usual sanitizer set-up, cheaper to compile than
   # -O2 -g. Measured 2026-12-16 on 2 cores, no ccache: build 14.5 min, tests 77 s
-  # (Release: build 8 min, tests 11 s). The heaviest unit is lib/src/control_riccati.cpp.
+  # (Release: build 8 min, tests 11 s). The heaviest unit is lib/src/control/riccati.cpp.
   bash "$ROOT/scripts/build.sh" "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMAGMAS_SANITIZE=ON \
     -DMAGMAS_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

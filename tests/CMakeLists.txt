@@ -37,9 +37,10 @@ if(MAGMAS_BUILD_TESTS)
                             ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_decompositions.hpp)
 endif()
 
-# magmas_add_test(NAME SOURCES a.cpp b.cpp LIBS magmas::core ...)
+# magmas_add_test(NAME SOURCES a.cpp b.cpp LIBS magmas::core ... [CLI])
+# CLI: the test runs the `magmas` executable (built first; its path is the macro MAGMAS_CLI).
 function(magmas_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "CLI" "" "SOURCES;LIBS" ${ARGN})
   if(NOT MAGMAS_BUILD_TESTS)
     return()
   endif()
@@ -49,6 +50,10 @@ function(magmas_add_test name)
   target_precompile_headers(${name} REUSE_FROM magmas_test_pch)
   target_compile_definitions(${name} PRIVATE MAGMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # tests/support/*.hpp
+  if(ARG_CLI)
+    add_dependencies(${name} magmas)
+    target_compile_definitions(${name} PRIVATE MAGMAS_CLI="$<TARGET_FILE:magmas>")
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 

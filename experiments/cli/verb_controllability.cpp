@@ -1,5 +1,5 @@
 // `magmas controllability`: controllability of the linearised deflection dynamics (paper Sec. IV-B,
-// eq. (16), Lemma 1, Theorem 1; ERRATA 11-13). See magmas/control/controllability.hpp for every measure.
+// eq. (16), Lemma 1, Theorem 1; docs/paper-corrections.md C11-C13). See magmas/control/controllability.hpp for every measure.
 //
 // --position moves aerial robot 1 (the first in the config, sorted by position) and rebuilds the modal
 // model with its mass there; --theta-ar-rel applies to every robot. --sweep varies robot 1 over

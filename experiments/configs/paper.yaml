@@ -1,4 +1,4 @@
-# The paper's MAGMaS (Yang, Staub, Franchi, Lee; Sec. V; ERRATA 8, 16).
+# The paper's MAGMaS (Yang, Staub, Franchi, Lee; Sec. V; docs/paper-corrections.md C8, C16).
 # SI units, angles in rad. Keys and defaults: README.md, "Configuration".
 gravity: 9.81
 arm:

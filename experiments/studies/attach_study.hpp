@@ -43,7 +43,7 @@ struct AttachOptions {
 
   /// The checks on the options alone: robots in 1..12, modes (if given) in 1..30, measure
   /// gain or gramian, the sample counts; messages name the CLI's flags.
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
 struct AttachResult {

@@ -1,7 +1,7 @@
 #pragma once
 /// \file identify_study.hpp
 /// Identification of the load's EI and rhoA from vibration records or measured natural
-/// frequencies (paper Sec. V "vibration excitation and FFT analysis"; ERRATA 8, 10), by
+/// frequencies (paper Sec. V "vibration excitation and FFT analysis"; docs/paper-corrections.md C8, C10), by
 /// magmas::identification (FFTW spectra, Ceres fit against lib's ModalBeam); what
 /// `magmas identify` runs.
 ///
@@ -55,7 +55,7 @@ struct IdentifyOptions {
   /// the tip position in (0, L], the sigmas, beam mass or rhoA (not both), modes in 1..30,
   /// bootstrap in 0..1000, the static test's load and deflection together. Messages name the
   /// CLI's flags.
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
 /// One test configuration: its source, its spectrum (records only), the fit's view of it.

@@ -15,7 +15,7 @@
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
 #include "magmas/model/dynamics.hpp"
-#include "magmas/ocp/sampled_vibration_law.hpp"
+#include "magmas/qp/sampled_vibration_law.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
 #include "magmas/sim/simulator.hpp"
 #include "studies/gnuplot.hpp"

@@ -51,7 +51,7 @@
 #include "magmas/core/error.hpp"
 #include "magmas/control/control_gains.hpp"
 #include "magmas/model/system_config.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/qp/linear_mpc.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
 #include "studies/paper_study.hpp"
 
@@ -96,7 +96,7 @@ struct LqrVsMpcOptions {
   /// duration in (0, 3600] s; mpc.rate and nmpc.rate in (0, control_rate]; mpc.horizon in
   /// 1..1000; nmpc.horizon in (0, 20] s; nmpc.intervals in 2..500; bound_margin in (0, 1e3] N;
   /// noise levels >= 0; rate_limit in (0, 1e6] N/s; tip_deflection_max in (0, 10] m.
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
 struct LqrVsMpcRun {

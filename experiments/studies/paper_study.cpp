@@ -197,11 +197,11 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
   md << "# The paper's simulation study (Sec. V, Fig. 5 and 6)\n\n"
      << "System: `" << c.source << "`: " << c.n() << " links, load L = " << c.load.length << " m, EI = " << c.load.EI
      << " N m^2, rhoA = " << c.load.rhoA << " kg/m, " << c.m() << " modes, " << c.k()
-     << " aerial robot(s); the modes include the robot's mass (the loaded configuration of ERRATA 8).\n\n"
+     << " aerial robot(s); the modes include the robot's mass (the loaded configuration of docs/paper-corrections.md C8).\n\n"
      << "Reference: xi_d = (" << o.gains.nominal_pose.transpose() << ") + (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t). "
      << "Run length " << o.duration << " s, RK4 at dt = " << o.dt << " s, controllers at " << o.control_rate
      << " Hz (zero-order hold).\n\n"
-     << "Controllers (ERRATA 17): 1) proposed: workspace control (12) + LQR (19); 2) workspace control (12) + "
+     << "Controllers (docs/paper-corrections.md C17): 1) proposed: workspace control (12) + LQR (19); 2) workspace control (12) + "
         "gravity-deflection feedforward (15) only; 3) PD control of [18] + feedforward (15). **All three use the "
         "same manipulator gains** K_e = ("
      << o.gains.Ke.transpose() << "), D_e = (" << o.gains.De.transpose()

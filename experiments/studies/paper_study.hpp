@@ -1,6 +1,6 @@
 #pragma once
 /// \file paper_study.hpp
-/// The paper's simulation study (Sec. V, Fig. 5 and 6; ERRATA 16-17) as a
+/// The paper's simulation study (Sec. V, Fig. 5 and 6; docs/paper-corrections.md C16-C17) as a
 /// reproducible program.
 ///
 ///  1. System: a validated SystemConfig (default experiments/configs/paper.yaml).
@@ -53,7 +53,7 @@ struct PaperStudyOptions {
   std::function<void(const std::string&)> progress;  ///< progress lines (stderr in the CLI)
 
   /// duration in (0, 3600] s, dt, control_rate and log_rate > 0, settling_band in (0, 1).
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
 struct RunMetrics {

@@ -60,7 +60,7 @@ struct PlanCompareOptions {
   std::function<void(const std::string&)> progress;  ///< progress lines (stderr in the CLI)
 
   /// settle_time, dt and control_rate > 0.
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
 struct ApproachRun {

@@ -334,7 +334,7 @@ void identifiability(const BeamFitProblem& problem, double m_ref, double ei, dou
   if (!full_rank) {
     res.explanation =
         "not identifiable: the Jacobian of the residuals in (ln EI, ln rhoA) is rank deficient. Frequencies of a "
-        "beam without point masses fix only EI/rhoA (omega_i = (beta_i L)^2 sqrt(EI/(rhoA L^4)), ERRATA 10); "
+        "beam without point masses fix only EI/rhoA (omega_i = (beta_i L)^2 sqrt(EI/(rhoA L^4)), docs/paper-corrections.md C10); "
         "add a configuration with a known point mass, the measured beam mass (--beam-mass) or a static "
         "deflection. Reported: EI/rhoA only.";
     return;

@@ -6,9 +6,9 @@
 #include <limits>
 #include <string>
 
-#include "IpIpoptApplication.hpp"
-#include "IpSolveStatistics.hpp"
-#include "IpTNLP.hpp"
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
 #include "collocation_nlp_impl.hpp"
 #include "collocation_tnlp.hpp"
 #include "magmas/core/error.hpp"

@@ -9,7 +9,7 @@
 #include <string>
 #include <utility>
 
-#include "IpTNLP.hpp"
+#include <IpTNLP.hpp>
 #include "collocation_nlp_impl.hpp"
 #include "magmas/ocp/collocation.hpp"
 

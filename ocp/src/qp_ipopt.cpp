@@ -6,9 +6,9 @@
 #include <utility>
 #include <vector>
 
-#include "IpIpoptApplication.hpp"
-#include "IpSolveStatistics.hpp"
-#include "IpTNLP.hpp"
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
 #include "magmas/core/error.hpp"
 
 namespace magmas::ocp {

@@ -22,7 +22,7 @@ using ::testing::AllOf;
 using ::testing::HasSubstr;
 constexpr double kPi = std::numbers::pi;
 
-// The paper's load (Sec. V, ERRATA 8).
+// The paper's load (Sec. V, docs/paper-corrections.md C8).
 const BeamProperties kPaperLoad{2.5, 51.3, 0.205};
 const BeamProperties kUnit{1.0, 1.0, 1.0};
 
@@ -130,7 +130,7 @@ TEST(ModalBeam, TipMassRootsSatisfyTheFrequencyEquationForLargeMassRatios) {
 }
 
 TEST(ModalBeam, PaperLoadFrequencies) {
-  // ERRATA 8: 1.416 and 8.876 Hz bare; about 0.472 and 6.393 Hz with 1 kg at the tip.
+  // docs/paper-corrections.md C8: 1.416 and 8.876 Hz bare; about 0.472 and 6.393 Hz with 1 kg at the tip.
   const ModalBeam bare = ModalBeam::build(kPaperLoad, {}, 2);
   EXPECT_NEAR(bare.frequencies_hz()(0), 1.416, 5e-4);
   EXPECT_NEAR(bare.frequencies_hz()(1), 8.876, 5e-4);

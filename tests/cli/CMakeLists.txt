@@ -1,6 +1,2 @@
 # The `magmas` command-line tool end to end: output contracts (--json keys), exit codes, errors.
-magmas_add_test(test_cli SOURCES test_cli.cpp test_cli_battery.cpp LIBS magmas::core nlohmann_json::nlohmann_json)
-if(TARGET test_cli)
-  add_dependencies(test_cli magmas)
-  target_compile_definitions(test_cli PRIVATE MAGMAS_CLI="$<TARGET_FILE:magmas>")
-endif()
+magmas_add_test(test_cli SOURCES test_cli.cpp test_cli_battery.cpp LIBS magmas::core nlohmann_json::nlohmann_json CLI)

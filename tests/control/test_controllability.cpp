@@ -50,7 +50,7 @@ TEST(Controllability, PaperConfigurationIsControllable) {
   EXPECT_TRUE(std::isfinite(rep.condition_number));
   EXPECT_TRUE(rep.gramian_positive_definite);
   EXPECT_GT(rep.gramian_min_eig, 0.0);
-  // Default horizon: 3 periods of mode 1 (about 0.472 Hz with the 1 kg robot at the tip, ERRATA 8).
+  // Default horizon: 3 periods of mode 1 (about 0.472 Hz with the 1 kg robot at the tip, docs/paper-corrections.md C8).
   EXPECT_NEAR(rep.horizon, 3.0 / 0.472, 0.02);
   // (16)'s structure: F = [0, -Kbar; I, 0], G = [bbar; 0], bbar = Phi(L)^T (M_delta = I).
   const auto& d = rep.dynamics;
@@ -75,7 +75,7 @@ TEST(Controllability, DetCsEqualsVandermondeAndDetCIsItsSquare) {
       const auto rep = mc::analyse_controllability(cfg, {ang(g)});
       const double det = rep.det_Cs(0), v = rep.det_Cs_vandermonde(0);
       EXPECT_NEAR(det, v, 1e-9 * std::abs(v)) << "m = " << modes;
-      // Corrected C (ERRATA 11) is a column permutation of blkdiag(C_s, +-C_s): |det C| = det(C_s)^2.
+      // Corrected C (docs/paper-corrections.md C11) is a column permutation of blkdiag(C_s, +-C_s): |det C| = det(C_s)^2.
       const double detC = rep.controllability_matrix.fullPivLu().determinant();
       EXPECT_NEAR(std::abs(detC), det * det, 1e-8 * det * det) << "m = " << modes;
       EXPECT_EQ(rep.controllable, rep.design.satisfied && rep.control.satisfied && rep.physical.satisfied);

@@ -1,6 +1,6 @@
 // Tests of the attachment measure (magmas/control/attachment_measure.hpp) against
 // values computed without it: the classical cantilever closed forms (bare and with a
-// tip mass, ERRATA 7), a Rayleigh-Ritz solution in the bare modes (a second method
+// tip mass, docs/paper-corrections.md C7), a Rayleigh-Ritz solution in the bare modes (a second method
 // for interior masses), the PBH condition, and the long-horizon Gramian limit.
 #include <gtest/gtest.h>
 
@@ -153,7 +153,7 @@ TEST(AttachmentMeasure, TipRobotUsesTheLoadedModesNotTheBareOnes) {
       EXPECT_GT(std::abs(e.mode_gains(i) - bare(L) * bare(L)), 0.2 * bare(L) * bare(L)) << "mass " << mass;
     }
   }
-  // ERRATA 8: the paper's load with the 1 kg robot at the tip, 0.472 and 6.393 Hz (bare: 1.416, 8.876).
+  // docs/paper-corrections.md C8: the paper's load with the 1 kg robot at the tip, 0.472 and 6.393 Hz (bare: 1.416, 8.876).
   const auto e = evaluate_attachment(kPaperLoad, {{L, 1.0}}, 2);
   EXPECT_NEAR(e.beam.frequencies_hz()(0), 0.472, 1e-3);
   EXPECT_NEAR(e.beam.frequencies_hz()(1), 6.393, 1e-3);

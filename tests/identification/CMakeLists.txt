@@ -2,11 +2,5 @@ magmas_add_test(test_identification SOURCES test_spectrum.cpp test_beam_fit.cpp 
                 LIBS magmas::identification magmas::io)  # test_tap_test: the shipped CSV records
 magmas_add_benchmark(bench_identification SOURCES bench_identification.cpp LIBS magmas::identification)
 # `magmas identify` end to end (the CLI's JSON contract and errors).
-if(TARGET magmas)
-  magmas_add_test(test_identify_cli SOURCES test_identify_cli.cpp LIBS nlohmann_json::nlohmann_json magmas::identification
-                  magmas::io)
-  if(TARGET test_identify_cli)
-    add_dependencies(test_identify_cli magmas)
-    target_compile_definitions(test_identify_cli PRIVATE MAGMAS_CLI="$<TARGET_FILE:magmas>")
-  endif()
-endif()
+magmas_add_test(test_identify_cli SOURCES test_identify_cli.cpp LIBS nlohmann_json::nlohmann_json magmas::identification
+                magmas::io CLI)

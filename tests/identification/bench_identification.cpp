@@ -52,7 +52,7 @@ static void BM_Spectrum60s1kHz2ch(benchmark::State& state) {
 }
 BENCHMARK(BM_Spectrum60s1kHz2ch)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
-// The case: one 60 s / 1 kHz / 2-channel record (1 kg at the tip, which makes
+// The target case: one 60 s / 1 kHz / 2-channel record (1 kg at the tip, which makes
 // EI and rhoA identifiable on its own), spectrum plus fit. Arg 0: one-shot API; 1: workspace.
 static void BM_OneRecordSpectrumPlusFit(benchmark::State& state) {
   const auto rec = make_record(1.0, 1);

@@ -170,7 +170,7 @@ TEST(BeamFit, BadProblemsNameTheField) {
   EXPECT_THAT(msg(), HasSubstr("length = -1 m"));
 }
 
-// The round trip: free vibration of a known beam (the paper's load), 0.5-5 %
+// Round trip: free vibration of a known beam (the paper's load), 0.5-5 %
 // damping, noise, two tip-mass configurations, two channels; EI and rhoA within 1 %.
 TEST(BeamFit, RecordsRoundTripWithinOnePercent) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {

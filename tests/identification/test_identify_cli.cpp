@@ -37,7 +37,7 @@ TEST(IdentifyCli, ShippedRecordsJson) {
   EXPECT_GT(j["rhoA_sigma"].get<double>(), 0.0);
   EXPECT_NEAR(j["ratio_EI_over_rhoA"].get<double>(), j["EI"].get<double>() / j["rhoA"].get<double>(), 1e-9);
   ASSERT_EQ(j["records"].size(), 2u);
-  EXPECT_NEAR(j["records"][1]["frequencies_hz"][0].get<double>(), 0.472, 0.002);  // ERRATA 8: 1 kg at the tip
+  EXPECT_NEAR(j["records"][1]["frequencies_hz"][0].get<double>(), 0.472, 0.002);  // docs/paper-corrections.md C8: 1 kg at the tip
   EXPECT_NEAR(j["records"][1]["frequencies_hz"][1].get<double>(), 6.393, 0.01);
   EXPECT_TRUE(std::filesystem::exists(out + "/identify.json"));
   std::ifstream yaml(out + "/load.yaml");
@@ -60,7 +60,7 @@ TEST(IdentifyCli, BareBeamIsReportedAsNotIdentifiable) {
   EXPECT_NEAR(j["ratio_EI_over_rhoA"].get<double>(), 256.2, 0.5);
   const auto human = run_cli("identify --length 2.5 --frequencies 1.44,8.98");
   EXPECT_NE(human.out.find("NOT identifiable"), std::string::npos) << human.out;
-  EXPECT_NE(human.out.find("ERRATA 10"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("docs/paper-corrections.md C10"), std::string::npos) << human.out;
 }
 
 TEST(IdentifyCli, PaperFrequenciesWithKnownRhoAGiveEI) {

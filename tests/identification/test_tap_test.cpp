@@ -102,7 +102,7 @@ TEST(TapTest, SimulatorMatchesModalSuperposition) {
 }
 
 TEST(TapTest, RoundTripTwoTipMassesWithinOnePercent) {
-  // The round trip: the known beam, 0.5-5 % damping, 2 % noise, two tip-mass
+  // Round trip: the known beam, 0.5-5 % damping, 2 % noise, two tip-mass
   // configurations (a test rig's 0.5 kg, the 1 kg aerial robot), two channels each.
   for (std::uint64_t seed : {1u, 2u}) {
     BeamFitProblem prob;
@@ -134,7 +134,7 @@ TEST(TapTest, RoundTripTwoTipMassesWithinOnePercent) {
 }
 
 TEST(TapTest, BareBeamRecordIsNotIdentifiable) {
-  // ERRATA 10: the bare beam's frequencies fix only EI/rhoA; the fit says so, reports
+  // docs/paper-corrections.md C10: the bare beam's frequencies fix only EI/rhoA; the fit says so, reports
   // the ratio (within 1 %) and no EI, rhoA.
   const TapTestSpec s = spec_for(0.0, {0.01, 0.02, 0.03, 0.05}, 5);
   const VibrationRecord rec = simulate_tap_test(s, "bare");

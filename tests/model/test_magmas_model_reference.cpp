@@ -261,9 +261,9 @@ TEST(Model, ConstantsFromConfig) {
   EXPECT_EQ(model.n(), 3);
   EXPECT_EQ(model.m(), 2);
   EXPECT_EQ(model.k(), 1);
-  // The modal mass block is P = int phi phi^T dmu = identity (ERRATA 5).
+  // The modal mass block is P = int phi phi^T dmu = identity (docs/paper-corrections.md C5).
   EXPECT_LT((model.moments().phi_phi - MatrixXd::Identity(2, 2)).norm(), 1e-8);
-  // ERRATA 8: about 0.472 Hz and 6.393 Hz with the 1 kg robot at the tip.
+  // docs/paper-corrections.md C8: about 0.472 Hz and 6.393 Hz with the 1 kg robot at the tip.
   EXPECT_NEAR(model.omega()(0) / (2 * std::numbers::pi), 0.472, 5e-3);
   EXPECT_NEAR(model.omega()(1) / (2 * std::numbers::pi), 6.393, 5e-3);
   EXPECT_NEAR(model.moments().mass, 0.205 * 2.5 + 1.0, 1e-12);

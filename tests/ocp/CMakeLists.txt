@@ -1,11 +1,6 @@
 # Tests and benchmarks of ocp/: the QP solvers and the linear MPC without Ipopt (test_qp, links
 # magmas::qp only), collocation (test_collocation_*), MPC against Ipopt and the studies (test_mpc_*).
-if(TARGET magmas_qp)
-  magmas_add_test(test_ocp_qp SOURCES test_mpc_linear.cpp LIBS magmas::qp)
-endif()
-if(NOT TARGET magmas_ocp)
-  return()
-endif()
+magmas_add_test(test_ocp_qp SOURCES test_mpc_linear.cpp LIBS magmas::qp)
 magmas_add_test(test_ocp_collocation
   SOURCES test_collocation_adjoint.cpp test_collocation_compare.cpp test_collocation_diagnosis.cpp
           test_collocation_known.cpp test_collocation_magmas.cpp

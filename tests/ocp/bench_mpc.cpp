@@ -11,8 +11,8 @@
 #include "magmas/control/linear_system.hpp"
 #include "magmas/model/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
-#include "magmas/ocp/dense_qp.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/qp/dense_qp.hpp"
+#include "magmas/qp/linear_mpc.hpp"
 #include "magmas/ocp/qp_ipopt.hpp"
 #include "mpc_test_support.hpp"
 

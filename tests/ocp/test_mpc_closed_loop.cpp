@@ -11,8 +11,8 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/io/system_file.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
-#include "magmas/ocp/sampled_vibration_law.hpp"
+#include "magmas/qp/linear_mpc.hpp"
+#include "magmas/qp/sampled_vibration_law.hpp"
 #include "studies/gnuplot.hpp"
 #include "studies/lqr_vs_mpc.hpp"
 #include "studies/paper_study.hpp"

@@ -1,4 +1,4 @@
-// solve_dense_qp (Goldfarb-Idnani dual active set, magmas/ocp/dense_qp.hpp)
+// solve_dense_qp (Goldfarb-Idnani dual active set, magmas/qp/dense_qp.hpp)
 // against independent values: Ipopt on random feasible QPs (z and active set),
 // the KKT conditions recomputed here, solve_box_qp on box-only problems, the
 // KKT linear system of an equality-constrained QP, cold against warm starts;
@@ -12,8 +12,8 @@
 #include <utility>
 
 #include "magmas/core/error.hpp"
-#include "magmas/ocp/dense_qp.hpp"
-#include "magmas/ocp/box_qp.hpp"
+#include "magmas/qp/dense_qp.hpp"
+#include "magmas/qp/box_qp.hpp"
 #include "magmas/ocp/qp_ipopt.hpp"
 
 namespace {

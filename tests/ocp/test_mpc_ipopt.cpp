@@ -1,4 +1,4 @@
-// solve_box_qp (our primal active set) against Ipopt (the reference
+// solve_box_qp (our primal active set) against Ipopt (the reference
 // solver, constant Jacobian/Hessian options): same solutions to 1e-6 on random
 // SPD box QPs and on the condensed MPC QP of (16) with binding bounds.
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include "magmas/control/linear_system.hpp"
 #include "magmas/model/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/qp/linear_mpc.hpp"
 #include "magmas/ocp/qp_ipopt.hpp"
 #include "mpc_test_support.hpp"
 

@@ -1,4 +1,4 @@
-// Linear MPC (magmas/ocp/linear_mpc.hpp): the box-QP solver against a second
+// Linear MPC (magmas/qp/linear_mpc.hpp): the box-QP solver against a second
 // method (projected gradient to convergence) and its KKT conditions; the MPC
 // against the discrete LQR (equal without active bounds), bounds in closed
 // loop, the value of MPC over saturated LQR when bounds bind, warm starts.
@@ -12,7 +12,7 @@
 #include "magmas/core/error.hpp"
 #include "magmas/model/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/qp/linear_mpc.hpp"
 #include "mpc_test_support.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-// The optional constraints of the linear MPC (magmas/ocp/linear_mpc.hpp): thrust
+// The optional constraints of the linear MPC (magmas/qp/linear_mpc.hpp): thrust
 // rate limits and the soft tip-deflection bound, in closed loop on the linear
 // plant of (16); the general QP of a step against the reference solver Ipopt;
 // the general path without binding constraints equals the LQR; bad settings.
@@ -14,10 +14,10 @@
 #include "magmas/core/error.hpp"
 #include "magmas/model/system_config.hpp"
 #include "magmas/model/magmas_model.hpp"
-#include "magmas/ocp/dense_qp.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/qp/dense_qp.hpp"
+#include "magmas/qp/linear_mpc.hpp"
 #include "magmas/ocp/qp_ipopt.hpp"
-#include "magmas/ocp/sampled_vibration_law.hpp"
+#include "magmas/qp/sampled_vibration_law.hpp"
 #include "mpc_test_support.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-// Speed of the simulator (issue item 5): the paper system's 20 s free
+// Speed of the simulator: the paper system's 20 s free
 // response with RK4 at 1 kHz (1 ms steps, controller at 1 kHz). Target <= 20 ms.
 // Run in Release: build-*/tests/sim/bench_simulator.
 #include <benchmark/benchmark.h>

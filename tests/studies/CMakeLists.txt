@@ -2,9 +2,5 @@
 magmas_add_test(test_paper_study SOURCES test_paper_study.cpp test_study_options.cpp LIBS magmas_studies magmas::core)
 # The studies on a battery of systems, through the library and the `magmas` tool.
 magmas_add_test(test_study_battery SOURCES test_study_battery.cpp LIBS magmas_studies magmas::core
-                nlohmann_json::nlohmann_json)
-if(TARGET test_study_battery)
-  add_dependencies(test_study_battery magmas)
-  target_compile_definitions(test_study_battery PRIVATE MAGMAS_CLI="$<TARGET_FILE:magmas>")
-endif()
+                nlohmann_json::nlohmann_json CLI)
 magmas_add_benchmark(bench_paper_study SOURCES bench_paper_study.cpp LIBS magmas_studies magmas::core)

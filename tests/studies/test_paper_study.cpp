@@ -1,7 +1,7 @@
 // The paper's simulation study (Sec. V): its qualitative claims as numbers,
 // and a regression of the metrics within stated tolerances.
 //
-// Claims (ERRATA 17): the proposed controller (1) damps the pulse responses at
+// Claims (docs/paper-corrections.md C17): the proposed controller (1) damps the pulse responses at
 // least 3x faster than the PD baseline (3); controller (2) (no vibration
 // suppression) has the largest RMS tip deflection once the load is excited.
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file beam_fit.hpp
 /// Identification of the load's bending stiffness EI and linear density rhoA from
-/// measured natural frequencies (paper Sec. V; ERRATA 7, 8, 10), by weighted least
+/// measured natural frequencies (paper Sec. V; docs/paper-corrections.md C7, C8, C10), by weighted least
 /// squares with Ceres against lib's modal model magmas::ModalBeam (eqs. (2)-(8)).
 ///
 /// Unknowns p = (ln EI, ln rhoA): positive by construction, and the frequency model is
@@ -30,7 +30,7 @@
 /// wide scatter of chi^2/dof about 1 with few residuals);
 /// sigma_EI = EI sigma_lnEI (first order), correlation of (ln EI, ln rhoA).
 ///
-/// Identifiability (ERRATA 10): frequencies of bare-beam configurations fix only
+/// Identifiability (docs/paper-corrections.md C10): frequencies of bare-beam configurations fix only
 /// EI / rhoA. identifiable = false when the covariance is rank deficient
 /// (ceres::Covariance fails) or either relative 1-sigma exceeds
 /// `max_relative_sigma`; then EI and rhoA are NOT reported (no arbitrary split), only

@@ -1,6 +1,6 @@
 #pragma once
 /// \file modal_beam.hpp
-/// Modal model of the flexible load (paper Sec. III-A, eqs. (2)-(8); ERRATA 1-10).
+/// Modal model of the flexible load (paper Sec. III-A, eqs. (2)-(8); docs/paper-corrections.md C1-C10).
 ///
 /// A uniform Euler-Bernoulli beam of length L, bending stiffness EI and linear
 /// density rhoA, clamped at x = 0 (the end-effector, eq. (3)) and free at
@@ -8,14 +8,14 @@
 /// robots, or a test rig's tip mass). Its deflection is w(x,t) = Phi(x) delta(t)
 /// (eq. (2)) with the first m mode shapes phi_i, normalised so that
 ///
-///     rhoA int_0^L phi_i^2 dx + sum_k m_k phi_i(x_k)^2 = 1          (eq. (6), ERRATA 5)
+///     rhoA int_0^L phi_i^2 dx + sum_k m_k phi_i(x_k)^2 = 1          (eq. (6), docs/paper-corrections.md C5)
 ///
 /// with sign fixed by phi_i(L) > 0, so that the modal mass matrix is the identity
 /// and the modal stiffness is EI d_ij = omega_i^2 delta_ij, d_ij = int phi_i'' phi_j'' dx.
 ///
 /// Two methods, one result:
 ///  - kAnalyticTipMass: all mass at the tip (or none): roots of the classical
-///    frequency equation (ERRATA 7)
+///    frequency equation (docs/paper-corrections.md C7)
 ///      1 + cos(bL) cosh(bL) + mu bL (cos(bL) sinh(bL) - sin(bL) cosh(bL)) = 0,
 ///    mu = m_tip / (rhoA L), omega = b^2 sqrt(EI / rhoA), evaluated in a scaled
 ///    form that does not overflow at large bL.
@@ -133,7 +133,7 @@ class ModalBeam {
 };
 
 /// Recovery of the modal coordinates from deflections measured at m points
-/// (paper Sec. V, ERRATA 18): w(x_j) = Phi(x_j) delta, i.e. w = Phi_12 delta.
+/// (paper Sec. V, docs/paper-corrections.md C18): w(x_j) = Phi(x_j) delta, i.e. w = Phi_12 delta.
 /// Built once for the points; throws InputError if Phi_12 is singular or its
 /// condition number exceeds `max_condition` (naming the points and the value).
 class ModalRecovery {

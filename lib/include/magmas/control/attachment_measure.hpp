@@ -2,10 +2,10 @@
 /// \file attachment_measure.hpp
 /// How well k aerial robots attached at x_1..x_k can damp the load's vibration:
 /// the design measure behind Theorem 1's design condition (paper Sec. IV-B,
-/// eqs. (14), (16); ERRATA 5, 11-13), used by the attachment search (magmas::design).
+/// eqs. (14), (16); docs/paper-corrections.md C5, C11-C13), used by the attachment search (magmas::design).
 ///
 /// Model. The robots are point masses m_r at x_r on the clamped-free load
-/// (ERRATA 5, 7), so the modes phi_i are recomputed for every placement
+/// (docs/paper-corrections.md C5, C7), so the modes phi_i are recomputed for every placement
 /// (magmas::ModalBeam with those masses, mass-normalised: M_delta = I,
 /// K = diag(omega_i^2)). Each robot pushes perpendicular to the load
 /// (theta_r^L = 0, the paper's attitude control), so in (16) the input matrix is

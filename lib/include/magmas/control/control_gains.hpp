@@ -1,7 +1,7 @@
 #pragma once
 /// \file control_gains.hpp
 /// Gains of the paper's controllers (Sec. IV) and the eight-shaped reference
-/// (Sec. V). The paper gives none of them (ERRATA 16); these defaults are
+/// (Sec. V). The paper gives none of them (docs/paper-corrections.md C16); these defaults are
 /// documented in README.md ("Control") and can be set in a system file's
 /// optional `control:` block. SI units, radians.
 #include <Eigen/Core>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file controllability.hpp
 /// Controllability of the linearised deflection dynamics (paper Sec. IV-B,
-/// eq. (16), Lemma 1, Theorem 1; ERRATA 11-13).
+/// eq. (16), Lemma 1, Theorem 1; docs/paper-corrections.md C11-C13).
 ///
 /// State x = [delta_dot_tilde; delta_tilde] (dim 2m, the paper's order), input
 /// lambda_bar = one thrust deviation per aerial robot (N, dim k):
@@ -20,7 +20,7 @@
 /// taking a SystemConfig do that; those taking a ModalBeam trust the caller.
 ///
 /// Measures (all for the 2m-dimensional (F, G)):
-///  - controllability matrix C = [G, F G, ..., F^(2m-1) G] (ERRATA 11) and its
+///  - controllability matrix C = [G, F G, ..., F^(2m-1) G] (docs/paper-corrections.md C11) and its
 ///    condition number sigma_max / sigma_min (SVD; +inf when not controllable). C is
 ///    reported but its rank is NOT computed from it: its columns grow as omega^j
 ///    (omega_max / omega_1 ~ (2m - 1)^2 for a beam), so from about 8 modes on an SVD
@@ -38,7 +38,7 @@
 ///    a repeated frequency with fewer robots than its multiplicity is rank deficient.
 ///  - Lemma 1 (single input, per robot r): C_s = [b, Kbar b, ..., Kbar^(m-1) b],
 ///    b = Bbar(:, r); det(C_s) by LU and by the Vandermonde closed form
-///    prod_i b_i prod_{i<j} (a_j - a_i), a_i = Kbar_ii = omega_i^2 (ERRATA 12-13).
+///    prod_i b_i prod_{i<j} (a_j - a_i), a_i = Kbar_ii = omega_i^2 (docs/paper-corrections.md C12-C13).
 ///  - Theorem 1, one value per condition, each satisfied when > condition_tolerance:
 ///      design:   min_i max_r |phi_i(x_r)| / max_{x in [0,L]} |phi_i(x)|  (each mode's
 ///                shape value at the best-placed robot, relative to the mode's peak

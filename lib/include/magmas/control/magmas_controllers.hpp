@@ -1,6 +1,6 @@
 #pragma once
 /// \file magmas_controllers.hpp
-/// The paper's controllers (Sec. IV; ERRATA 14-17) as simulator feedback laws.
+/// The paper's controllers (Sec. IV; docs/paper-corrections.md C14-C17) as simulator feedback laws.
 ///
 /// Manipulator (Sec. IV-A). With e = xi - xi_d, xi = (p_e, theta_bar_e), the
 /// workspace control (12) imposes M_xi_bar e'' + D_e e' + K_e e = 0 on the arm
@@ -13,7 +13,7 @@
 ///           + h_t - M_td M_dd^-1 (h_d - b_d) - b_t,
 /// i.e. eq. (12) premultiplied by J_xi^T (M_xi_bar = J^-T M_bar J^-1; its terms
 /// C_xi_bar xi', -C_xi_delta delta', -M_xi_delta Kbar delta, g_bar and the thrust
-/// compensation are all inside h and b). ERRATA 14 applies to the PD terms too:
+/// compensation are all inside h and b). docs/paper-corrections.md C14 applies to the PD terms too:
 /// they enter with a minus sign for e = xi - xi_d.
 /// The PD control of [18] (controller 3) keeps the same D_e, K_e and the
 /// feedforward M_bar J^-1 xi_d'', the reduced gravity g_t - M_td M_dd^-1 g_d and
@@ -28,7 +28,7 @@
 /// (15): lambda = (c b)^-1 c g_d), and the equilibrium it implies,
 /// delta_e = K^-1 (B_d lambda_ff - g_d) (Phi(L) delta_e = 0). Vibration
 /// suppression (19): lambda = lambda_ff - K_lqr [delta' ; delta - delta_e]
-/// (u = -K x, ERRATA 14), K_lqr the LQR gain of (16) at theta_ar^L = 0 (the
+/// (u = -K x, docs/paper-corrections.md C14), K_lqr the LQR gain of (16) at theta_ar^L = 0 (the
 /// attitude loop keeps it there), weights from ControlGains.
 ///
 /// Preconditions: n = 3 (non-redundant arm, Sec. IV-A), m >= 1, k >= 1.
@@ -47,7 +47,7 @@
 
 namespace magmas::control {
 
-/// The three controllers of the paper's study (ERRATA 17).
+/// The three controllers of the paper's study (docs/paper-corrections.md C17).
 enum class PaperController {
   kProposed,         ///< 1) workspace control (12) + LQR vibration suppression (19)
   kFeedforwardOnly,  ///< 2) workspace control (12) + gravity-deflection feedforward (15)

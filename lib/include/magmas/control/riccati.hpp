@@ -4,7 +4,7 @@
 /// paper's vibration suppression (Sec. IV-C, eq. (19)) and the terminal cost of
 /// the linear MPC.
 ///
-/// Convention (ERRATA 14): the feedback is u = -K x. The paper's eq. (19) writes
+/// Convention (docs/paper-corrections.md C14): the feedback is u = -K x. The paper's eq. (19) writes
 /// lambda_ar = K_LQR x + feedforward; with this library K_LQR = -K.
 ///
 /// Continuous time (CARE), for x' = A x + B u and cost int x^T Q x + u^T R u dt:

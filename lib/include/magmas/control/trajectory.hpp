@@ -18,7 +18,7 @@ struct PoseReference {
   Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  ///< m/s^2, m/s^2, rad/s^2
 };
 
-/// The paper's eight-shaped end-effector trajectory (Sec. V, ERRATA 16):
+/// The paper's eight-shaped end-effector trajectory (Sec. V, docs/paper-corrections.md C16):
 ///   xi_d(t) = nominal + (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t),
 /// with `amplitude` scaling all three offsets (1 = the paper's).
 class EightShapedTrajectory {

@@ -1,7 +1,7 @@
 #pragma once
 /// \file dynamics.hpp
 /// Algorithms of the planar MAGMaS model (paper Sec. III, eq. (9)-(11), (14);
-/// ERRATA 3-6) as free function templates on the scalar type (double,
+/// docs/paper-corrections.md C3-C6) as free function templates on the scalar type (double,
 /// ceres::Jet, Eigen::AutoDiffScalar): the simulator, the controllers (eq. 12,
 /// 15, 19), direct collocation (exact derivatives by AD) and MPC differentiate
 /// THE SAME code. Conventions: magmas/model/magmas_model.hpp. SI units, radians.
@@ -21,7 +21,7 @@
 ///     p_f(x) = p_e + R r(x),  r = [x; w],  w = Phi(x) delta,
 ///     pdot_f = J_f(x) qdot,  J_f = [ S (p_f - p_j) (column j <= n) , R e2 Phi(x) ]
 /// (S = [[0,-1],[1,0]]; rotating joint j turns every distal point about p_j;
-/// this equals the J_e + R S r 1^T). With d_j = R^T (p_e - p_j) and
+/// this equals J_e + R S r 1^T with J_e the end-effector Jacobian). With d_j = R^T (p_e - p_j) and
 /// u_j = R^T (v_e - v_j) (load frame), rotations preserving inner products give
 ///   M_{th_j th_k} = arm + M0 d_j.d_k + (d_j + d_k).rbar + F2 + delta^T P delta,
 ///   M_{th_j de_i} = d_jx a_i + b_i,   M_{de de} = P,     rbar = [F1; a^T delta],
@@ -36,7 +36,7 @@
 /// with omega = sum theta_dot the load-frame rate, and for the arm
 ///   M_{jk} += sum_{i>=max(j,k)} m_i (p_ci - p_j).(p_ci - p_k) + I_i,
 ///   C_{jk} += sum_{i>=max(j,k)} m_i (p_ci - p_j).(v_ci - v_k).
-/// Gravity (U_g = g e2^T (sum m_i p_ci + int p_f dmu), ERRATA 6):
+/// Gravity (U_g = g e2^T (sum m_i p_ci + int p_f dmu), docs/paper-corrections.md C6):
 ///   g_{th_j} = g [ sum_{i>=j} m_i (p_ci - p_j)_x + M0 (p_e - p_j)_x + F1 cos th_l - a^T delta sin th_l ],
 ///   g_{de} = g cos(th_l) a.
 /// Thrust of robot j, f_j = lambda_j [-sin; cos](theta_ar_j) at x_j: column n+j
@@ -477,7 +477,7 @@ Scalar kinetic_energy(const MagmasModel& model, MagmasData<Scalar>& data, const 
   return Scalar(0.5) * t;
 }
 
-/// Gravitational potential energy U_g(q) = g e2^T (sum m_i p_ci + int p_f dmu) (ERRATA 6).
+/// Gravitational potential energy U_g(q) = g e2^T (sum m_i p_ci + int p_f dmu) (docs/paper-corrections.md C6).
 template <typename Scalar>
 Scalar potential_gravity(const MagmasModel& model, MagmasData<Scalar>& data, const ConstVectorRef<Scalar>& q) {
   forward_kinematics(model, data, q);

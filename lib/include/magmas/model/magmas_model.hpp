@@ -1,6 +1,6 @@
 #pragma once
 /// \file magmas_model.hpp
-/// The planar MAGMaS multibody model (paper Sec. III, eq. (10); ERRATA 3-6):
+/// The planar MAGMaS multibody model (paper Sec. III, eq. (10); docs/paper-corrections.md C3-C6):
 /// an n-link planar ground arm, a flexible Euler-Bernoulli load clamped to its
 /// end-effector (m assumed modes), and k aerial robots attached to the load as
 /// point masses producing thrusts. Model/Data split in the style of Pinocchio:
@@ -26,7 +26,7 @@
 ///  - Load frame L at p_e, rotated by theta_bar_l = theta_bar_e + clamp_angle.
 ///    A load point at x in [0, L] is p_f(x) = p_e + R(theta_bar_l) r(x),
 ///    r(x) = [x; w(x)], w(x) = Phi(x) delta.
-///  - Equation of motion (sign convention of the issue):
+///  - Equation of motion (all terms on the left but the inputs; docs/model.md):
 ///      M(q) qddot + C(q,qdot) qdot + g(q) + K q + D qdot = B(q, theta_ar) u + tau_ext
 ///    with K = blkdiag(0_n, diag(omega_i^2)), D = blkdiag(0_n, diag(2 zeta_i omega_i)),
 ///    u = [tau (n), N m; lambda (k), N], theta_ar the k absolute attitudes of
@@ -34,10 +34,10 @@
 ///    along the body y axis: f_j = lambda_j [-sin; cos](theta_ar_j)).
 ///
 /// The ModalBeam is built with ALL robot masses at their positions, so the
-/// modal mass block is the identity (ERRATA 5) and the robots' translational
+/// modal mass block is the identity (docs/paper-corrections.md C5) and the robots' translational
 /// kinetic and gravitational energies are part of the load's closed-form
 /// integrals over mu(dx) = rhoA dx + sum_k m_k delta(x - x_k). The rotational
-/// kinetic energy of the robots drops out (passive joint at their CoM, ERRATA 3).
+/// kinetic energy of the robots drops out (passive joint at their CoM, docs/paper-corrections.md C3).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <vector>

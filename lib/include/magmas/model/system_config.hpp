@@ -15,7 +15,7 @@
 
 namespace magmas {
 
-/// One rigid link of the planar arm (ERRATA 4): CoM at `com` from its proximal
+/// One rigid link of the planar arm (docs/paper-corrections.md C4): CoM at `com` from its proximal
 /// joint (default length/2), inertia about the CoM (default m l^2 / 12).
 struct LinkConfig {
   double mass = 0.0;     ///< kg, > 0
@@ -59,10 +59,10 @@ struct SystemConfig {
   /// Empty when every field holds, else the message naming the source, the key
   /// path, the value and what is expected at the first violation. A
   /// SystemConfig that passed may be used to build models.
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
-/// The paper's system (Sec. V, ERRATA 8): 3 links of 4 kg and 0.4 m, a 2.5 m
+/// The paper's system (Sec. V, docs/paper-corrections.md C8): 3 links of 4 kg and 0.4 m, a 2.5 m
 /// load with EI = 51.3 N m^2 and rhoA = 0.205 kg/m, 2 modes, one 1 kg aerial
 /// robot at the tip. The same system as experiments/configs/paper.yaml.
 SystemConfig paper_system();

@@ -73,7 +73,7 @@ struct AdaptiveOptions {
   double safety = 0.9;         ///< step-size safety factor, in (0, 1)
   double beta = 0.04;          ///< PI controller memory exponent (0: plain I controller), in [0, 0.2)
 
-  ValidationError validate() const {
+  [[nodiscard]] ValidationError validate() const {
     auto bad = [](const char* key, double v, const char* what) {
       return std::string("AdaptiveOptions.") + key + " = " + std::to_string(v) + ": expected " + what;
     };

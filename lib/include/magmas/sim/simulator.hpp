@@ -194,7 +194,7 @@ struct SimulationOptions {
   /// Empty when valid against `model` (pulse positions within the load), else
   /// the message naming the field (and, for pulses, the index), its value and
   /// what is expected.
-  ValidationError validate(const MagmasModel& model) const;
+  [[nodiscard]] ValidationError validate(const MagmasModel& model) const;
 };
 
 /// kInaccurate: the run ended, but its energy-balance residual says the trajectory is not

@@ -34,7 +34,7 @@ struct SolverOptions {
   bool warm_start = false;     ///< use the multipliers of the initial guess (warm_start_init_point)
   /// Empty when every field holds, else the message naming the option, its value and
   /// what is expected (solve_collocation throws it as InputError).
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
 /// Primal (and optionally dual) starting point, in the layout of the NLP.

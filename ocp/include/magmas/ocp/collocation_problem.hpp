@@ -120,6 +120,6 @@ struct CollocationProblem : CollocationGrid {
 
 /// Checks `problem` against the point function's sizes: empty when it holds, else the
 /// message naming the field, its value and what is expected.
-ValidationError validate(const CollocationProblem& problem, const PointFunction& f);
+[[nodiscard]] ValidationError validate(const CollocationProblem& problem, const PointFunction& f);
 
 }  // namespace magmas::ocp

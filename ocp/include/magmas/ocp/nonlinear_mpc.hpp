@@ -81,7 +81,7 @@ struct NmpcSettings {
   int delay_ticks = 0;
   /// Empty when every field holds, else the message naming the field, its value and
   /// what is expected (the constructor of NonlinearMpc throws it as InputError).
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
 /// One NMPC solve, for the statistics.

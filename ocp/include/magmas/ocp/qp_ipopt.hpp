@@ -8,8 +8,8 @@
 /// solvers themselves are in magmas::qp.
 #include <Eigen/Core>
 
-#include "magmas/ocp/box_qp.hpp"
-#include "magmas/ocp/dense_qp.hpp"
+#include "magmas/qp/box_qp.hpp"
+#include "magmas/qp/dense_qp.hpp"
 
 namespace magmas::ocp {
 

@@ -52,7 +52,7 @@ struct AttachmentProblem {
 
   int robots() const { return static_cast<int>(masses.size()); }
   /// The message if the problem is malformed or infeasible (see the file comment), else empty.
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
 struct SearchOptions {
@@ -62,7 +62,7 @@ struct SearchOptions {
   int local_evaluations = 600;                ///< cap of stage 2
   double local_xtol = 1e-9;                   ///< stage 2 relative tolerance on s
   unsigned seed = 20240611;                   ///< CRS2 / MLSL are randomised: fixed seed, reproducible
-  ValidationError validate() const;           ///< the message on unknown names or budgets < 0, else empty
+  [[nodiscard]] ValidationError validate() const;           ///< the message on unknown names or budgets < 0, else empty
 };
 
 enum class DesignStatus {

@@ -1,10 +1,10 @@
 // Lyapunov equation of magmas/control/riccati.hpp (Bartels-Stewart on the complex Schur form).
-// A unit of its own for build time (ComplexSchur<MatrixXcd>): see control_riccati_detail.hpp.
+// A unit of its own for build time (ComplexSchur<MatrixXcd>): see riccati_detail.hpp.
 #include <Eigen/Eigenvalues>
 #include <complex>
 #include <limits>
 
-#include "control_riccati_detail.hpp"
+#include "riccati_detail.hpp"
 #include "magmas/control/riccati.hpp"
 
 namespace magmas::control {

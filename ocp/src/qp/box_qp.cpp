@@ -1,4 +1,4 @@
-#include "magmas/ocp/box_qp.hpp"
+#include "magmas/qp/box_qp.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>

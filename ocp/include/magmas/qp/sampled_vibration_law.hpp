@@ -9,7 +9,7 @@
 
 #include "magmas/control/magmas_controllers.hpp"
 #include "magmas/core/error.hpp"
-#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/qp/linear_mpc.hpp"
 
 namespace magmas::ocp {
 
@@ -54,7 +54,7 @@ struct SampledLawSettings {
   double soft_quadratic_weight = LinearMpcSettings{}.soft_quadratic_weight; ///< rho2 > 0, per m^2
   /// Empty when every field holds, else the message naming the field, its value and
   /// what is expected (the constructor of SampledVibrationLaw throws it as InputError).
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 const char* to_string(SampledLawSettings::Kind kind);
 

@@ -1,6 +1,6 @@
 // Riccati equations and LQR: see magmas/control/riccati.hpp for the methods and references.
 // The Lyapunov solver is in control_lyapunov.cpp, the PBH test in control_stabilisability.cpp
-// (split for build time: see control_riccati_detail.hpp).
+// (split for build time: see riccati_detail.hpp).
 #include "magmas/control/riccati.hpp"
 
 #include <Eigen/Dense>
@@ -8,7 +8,7 @@
 #include <complex>
 #include <limits>
 
-#include "control_riccati_detail.hpp"
+#include "riccati_detail.hpp"
 #include "magmas/core/error.hpp"
 
 namespace magmas::control {

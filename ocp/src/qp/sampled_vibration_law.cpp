@@ -1,6 +1,6 @@
 // SampledVibrationLaw: linear MPC (or its LQR limits) of (16) as the vibration
 // law of the paper's controller 1, at its own rate with zero-order hold.
-#include "magmas/ocp/sampled_vibration_law.hpp"
+#include "magmas/qp/sampled_vibration_law.hpp"
 
 #include <algorithm>
 #include <chrono>

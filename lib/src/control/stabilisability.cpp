@@ -1,6 +1,6 @@
 // PBH (Hautus) test, balancing and the stabilisability test of magmas/control/riccati.hpp and
 // linear_system.hpp. A unit of its own for build time (JacobiSVD<MatrixXcd>): see
-// control_riccati_detail.hpp.
+// riccati_detail.hpp.
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <numeric>
 #include <string>
 
-#include "control_riccati_detail.hpp"
+#include "riccati_detail.hpp"
 #include "magmas/control/linear_system.hpp"
 #include "magmas/control/riccati.hpp"
 

@@ -54,8 +54,8 @@
 #include <vector>
 
 #include "magmas/core/error.hpp"
-#include "magmas/ocp/box_qp.hpp"
-#include "magmas/ocp/dense_qp.hpp"
+#include "magmas/qp/box_qp.hpp"
+#include "magmas/qp/dense_qp.hpp"
 
 namespace magmas::ocp {
 
@@ -76,7 +76,7 @@ struct LinearMpcSettings {
   double soft_quadratic_weight = 1e6;  ///< rho2 > 0, cost per unit of slack squared (per m^2)
   /// Empty when every field holds (the soft weights are checked only with a finite
   /// output_max), else the message naming the field, its value and what is expected.
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
 struct LinearMpcStep {

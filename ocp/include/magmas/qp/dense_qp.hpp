@@ -102,7 +102,7 @@ struct DenseQpOptions {
   /// Empty when every field holds (max_iterations >= 0), else the message naming the
   /// field and its value. solve_dense_qp does not call it: it takes max_iterations <= 0
   /// as the default.
-  ValidationError validate() const;
+  [[nodiscard]] ValidationError validate() const;
 };
 
 /// Solve the QP. Dimensions: g, lo, hi dim n = H.size(); A m x n (m may be 0),

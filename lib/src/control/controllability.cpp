@@ -127,7 +127,7 @@ ControllabilityReport analyse_controllability(const ModalBeam& beam, const std::
   const double L = beam.properties().length;
   const VectorXd& omega = beam.omega();
 
-  // Controllability matrix (ERRATA 11) and its conditioning; its rank by the PBH test in
+  // Controllability matrix (docs/paper-corrections.md C11) and its conditioning; its rank by the PBH test in
   // energy coordinates (see the header: the Krylov matrix itself is useless for a rank from
   // about 8 modes on).
   rep.controllability_matrix = krylov(dyn.F, dyn.G);
@@ -148,7 +148,7 @@ ControllabilityReport analyse_controllability(const ModalBeam& beam, const std::
   rep.condition_number = rep.controllable && sv(n - 1) > 0.0 ? sv(0) / sv(n - 1)
                                                              : std::numeric_limits<double>::infinity();
 
-  // Lemma 1, per robot (ERRATA 12-13): a_i = Kbar_ii = omega_i^2.
+  // Lemma 1, per robot (docs/paper-corrections.md C12-C13): a_i = Kbar_ii = omega_i^2.
   const VectorXd a = dyn.Kbar.diagonal();
   rep.det_Cs.resize(k);
   rep.det_Cs_vandermonde.resize(k);

@@ -1,4 +1,4 @@
-// The Goldfarb-Idnani dual active-set QP solver (magmas/ocp/dense_qp.hpp).
+// The Goldfarb-Idnani dual active-set QP solver (magmas/qp/dense_qp.hpp).
 //
 // Notation of Goldfarb & Idnani (1983): every active constraint is written
 // n^T z >= b (a lower side: n = a, b = lo/bl; an upper side: n = -a,
@@ -8,7 +8,7 @@
 //   dual step direction     r = R^-1 J1^T n_p
 //   minimiser on the active manifold   x = -J2 J2^T g + J1 R^-T b_A
 //   its multipliers                    u = R^-1 J1^T (H x + g).
-#include "magmas/ocp/dense_qp.hpp"
+#include "magmas/qp/dense_qp.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Jacobi>

@@ -1,4 +1,4 @@
-#include "magmas/ocp/linear_mpc.hpp"
+#include "magmas/qp/linear_mpc.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>

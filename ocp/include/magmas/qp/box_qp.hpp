@@ -13,7 +13,7 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "magmas/ocp/dense_qp.hpp"
+#include "magmas/qp/dense_qp.hpp"
 
 namespace magmas::ocp {
 

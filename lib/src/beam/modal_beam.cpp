@@ -74,7 +74,7 @@ inline double sech(double z) {
 }
 
 /// Frequency equation of the clamped-free beam with a tip mass ratio mu, divided
-/// by cosh(z) (ERRATA 7): 1/cosh z + cos z + mu z (cos z tanh z - sin z), z = beta L.
+/// by cosh(z) (docs/paper-corrections.md C7): 1/cosh z + cos z + mu z (cos z tanh z - sin z), z = beta L.
 inline double tip_mass_equation_scaled(double z, double mu) {
   return sech(z) + std::cos(z) + mu * z * (std::cos(z) * std::tanh(z) - std::sin(z));
 }
@@ -385,7 +385,7 @@ void ModalBeam::normalise_and_integrate() {
   };
   auto point_values = [&](const PointMass& p) { return shape_row(p.position, 0); };
 
-  // Normalisation (eq. (6), ERRATA 5) and sign phi_i(L) > 0.
+  // Normalisation (eq. (6), docs/paper-corrections.md C5) and sign phi_i(L) > 0.
   Eigen::MatrixXd v0 = values(0), v2 = values(2);
   {
     Eigen::VectorXd norm2 = beam_.rhoA * (v0.array().square().colwise() * w.array()).colwise().sum().transpose();
@@ -472,7 +472,7 @@ Eigen::VectorXd ModalBeam::shape_row(double x, int derivative) const {
 }
 
 // ---------------------------------------------------------------------------
-// Recovery of modal coordinates from measured deflections (ERRATA 18)
+// Recovery of modal coordinates from measured deflections (docs/paper-corrections.md C18)
 // ---------------------------------------------------------------------------
 
 ModalRecovery::ModalRecovery(const ModalBeam& beam, std::vector<double> points, double max_condition)

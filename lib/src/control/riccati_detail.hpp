@@ -1,5 +1,5 @@
 #pragma once
-/// \file control_riccati_detail.hpp
+/// \file riccati_detail.hpp
 /// Private to lib/src: helpers shared by the translation units of magmas/control/riccati.hpp.
 /// The Riccati routines are split over three units (control_riccati.cpp: LQR, DARE, residuals;
 /// control_lyapunov.cpp: the complex-Schur Lyapunov solver; control_stabilisability.cpp: the

@@ -37,7 +37,7 @@ MagmasModel MagmasModel::build(const SystemConfig& config, ModalMethod method) {
   md.load_rhoA_ = config.load.rhoA;
 
   // All robot masses go into the beam, so that the modal mass is the identity
-  // and the robots' translational energies are in the mass moments (ERRATA 5).
+  // and the robots' translational energies are in the mass moments (docs/paper-corrections.md C5).
   std::vector<PointMass> masses;
   masses.reserve(config.aerial_robots.size());
   md.robot_x_.resize(md.k_);
