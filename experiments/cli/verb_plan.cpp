@@ -35,7 +35,6 @@
 #include "magmas/io/task_file.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
-#include "magmas/io/task_file.hpp"
 #include "studies/gnuplot.hpp"
 #include "studies/plan_compare.hpp"
 

@@ -52,6 +52,7 @@
 #include "magmas/control/control_gains.hpp"
 #include "magmas/model/system_config.hpp"
 #include "magmas/qp/linear_mpc.hpp"
+#include "magmas/qp/sampled_vibration_law.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
 #include "studies/paper_study.hpp"
 

@@ -15,7 +15,6 @@
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/collocation_nlp_structure.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
-#include "magmas/ocp/plan_task_file.hpp"
 #include "test_collocation_support.hpp"
 
 namespace magmas::ocp {

@@ -8,18 +8,12 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "qp_checks.hpp"
 
 namespace magmas::ocp {
 
-namespace {
-
-void require(bool ok, const std::string& what) {
-  if (!ok) throw NumericalError(what);
-}
-
-std::string dims(const Eigen::MatrixXd& a) { return std::to_string(a.rows()) + "x" + std::to_string(a.cols()); }
-
-}  // namespace
+using detail::require;
+using detail::dims;
 
 void BoxQpWorkspace::resize(Eigen::Index n) {
   if (state.size() == n) return;

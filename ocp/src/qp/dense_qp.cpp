@@ -17,8 +17,11 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "qp_checks.hpp"
 
 namespace magmas::ocp {
+
+using detail::require;
 
 namespace {
 
@@ -28,10 +31,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDependent = 1e-11;
 /// Violation tolerance, relative to 1 + |bound| / |row| (scaled units of z).
 constexpr double kFeasible = 1e-10;
-
-void require(bool ok, const std::string& what) {
-  if (!ok) throw NumericalError(what);
-}
 
 /// The problem's data with the sided-constraint helpers of the method.
 struct Problem {
