@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <fstream>
 #include <functional>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -29,6 +28,21 @@ bool starts_with(const std::string& s, const std::string& prefix) { return s.com
 bool ends_with_component(const std::string& path, const std::string& tail) {
   return path.size() > tail.size() && path.compare(path.size() - tail.size(), tail.size(), tail) == 0 &&
          path[path.size() - tail.size() - 1] == '/';
+}
+
+/// True for a line `  #  include "path"` (spaces allowed around '#'), with the path in `inc`.
+/// (Hand-parsed: std::regex trips GCC 12's -Wmaybe-uninitialized in the sanitizer build.)
+bool quoted_include(const std::string& line, std::string& inc) {
+  std::size_t i = line.find_first_not_of(" \t");
+  if (i == std::string::npos || line[i] != '#') return false;
+  i = line.find_first_not_of(" \t", i + 1);
+  if (i == std::string::npos || line.compare(i, 7, "include") != 0) return false;
+  i = line.find_first_not_of(" \t", i + 7);
+  if (i == std::string::npos || line[i] != '"') return false;
+  const std::size_t end = line.find('"', i + 1);
+  if (end == std::string::npos) return false;
+  inc = line.substr(i + 1, end - i - 1);
+  return true;
 }
 
 }  // namespace
@@ -115,7 +129,6 @@ std::vector<LayerViolation> check_layers(const fs::path& root, const LayerGraph&
   const std::set<std::string> known(files.begin(), files.end());
 
   std::vector<LayerViolation> out;
-  const std::regex include_re(R"re(^\s*#\s*include\s*"([^"]+)")re");
   for (const auto& file : files) {
     const std::string layer = graph.layer_of(file);
     if (layer.empty()) {
@@ -127,9 +140,8 @@ std::vector<LayerViolation> check_layers(const fs::path& root, const LayerGraph&
     int number = 0;
     while (std::getline(in, line)) {
       ++number;
-      std::smatch m;
-      if (!std::regex_search(line, m, include_re)) continue;
-      const std::string inc = m[1];
+      std::string inc;
+      if (!quoted_include(line, inc)) continue;
       // 1. relative to the including file's folder
       std::string target = (fs::path(file).parent_path() / inc).lexically_normal().generic_string();
       if (!known.count(target)) {
