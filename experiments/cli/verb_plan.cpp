@@ -161,9 +161,8 @@ void run_plan(const PlanOptions& o) {
   const MagmasModel model = MagmasModel::build(cfg);
   ocp::PlanTask task = io::load_task(o.task, cfg);
   if (o.intervals != 0) {
-    if (o.intervals < 1 || o.intervals > 5000)
-      throw InputError("--intervals: expected 1..5000, found " + std::to_string(o.intervals));
     task.grid.intervals = o.intervals;
+    if (auto e = task.grid.validate()) throw InputError("--intervals: " + *e);
   }
   if (!o.transcription.empty()) {
     if (o.transcription == "hermite-simpson") task.grid.transcription = ocp::Transcription::kHermiteSimpson;

@@ -48,7 +48,7 @@ PlanTask read_task(const Node& root, const SystemConfig& sys) {
     else if (s == "trapezoidal") t.grid.transcription = Transcription::kTrapezoidal;
     else tr->fail("expected hermite-simpson or trapezoidal, found '" + s + "'");
   }
-  if (auto iv = root.optional("intervals")) t.grid.intervals = iv->int_in_range(1, 5000);
+  if (auto iv = root.optional("intervals")) t.grid.intervals = iv->int_in_range(1, ocp::CollocationGrid::kMaxIntervals);
   const Node hz = root["horizon"];
   t.grid.free_final_time = hz.has("free") && hz["free"].as_bool();
   if (t.grid.free_final_time)

@@ -224,7 +224,7 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
   sopt.min_frequency = o.min_frequency;
   sopt.max_frequency = o.max_frequency;
   try {
-    sopt.validate();
+    require_valid(sopt.validate());
   } catch (const InputError& e) {
     throw InputError(std::string("--modes/--min-frequency/--max-frequency: ") + e.what());
   }
@@ -271,7 +271,7 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
                                           o.static_sigma > 0.0 ? o.static_sigma : 0.01 * std::abs(o.static_deflection)};
   }
   try {
-    prob.validate();
+    require_valid(prob.validate());
   } catch (const InputError& e) {
     throw InputError(std::string("--static-load/--static-deflection/--static-sigma, --beam-mass: ") + e.what());
   }

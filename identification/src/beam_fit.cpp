@@ -110,48 +110,49 @@ Eigen::VectorXd model_frequencies_hz(const BeamProperties& beam, const std::vect
   return ModalBeam::build(beam, masses, modes).frequencies_hz();
 }
 
-void BeamFitProblem::validate() const {
+ValidationError BeamFitProblem::validate() const {
   if (!(length > 0.0) || !std::isfinite(length))
-    throw InputError("length = " + format_number(length, 6) + " m, expected a finite length > 0");
-  if (configurations.empty()) throw InputError("configurations: none given, expected at least one");
+    return "length = " + format_number(length, 6) + " m, expected a finite length > 0";
+  if (configurations.empty()) return "configurations: none given, expected at least one";
   for (std::size_t c = 0; c < configurations.size(); ++c) {
     const auto& cfg = configurations[c];
     const std::string name = "configurations[" + std::to_string(c) + "]" + (cfg.label.empty() ? "" : " (" + cfg.label + ")");
     const auto k = cfg.frequencies_hz.size();
-    if (k < 1 || k > 30) throw InputError(name + ".frequencies_hz: " + std::to_string(k) + " values, expected 1..30");
+    if (k < 1 || k > 30) return name + ".frequencies_hz: " + std::to_string(k) + " values, expected 1..30";
     if (cfg.sigma_hz.size() != k)
-      throw InputError(name + ".sigma_hz: " + std::to_string(cfg.sigma_hz.size()) + " values, expected " + std::to_string(k));
+      return name + ".sigma_hz: " + std::to_string(cfg.sigma_hz.size()) + " values, expected " + std::to_string(k);
     for (Eigen::Index i = 0; i < k; ++i) {
       const double f = cfg.frequencies_hz[i];
       if (!(f > 0.0) || !std::isfinite(f))
-        throw InputError(name + ".frequencies_hz[" + std::to_string(i) + "] = " + format_number(f, 6) + ", expected > 0 Hz");
+        return name + ".frequencies_hz[" + std::to_string(i) + "] = " + format_number(f, 6) + ", expected > 0 Hz";
       if (i > 0 && !(f > cfg.frequencies_hz[i - 1]))
-        throw InputError(name + ".frequencies_hz[" + std::to_string(i) + "] = " + format_number(f, 6) +
-                         " Hz, expected increasing frequencies (modes 1, 2, ...)");
+        return name + ".frequencies_hz[" + std::to_string(i) + "] = " + format_number(f, 6) +
+                         " Hz, expected increasing frequencies (modes 1, 2, ...)";
       if (!(cfg.sigma_hz[i] > 0.0) || !std::isfinite(cfg.sigma_hz[i]))
-        throw InputError(name + ".sigma_hz[" + std::to_string(i) + "] = " + format_number(cfg.sigma_hz[i], 6) + ", expected > 0 Hz");
+        return name + ".sigma_hz[" + std::to_string(i) + "] = " + format_number(cfg.sigma_hz[i], 6) + ", expected > 0 Hz";
     }
     for (std::size_t j = 0; j < cfg.masses.size(); ++j) {
       const auto& m = cfg.masses[j];
       if (!(m.mass >= 0.0) || !std::isfinite(m.mass))
-        throw InputError(name + ".masses[" + std::to_string(j) + "].mass = " + format_number(m.mass, 6) + ", expected >= 0 kg");
+        return name + ".masses[" + std::to_string(j) + "].mass = " + format_number(m.mass, 6) + ", expected >= 0 kg";
       if (!(m.position > 0.0 && m.position <= length))
-        throw InputError(name + ".masses[" + std::to_string(j) + "].position = " + format_number(m.position, 6) +
-                         " m, expected in (0, L = " + format_number(length, 6) + "]");
+        return name + ".masses[" + std::to_string(j) + "].position = " + format_number(m.position, 6) +
+                         " m, expected in (0, L = " + format_number(length, 6) + "]";
     }
   }
   if (beam_mass && (!(*beam_mass > 0.0) || !std::isfinite(*beam_mass)))
-    throw InputError("beam_mass = " + format_number(*beam_mass, 6) + " kg, expected > 0");
+    return "beam_mass = " + format_number(*beam_mass, 6) + " kg, expected > 0";
   if (!(beam_mass_sigma >= 0.0) || !std::isfinite(beam_mass_sigma))
-    throw InputError("beam_mass_sigma = " + format_number(beam_mass_sigma, 6) + " kg, expected >= 0 (0: 0.1 % of the mass)");
+    return "beam_mass_sigma = " + format_number(beam_mass_sigma, 6) + " kg, expected >= 0 (0: 0.1 % of the mass)";
   if (static_tip) {
     const auto& s = *static_tip;
-    if (!(s.load != 0.0) || !std::isfinite(s.load)) throw InputError("static_tip.load = " + format_number(s.load, 6) + " N, expected non-zero");
+    if (!(s.load != 0.0) || !std::isfinite(s.load)) return "static_tip.load = " + format_number(s.load, 6) + " N, expected non-zero";
     if (!(s.deflection * s.load > 0.0) || !std::isfinite(s.deflection))
-      throw InputError("static_tip.deflection = " + format_number(s.deflection, 6) + " m, expected non-zero with the sign of the load");
-    if (!(s.sigma > 0.0) || !std::isfinite(s.sigma)) throw InputError("static_tip.sigma = " + format_number(s.sigma, 6) + " m, expected > 0");
+      return "static_tip.deflection = " + format_number(s.deflection, 6) + " m, expected non-zero with the sign of the load";
+    if (!(s.sigma > 0.0) || !std::isfinite(s.sigma)) return "static_tip.sigma = " + format_number(s.sigma, 6) + " m, expected > 0";
   }
-  if (!(max_relative_sigma > 0.0)) throw InputError("max_relative_sigma = " + format_number(max_relative_sigma, 6) + ", expected > 0");
+  if (!(max_relative_sigma > 0.0)) return "max_relative_sigma = " + format_number(max_relative_sigma, 6) + ", expected > 0";
+  return std::nullopt;
 }
 
 namespace {
@@ -362,7 +363,7 @@ void identifiability(const BeamFitProblem& problem, double m_ref, double ei, dou
 }  // namespace
 
 BeamFitResult fit_beam(const BeamFitProblem& problem) {
-  problem.validate();
+  require_valid(problem.validate());
   const double mass_sigma = problem.beam_mass ? (problem.beam_mass_sigma > 0.0 ? problem.beam_mass_sigma : 1e-3 * *problem.beam_mass) : 0.0;
   const double m_ref = reference_mass(problem);
   double p[2] = {0.0, 0.0};

@@ -520,24 +520,25 @@ SpectrumWorkspace::~SpectrumWorkspace() = default;
 SpectrumWorkspace::SpectrumWorkspace(SpectrumWorkspace&&) noexcept = default;
 SpectrumWorkspace& SpectrumWorkspace::operator=(SpectrumWorkspace&&) noexcept = default;
 
-void SpectrumOptions::validate() const {
+ValidationError SpectrumOptions::validate() const {
   auto bad = [](const std::string& name, double v, const std::string& expected) {
-    throw InputError("spectrum option " + name + " = " + format_number(v, 6) + ", expected " + expected);
+    return "spectrum option " + name + " = " + format_number(v, 6) + ", expected " + expected;
   };
-  if (modes < 1 || modes > 30) bad("modes", modes, "1..30");
-  if (!(min_frequency >= 0.0) || !std::isfinite(min_frequency)) bad("min_frequency", min_frequency, ">= 0 Hz");
-  if (!(max_frequency >= 0.0) || !std::isfinite(max_frequency)) bad("max_frequency", max_frequency, ">= 0 Hz (0: 0.8 Nyquist)");
-  if (max_frequency > 0.0 && max_frequency <= min_frequency) bad("max_frequency", max_frequency, "> min_frequency");
-  if (!(window_end > 0.0 && window_end <= 1.0)) bad("window_end", window_end, "in (0, 1]");
-  if (pad_factor < 1 || pad_factor > 64) bad("pad_factor", pad_factor, "1..64");
-  if (!(noise_floor_factor >= 1.0) || !std::isfinite(noise_floor_factor)) bad("noise_floor_factor", noise_floor_factor, ">= 1");
-  if (!(prominence_factor > 1.0) || !std::isfinite(prominence_factor)) bad("prominence_factor", prominence_factor, "> 1");
-  if (fit_half_width < 2 || fit_half_width > 1000) bad("fit_half_width", fit_half_width, "2..1000");
-  if (!(min_cycles > 0.0) || !std::isfinite(min_cycles)) bad("min_cycles", min_cycles, "> 0");
-  if (!(min_decay >= 0.0 && min_decay < 1.0)) bad("min_decay", min_decay, "in [0, 1)");
-  if (bootstrap_replicas < 0 || bootstrap_replicas > 1000) bad("bootstrap_replicas", bootstrap_replicas, "0..1000");
+  if (modes < 1 || modes > 30) return bad("modes", modes, "1..30");
+  if (!(min_frequency >= 0.0) || !std::isfinite(min_frequency)) return bad("min_frequency", min_frequency, ">= 0 Hz");
+  if (!(max_frequency >= 0.0) || !std::isfinite(max_frequency)) return bad("max_frequency", max_frequency, ">= 0 Hz (0: 0.8 Nyquist)");
+  if (max_frequency > 0.0 && max_frequency <= min_frequency) return bad("max_frequency", max_frequency, "> min_frequency");
+  if (!(window_end > 0.0 && window_end <= 1.0)) return bad("window_end", window_end, "in (0, 1]");
+  if (pad_factor < 1 || pad_factor > 64) return bad("pad_factor", pad_factor, "1..64");
+  if (!(noise_floor_factor >= 1.0) || !std::isfinite(noise_floor_factor)) return bad("noise_floor_factor", noise_floor_factor, ">= 1");
+  if (!(prominence_factor > 1.0) || !std::isfinite(prominence_factor)) return bad("prominence_factor", prominence_factor, "> 1");
+  if (fit_half_width < 2 || fit_half_width > 1000) return bad("fit_half_width", fit_half_width, "2..1000");
+  if (!(min_cycles > 0.0) || !std::isfinite(min_cycles)) return bad("min_cycles", min_cycles, "> 0");
+  if (!(min_decay >= 0.0 && min_decay < 1.0)) return bad("min_decay", min_decay, "in [0, 1)");
+  if (bootstrap_replicas < 0 || bootstrap_replicas > 1000) return bad("bootstrap_replicas", bootstrap_replicas, "0..1000");
   for (double f : predicted_modes_hz)
-    if (!(f > 0.0) || !std::isfinite(f)) bad("predicted_modes_hz[]", f, "> 0 Hz");
+    if (!(f > 0.0) || !std::isfinite(f)) return bad("predicted_modes_hz[]", f, "> 0 Hz");
+  return std::nullopt;
 }
 
 std::vector<Excitation> find_excitations(const VibrationRecord& record, double lowest_frequency_hz, double jump_factor) {
@@ -1145,7 +1146,7 @@ SpectrumResult analyse_spectrum(const VibrationRecord& record, const SpectrumOpt
 
 void analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& options, SpectrumWorkspace& workspace,
                       SpectrumResult& res) {
-  options.validate();
+  require_valid(options.validate());
   SpectrumWorkspace::Impl& ws = *workspace.impl_;
   const std::string& src = record.source;
   const int n = record.samples();

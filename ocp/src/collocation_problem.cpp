@@ -11,17 +11,22 @@ const char* to_string(Transcription t) {
   return t == Transcription::kTrapezoidal ? "trapezoidal" : "hermite-simpson";
 }
 
+ValidationError CollocationGrid::validate() const {
+  if (intervals < 1 || intervals > kMaxIntervals)
+    return "intervals = " + std::to_string(intervals) + ", expected 1.." + std::to_string(kMaxIntervals);
+  if (!(final_time > 0.0) || !std::isfinite(final_time))
+    return "final_time = " + std::to_string(final_time) + " s, expected > 0";
+  if (free_final_time && !(final_time_min > 0.0 && final_time_min <= final_time_max && std::isfinite(final_time_max)))
+    return "free final time bounds [" + std::to_string(final_time_min) + ", " + std::to_string(final_time_max) +
+           "] s, expected 0 < min <= max < inf";
+  return std::nullopt;
+}
+
 ValidationError validate(const CollocationProblem& pb, const PointFunction& f) {
   const int nx = f.nx(), nu = f.nu(), nf = f.nf();
   auto fail = [](const std::string& m) -> ValidationError { return "collocation problem: " + m; };
   if (nf < nx + 1) return fail("the point function has nf = " + std::to_string(nf) + " outputs, expected >= nx + 1");
-  if (pb.intervals < 1) return fail("intervals = " + std::to_string(pb.intervals) + ", expected >= 1");
-  if (!(pb.final_time > 0.0) || !std::isfinite(pb.final_time))
-    return fail("final_time = " + std::to_string(pb.final_time) + " s, expected > 0");
-  if (pb.free_final_time && !(pb.final_time_min > 0.0 && pb.final_time_min <= pb.final_time_max &&
-                              std::isfinite(pb.final_time_max)))
-    return fail("free final time bounds [" + std::to_string(pb.final_time_min) + ", " +
-         std::to_string(pb.final_time_max) + "] s, expected 0 < min <= max < inf");
+  if (auto e = pb.CollocationGrid::validate()) return fail(*e);
   auto check_size = [&](const Eigen::VectorXd& v, int n, const char* name) -> ValidationError {
     if (v.size() != 0 && v.size() != n)
       return fail(std::string(name) + " has size " + std::to_string(v.size()) + ", expected " + std::to_string(n) +

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "magmas/beam/modal_beam.hpp"
+#include "magmas/core/error.hpp"
 #include "magmas/identification/spectrum.hpp"
 
 namespace magmas::identification {
@@ -69,8 +70,9 @@ struct BeamFitProblem {
   double beam_mass_sigma = 0.0;                 ///< kg (0: 0.1 % of beam_mass)
   std::optional<StaticTipDeflection> static_tip;
   double max_relative_sigma = 0.5;              ///< identifiability threshold on sigma/value
-  /// Throws InputError naming the field (configurations[c].frequencies_hz[i], ...).
-  void validate() const;
+  /// The message naming the field (configurations[c].frequencies_hz[i], ...), its value and
+  /// what is expected at the first violation; empty when valid (fit_beam throws it).
+  [[nodiscard]] ValidationError validate() const;
 };
 
 struct BeamFitResult {

@@ -114,8 +114,9 @@ struct SpectrumOptions {
   /// Frequencies (Hz) where the model predicts modes: a peak near one of them (3 sigma,
   /// or 2 record bins) is not discarded as a harmonic of a lower mode.
   std::vector<double> predicted_modes_hz;
-  /// Throws InputError naming the option if an option is out of its range.
-  void validate() const;
+  /// The message naming the option out of its range, its value and the range; empty when
+  /// valid (analyse_spectrum throws it).
+  [[nodiscard]] ValidationError validate() const;
 };
 
 /// One mode found in the record.

@@ -88,6 +88,13 @@ struct CollocationGrid {
   double final_time = 1.0;                      ///< s: the fixed T, or the initial guess of a free T
   double final_time_min = 0.0, final_time_max = 0.0;  ///< s, used only if free
   double time_weight = 0.0;                     ///< w_T (1/s of cost), minimum time if > 0
+
+  /// Largest N accepted: the NLP has about N (2 nx + nu) variables for Hermite-Simpson, and
+  /// beyond a few thousand intervals a grid is a typo rather than a plan.
+  static constexpr int kMaxIntervals = 5000;
+  /// The one check of the grid: intervals in 1..kMaxIntervals, final_time > 0 and finite,
+  /// and for a free final time 0 < final_time_min <= final_time_max < inf.
+  [[nodiscard]] ValidationError validate() const;
 };
 
 /// Everything that defines the NLP except the point function: the grid, then the
