@@ -141,6 +141,8 @@ json solution_json(const PlanOptions& o, const std::string& config_path, const M
   j["min_height"] = task.min_height ? json(*task.min_height) : json(nullptr);
   j["max_tip_deflection"] = r.max_tip_deflection;
   j["peak_thrust"] = r.peak_thrust;
+  j["peak_thrust_per_robot"] = std::vector<double>(r.peak_thrust_per_robot.data(),
+                                                   r.peak_thrust_per_robot.data() + r.peak_thrust_per_robot.size());
   j["peak_torque"] = r.peak_torque;
   if (r.replayed) {
     j["replay_final_error"] = r.replay.final_state_error;
@@ -174,6 +176,7 @@ void run_plan(const PlanOptions& o) {
     else if (o.hessian == "limited-memory") task.solver.exact_hessian = false;
     else throw InputError("--hessian: expected exact or limited-memory, found '" + o.hessian + "'");
   }
+  if (o.compare) require_valid(studies::plan_compare_support(model));  // before the solve
   make_directories(o.out);
   (void)ocp::transcribe(model, task);  // task errors (reach, thrust, bounds) before the progress line
   progress("plan", "solving " + std::string(ocp::to_string(task.grid.transcription)) + ", N = " +
@@ -214,6 +217,10 @@ void run_plan(const PlanOptions& o) {
     std::printf("violation   %.3g (largest defect %.3g)\n", s.constraint_violation, s.max_defect);
     std::printf("peak thrust %.4g N, peak torque %.4g N m, largest tip deflection %.4g mm\n", r.peak_thrust,
                 r.peak_torque, 1e3 * r.max_tip_deflection);
+    if (r.peak_thrust_per_robot.size() > 1)
+      for (Eigen::Index jr = 0; jr < r.peak_thrust_per_robot.size(); ++jr)
+        std::printf("  robot %d  peak thrust %.4g N (thrust_max %.4g N)\n", static_cast<int>(jr + 1),
+                    r.peak_thrust_per_robot(jr), task.thrust_max(jr));
     if (r.replayed) {
       std::printf("replay      final-state error %.3g, largest tip-deflection difference %.3g mm "
                   "(simulator, planned inputs + joint PD on the deviation)\n",

@@ -16,12 +16,15 @@ using ocp::Transcription;
 
 namespace {
 
+/// A scalar (every item) or a list of `count` values, one per joint or robot.
 Eigen::VectorXd per_item(const Node& node, int count, const char* what, bool positive) {
+  if (count == 0)
+    node.fail(std::string("the system has no ") + what + ", found " + node.value_text() + " (remove the key)");
   std::vector<double> v = node.as_double_list();
   if (v.size() == 1 && count > 1) v.assign(count, v[0]);
   if (static_cast<int>(v.size()) != count)
     node.fail("expected a scalar or " + std::to_string(count) + " values (one per " + what + "), found " +
-              std::to_string(v.size()));
+              std::to_string(v.size()) + " values " + node.value_text());
   for (double x : v)
     if (!std::isfinite(x) || (positive && !(x > 0.0)))
       node.fail(std::string("expected ") + (positive ? "positive " : "finite ") + "values, found " + node.value_text());
@@ -69,8 +72,10 @@ PlanTask read_task(const Node& root, const SystemConfig& sys) {
   if (ini.has("joint_angles")) {
     t.initial_joint_angles = per_item(ini["joint_angles"], n, "joint", false);
   } else {
-    const Eigen::VectorXd tip = fixed_list(ini["tip"], 3, 3, "[x, y, angle] (m, m, rad)");
-    t.initial_tip = tip;
+    const Eigen::VectorXd tip = fixed_list(ini["tip"], 2, 3, "[x, y] or [x, y, angle] (m, m, rad)");
+    t.initial_tip.head<2>() = tip.head<2>();
+    t.initial_tip_has_angle = tip.size() == 3;
+    if (t.initial_tip_has_angle) t.initial_tip(2) = tip(2);
   }
   const Node tg = root["target"];
   tg.reject_unknown({"tip", "tip_deflection"});

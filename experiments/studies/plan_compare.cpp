@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "magmas/control/inverse_kinematics.hpp"
 #include "magmas/control/magmas_controllers.hpp"
 #include "magmas/control/trajectory.hpp"
 #include "magmas/core/atomic_file.hpp"
@@ -227,11 +228,28 @@ ValidationError PlanCompareOptions::validate() const {
   return std::nullopt;
 }
 
+ValidationError plan_compare_support(const MagmasModel& model) {
+  const int n = model.n(), m = model.m(), k = model.k();
+  const std::string sizes = " (the system has n = " + std::to_string(n) + ", m = " + std::to_string(m) +
+                            ", k = " + std::to_string(k) + ")";
+  if (n < 3)
+    return "plan compare: the paper's workspace control (12) tracks the end effector's pose (x, y, angle), "
+           "which an arm of n < 3 joints cannot follow; --compare needs n >= 3" + sizes;
+  if (m < 1)
+    return "plan compare: the paper's vibration suppression (19) acts on the load's modes; a rigid load "
+           "(load.modes = 0) has none, --compare needs m >= 1" + sizes;
+  if (k < 1)
+    return "plan compare: the paper's feedforward (15) and vibration suppression (19) act through the aerial "
+           "robots' thrust; --compare needs k >= 1 aerial robot" + sizes;
+  return std::nullopt;
+}
+
 PlanCompareResult run_plan_compare(const SystemConfig& config, const ocp::PlanTask& task,
                                    const PlanCompareOptions& o, const ocp::PlanReport* solved) {
   require_valid(o.validate());
   const MagmasModel model = MagmasModel::build(config);
-  const int n = model.n(), nq = model.nq(), k = model.k();
+  require_valid(plan_compare_support(model));
+  const int n = model.n(), k = model.k();
   auto say = [&](const std::string& s) {
     if (o.progress) o.progress(s);
   };
@@ -254,12 +272,9 @@ PlanCompareResult run_plan_compare(const SystemConfig& config, const ocp::PlanTa
   x0.q = tt.initial.q;
   x0.qdot.setZero();
   for (int j = 0; j < k; ++j) x0.theta_ar(j) = std::atan2(-tt.initial.u(n + 2 * j), tt.initial.u(n + 2 * j + 1));
-  (void)nq;
 
   // 1) The paper's way: rigid-load minimum-jerk tip path.
-  MagmasData<double> d(model);
-  const Eigen::Vector3d rigid0 =
-      control::rigid_tip_from_end_effector(model, end_effector_pose(model, d, ConstVectorRef<double>(x0.q)));
+  const Eigen::Vector3d rigid0 = control::rigid_task_point(model, x0.q.head(n), model.load_length());
   const Eigen::Vector3d tip1(task.target_tip(0), task.target_tip(1),
                              task.target_tip_angle ? *task.target_tip_angle : rigid0(2));
   const control::MinimumJerkTrajectory path(rigid0, tip1, T);

@@ -87,9 +87,18 @@ struct PlanCompareResult {
   std::string figure_note;       ///< why compare.png is missing, if it is
 };
 
+/// Empty when the paper's controllers can track a plan of this system, else why not
+/// (named in the message): the workspace control (12) tracks the 3-D end-effector pose
+/// (x, y, angle), so n >= 3 joints; the vibration suppression (19) and the feedforward
+/// (15) need load modes (m >= 1) and aerial robots (k >= 1). Any k >= 1 robots: the
+/// thrust feedforward and the LQR of (19) are per robot. Whatever else the paper's
+/// controllers do not support (today n = 3 only) they refuse themselves (InputError).
+ValidationError plan_compare_support(const MagmasModel& model);
+
 /// Runs the study on `task` (planning errors as in ocp::plan). Throws
 /// InputError if the plan fails (the diagnosis in the message), on a system
-/// the paper's controllers cannot use, or on an unwritable out_dir.
+/// the paper's controllers cannot use (plan_compare_support, checked before any
+/// solve), or on an unwritable out_dir.
 /// `solved` (optional): the plan of this task already solved by ocp::plan
 /// (e.g. by `magmas plan`), reused instead of solving again.
 PlanCompareResult run_plan_compare(const SystemConfig& config, const ocp::PlanTask& task,

@@ -29,8 +29,11 @@ PlanReport plan(const MagmasModel& model, const PlanTask& task, const Collocatio
   const MagmasOutputs out(model);
   const CollocationResult& s = rep.solution;
   rep.max_tip_deflection = s.outputs.row(out.tip_deflection).cwiseAbs().maxCoeff();
-  for (int j = 0; j < model.k(); ++j)
-    rep.peak_thrust = std::max(rep.peak_thrust, std::sqrt(s.outputs.row(out.thrust_sq0 + j).maxCoeff()));
+  rep.peak_thrust_per_robot = Eigen::VectorXd::Zero(model.k());
+  for (int j = 0; j < model.k(); ++j) {
+    rep.peak_thrust_per_robot(j) = std::sqrt(std::max(0.0, s.outputs.row(out.thrust_sq0 + j).maxCoeff()));
+    rep.peak_thrust = std::max(rep.peak_thrust, rep.peak_thrust_per_robot(j));
+  }
   rep.peak_torque = s.controls.topRows(model.n()).cwiseAbs().maxCoeff();
   if (!s.success) {
     rep.outcome = "failure";
@@ -47,10 +50,16 @@ PlanReport plan(const MagmasModel& model, const PlanTask& task, const Collocatio
     const double tip_err = std::hypot(s.outputs(out.tip_x, s.time.size() - 1) - task.target_tip(0),
                                       s.outputs(out.tip_y, s.time.size() - 1) - task.target_tip(1));
     if (tip_err > 1e-3) rep.diagnosis += "; the final tip misses the target by " + format_number(tip_err, 3) + " m";
-    for (int j = 0; j < model.k(); ++j)
-      if (std::sqrt(s.outputs.row(out.thrust_sq0 + j).maxCoeff()) > task.thrust_max(j) * (1.0 + 1e-6))
-        rep.diagnosis += "; aerial robot " + std::to_string(j + 1) + " would need more than thrust_max = " +
-                         format_number(task.thrust_max(j), 5) + " N";
+    for (int j = 0; j < model.k(); ++j) {
+      if (rep.peak_thrust_per_robot(j) > task.thrust_max(j) * (1.0 + 1e-6))
+        rep.diagnosis += "; aerial robot " + std::to_string(j + 1) + " would need more than its thrust_max = " +
+                         format_number(task.thrust_max(j), 5) + " N (" + format_number(rep.peak_thrust_per_robot(j), 5) +
+                         " N)";
+      const double low = std::sqrt(std::max(0.0, s.outputs.row(out.thrust_sq0 + j).minCoeff()));
+      if (task.thrust_min(j) > 0.0 && low < task.thrust_min(j) * (1.0 - 1e-6))
+        rep.diagnosis += "; aerial robot " + std::to_string(j + 1) + " would need less than its thrust_min = " +
+                         format_number(task.thrust_min(j), 5) + " N (" + format_number(low, 5) + " N)";
+    }
     return rep;
   }
   rep.replay = replay_in_simulator(model, s, replay_control_rate, ReplayFeedback::stabilising());

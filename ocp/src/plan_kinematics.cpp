@@ -20,6 +20,53 @@ Eigen::Vector3d rigid_tip_inverse_kinematics(const MagmasModel& model, const Eig
   return control::inverse_kinematics_3link(model, control::end_effector_from_rigid_tip(model, r).pose, elbow);
 }
 
+control::IkResult plan_tip_inverse_kinematics(const MagmasModel& model, const Eigen::Vector3d& tip,
+                                              const Eigen::VectorXd& seed, const Eigen::VectorXd& lower,
+                                              const Eigen::VectorXd& upper, const Eigen::VectorXd& posture,
+                                              int elbow) {
+  const int n = model.n();
+  control::IkOptions opt;
+  opt.lever = model.load_length();
+  opt.angle_weight = plan_controls_tip_angle(model) ? 1.0 : 0.0;
+  opt.lower = lower;
+  opt.upper = upper;
+  opt.posture = posture;
+  Eigen::VectorXd start = seed;
+  if (n == 3) {
+    try {
+      const Eigen::Vector3d th = rigid_tip_inverse_kinematics(model, tip, elbow);
+      for (int i = 0; i < n; ++i) start(i) = control::wrap_angle_into(th(i), seed(i), lower(i), upper(i));
+    } catch (const InputError&) {
+      // Out of the closed form's reach: the damped least squares from the seed.
+    }
+  }
+  return control::rigid_inverse_kinematics(model, tip, start, opt);
+}
+
+Eigen::VectorXd plan_ik_seed(const MagmasModel& model, const Eigen::Vector3d& tip, int elbow) {
+  const int n = model.n();
+  Eigen::VectorXd th = Eigen::VectorXd::Zero(n);
+  if (n > 1) th.tail(n - 1).setConstant(-elbow * 0.6 / (n - 1));
+  // Turn joint 1 so the chord from the base to the seed's tip points at the target.
+  const Eigen::Vector3d y = control::rigid_task_point(model, th, model.load_length());
+  th(0) = std::atan2(tip(1), tip(0)) - std::atan2(y(1), y(0));
+  return th;
+}
+
+Eigen::MatrixXd rigid_tip_jacobian(const MagmasModel& model, const Eigen::VectorXd& theta) {
+  const int n = model.n();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.nq());
+  q.head(n) = theta;
+  MagmasData<double> d(model);
+  Eigen::MatrixXd J(3, n);
+  end_effector_jacobian(model, d, ConstVectorRef<double>(q), J);
+  // tip = p_e + L (cos, sin)(theta_bar_l), d theta_bar_l / d theta_i = 1.
+  const double L = model.load_length(), th_l = d.theta_bar_l;
+  J.row(0) -= L * std::sin(th_l) * J.row(2);
+  J.row(1) += L * std::cos(th_l) * J.row(2);
+  return J;
+}
+
 std::vector<HeightPoint> height_points(const MagmasModel& model) {
   static const char* const kJoint[] = {"elbow", "wrist"};
   std::vector<HeightPoint> hp;

@@ -19,19 +19,110 @@ namespace magmas::ocp {
 
 using detail::check_plan_sizes;
 using detail::wrap_angle;
-using detail::wrap_into;
+
+namespace {
+
+std::string vec_text(const Eigen::VectorXd& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + format_number(v(i));
+  return s + "]";
+}
+
+/// theta_0 of a task: its joint angles, or the rigid IK of initial.tip (plan_kinematics.hpp).
+Eigen::VectorXd initial_joint_angles(const MagmasModel& model, const PlanTask& task) {
+  const int n = model.n();
+  const std::string& src = task.source;
+  Eigen::VectorXd theta0;
+  if (task.initial_joint_angles) {
+    theta0 = *task.initial_joint_angles;
+    if (theta0.size() != n)
+      throw InputError("task " + src + ": key `initial.joint_angles` = " + vec_text(theta0) + " has " +
+                       std::to_string(theta0.size()) + " values, expected n = " + std::to_string(n));
+  } else {
+    const Eigen::Vector3d& tip = task.initial_tip;
+    const Eigen::VectorXd shown = task.initial_tip_has_angle ? Eigen::VectorXd(tip) : Eigen::VectorXd(tip.head<2>());
+    // The first seed: for n = 3 the closed form of the task's branch itself (the
+    // paper's start pose, unchanged); else a bent arm on the elbow side, then the other side.
+    std::vector<Eigen::VectorXd> seeds;
+    if (n == 3) {
+      try {
+        seeds.push_back(rigid_tip_inverse_kinematics(model, tip, task.elbow));
+      } catch (const InputError&) {
+      }
+    }
+    seeds.push_back(plan_ik_seed(model, tip, task.elbow));
+    seeds.push_back(plan_ik_seed(model, tip, -task.elbow));
+    control::IkResult best;
+    best.residual = std::numeric_limits<double>::infinity();
+    for (const Eigen::VectorXd& seed : seeds) {
+      control::IkResult r = plan_tip_inverse_kinematics(model, tip, seed, task.joint_angle_lower,
+                                                        task.joint_angle_upper, Eigen::VectorXd(), task.elbow);
+      if (r.residual < best.residual) best = std::move(r);
+      if (best.converged) break;
+    }
+    if (!best.converged)
+      throw InputError("task " + src + ": key `initial.tip` = " + vec_text(shown) +
+                       " is not reachable by the arm inside bounds.joint_angle (rigid-load inverse kinematics): " +
+                       best.message);
+    theta0 = best.theta;
+  }
+  for (int i = 0; i < n; ++i)
+    theta0(i) = control::wrap_angle_into(theta0(i), theta0(i), task.joint_angle_lower(i), task.joint_angle_upper(i));
+  for (int i = 0; i < n; ++i)
+    if (theta0(i) < task.joint_angle_lower(i) || theta0(i) > task.joint_angle_upper(i))
+      throw InputError("task " + src + ": the initial joint angle " + std::to_string(i + 1) + " = " +
+                       format_number(theta0(i), 6) + " rad is outside bounds.joint_angle [" +
+                       format_number(task.joint_angle_lower(i), 6) + ", " +
+                       format_number(task.joint_angle_upper(i), 6) + "]");
+  return theta0;
+}
+
+/// The task's keys the system's sizes rule out (plan_task.hpp), before any computation.
+void check_task_against_sizes(const MagmasModel& model, const PlanTask& task) {
+  const int n = model.n(), m = model.m(), k = model.k();
+  const std::string& src = task.source;
+  auto size_text = [&](const Eigen::VectorXd& v, int want, const char* key) {
+    if (v.size() != want)
+      throw InputError("task " + src + ": key `" + key + "` has " + std::to_string(v.size()) + " values " +
+                       vec_text(v) + ", expected " + std::to_string(want) + " (the system has n = " +
+                       std::to_string(n) + " joints, k = " + std::to_string(k) + " aerial robots)");
+  };
+  size_text(task.torque_max, n, "bounds.torque");
+  size_text(task.joint_angle_lower, n, "bounds.joint_angle.lower");
+  size_text(task.joint_angle_upper, n, "bounds.joint_angle.upper");
+  size_text(task.joint_velocity_max, n, "bounds.joint_velocity");
+  size_text(task.thrust_max, k, "bounds.thrust_max");
+  size_text(task.thrust_min, k, "bounds.thrust_min");
+  if (!plan_controls_tip_angle(model)) {
+    if (task.target_tip_angle)
+      throw InputError("task " + src + ": key `target.tip`: an arm of n = " + std::to_string(n) +
+                       " joint(s) cannot fix the load-tip angle (it needs n >= 3), found the angle " +
+                       format_number(*task.target_tip_angle) + " rad; give the target as [x, y]");
+    if (!task.initial_joint_angles && task.initial_tip_has_angle)
+      throw InputError("task " + src + ": key `initial.tip`: an arm of n = " + std::to_string(n) +
+                       " joint(s) cannot fix the load-tip angle (it needs n >= 3), found the angle " +
+                       format_number(task.initial_tip(2)) + " rad; give the start as [x, y]");
+  }
+  if (task.target_tip_deflection) {
+    const double w = *task.target_tip_deflection;
+    if (m == 0 && w != 0.0)
+      throw InputError("task " + src + ": key `target.tip_deflection` = " + format_number(w) +
+                       " m: the load is rigid (load.modes = 0), its tip deflection is 0");
+    const bool pose_fixed = task.target_tip_angle.has_value() || !plan_controls_tip_angle(model);
+    if (m > 0 && k == 0 && pose_fixed)
+      throw InputError("task " + src + ": key `target.tip_deflection` = " + format_number(w) +
+                       " m: with no aerial robot the deflection at rest is the static one under gravity, "
+                       "fixed by the final load angle, which target.tip already fixes; remove one of them");
+  }
+}
+
+}  // namespace
 
 TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
   const int n = model.n(), m = model.m(), k = model.k(), nq = n + m, nx = 2 * nq, nu = n + 2 * k;
   const std::string& src = task.source;
   check_plan_sizes(model, "task " + src);
-  if (task.torque_max.size() != n || task.joint_angle_lower.size() != n || task.joint_angle_upper.size() != n ||
-      task.joint_velocity_max.size() != n || task.thrust_max.size() != k || task.thrust_min.size() != k)
-    throw InputError("task " + src + ": bounds do not match the system (n = " + std::to_string(n) +
-                     " joints, k = " + std::to_string(k) + " aerial robots)");
-  if (n != 3)
-    throw InputError("task " + src + ": planning needs the paper's 3-link arm (rigid inverse kinematics of the "
-                     "guess); the system has n = " + std::to_string(n));
+  check_task_against_sizes(model, task);
 
   // Geometric reach: no load-tip point is farther from the base than the arm plus the load.
   const double reach = model.link_length().sum() + model.load_length();
@@ -45,24 +136,7 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
   for (const TipWaypoint& wp : task.waypoints) check_reach(wp.position, "waypoints.tip");
 
   TranscribedTask tt;
-  Eigen::VectorXd theta0;
-  if (task.initial_joint_angles) {
-    theta0 = *task.initial_joint_angles;
-  } else {
-    try {
-      theta0 = rigid_tip_inverse_kinematics(model, task.initial_tip, task.elbow);
-    } catch (const InputError& e) {
-      throw InputError("task " + src + ": key `initial.tip`: " + e.what());
-    }
-  }
-  for (int i = 0; i < n; ++i)
-    theta0(i) = wrap_into(theta0(i), theta0(i), task.joint_angle_lower(i), task.joint_angle_upper(i));
-  for (int i = 0; i < n; ++i)
-    if (theta0(i) < task.joint_angle_lower(i) || theta0(i) > task.joint_angle_upper(i))
-      throw InputError("task " + src + ": the initial joint angle " + std::to_string(i + 1) + " = " +
-                       format_number(theta0(i), 6) + " rad is outside bounds.joint_angle [" +
-                       format_number(task.joint_angle_lower(i), 6) + ", " +
-                       format_number(task.joint_angle_upper(i), 6) + "]");
+  const Eigen::VectorXd theta0 = initial_joint_angles(model, task);
   tt.initial = static_equilibrium(model, theta0);
   for (int j = 0; j < k; ++j) {
     const double hold = tt.initial.u.segment(n + 2 * j, 2).norm();
@@ -162,7 +236,10 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
     angle_row = static_cast<int>(pb.point_constraints.size());
     equal(last, out.load_angle, *task.target_tip_angle, "target load angle");
   }
-  if (task.target_tip_deflection) equal(last, out.tip_deflection, *task.target_tip_deflection, "target tip deflection");
+  // A rigid load's w(L) is identically 0 (check_task_against_sizes refused another value):
+  // no constraint row, which would be a row of zeros.
+  if (task.target_tip_deflection && m > 0)
+    equal(last, out.tip_deflection, *task.target_tip_deflection, "target tip deflection");
   for (size_t i = 0; i < task.waypoints.size(); ++i) {
     const TipWaypoint& wp = task.waypoints[i];
     const int p = static_cast<int>(std::lround(wp.time / task.grid.final_time * (P - 1)));
@@ -181,42 +258,31 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
             {p, out.height0 + c, *task.min_height, inf, "min height of the " + hpts[c].name, 1.0});
   }
 
-  // Initial guess: rigid-load IK of a minimum-jerk tip path, joint rates
-  // J_xi^-1 xi_dot, static-equilibrium deflection and feedforward at every point.
+  // Initial guess: rigid-load IK of a minimum-jerk tip path (plan_tip_inverse_kinematics,
+  // seeded by the previous point, posture: the start pose), joint rates by the
+  // least-squares pseudo-inverse of the rigid tip Jacobian (rows x, y, and the angle
+  // when n >= 3), the static equilibrium (deflection, feedforward) at every point.
   CollocationGuess& g = tt.guess;
   g.states = Eigen::MatrixXd::Zero(nx, P);
   g.controls = Eigen::MatrixXd::Zero(nu, P);
   g.final_time = task.grid.final_time;
-  MagmasData<double> d(model);
-  // The rigid path starts from the rigid tip of the initial arm pose (the
-  // static deflection is zero at the tip, eq. (15), so both agree in position).
-  const Eigen::Vector3d rigid0 = control::rigid_tip_from_end_effector(
-      model, end_effector_pose(model, d, ConstVectorRef<double>(tt.initial.q)));
+  // The rigid path starts from the rigid tip of the initial arm pose.
+  const Eigen::Vector3d rigid0 = control::rigid_task_point(model, theta0, model.load_length());
   const Eigen::Vector3d tip1(task.target_tip(0), task.target_tip(1),
                              task.target_tip_angle ? *task.target_tip_angle : rigid0(2));
   const control::MinimumJerkTrajectory path(rigid0, tip1, task.grid.final_time);
+  const int rows = plan_controls_tip_angle(model) ? 3 : 2;
   Eigen::VectorXd theta_prev = theta0;
-  Eigen::Matrix3d J;
-  Eigen::MatrixXd Jx(3, n);
   for (int p = 0; p < P; ++p) {
     const double t = task.grid.final_time * p / (P - 1);
-    const control::PoseReference ee = control::end_effector_from_rigid_tip(model, path(t));
-    Eigen::VectorXd theta = theta_prev, thetadot = Eigen::VectorXd::Zero(n);
-    try {
-      theta = control::inverse_kinematics_3link(model, ee.pose, task.elbow);
-      // Continuous along the path, and inside the joint bounds where a whole turn allows.
-      for (int i = 0; i < n; ++i)
-        theta(i) = wrap_into(theta(i), theta_prev(i), task.joint_angle_lower(i), task.joint_angle_upper(i));
-      Eigen::VectorXd qq = tt.initial.q;
-      qq.head(n) = theta;
-      end_effector_jacobian(model, d, ConstVectorRef<double>(qq), Jx);
-      J = Jx;
-      const Eigen::FullPivLU<Eigen::Matrix3d> lu(J);
-      if (lu.isInvertible()) thetadot = lu.solve(ee.velocity);
-    } catch (const InputError&) {
-      // An unreachable intermediate rigid pose (the straight tip path leaves the
-      // workspace): hold the last reachable pose and let the solver find the way.
-    }
+    const control::PoseReference ref = path(t);
+    // An unreachable intermediate pose (the straight tip path leaves the workspace)
+    // gives the closest pose inside the bounds: the solver finds the way.
+    const Eigen::VectorXd theta = plan_tip_inverse_kinematics(model, ref.pose, theta_prev, task.joint_angle_lower,
+                                                              task.joint_angle_upper, theta0, task.elbow)
+                                      .theta;
+    const Eigen::MatrixXd J = rigid_tip_jacobian(model, theta).topRows(rows);
+    const Eigen::VectorXd thetadot = J.completeOrthogonalDecomposition().solve(ref.velocity.head(rows));
     theta_prev = theta;
     const StaticEquilibrium eq = static_equilibrium(model, theta);
     g.states.col(p).head(nq) = eq.q;

@@ -52,7 +52,10 @@ std::vector<PlanWarning> plan_warnings(const MagmasModel& model, const PlanTask&
       w.push_back({"large_final_deflection",
                    "the plan ends with a tip deflection w(L) = " + format_number(1e3 * wT, 4) + " mm, above 0.05 L = " +
                        format_number(1e3 * lim, 4) + " mm, where the small-deflection beam model is no longer "
-                       "accurate; set target.tip_deflection (e.g. 0) to fix it"});
+                       "accurate; " +
+                       (model.k() > 0 ? std::string("set target.tip_deflection (e.g. 0) to fix it")
+                                      : std::string("with no aerial robot it is the static deflection under "
+                                                    "gravity: a stiffer or lighter load reduces it"))});
   }
   return w;
 }

@@ -34,10 +34,12 @@
 ///    qddot(x_N, u_N) = 0: with the final controls held, the system stays at rest
 ///    (the modal deflection sits at ITS static equilibrium under those controls,
 ///    modal velocities zero: no residual vibration).
-///  - Static equilibrium of an arm pose theta (paper eq. (15), least-norm thrusts
-///    perpendicular to the load that zero the tip deflection,
-///    control::gravity_deflection_feedforward): delta = K^-1 (Phi_r lambda - g_delta),
-///    tau = g_theta - (sum_j J_f(x_j)^T f_j)_theta.
+///  - Static equilibrium of an arm pose theta (static_equilibrium.hpp), for any
+///    k >= 0, m >= 0; for k >= 1, m >= 1 the paper's eq. (15), least-norm thrusts
+///    perpendicular to the load that zero the tip deflection
+///    (control::gravity_deflection_feedforward): delta = K^-1 (Phi_r lambda - g_delta),
+///    tau = g_theta - (sum_j J_f(x_j)^T f_j)_theta. Each robot j's hold thrust is
+///    checked against its own thrust_max(j); it is robot j's reference f_j^s of the cost.
 ///  - Tip angle: initial.tip[2] and target.tip[2] are both the RIGID load angle
 ///    theta_bar_l (the direction of the undeformed load, = end-effector angle + clamp
 ///    angle), never the tangent of the deflected tip (which on a soft load differs by
@@ -45,15 +47,20 @@
 ///    thing, and the rigid inverse kinematics of both is exact. The tangent angle
 ///    stays an output (tip_angle, trajectory.csv). The target angle counts modulo
 ///    2 pi: the constraint takes the representative nearest the guess's final pose.
-///  - Initial guess: rigid-load inverse kinematics (control::end_effector_from_rigid_tip,
-///    control::inverse_kinematics_3link) of a minimum-jerk tip path
-///    (control::MinimumJerkTrajectory), joint rates J_xi^-1 xi_dot, and the static
-///    equilibrium deflection and feedforward at each point. Joint angles (the
-///    initial pose too) are unwrapped along the path and shifted by multiples of
-///    2 pi into bounds.joint_angle where a representative exists (the dynamics
-///    depend on them only through sin and cos).
-///  - AD kernels are compiled for the paper's sizes: n = 3, k = 1, m in {1, 2}
-///    (other sizes throw InputError naming the sizes, before any other check).
+///  - Start pose (from initial.tip) and initial guess: the rigid-load damped-least-
+///    squares IK of the load tip (control::rigid_inverse_kinematics, lever = L, inside
+///    bounds.joint_angle, angles wrapped; plan_tip_inverse_kinematics) along a
+///    minimum-jerk tip path (control::MinimumJerkTrajectory), each point seeded by the
+///    previous one, with a posture term toward the start pose for redundant arms
+///    (n > 3); for n = 3 seeded by the closed-form inverse_kinematics_3link of the
+///    task's elbow branch (the paper's guess, unchanged). Joint rates: the least-squares
+///    pseudo-inverse of the rigid tip Jacobian, rows (x, y, angle), or (x, y) for n < 3
+///    (which cannot fix the tip angle: a target or initial angle is refused, the IK is
+///    position only). The static equilibrium deflection and feedforward at each point.
+///    An unreachable start pose is an InputError naming initial.tip and the IK's message.
+///  - Sizes: n >= 1 joints, m = 0..10 modes, k = 0..4 aerial robots (the point
+///    function's compiled sizes; others throw InputError naming the sizes, before any
+///    other check).
 ///  - Outcome (PlanReport::outcome): "failure" when Ipopt did not converge (the
 ///    diagnosis then names the largest constraint violations of the returned point,
 ///    CollocationResult::largest_violations); "success_with_warnings" when it
@@ -84,6 +91,7 @@ struct PlanReport {
   bool replayed = false;
   double max_tip_deflection = 0.0;   ///< m, over the plan's points
   double peak_thrust = 0.0;          ///< N, max_j,p |f_j|
+  Eigen::VectorXd peak_thrust_per_robot;  ///< N, dim k: max_p |f_j| of each robot j
   double peak_torque = 0.0;          ///< N m, max_i,p |tau_i|
   /// A human diagnosis when the solve failed, naming the largest constraint
   /// violations of the returned point; empty on success.

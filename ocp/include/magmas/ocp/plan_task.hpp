@@ -34,13 +34,32 @@ struct PlanTask {
   /// Transcription, N and horizon (the collocation's own defaults, except a task's
   /// default horizon T = 3 s; T is the guess of a free T).
   CollocationGrid grid = task_grid();
-  Eigen::Vector3d initial_tip = Eigen::Vector3d::Zero();  ///< x, y (m), angle (rad): rigid IK gives theta_0
+  /// x, y (m), rigid load angle (rad): the rigid IK (lever L, plan_kinematics.hpp) gives theta_0.
+  Eigen::Vector3d initial_tip = Eigen::Vector3d::Zero();
+  /// false: initial.tip gave [x, y] only (its angle is free, the IK reaches the
+  /// position). An arm of n < 3 joints needs false (it cannot fix the angle).
+  bool initial_tip_has_angle = true;
   std::optional<Eigen::VectorXd> initial_joint_angles;    ///< overrides initial_tip if given (dim n)
   Eigen::Vector2d target_tip = Eigen::Vector2d::Zero();   ///< final tip position, m
-  std::optional<double> target_tip_angle;                 ///< final tip angle, rad (free if absent)
-  /// Final tip deflection w(L), m (free if absent). 0: the final rest is the
-  /// equilibrium of the feedforward (15) (k = 1: the thrust normal to the load
-  /// that zeroes w(L) is unique), the one the paper's controllers hold after T.
+  /// Final rigid load angle, rad (free if absent). Needs n >= 3 joints (refused otherwise).
+  std::optional<double> target_tip_angle;
+  /// Final tip deflection w(L), m (free if absent). 0: the final rest has no tip
+  /// deflection, as under the feedforward (15) that the paper's controllers hold after T.
+  /// Well-posedness of the terminal constraints: at rest (qdot = 0, qddot = 0) the
+  /// modal rows give K delta = B_delta(f) - g_delta, so given the final arm pose and
+  /// thrusts the deflection is determined, and w(L) = w is ONE more equation on the
+  /// 2k final thrust components. k = 1: with the thrust's direction free it fixes a
+  /// curve of thrusts (the cost picks one; under (15), normal to the load, it is
+  /// unique). k > 1: the equilibria with w(L) = w form a manifold (not unique: the
+  /// robots can share the load in many ways), but the constraint stays a single
+  /// regular row (its gradient in f_j is Phi(L) K^-1 J_f(x_j)-row != 0 for any robot
+  /// off a node), so the terminal set is still a smooth, non-degenerate constraint
+  /// set (LICQ holds); nothing pins the thrusts individually (that would over-determine
+  /// it), and the strictly convex cost term w_f |f_j - f_j^s|^2 selects the final
+  /// share, near the static feedforward. Refused (InputError naming the key): a value
+  /// other than 0 on a rigid load (m = 0: w(L) = 0 identically, and 0 adds no row), and
+  /// k = 0 with the final pose fixed (a target angle, or n < 3): the deflection at
+  /// rest is then fixed by gravity, an over-determined row.
   std::optional<double> target_tip_deflection;
   /// bounds.min_height (m, world y): no arm joint and no checked load point
   /// (MagmasOutputs::height_points) below it at any collocation point. Absent: unchecked.
@@ -50,9 +69,13 @@ struct PlanTask {
   Eigen::VectorXd joint_angle_lower, joint_angle_upper;  ///< rad, dim n
   Eigen::VectorXd joint_velocity_max;                    ///< rad/s, dim n
   Eigen::VectorXd torque_max;                            ///< N m, dim n
-  Eigen::VectorXd thrust_max;                            ///< N, dim k (from the system config unless given)
+  /// Per aerial robot j: thrust_min(j) <= |f_j| <= thrust_max(j) (N, dim k; the system
+  /// config's aerial_robots[j] limits unless the task's bounds give a scalar or a list).
+  Eigen::VectorXd thrust_max;
   Eigen::VectorXd thrust_min;                            ///< N, dim k
-  int elbow = 1;            ///< IK branch of the initial pose and the guess (+1: theta_2 <= 0)
+  /// IK branch of the initial pose and the guess (+1: theta_2 <= 0): the closed-form
+  /// branch for n = 3, the side the IK's start is bent to otherwise.
+  int elbow = 1;
   SolverOptions solver;
   std::string source = "<task>";  ///< file name, for messages
 };
