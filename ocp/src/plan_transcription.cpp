@@ -28,8 +28,9 @@ std::string vec_text(const Eigen::VectorXd& v) {
   return s + "]";
 }
 
-/// theta_0 of a task: its joint angles, or the rigid IK of initial.tip (plan_kinematics.hpp).
-Eigen::VectorXd initial_joint_angles(const MagmasModel& model, const PlanTask& task) {
+}  // namespace
+
+Eigen::VectorXd plan_initial_joint_angles(const MagmasModel& model, const PlanTask& task) {
   const int n = model.n();
   const std::string& src = task.source;
   Eigen::VectorXd theta0;
@@ -77,6 +78,8 @@ Eigen::VectorXd initial_joint_angles(const MagmasModel& model, const PlanTask& t
   return theta0;
 }
 
+namespace {
+
 /// The task's keys the system's sizes rule out (plan_task.hpp), before any computation.
 void check_task_against_sizes(const MagmasModel& model, const PlanTask& task) {
   const int n = model.n(), m = model.m(), k = model.k();
@@ -118,6 +121,50 @@ void check_task_against_sizes(const MagmasModel& model, const PlanTask& task) {
 
 }  // namespace
 
+CollocationGuess plan_initial_guess(const MagmasModel& model, const PlanTask& task, const Eigen::VectorXd& theta0,
+                                    int points) {
+  const int n = model.n(), nq = model.nq(), nx = 2 * nq, nu = n + 2 * model.k(), P = points;
+  if (theta0.size() != n || P < 2)
+    throw InputError("plan_initial_guess: theta0 has size " + std::to_string(theta0.size()) + " (expected n = " +
+                     std::to_string(n) + ") and points = " + std::to_string(P) + " (expected >= 2)");
+  // Rigid-load IK of a minimum-jerk tip path (plan_tip_inverse_kinematics, seeded by
+  // the previous point, posture: the start pose), joint rates by the least-squares
+  // pseudo-inverse of the rigid tip Jacobian (rows x, y, and the angle when n >= 3),
+  // the static equilibrium (deflection, feedforward) at every point.
+  CollocationGuess g;
+  g.states = Eigen::MatrixXd::Zero(nx, P);
+  g.controls = Eigen::MatrixXd::Zero(nu, P);
+  g.final_time = task.grid.final_time;
+  // The rigid path starts from the rigid tip of the initial arm pose.
+  const Eigen::Vector3d rigid0 = control::rigid_task_point(model, theta0, model.load_length());
+  const Eigen::Vector3d tip1(task.target_tip(0), task.target_tip(1),
+                             task.target_tip_angle ? *task.target_tip_angle : rigid0(2));
+  const control::MinimumJerkTrajectory path(rigid0, tip1, task.grid.final_time);
+  const int rows = plan_controls_tip_angle(model) ? 3 : 2;
+  Eigen::VectorXd theta_prev = theta0;
+  for (int p = 0; p < P; ++p) {
+    const double t = task.grid.final_time * p / (P - 1);
+    const control::PoseReference ref = path(t);
+    // An unreachable intermediate pose (the straight tip path leaves the workspace)
+    // gives the closest pose inside the bounds: the solver finds the way.
+    const Eigen::VectorXd theta =
+        p == 0 ? theta0
+               : plan_tip_inverse_kinematics(model, ref.pose, theta_prev, task.joint_angle_lower,
+                                             task.joint_angle_upper, theta0, task.elbow)
+                     .theta;
+    const Eigen::MatrixXd J = rigid_tip_jacobian(model, theta).topRows(rows);
+    const Eigen::VectorXd thetadot = J.completeOrthogonalDecomposition().solve(ref.velocity.head(rows));
+    theta_prev = theta;
+    const StaticEquilibrium eq = static_equilibrium(model, theta);
+    g.states.col(p).head(nq) = eq.q;
+    g.states.col(p).segment(nq, n) = thetadot;
+    g.controls.col(p) = eq.u;
+  }
+  g.states.col(0).tail(nq).setZero();  // rest to rest
+  g.states.col(P - 1).tail(nq).setZero();
+  return g;
+}
+
 TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
   const int n = model.n(), m = model.m(), k = model.k(), nq = n + m, nx = 2 * nq, nu = n + 2 * k;
   const std::string& src = task.source;
@@ -136,7 +183,7 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
   for (const TipWaypoint& wp : task.waypoints) check_reach(wp.position, "waypoints.tip");
 
   TranscribedTask tt;
-  const Eigen::VectorXd theta0 = initial_joint_angles(model, task);
+  const Eigen::VectorXd theta0 = plan_initial_joint_angles(model, task);
   tt.initial = static_equilibrium(model, theta0);
   for (int j = 0; j < k; ++j) {
     const double hold = tt.initial.u.segment(n + 2 * j, 2).norm();
@@ -258,40 +305,8 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
             {p, out.height0 + c, *task.min_height, inf, "min height of the " + hpts[c].name, 1.0});
   }
 
-  // Initial guess: rigid-load IK of a minimum-jerk tip path (plan_tip_inverse_kinematics,
-  // seeded by the previous point, posture: the start pose), joint rates by the
-  // least-squares pseudo-inverse of the rigid tip Jacobian (rows x, y, and the angle
-  // when n >= 3), the static equilibrium (deflection, feedforward) at every point.
-  CollocationGuess& g = tt.guess;
-  g.states = Eigen::MatrixXd::Zero(nx, P);
-  g.controls = Eigen::MatrixXd::Zero(nu, P);
-  g.final_time = task.grid.final_time;
-  // The rigid path starts from the rigid tip of the initial arm pose.
-  const Eigen::Vector3d rigid0 = control::rigid_task_point(model, theta0, model.load_length());
-  const Eigen::Vector3d tip1(task.target_tip(0), task.target_tip(1),
-                             task.target_tip_angle ? *task.target_tip_angle : rigid0(2));
-  const control::MinimumJerkTrajectory path(rigid0, tip1, task.grid.final_time);
-  const int rows = plan_controls_tip_angle(model) ? 3 : 2;
-  Eigen::VectorXd theta_prev = theta0;
-  for (int p = 0; p < P; ++p) {
-    const double t = task.grid.final_time * p / (P - 1);
-    const control::PoseReference ref = path(t);
-    // An unreachable intermediate pose (the straight tip path leaves the workspace)
-    // gives the closest pose inside the bounds: the solver finds the way.
-    const Eigen::VectorXd theta = plan_tip_inverse_kinematics(model, ref.pose, theta_prev, task.joint_angle_lower,
-                                                              task.joint_angle_upper, theta0, task.elbow)
-                                      .theta;
-    const Eigen::MatrixXd J = rigid_tip_jacobian(model, theta).topRows(rows);
-    const Eigen::VectorXd thetadot = J.completeOrthogonalDecomposition().solve(ref.velocity.head(rows));
-    theta_prev = theta;
-    const StaticEquilibrium eq = static_equilibrium(model, theta);
-    g.states.col(p).head(nq) = eq.q;
-    g.states.col(p).segment(nq, n) = thetadot;
-    g.controls.col(p) = eq.u;
-  }
-  g.states.col(0).head(nq) = tt.initial.q;
-  g.states.col(0).tail(nq).setZero();
-  g.states.col(P - 1).tail(nq).setZero();
+  tt.guess = plan_initial_guess(model, task, theta0, P);
+  const CollocationGuess& g = tt.guess;
   // The target load angle counts modulo 2 pi: the sum of the joint angles is
   // unbounded, and the joint bounds (with the wrapping above) decide which turn
   // is reachable. The representative nearest the guess's final pose (the wrapped

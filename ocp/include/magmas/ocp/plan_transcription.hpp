@@ -21,9 +21,25 @@ struct TranscribedTask {
   StaticEquilibrium initial;
 };
 /// Throws InputError (naming the task file and key) on a task the system cannot
-/// do before any solve: an unreachable initial or target pose, bounds of the
-/// wrong size, an initial hold thrust above thrust_max, a start pose or target
-/// below bounds.min_height, sizes other than n = 3, k = 1, m in {1, 2}.
+/// do before any solve: an unreachable initial pose (initial.tip and the IK's
+/// message) or target out of reach, bounds of the wrong size (key, values,
+/// expected size), an initial hold thrust above a robot's thrust_max, a start pose
+/// or target below bounds.min_height, a tip angle (initial.tip, target.tip) for an
+/// arm of n < 3 joints, a target.tip_deflection the system cannot take
+/// (plan_task.hpp), sizes outside n >= 1, m <= 10, k <= 4.
 TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task);
+
+/// theta_0 of a task (rad, dim n): initial.joint_angles, or the rigid IK of
+/// initial.tip (plan_tip_inverse_kinematics: for n = 3 the closed form of the task's
+/// elbow branch, else damped least squares from plan_ik_seed on both sides), wrapped
+/// into bounds.joint_angle. Throws InputError naming initial.tip if unreachable.
+Eigen::VectorXd plan_initial_joint_angles(const MagmasModel& model, const PlanTask& task);
+
+/// The initial guess of transcribe on `points` collocation points (magmas_plan.hpp):
+/// from theta0 (rad, dim n) along the minimum-jerk rigid tip path to the target over
+/// task.grid.final_time, states (q, qdot) (dim 2(n+m) x points) and controls
+/// (dim n + 2k x points) at the static equilibrium of each IK pose, at rest at both ends.
+CollocationGuess plan_initial_guess(const MagmasModel& model, const PlanTask& task, const Eigen::VectorXd& theta0,
+                                    int points);
 
 }  // namespace magmas::ocp
