@@ -45,11 +45,46 @@ control::IkResult plan_tip_inverse_kinematics(const MagmasModel& model, const Ei
 
 Eigen::VectorXd plan_ik_seed(const MagmasModel& model, const Eigen::Vector3d& tip, int elbow) {
   const int n = model.n();
+  const Eigen::VectorXd& l = model.link_length();
+  // n >= 3: the pose's wrist (joint n) w = tip - L e(theta_bar_l) - l_n e(theta_bar_l - theta_l)
+  // is the goal of the chain of links 1..n-1, and joint n sets the angle: exact when that
+  // chain reaches w. n < 3 (no angle): the goal is the tip, the chain all n links and the
+  // load (rigid, at the clamp angle).
+  const bool angle = plan_controls_tip_angle(model);
+  const int links = angle ? n - 1 : n;
+  const double a_link = tip(2) - model.clamp_angle();
+  const Eigen::Vector2d goal =
+      angle ? Eigen::Vector2d(tip.head<2>() -
+                              model.load_length() * Eigen::Vector2d(std::cos(tip(2)), std::sin(tip(2))) -
+                              l(n - 1) * Eigen::Vector2d(std::cos(a_link), std::sin(a_link)))
+            : Eigen::Vector2d(tip.head<2>());
   Eigen::VectorXd th = Eigen::VectorXd::Zero(n);
-  if (n > 1) th.tail(n - 1).setConstant(-elbow * 0.6 / (n - 1));
-  // Turn joint 1 so the chord from the base to the seed's tip points at the target.
-  const Eigen::Vector3d y = control::rigid_task_point(model, th, model.load_length());
-  th(0) = std::atan2(tip(1), tip(0)) - std::atan2(y(1), y(0));
+  // The chain's end with joints 2..links bent by beta each on the elbow side.
+  auto chain_end = [&](double beta) {
+    Eigen::Vector2d p = Eigen::Vector2d::Zero();
+    double acc = 0.0;
+    for (int i = 0; i < links; ++i) {
+      acc += i == 0 ? 0.0 : -elbow * beta;
+      p += l(i) * Eigen::Vector2d(std::cos(acc), std::sin(acc));
+    }
+    if (!angle) p += model.load_length() * Eigen::Vector2d(std::cos(acc + model.clamp_angle()),
+                                                            std::sin(acc + model.clamp_angle()));
+    return p;
+  };
+  // Bisection on beta for |chain end| = |goal| (the chord shortens as the chain curls,
+  // up to beta = 2 pi / segments), from a small bend off the straight singularity.
+  const int segments = links + (angle ? 0 : 1);
+  double lo = segments > 1 ? 0.3 / (segments - 1) : 0.0, hi = segments > 1 ? std::min(0.9 * M_PI, 2 * M_PI / segments) : 0.0;
+  if (segments > 1 && chain_end(lo).norm() > goal.norm()) {
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (chain_end(mid).norm() > goal.norm() ? lo : hi) = mid;
+    }
+  }
+  if (links > 1) th.segment(1, links - 1).setConstant(-elbow * lo);
+  const Eigen::Vector2d y = chain_end(lo);
+  th(0) = std::atan2(goal(1), goal(0)) - std::atan2(y(1), y(0));  // turn the chain onto the goal
+  if (angle) th(n - 1) = a_link - th.head(n - 1).sum();
   return th;
 }
 

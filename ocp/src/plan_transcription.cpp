@@ -185,13 +185,19 @@ TranscribedTask transcribe(const MagmasModel& model, const PlanTask& task) {
   TranscribedTask tt;
   const Eigen::VectorXd theta0 = plan_initial_joint_angles(model, task);
   tt.initial = static_equilibrium(model, theta0);
+  // Each robot's hold thrust (its static feedforward) inside its own bounds.
   for (int j = 0; j < k; ++j) {
     const double hold = tt.initial.u.segment(n + 2 * j, 2).norm();
     if (hold > task.thrust_max(j))
       throw InputError("task " + src + ": key `bounds.thrust_max`: aerial robot " + std::to_string(j + 1) +
                        " needs " + format_number(hold, 5) + " N to hold the load at rest in the initial pose "
-                       "(static equilibrium, eq. (15)), but thrust_max = " + format_number(task.thrust_max(j), 5) +
-                       " N: the thrust cannot hold the load");
+                       "(static equilibrium, static_equilibrium.hpp), but thrust_max = " +
+                       format_number(task.thrust_max(j), 5) + " N: the thrust cannot hold the load");
+    if (hold < task.thrust_min(j))
+      throw InputError("task " + src + ": key `bounds.thrust_min`: aerial robot " + std::to_string(j + 1) +
+                       " holds the initial pose at rest with " + format_number(hold, 5) + " N (static "
+                       "equilibrium, static_equilibrium.hpp), below thrust_min = " +
+                       format_number(task.thrust_min(j), 5) + " N");
   }
   for (int i = 0; i < n; ++i)
     if (std::abs(tt.initial.u(i)) > task.torque_max(i))

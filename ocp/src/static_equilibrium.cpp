@@ -35,20 +35,7 @@ StaticEquilibrium static_equilibrium(const MagmasModel& model, const Eigen::Vect
     }
   } else if (m > 0) {
     eq.q.tail(m) = -d.gravity.tail(m).cwiseQuotient(model.stiffness_diag());
-  } else if (k > 0) {
-    // Rigid load: min |g_theta - A f|, A = [J_f(x_1)^T .. J_f(x_k)^T] (n x 2k), column by
-    // column from add_load_point_force of unit forces (q does not change with f when m = 0).
-    const Eigen::VectorXd g_theta = d.gravity.head(n);
-    Eigen::MatrixXd A(n, 2 * k);
-    Eigen::VectorXd col(nq);
-    for (int c = 0; c < 2 * k; ++c) {
-      col.setZero();
-      add_load_point_force(model, d, ConstVectorRef<double>(eq.q), model.robot_position()(c / 2),
-                           c % 2 == 0 ? 1.0 : 0.0, c % 2 == 0 ? 0.0 : 1.0, col);
-      A.col(c) = col;
-    }
-    eq.u.tail(2 * k) = A.completeOrthogonalDecomposition().solve(g_theta);
-  }
+  }  // m = 0: zero thrust (static_equilibrium.hpp says why), the arm holds it all.
   // Arm torques: tau = g_theta(q) - (sum_j J_f(x_j)^T f_j)_theta at the final q.
   compute_gravity(model, d, ConstVectorRef<double>(eq.q));
   const Eigen::VectorXd gq = d.gravity;

@@ -1,3 +1,3 @@
-# Tests of magmas::io (experiments/io): the system file and the vibration-record CSV.
-# (The task file is tested with the planner, tests/ocp/test_collocation_*.)
-magmas_add_test(test_io SOURCES test_system_file.cpp test_record_file.cpp LIBS magmas::io)
+# Tests of magmas::io (experiments/io): the system file, the vibration-record CSV and the
+# task file's per-robot keys (the task file with the planner: tests/ocp/test_collocation_*).
+magmas_add_test(test_io SOURCES test_system_file.cpp test_record_file.cpp test_task_file.cpp LIBS magmas::io)

@@ -495,23 +495,24 @@ bounds: {min_height: -0.25}
 // ---------------------------------------------------------------------------
 
 TEST(PlanDiagnosis, OtherSizesAreRefusedNamingTheSizes) {
-  // Per-joint bounds as scalars: the task parses for any n.
+  // Per-joint bounds as scalars: the task parses for any n. The planner supports
+  // n >= 1, m <= 10, k <= 4 (the point function's sizes); beyond: refused first.
   const char* kSizesTask = test::kSmallTask;
   struct Case {
     std::function<void(SystemConfig&)> edit;
     std::string sizes;
   };
   const std::vector<Case> cases = {
-      {[](SystemConfig& c) { c.links.pop_back(); }, "n = 2, k = 1, m = 2"},
-      {[](SystemConfig& c) { c.links.push_back(c.links.back()); }, "n = 4, k = 1, m = 2"},
-      {[](SystemConfig& c) { c.aerial_robots.clear(); }, "n = 3, k = 0, m = 2"},
+      {[](SystemConfig& c) { c.load.modes = 11; }, "n = 3, m = 11, k = 1"},
       {[](SystemConfig& c) {
-         c.aerial_robots.push_back(c.aerial_robots[0]);
-         c.aerial_robots[0].position = 1.5;
+         const AerialRobotConfig r = c.aerial_robots[0];
+         c.aerial_robots.clear();
+         for (int j = 0; j < 5; ++j) {
+           c.aerial_robots.push_back(r);
+           c.aerial_robots.back().position = 0.5 * (j + 1);
+         }
        },
-       "n = 3, k = 2, m = 2"},
-      {[](SystemConfig& c) { c.load.modes = 3; }, "n = 3, k = 1, m = 3"},
-      {[](SystemConfig& c) { c.load.modes = 0; }, "n = 3, k = 1, m = 0"},
+       "n = 3, m = 2, k = 5"},
   };
   for (const Case& cs : cases) {
     SystemConfig cfg = paper_system();
@@ -520,7 +521,7 @@ TEST(PlanDiagnosis, OtherSizesAreRefusedNamingTheSizes) {
     const MagmasModel model = MagmasModel::build(cfg);
     const std::string m = expect_input_error([&] { plan(model, parse_task(kSizesTask, cfg, "sizes.yaml")); });
     EXPECT_NE(m.find(cs.sizes), std::string::npos) << m;
-    EXPECT_NE(m.find("n = 3 joints, k = 1 aerial robot and m = 1 or 2 modes"), std::string::npos) << m;
+    EXPECT_NE(m.find("n >= 1 joints, m = 0..10 load modes and k = 0..4 aerial robots"), std::string::npos) << m;
     EXPECT_NE(m.find("sizes.yaml"), std::string::npos) << m;
   }
 }

@@ -253,7 +253,7 @@ TEST(MagmasPlan, TaskFileErrorsNameTheKey) {
   EXPECT_NE(m.find("euler"), std::string::npos) << m;
   m = err("horizon: {final_time: -1}\ninitial: {tip: [3, 0.2, 0]}\ntarget: {tip: [3, 0.7]}\n");
   EXPECT_NE(m.find("horizon.final_time"), std::string::npos) << m;
-  m = err("horizon: {final_time: 3}\ninitial: {tip: [3, 0.2]}\ntarget: {tip: [3, 0.7]}\n");
+  m = err("horizon: {final_time: 3}\ninitial: {tip: [3]}\ntarget: {tip: [3, 0.7]}\n");
   EXPECT_NE(m.find("initial.tip"), std::string::npos) << m;
   m = err("horizon: {final_time: 3}\ninitial: {tip: [3, 0.2, 0]}\ntarget: {tip: [3, 0.7]}\nbounds: {torque: [1, 2]}\n");
   EXPECT_NE(m.find("bounds.torque"), std::string::npos) << m;

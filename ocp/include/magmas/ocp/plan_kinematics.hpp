@@ -35,9 +35,11 @@ control::IkResult plan_tip_inverse_kinematics(const MagmasModel& model, const Ei
                                               const Eigen::VectorXd& upper, const Eigen::VectorXd& posture,
                                               int elbow);
 
-/// A start for plan_tip_inverse_kinematics of a pose with no previous path point:
-/// joints 2..n bent by 0.6 / (n - 1) rad each on the `elbow` side (theta_2 <= 0 for
-/// elbow = +1), joint 1 turned so the chord points at tip (x, y). Rad, dim n.
+/// A start for plan_tip_inverse_kinematics of a pose with no previous path point
+/// (rad, dim n): joints 2..n bent equally on the `elbow` side (theta_2 <= 0 for
+/// elbow = +1, at least 0.6 rad in all) so the arm's chord is as long as the distance
+/// to the end effector of the pose (n >= 3; to the tip itself for n < 3), joint 1
+/// turned so the chord points at it.
 Eigen::VectorXd plan_ik_seed(const MagmasModel& model, const Eigen::Vector3d& tip, int elbow);
 
 /// Jacobian (3 x n) of the rigid load tip (x, y (m), theta_bar_l (rad)) in the joint

@@ -24,17 +24,18 @@ struct StaticEquilibrium {
 ///    (theta_ar_j = theta_bar_l), the least-norm magnitudes lambda that zero the
 ///    static tip deflection (control::gravity_deflection_feedforward, k robots),
 ///    delta = K^-1 (Phi_r lambda - g_delta), so w(L) = 0.
-///  - k >= 1, m = 0 (rigid load): the thrusts that minimise the arm's holding
-///    torque |tau|_2 (linear least squares in the 2k thrust components, the
-///    least-norm minimiser when k robots can zero it: 2k >= n). Why not zero: with
-///    a rigid load (15) has no deflection to cancel, and the robots' only role at
-///    rest is to unload the arm, which is what they do in the flexible case too
-///    (at the tip, (15) carries about the robot's weight and half the load's);
-///    zero thrust would leave each robot's own weight on the arm (29 N m on joint 1
-///    for the paper's robot at 3 m) and make the cost's reference f^s = 0 pull the
-///    plan away from using them. Caveat: the least-squares thrust also offsets the
-///    links' weight, so it can exceed a weak robot's thrust_max (the planner then
-///    refuses the start pose, naming bounds.thrust_max).
+///  - k >= 1, m = 0 (rigid load): zero thrust, the arm holds the load and the
+///    robots. Why not the thrusts that minimise the arm's holding torque |tau|
+///    (least squares in the 2k thrust components): with no deflection to cancel,
+///    the minimiser also relieves the links' weight through thrusts along the load,
+///    far beyond a robot's limit: 89 N for one 1 kg robot at the tip of the paper's
+///    arm at its start pose (tip (3.0, 0.2) m, horizontal), 126 N and 56 N for two,
+///    against the paper robot's thrust_max 3 m g = 29.4 N (measured with
+///    tests/support/model_factory.hpp systems), so the start pose would be refused.
+///    Zero is unique, continuous along the guess, inside every robot's bounds when
+///    thrust_min = 0 (the default; a positive thrust_min is refused at the start,
+///    naming bounds.thrust_min), and the plan's optimiser decides how the robots help
+///    during the motion (the cost's reference f^s = 0: thrust costs effort).
 ///  - k = 0: no thrust; the deflection is the static one under gravity,
 ///    K delta = -g_delta (K = diag(omega^2), MagmasModel::stiffness_diag).
 /// Throws InputError if theta has the wrong size, NumericalError if (15) cannot
