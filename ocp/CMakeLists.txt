@@ -29,6 +29,7 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 add_library(magmas_ocp
   src/qp_ipopt.cpp
+  src/second_order_adjoint.cpp
   src/numdiff_point_function.cpp
   src/collocation_problem.cpp
   src/collocation_nlp_structure.cpp

@@ -3,7 +3,7 @@
 magmas_add_test(test_ocp_qp SOURCES test_mpc_linear.cpp LIBS magmas::qp)
 magmas_add_test(test_ocp_collocation
   SOURCES test_collocation_adjoint.cpp test_collocation_compare.cpp test_collocation_diagnosis.cpp
-          test_collocation_known.cpp test_collocation_magmas.cpp
+          test_collocation_known.cpp test_collocation_magmas.cpp test_point_function_battery.cpp
   LIBS magmas::ocp magmas::io magmas_studies)  # plan_compare: studies/
 magmas_add_benchmark(bench_collocation SOURCES bench_collocation.cpp LIBS magmas::ocp magmas::io)
 magmas_add_test(test_ocp_mpc

@@ -23,6 +23,8 @@
 #include "magmas/ocp/magmas_plan.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
 #include "magmas/ocp/numdiff_point_function.hpp"
+#include "../../ocp/src/magmas_point_functor.hpp"
+#include "fixed_size_point_function.hpp"
 
 namespace {
 
@@ -62,35 +64,87 @@ BENCHMARK(BM_RestToRest)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
-/// Per-point cost of the derivative kernels (n = 3, m = 2, k = 1: nz = 15, nf = 25):
-/// 0 value, 1 value+Jacobian (AD1), 2 + Hessian by the second-order adjoint (default),
-/// 3 + Hessian by nested forward AD, 4 + Hessian by central differences (the FD baseline).
+/// Per-point cost of the derivative kernels at the paper's size (n = 3, m = 2,
+/// k = 1: nz = 15, nf = 25), the library's size-generic path (point_function.hpp):
+/// 0 value, 1 value+Jacobian (tape + forward sweep), 2 + Hessian by the
+/// second-order adjoint (the default), 3 + Hessian by nested forward AD,
+/// 4 + Hessian by central differences (the FD baseline).
+const char* const kPointLabels[] = {"value", "value+jacobian", "value+jacobian+hessian (second-order adjoint)",
+                                    "value+jacobian+hessian (forward-over-forward)",
+                                    "value+jacobian+hessian (central differences)"};
+
+void run_point(benchmark::State& state, ocp::PointFunction& pf, int what) {
+  const int nz = pf.nz(), nf = pf.nf();
+  Eigen::VectorXd z = Eigen::VectorXd::Constant(nz, 0.1), F(nf), w = Eigen::VectorXd::Ones(nf);
+  Eigen::MatrixXd J(nf, nz), H(nz, nz);
+  for (auto _ : state) {
+    if (what == 0) pf.eval(z.data(), F.data());
+    if (what == 1) pf.jacobian(z.data(), F.data(), J.data());
+    if (what >= 2) pf.hessian(z.data(), w.data(), F.data(), J.data(), H.data());
+    benchmark::DoNotOptimize(F.data());
+    benchmark::DoNotOptimize(H.data());
+  }
+  state.SetLabel(kPointLabels[what]);
+}
+
 void BM_PointFunction(benchmark::State& state) {
   const SystemConfig cfg = io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
   const MagmasModel model = MagmasModel::build(cfg);
   const int what = static_cast<int>(state.range(0));
-  auto make = [&](ocp::HessianMethod m) {
-    return ocp::make_magmas_point_function(model, ocp::PlanWeights{}, Eigen::VectorXd::Constant(3, 200.0),
-                                           Eigen::VectorXd::Constant(1, 29.4), Eigen::Vector2d(0.0, 12.0), m);
-  };
-  std::unique_ptr<ocp::PointFunction> pf =
-      make(what == 3 ? ocp::HessianMethod::kForwardOverForward : ocp::HessianMethod::kSecondOrderAdjoint);
+  std::unique_ptr<ocp::PointFunction> pf = ocp::make_magmas_point_function(
+      model, ocp::PlanWeights{}, Eigen::VectorXd::Constant(3, 200.0), Eigen::VectorXd::Constant(1, 29.4),
+      Eigen::Vector2d(0.0, 12.0),
+      what == 3 ? ocp::HessianMethod::kForwardOverForward : ocp::HessianMethod::kSecondOrderAdjoint);
   if (what == 4) pf = std::make_unique<ocp::NumDiffPointFunction>(std::move(pf));
-  const int nf = pf->nf();
-  Eigen::VectorXd z = Eigen::VectorXd::Constant(15, 0.1), F(nf), w = Eigen::VectorXd::Ones(nf);
-  Eigen::MatrixXd J(nf, 15), H(15, 15);
-  for (auto _ : state) {
-    if (what == 0) pf->eval(z.data(), F.data());
-    if (what == 1) pf->jacobian(z.data(), F.data(), J.data());
-    if (what >= 2) pf->hessian(z.data(), w.data(), F.data(), J.data(), H.data());
-    benchmark::DoNotOptimize(F.data());
-    benchmark::DoNotOptimize(H.data());
-  }
-  const char* labels[] = {"value", "value+jacobian (AD1)", "value+jacobian+hessian (second-order adjoint)",
-                          "value+jacobian+hessian (forward-over-forward)", "value+jacobian+hessian (central differences)"};
-  state.SetLabel(labels[what]);
+  run_point(state, *pf, what);
 }
 BENCHMARK(BM_PointFunction)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+
+/// The same at the paper's size with the kernels as they were before issue 14
+/// (compile-time NZ = 15, NF = 25; fixed_size_point_function.hpp): 0 value,
+/// 1 value+Jacobian (AD1 = AutoDiffScalar<Matrix<double, 15, 1>>), 2 + Hessian
+/// (second-order adjoint, Matrix<double, 15, 1> tangents). The target of issue
+/// 14: BM_PointFunction/2 <= 1.25 x BM_PointFunctionFixedSize/2.
+void BM_PointFunctionFixedSize(benchmark::State& state) {
+  const SystemConfig cfg = io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const auto model = std::make_shared<const MagmasModel>(MagmasModel::build(cfg));
+  using AD1 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 15, 1>>;
+  using AD2 = Eigen::AutoDiffScalar<Eigen::Matrix<AD1, 15, 1>>;
+  using Functor = ocp::detail::MagmasFunctor<double, AD1, AD2, ocp::AdjointScalar>;
+  ocp::bench::FixedSizeAdPointFunction<Functor, 15, 25> pf(
+      Functor(model, ocp::PlanWeights{}, Eigen::VectorXd::Constant(3, 200.0), Eigen::VectorXd::Constant(1, 29.4),
+              Eigen::Vector2d(0.0, 12.0)),
+      10);
+  run_point(state, pf, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_PointFunctionFixedSize)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+
+/// The size-generic path on larger systems (range: n, m, k), value+Jacobian+Hessian.
+void BM_PointFunctionSizes(benchmark::State& state) {
+  SystemConfig cfg = io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const int n = static_cast<int>(state.range(0)), m = static_cast<int>(state.range(1)),
+            k = static_cast<int>(state.range(2));
+  if (n != 3) {
+    cfg.links.assign(static_cast<std::size_t>(n), {4.0, 1.2 / n, 0.6 / n, 4.0 * 1.44 / (12.0 * n * n)});
+    cfg.torque_limit.clear();
+  }
+  cfg.load.modes = m;
+  cfg.load.damping_ratio.assign(static_cast<std::size_t>(m), 0.01);
+  const AerialRobotConfig robot = cfg.aerial_robots.at(0);
+  cfg.aerial_robots.clear();
+  for (int j = 0; j < k; ++j) {
+    cfg.aerial_robots.push_back(robot);
+    cfg.aerial_robots.back().position = cfg.load.length * (j + 1.0) / k;
+  }
+  const MagmasModel model = MagmasModel::build(cfg);
+  auto pf = ocp::make_magmas_point_function(model, ocp::PlanWeights{}, Eigen::VectorXd::Constant(n, 200.0),
+                                            Eigen::VectorXd::Constant(k, 29.4), Eigen::VectorXd::Zero(2 * k));
+  run_point(state, *pf, 2);
+  state.counters["nz"] = pf->nz();
+}
+BENCHMARK(BM_PointFunctionSizes)
+    ->Args({3, 2, 1})->Args({3, 2, 2})->Args({4, 3, 2})->Args({4, 10, 4})->Args({6, 5, 3})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -19,7 +19,7 @@ namespace {
 /// F1 = atan2(b, a) cos(c) - exp(a b) + log(c), F2 = a (constant-free, linear).
 struct AllOps {
   template <class S>
-  void operator()(const Eigen::Matrix<S, 3, 1>& z, Eigen::Matrix<S, 3, 1>& F) const {
+  void operator()(const Eigen::Matrix<S, Eigen::Dynamic, 1>& z, Eigen::Matrix<S, Eigen::Dynamic, 1>& F) const {
     using std::atan2;
     using std::cos;
     using std::exp;
@@ -60,7 +60,9 @@ Eigen::Matrix3d hessian_f1(double a, double b, double c) {
 }
 
 TEST(SecondOrderAdjoint, PrimitivesMatchClosedFormHessians) {
-  AdPointFunction<AllOps, 3, 3> f(AllOps{}, 1);
+  AdPointFunction<AllOps> f(AllOps{}, 1, 2, 3);
+  AdPointFunction<AllOps> fof(AllOps{}, 1, 2, 3, HessianMethod::kForwardOverForward);
+  EXPECT_EQ(f.tangent_capacity(), 4);  // nz = 3 in the smallest fixed capacity
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   for (int trial = 0; trial < 5; ++trial) {
@@ -71,12 +73,15 @@ TEST(SecondOrderAdjoint, PrimitivesMatchClosedFormHessians) {
     f.hessian(z.data(), w.data(), F.data(), J.data(), H.data());
     const Eigen::Matrix3d expected = w(0) * hessian_f0(z(0), z(1), z(2)) + w(1) * hessian_f1(z(0), z(1), z(2));
     EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial << "\n" << H << "\n" << expected;
-    // The Jacobian of the adjoint path equals the AD1 one.
-    Eigen::Vector3d F1;
-    Eigen::Matrix3d J1;
+    // jacobian() alone gives the same rows; nested forward AD the same J and H.
+    Eigen::Vector3d F1, F2;
+    Eigen::Matrix3d J1, J2, H2;
     f.jacobian(z.data(), F1.data(), J1.data());
     EXPECT_LT((J - J1).cwiseAbs().maxCoeff(), 1e-14);
     EXPECT_LT((F - F1).cwiseAbs().maxCoeff(), 1e-15);
+    fof.hessian(z.data(), w.data(), F2.data(), J2.data(), H2.data());
+    EXPECT_LT((J - J2).cwiseAbs().maxCoeff(), 1e-13);
+    EXPECT_LT((H - H2).cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_EQ(J(2, 0), 1.0);
   }
 }

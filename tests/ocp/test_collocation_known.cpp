@@ -16,7 +16,7 @@ namespace {
 /// Double integrator: x = (position, velocity), u = acceleration; l = u^2.
 struct DoubleIntegrator {
   template <class S>
-  void operator()(const Eigen::Matrix<S, 3, 1>& z, Eigen::Matrix<S, 3, 1>& F) const {
+  void operator()(const Eigen::Matrix<S, Eigen::Dynamic, 1>& z, Eigen::Matrix<S, Eigen::Dynamic, 1>& F) const {
     F(0) = z(1);
     F(1) = z(2);
     F(2) = z(2) * z(2);
@@ -26,7 +26,7 @@ struct DoubleIntegrator {
 /// Scalar LQR xdot = u, l = x^2 + u^2, x(0) = 1, x(T) = 0: x* = sinh(T-t)/sinh T, J* = coth T.
 struct ScalarLqr {
   template <class S>
-  void operator()(const Eigen::Matrix<S, 2, 1>& z, Eigen::Matrix<S, 2, 1>& F) const {
+  void operator()(const Eigen::Matrix<S, Eigen::Dynamic, 1>& z, Eigen::Matrix<S, Eigen::Dynamic, 1>& F) const {
     F(0) = z(1);
     F(1) = z(0) * z(0) + z(1) * z(1);
   }
@@ -35,7 +35,7 @@ struct ScalarLqr {
 /// Pendulum x = (angle, rate), xdot = (rate, -sin(angle) + u), l = u^2 (nonlinear, smooth).
 struct Pendulum {
   template <class S>
-  void operator()(const Eigen::Matrix<S, 3, 1>& z, Eigen::Matrix<S, 3, 1>& F) const {
+  void operator()(const Eigen::Matrix<S, Eigen::Dynamic, 1>& z, Eigen::Matrix<S, Eigen::Dynamic, 1>& F) const {
     using std::sin;
     F(0) = z(1);
     F(1) = -sin(z(0)) + z(2);
@@ -65,7 +65,7 @@ class KnownSolution : public ::testing::TestWithParam<Transcription> {};
 
 TEST_P(KnownSolution, MinimumEnergyDoubleIntegratorMatchesClosedForm) {
   const double T = 2.0;
-  const AdPointFunction<DoubleIntegrator, 3, 3> f(DoubleIntegrator{}, 2);
+  const AdPointFunction<DoubleIntegrator> f(DoubleIntegrator{}, 2, 1, 3);
   const CollocationProblem pb = double_integrator_problem(GetParam(), 20, T);
   const CollocationResult r = solve_collocation(pb, f, zero_guess(pb, 2, 1));
   ASSERT_TRUE(r.success) << r.status;
@@ -88,7 +88,7 @@ TEST_P(KnownSolution, MinimumEnergyDoubleIntegratorMatchesClosedForm) {
 
 TEST_P(KnownSolution, ConvergenceOrderOnScalarLqr) {
   const double T = 2.0;
-  const AdPointFunction<ScalarLqr, 2, 2> f(ScalarLqr{}, 1);
+  const AdPointFunction<ScalarLqr> f(ScalarLqr{}, 1, 1, 2);
   const int expected_order = GetParam() == Transcription::kTrapezoidal ? 2 : 4;
   std::vector<double> err;
   for (int N : {4, 8, 16, 32}) {
@@ -116,7 +116,7 @@ TEST_P(KnownSolution, ConvergenceOrderOnScalarLqr) {
 TEST_P(KnownSolution, ReplayErrorShrinksWithN) {
   // Open-loop replay of the planned control through RK4 with the transcription's
   // interpolation: the plan's own discretisation error must vanish as N grows.
-  const AdPointFunction<Pendulum, 3, 3> f0(Pendulum{}, 2);
+  const AdPointFunction<Pendulum> f0(Pendulum{}, 2, 1, 3);
   std::vector<double> err;
   for (int N : {5, 10, 20, 40}) {
     const CollocationProblem pb = double_integrator_problem(GetParam(), N, 3.0);
@@ -131,7 +131,7 @@ TEST_P(KnownSolution, ReplayErrorShrinksWithN) {
 
 TEST_P(KnownSolution, FreeFinalTimeMinimumTimeDoubleIntegrator) {
   // Minimum time with |u| <= 1 from rest to rest over distance 1: bang-bang, T* = 2.
-  const AdPointFunction<DoubleIntegrator, 3, 3> f(DoubleIntegrator{}, 2);
+  const AdPointFunction<DoubleIntegrator> f(DoubleIntegrator{}, 2, 1, 3);
   CollocationProblem pb = double_integrator_problem(GetParam(), 40, 3.0);
   pb.free_final_time = true;
   pb.final_time_min = 0.5;
@@ -152,7 +152,7 @@ TEST_P(KnownSolution, FreeFinalTimeMinimumTimeDoubleIntegrator) {
 /// xdot = u and no running cost of its own: the cost is all in the tracking term.
 struct SingleIntegrator {
   template <class S>
-  void operator()(const Eigen::Matrix<S, 2, 1>& z, Eigen::Matrix<S, 2, 1>& F) const {
+  void operator()(const Eigen::Matrix<S, Eigen::Dynamic, 1>& z, Eigen::Matrix<S, Eigen::Dynamic, 1>& F) const {
     F(0) = z(1);
     F(1) = S(0.0) * z(0);
   }
@@ -163,7 +163,7 @@ TEST_P(KnownSolution, TrackingCostMatchesClosedFormLq) {
   // y = x - r obeys y' = u, the optimum is u = -tanh(T - t) y,
   // y(t) = y0 cosh(T - t) / cosh T, J* = tanh(T) y0^2 (Riccati, free end).
   const double T = 2.0, r = 0.5, x0 = 1.5;
-  const AdPointFunction<SingleIntegrator, 2, 2> f(SingleIntegrator{}, 1);
+  const AdPointFunction<SingleIntegrator> f(SingleIntegrator{}, 1, 1, 2);
   CollocationProblem pb;
   pb.transcription = GetParam();
   pb.intervals = 40;
@@ -189,7 +189,7 @@ TEST_P(KnownSolution, TrackingCostMatchesClosedFormLq) {
 }
 
 TEST_P(KnownSolution, TrackingCostDerivativesMatchFiniteDifferences) {
-  const AdPointFunction<Pendulum, 3, 3> f(Pendulum{}, 2);
+  const AdPointFunction<Pendulum> f(Pendulum{}, 2, 1, 3);
   CollocationProblem pb = double_integrator_problem(GetParam(), 6, 1.5);
   pb.tracking.state_weight = Eigen::Vector2d(2.0, 0.5);
   pb.tracking.control_weight = Eigen::VectorXd::Constant(1, 0.3);
@@ -224,7 +224,7 @@ INSTANTIATE_TEST_SUITE_P(Transcriptions, KnownSolution,
                          [](const ::testing::TestParamInfo<Transcription>& pi) { return pi.param == Transcription::kTrapezoidal ? "Trapezoidal" : "HermiteSimpson"; });
 
 TEST(CollocationInput, BadProblemThrowsNamingTheField) {
-  const AdPointFunction<DoubleIntegrator, 3, 3> f(DoubleIntegrator{}, 2);
+  const AdPointFunction<DoubleIntegrator> f(DoubleIntegrator{}, 2, 1, 3);
   CollocationProblem pb = double_integrator_problem(Transcription::kTrapezoidal, 0, 1.0);
   try {
     solve_collocation(pb, f, zero_guess(double_integrator_problem(Transcription::kTrapezoidal, 1, 1.0), 2, 1));

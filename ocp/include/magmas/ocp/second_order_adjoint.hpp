@@ -34,6 +34,7 @@
 /// recording, throws std::logic_error (a programming error, never user input).
 #include <Eigen/Core>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -158,23 +159,21 @@ class AdjointScalar {
   int i_ = -1;
 };
 
-/// Sweeps of a recorded tape with NZ inputs (nodes 0..NZ-1): Jacobian rows
-/// (forward tangents) and the Hessian of w^T F (second-order adjoint).
-/// Workspaces are kept between calls (no allocation once grown).
-template <int NZ>
-class SecondOrderAdjoint {
+/// The recording of one function of nz inputs (nodes 0..nz-1 of its tape).
+/// Reused across evaluations (no allocation once the tape has grown).
+class AdjointRecording {
  public:
-  using Vec = Eigen::Matrix<double, NZ, 1>;
-
-  /// Records `fn(z_ad)` on this object's tape; z (dim NZ) becomes nodes 0..NZ-1.
-  template <typename Fn>
-  void record(const double* z, Eigen::Matrix<AdjointScalar, NZ, 1>& z_ad, Fn&& fn) {
+  /// Records `fn()` with z (dim nz) as z_ad(0..nz-1), the function's inputs
+  /// (z_ad: any Eigen vector of AdjointScalar, sized nz by the caller).
+  template <typename VecAD, typename Fn>
+  void record(const double* z, int nz, VecAD& z_ad, Fn&& fn) {
     tape_.nodes.clear();
+    nz_ = nz;
     AdjointTape*& active = AdjointTape::active();
     AdjointTape* previous = active;
     active = &tape_;
     try {
-      for (int i = 0; i < NZ; ++i) z_ad(i) = AdjointScalar::input(z[i]);
+      for (int i = 0; i < nz; ++i) z_ad(i) = AdjointScalar::input(z[i]);
       fn();
     } catch (...) {
       active = previous;
@@ -182,58 +181,39 @@ class SecondOrderAdjoint {
     }
     active = previous;
   }
-
-  /// Forward sweep: tangents of every node.
-  void forward() {
-    const int nn = static_cast<int>(tape_.nodes.size());
-    if (static_cast<int>(t_.size()) < nn) t_.resize(nn);
-    for (int i = 0; i < NZ; ++i) t_[i] = Vec::Unit(i);
-    for (int i = NZ; i < nn; ++i) {
-      const AdjointNode& e = tape_.nodes[i];
-      if (e.b >= 0)
-        t_[i] = e.da * t_[e.a] + e.db * t_[e.b];
-      else
-        t_[i] = e.da * t_[e.a];
-    }
-  }
-  /// Gradient of one recorded output (after forward()); zero for a constant.
-  Vec gradient(const AdjointScalar& y) const { return y.index() >= 0 ? t_[y.index()] : Vec::Zero(); }
-
-  /// Reverse sweep (after forward()) from abar(outputs[o]) = w[o]: H = d^2 (w^T F)/dz^2
-  /// into H (NZ x NZ, column-major).
-  template <int NF>
-  void hessian(const Eigen::Matrix<AdjointScalar, NF, 1>& outputs, const double* w, double* H) {
-    const int nn = static_cast<int>(tape_.nodes.size());
-    abar_.assign(nn, 0.0);
-    if (static_cast<int>(adot_.size()) < nn) adot_.resize(nn);
-    for (int i = 0; i < nn; ++i) adot_[i].setZero();
-    for (int o = 0; o < NF; ++o)
-      if (outputs(o).index() >= 0) abar_[outputs(o).index()] += w[o];
-    for (int i = nn - 1; i >= NZ; --i) {
-      const double ab = abar_[i];
-      const Vec& ad = adot_[i];
-      const AdjointNode& e = tape_.nodes[i];
-      if (ab == 0.0 && ad.isZero(0.0)) continue;  // does not reach the weighted outputs
-      if (e.b >= 0) {
-        abar_[e.a] += e.da * ab;
-        abar_[e.b] += e.db * ab;
-        adot_[e.a] += e.da * ad + ab * (e.daa * t_[e.a] + e.dab * t_[e.b]);
-        adot_[e.b] += e.db * ad + ab * (e.dab * t_[e.a] + e.dbb * t_[e.b]);
-      } else {
-        abar_[e.a] += e.da * ab;
-        adot_[e.a] += e.da * ad + (ab * e.daa) * t_[e.a];
-      }
-    }
-    Eigen::Map<Eigen::Matrix<double, NZ, NZ>> Hm(H);
-    for (int i = 0; i < NZ; ++i) Hm.col(i) = adot_[i];
-  }
-
-  int tape_size() const { return static_cast<int>(tape_.nodes.size()); }
+  const AdjointTape& tape() const { return tape_; }
+  int inputs() const { return nz_; }
+  int size() const { return static_cast<int>(tape_.nodes.size()); }
 
  private:
   AdjointTape tape_;
-  std::vector<Vec, Eigen::aligned_allocator<Vec>> t_, adot_;
-  std::vector<double> abar_;
+  int nz_ = 0;
+};
+
+/// Sweeps of a recording: forward tangents t_i = dv_i/dz (Jacobian rows) and the
+/// second-order adjoint (the Hessian of w^T F). Sizes are run-time: make(nz)
+/// returns sweeps whose tangent vectors have a compile-time capacity P >= nz
+/// (P in {4, 8, ..., 32, 40, 48, 56, 64}, then a heap vector beyond 64), the
+/// entries nz..P-1 staying zero. So the arithmetic is that of fixed-size
+/// vectors (unrolled, vectorised, no allocation once grown) at most
+/// P/nz <= 4/3 times the flops of the exact size for nz >= 12 (nz = 15: 16/15), while
+/// the size is chosen from the config at run time. One virtual call per sweep.
+/// Cost per tape node: forward 1-2 axpys of length P; reverse 2-4 (see the file comment).
+class AdjointSweeps {
+ public:
+  virtual ~AdjointSweeps() = default;
+  /// Sweeps for a function of nz >= 1 inputs.
+  static std::unique_ptr<AdjointSweeps> make(int nz);
+  /// Tangent capacity P (>= nz; for the benchmark and tests).
+  virtual int capacity() const = 0;
+  /// Forward sweep of `rec` (its inputs() must be the nz of make()).
+  virtual void forward(const AdjointRecording& rec) = 0;
+  /// Rows o of J (nf x nz, column-major) = tangents of the nodes outputs[o]
+  /// (-1: a constant output, a zero row). After forward().
+  virtual void jacobian(const int* outputs, int nf, double* J) const = 0;
+  /// H = d^2 (sum_o w_o v_{outputs[o]}) / dz^2 (nz x nz, column-major), by the
+  /// reverse sweep from abar(outputs[o]) = w_o. After forward() of the same `rec`.
+  virtual void hessian(const AdjointRecording& rec, const int* outputs, const double* w, int nf, double* H) = 0;
 };
 
 }  // namespace magmas::ocp
