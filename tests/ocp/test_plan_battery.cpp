@@ -12,6 +12,7 @@
 #include <string>
 
 #include "../support/model_factory.hpp"
+#include "magmas/control/inverse_kinematics.hpp"
 #include "magmas/io/task_file.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
@@ -28,12 +29,17 @@ std::string label(const Sizes& s) {
 }
 std::string sizes_name(const ::testing::TestParamInfo<Sizes>& pi) { return label(pi.param); }
 
-/// The paper's 0.5 m lift in 3 s; the tip angle fixed when n >= 3; w(L) = 0 at the end
+/// Whether the battery's target fixes the final load angle: n >= 3, and k >= 1 (with no
+/// robot the soft load sags 0.2 m at rest, and a horizontal load with its sagging tip
+/// at (3.0, 0.7) m puts the wrist out of the 3-link arm's reach: a truly infeasible task).
+bool fixes_angle(const Sizes& s) { return s.n >= 3 && s.k >= 1; }
+
+/// The paper's 0.5 m lift in 3 s; the tip angle fixed (fixes_angle); w(L) = 0 at the end
 /// when the robots can hold it (k >= 1, m >= 1); for k >= 2 unequal per-robot bounds.
 std::string task_yaml(const Sizes& s) {
   std::string y = "intervals: 8\nhorizon: {final_time: 3.0}\n";
   y += s.n >= 3 ? "initial: {tip: [3.0, 0.2, 0.0]}\n" : "initial: {tip: [3.0, 0.2]}\n";
-  y += std::string("target: {tip: ") + (s.n >= 3 ? "[3.0, 0.7, 0.0]" : "[3.0, 0.7]") +
+  y += std::string("target: {tip: ") + (fixes_angle(s) ? "[3.0, 0.7, 0.0]" : "[3.0, 0.7]") +
        (s.k >= 1 && s.m >= 1 ? ", tip_deflection: 0.0}\n" : "}\n");
   y += "bounds: {joint_velocity: 3.0, torque: 200.0";
   if (s.k >= 2) {
@@ -68,9 +74,16 @@ TEST_P(PlanSystems, PlanReachesTheTargetAtRestInsideEveryThrustBound) {
   const Eigen::Vector3d tipT = load_tip_pose(model, d, qT), tip0 = load_tip_pose(model, d, q0);
   EXPECT_NEAR(tipT(0), 3.0, 1e-6);
   EXPECT_NEAR(tipT(1), 0.7, 1e-6);
-  EXPECT_NEAR(tip0(0), 3.0, 1e-6);
-  EXPECT_NEAR(tip0(1), 0.2, 1e-6);
-  if (n >= 3) { EXPECT_NEAR(std::remainder(qT.head(n).sum() + model.clamp_angle(), 2 * M_PI), 0.0, 1e-6); }
+  // initial.tip is the RIGID tip of the start pose; under (15) (k, m >= 1) the deflected
+  // tip is there too, with no robot (k = 0) it sags by the static deflection.
+  const Eigen::Vector3d rigid0 = control::rigid_task_point(model, q0.head(n), model.load_length());
+  EXPECT_NEAR(rigid0(0), 3.0, 1e-9);
+  EXPECT_NEAR(rigid0(1), 0.2, 1e-9);
+  if (k >= 1 && m >= 1) {
+    EXPECT_NEAR(tip0(0), 3.0, 1e-9);
+    EXPECT_NEAR(tip0(1), 0.2, 1e-9);
+  }
+  if (fixes_angle(sz)) { EXPECT_NEAR(std::remainder(qT.head(n).sum() + model.clamp_angle(), 2 * M_PI), 0.0, 1e-6); }
   if (task.target_tip_deflection) { EXPECT_NEAR(tip_deflection(model, qT), 0.0, 1e-7); }
 
   // At rest under the final controls: qdot = 0 and lib's qddot(x_N, u_N) = 0, with each
@@ -110,7 +123,8 @@ TEST_P(PlanSystems, PlanReachesTheTargetAtRestInsideEveryThrustBound) {
 // n = 3, k = 1, m = 2 is the paper's; the others need the size-generic point function.
 INSTANTIATE_TEST_SUITE_P(Factory, PlanSystems,
                          ::testing::Values(Sizes{3, 2, 1}, Sizes{2, 2, 1}, Sizes{4, 2, 1}, Sizes{3, 2, 0},
-                                           Sizes{3, 2, 2}, Sizes{3, 0, 1}, Sizes{3, 3, 1}),
+                                           Sizes{3, 2, 2}, Sizes{3, 0, 1}, Sizes{3, 3, 1}, Sizes{4, 3, 2},
+                                           Sizes{2, 0, 2}),
                          sizes_name);
 
 }  // namespace

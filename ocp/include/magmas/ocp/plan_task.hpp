@@ -34,7 +34,10 @@ struct PlanTask {
   /// Transcription, N and horizon (the collocation's own defaults, except a task's
   /// default horizon T = 3 s; T is the guess of a free T).
   CollocationGrid grid = task_grid();
-  /// x, y (m), rigid load angle (rad): the rigid IK (lever L, plan_kinematics.hpp) gives theta_0.
+  /// x, y (m), rigid load angle (rad) of the RIGID load tip: the rigid IK (lever L,
+  /// plan_kinematics.hpp) gives theta_0. The deflected tip is there too when the
+  /// robots hold the load under (15) (k, m >= 1, w(L) = 0); with no robot (k = 0) it
+  /// sags by the static deflection under gravity (static_equilibrium.hpp).
   Eigen::Vector3d initial_tip = Eigen::Vector3d::Zero();
   /// false: initial.tip gave [x, y] only (its angle is free, the IK reaches the
   /// position). An arm of n < 3 joints needs false (it cannot fix the angle).
