@@ -5,9 +5,11 @@ magmas_add_test(test_ocp_collocation
   SOURCES test_collocation_adjoint.cpp test_collocation_compare.cpp test_collocation_diagnosis.cpp
           test_collocation_known.cpp test_collocation_magmas.cpp test_point_function_battery.cpp
   LIBS magmas::ocp magmas::io magmas_studies)  # plan_compare: studies/
-# The planner for any n, m, k: size-generic pieces without a solve (test_plan_generic) and
-# plans on a battery of factory systems (test_plan_battery, coarse grids).
-magmas_add_test(test_ocp_plan SOURCES test_plan_generic.cpp test_plan_battery.cpp LIBS magmas::ocp magmas::io)
+# The planner for any n, m, k: size-generic pieces without a solve (test_plan_generic),
+# plans on a battery of factory systems (test_plan_battery, coarse grids) and the
+# comparison study's sizes (test_plan_compare; plan_compare: studies/).
+magmas_add_test(test_ocp_plan SOURCES test_plan_generic.cpp test_plan_battery.cpp test_plan_compare.cpp
+  LIBS magmas::ocp magmas::io magmas_studies)
 magmas_add_benchmark(bench_collocation SOURCES bench_collocation.cpp LIBS magmas::ocp magmas::io)
 magmas_add_test(test_ocp_mpc
   SOURCES test_mpc_closed_loop.cpp test_mpc_dense_qp.cpp test_mpc_ipopt.cpp test_mpc_nonlinear.cpp
