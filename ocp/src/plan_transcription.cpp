@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <tuple>
+#include <string>
+#include <vector>
 
-#include "magmas/control/magmas_controllers.hpp"
 #include "magmas/control/trajectory.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
