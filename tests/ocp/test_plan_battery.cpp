@@ -35,7 +35,8 @@ std::string sizes_name(const ::testing::TestParamInfo<Sizes>& pi) { return label
 bool fixes_angle(const Sizes& s) { return s.n >= 3 && s.k >= 1; }
 
 /// The paper's 0.5 m lift in 3 s; the tip angle fixed (fixes_angle); w(L) = 0 at the end
-/// when the robots can hold it (k >= 1, m >= 1); for k >= 2 unequal per-robot bounds.
+/// when the robots can hold it (k >= 1, m >= 1); for k >= 2 unequal per-robot bounds
+/// (tightened in the test to just above each robot's hold thrust).
 std::string task_yaml(const Sizes& s) {
   std::string y = "intervals: 8\nhorizon: {final_time: 3.0}\n";
   y += s.n >= 3 ? "initial: {tip: [3.0, 0.2, 0.0]}\n" : "initial: {tip: [3.0, 0.2]}\n";
@@ -51,17 +52,14 @@ std::string task_yaml(const Sizes& s) {
   return y;
 }
 
-class PlanSystems : public ::testing::TestWithParam<Sizes> {};
-
-TEST_P(PlanSystems, PlanReachesTheTargetAtRestInsideEveryThrustBound) {
-  const Sizes sz = GetParam();
-  const SystemConfig cfg = testing::factory_system(sz.n, sz.m, sz.k);
-  const MagmasModel model = MagmasModel::build(cfg);
-  const PlanTask task = io::parse_task(task_yaml(sz), cfg, "battery " + label(sz));
+/// Plans `task` and checks it independently of the point function; returns the report.
+/// expect_active_bound: some robot's |f_j| must reach its thrust_max (the bound is exercised).
+PlanReport check_plan(const Sizes& sz, const MagmasModel& model, const PlanTask& task, bool expect_active_bound) {
   const auto t0 = std::chrono::steady_clock::now();
   const PlanReport r = plan(model, task);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ASSERT_TRUE(r.solution.success) << r.solution.status << "\n" << r.diagnosis;
+  EXPECT_TRUE(r.solution.success) << r.solution.status << "\n" << r.diagnosis;
+  if (!r.solution.success) return r;
   const CollocationResult& s = r.solution;
   const int n = sz.n, m = sz.m, k = sz.k, nq = n + m, last = static_cast<int>(s.time.size()) - 1;
   ::testing::Test::RecordProperty("plan_wall_s", std::to_string(wall));
@@ -100,6 +98,7 @@ TEST_P(PlanSystems, PlanReachesTheTargetAtRestInsideEveryThrustBound) {
   EXPECT_LT(d.qddot.cwiseAbs().maxCoeff(), 1e-6) << d.qddot.transpose();
 
   // Every robot inside its own bounds at every point (|f_j| from the controls).
+  int active_bounds = 0;
   for (int j = 0; j < k; ++j) {
     double peak = 0.0;
     for (int p = 0; p <= last; ++p) {
@@ -109,8 +108,11 @@ TEST_P(PlanSystems, PlanReachesTheTargetAtRestInsideEveryThrustBound) {
       EXPECT_GE(f, task.thrust_min(j) * (1.0 - 1e-6) - 1e-9) << "robot " << j + 1 << " point " << p;
     }
     EXPECT_NEAR(r.peak_thrust_per_robot(j), peak, 1e-6 * (1.0 + peak)) << "robot " << j + 1;
+    active_bounds += peak > task.thrust_max(j) * (1.0 - 1e-4);
+    if (expect_active_bound) std::printf("[ bound    ] robot %d: peak %.6g N, thrust_max %.6g N\n", j + 1, peak, task.thrust_max(j));
   }
-  ASSERT_EQ(r.peak_thrust_per_robot.size(), k);
+  if (expect_active_bound) { EXPECT_GE(active_bounds, 1) << "no robot reached its thrust bound: nothing checked"; }
+  EXPECT_EQ(r.peak_thrust_per_robot.size(), k);
   // Arm bounds too (the box of the transcription).
   EXPECT_LE(s.controls.topRows(n).cwiseAbs().maxCoeff(), 200.0 * (1.0 + 1e-6));
   EXPECT_LE(s.states.middleRows(nq, n).cwiseAbs().maxCoeff(), 3.0 * (1.0 + 1e-6));
@@ -118,13 +120,35 @@ TEST_P(PlanSystems, PlanReachesTheTargetAtRestInsideEveryThrustBound) {
   const StaticEquilibrium eq = static_equilibrium(model, q0.head(n));
   EXPECT_LT((s.controls.col(0) - eq.u).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT((q0 - eq.q).cwiseAbs().maxCoeff(), 1e-9);
+  return r;
 }
 
+class PlanSystems : public ::testing::TestWithParam<Sizes> {};
+
+TEST_P(PlanSystems, PlanReachesTheTargetAtRestInsideEveryThrustBound) {
+  const Sizes sz = GetParam();
+  const SystemConfig cfg = testing::factory_system(sz.n, sz.m, sz.k);
+  const MagmasModel model = MagmasModel::build(cfg);
+  PlanTask task = io::parse_task(task_yaml(sz), cfg, "battery " + label(sz));
+  const PlanReport loose = check_plan(sz, model, task, false);
+  if (sz.k < 2 || !loose.solution.success) return;
+  // k >= 2: each robot's bound tightened halfway from its hold thrust at the start to its
+  // peak in the loose plan (unequal bounds, at least one binding): re-planned, every robot
+  // must stay inside its own disc, and some robot must ride its bound.
+  const StaticEquilibrium eq0 = static_equilibrium(model, loose.solution.states.col(0).head(sz.n));
+  for (int j = 0; j < sz.k; ++j) {
+    const double hold = eq0.u.segment(sz.n + 2 * j, 2).norm(), peak = loose.peak_thrust_per_robot(j);
+    task.thrust_max(j) = std::max(hold + 0.5 * (peak - hold), hold + 1e-3);
+  }
+  // (A rigid load's robots hold nothing at rest, f^s = 0, and the tightened plan may
+  // find a local optimum that barely uses them: binding is only required for m >= 1.)
+  check_plan(sz, model, task, sz.m >= 1);
+}
 // n = 3, k = 1, m = 2 is the paper's; the others need the size-generic point function.
 INSTANTIATE_TEST_SUITE_P(Factory, PlanSystems,
                          ::testing::Values(Sizes{3, 2, 1}, Sizes{2, 2, 1}, Sizes{4, 2, 1}, Sizes{3, 2, 0},
                                            Sizes{3, 2, 2}, Sizes{3, 0, 1}, Sizes{3, 3, 1}, Sizes{4, 3, 2},
-                                           Sizes{2, 0, 2}),
+                                           Sizes{2, 0, 2}, Sizes{3, 1, 3}),
                          sizes_name);
 
 }  // namespace
