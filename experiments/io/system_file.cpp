@@ -20,13 +20,14 @@ Eigen::Vector3d read_vector3(const Node& node, bool positive) {
 // The optional `control:` block (ControlGains; defaults in control_gains.hpp and README.md).
 void read_control(const Node& n, control::ControlGains& g) {
   n.reject_unknown({"Ke", "De", "attitude_gain", "lqr_q_velocity", "lqr_q_deflection", "lqr_r_thrust",
-                    "nominal_pose", "elbow"});
+                    "nominal_pose", "elbow", "null_space_damping"});
   if (auto v = n.optional("Ke")) g.Ke = read_vector3(*v, true);
   if (auto v = n.optional("De")) g.De = read_vector3(*v, true);
   if (auto v = n.optional("attitude_gain")) g.attitude_gain = v->positive();
   if (auto v = n.optional("lqr_q_velocity")) g.lqr_q_velocity = v->non_negative();
   if (auto v = n.optional("lqr_q_deflection")) g.lqr_q_deflection = v->non_negative();
   if (auto v = n.optional("lqr_r_thrust")) g.lqr_r_thrust = v->positive();
+  if (auto v = n.optional("null_space_damping")) g.null_space_damping = v->non_negative();
   if (auto v = n.optional("nominal_pose")) g.nominal_pose = read_vector3(*v, false);
   if (auto v = n.optional("elbow")) {
     g.elbow = v->as_int();

@@ -568,8 +568,9 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
   const auto controllers =
       select<std::string>(all_controllers(), o.controllers, [](const std::string& s) { return s; }, "controller");
   const MagmasModel model = MagmasModel::build(config);
-  if (model.n() != 3 || model.m() < 1 || model.k() < 1)
-    throw InputError(config.source + ": the benchmark needs a 3-link arm, load.modes >= 1 and an aerial robot");
+  if (model.n() < 3 || model.m() < 1 || model.k() < 1)
+    throw InputError(config.source + ": the benchmark needs an arm of n >= 3 links (a planar end-effector pose has "
+                     "three degrees of freedom), load.modes >= 1 and an aerial robot");
   const bool write = !o.out_dir.empty();
   if (write) make_directories(o.out_dir);
 

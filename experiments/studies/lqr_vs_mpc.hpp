@@ -148,7 +148,8 @@ std::vector<std::pair<std::string, std::string>> lqr_vs_mpc_scenarios();
 
 /// Runs the benchmark. Throws InputError on an unknown scenario/controller name
 /// (naming it and listing the valid ones), bad options, a config the paper's
-/// controllers cannot use, a bounded scenario on a system where a robot's
+/// controllers cannot use (n < 3, m = 0 or k = 0; any n >= 3, m >= 1, k >= 1 runs, nmpc
+/// on the sizes its point function covers), a bounded scenario on a system where a robot's
 /// feedforward at t = 0 lies outside its own thrust limits, or an unwritable out_dir.
 LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions& options);
 

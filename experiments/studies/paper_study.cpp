@@ -27,7 +27,8 @@ constexpr PaperController kControllers[] = {PaperController::kProposed, PaperCon
 
 /// Per-tick samples of one run; thrust[j] is robot j's applied thrust (N).
 struct Trace {
-  std::vector<double> t, w_tip, ee_pos_err, ee_ang_err, tip_err, tau0, tau1, tau2;
+  std::vector<double> t, w_tip, ee_pos_err, ee_ang_err, tip_err;
+  std::vector<std::vector<double>> tau;  ///< tau[i]: joint i's applied torque (N m), dim n
   std::vector<std::vector<double>> thrust;
   std::vector<double> snapshot_t;
   std::vector<Eigen::VectorXd> snapshot_q;
@@ -41,9 +42,9 @@ class TraceObserver final : public sim::Observer {
                 double duration, double rate, double snapshot_period)
       : model_(model), controller_(controller), trace_(trace), data_(model), snapshot_period_(snapshot_period) {
     const std::size_t n = static_cast<std::size_t>(duration * rate) + 8;
-    for (auto* v : {&trace.t, &trace.w_tip, &trace.ee_pos_err, &trace.ee_ang_err, &trace.tip_err, &trace.tau0,
-                    &trace.tau1, &trace.tau2})
-      v->reserve(n);
+    for (auto* v : {&trace.t, &trace.w_tip, &trace.ee_pos_err, &trace.ee_ang_err, &trace.tip_err}) v->reserve(n);
+    trace.tau.assign(static_cast<std::size_t>(model.n()), {});
+    for (auto& v : trace.tau) v.reserve(n);
     trace.thrust.assign(static_cast<std::size_t>(model.k()), {});
     for (auto& v : trace.thrust) v.reserve(n);
   }
@@ -57,9 +58,7 @@ class TraceObserver final : public sim::Observer {
     trace_.ee_ang_err.push_back(d.error.z());
     trace_.tip_err.push_back((tip - tip_d.head<2>()).norm());
     for (int j = 0; j < model_.k(); ++j) trace_.thrust[static_cast<std::size_t>(j)].push_back(applied.thrust(j));
-    trace_.tau0.push_back(applied.tau(0));
-    trace_.tau1.push_back(applied.tau(1));
-    trace_.tau2.push_back(applied.tau(2));
+    for (int i = 0; i < model_.n(); ++i) trace_.tau[static_cast<std::size_t>(i)].push_back(applied.tau(i));
     if (t >= next_snapshot_ - 1e-9) {
       trace_.snapshot_t.push_back(t);
       trace_.snapshot_q.push_back(s.q);
@@ -237,7 +236,7 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
       md << (p < m.settling_time.size() ? settling_text(m.settling_time[p], m.pulse_applied[p]) : std::string("-"))
          << " | ";
     for (std::size_t j = 0; j < k; ++j) md << format_number(m.min_thrust[j], 3) << "..." << format_number(m.peak_thrust[j], 3) << " | ";
-    md << format_number(m.peak_torque.maxCoeff(), 3) << " | ";
+    md << format_number(*std::max_element(m.peak_torque.begin(), m.peak_torque.end()), 3) << " | ";
     double torque_sat = 0.0;
     for (double v : m.torque_saturation_time) torque_sat += v;
     for (std::size_t j = 0; j < k; ++j) md << format_number(m.thrust_saturation_time[j], 3) << " | ";
@@ -271,11 +270,13 @@ double max_abs(const std::vector<double>& v) {
 sim::SimState paper_initial_state(const MagmasModel& model, const control::PoseReference& ref0, int elbow) {
   sim::SimState s = sim::SimState::zero(model);
   const int n = model.n(), m = model.m(), k = model.k();
-  s.q.head(n) = control::inverse_kinematics_3link(model, ref0.pose, elbow);
+  s.q.head(n) = control::arm_inverse_kinematics(model, ref0.pose, elbow);
   MagmasData<double> data(model);
   Eigen::MatrixXd J(3, n);
   end_effector_jacobian(model, data, s.q, J);
-  s.qdot.head(n) = J.fullPivLu().solve(ref0.velocity);
+  // n = 3: J^-1 xi_d'; n > 3: the minimum-norm J^+ xi_d' (no self-motion at t = 0).
+  s.qdot.head(n) = n == 3 ? Eigen::VectorXd(J.fullPivLu().solve(ref0.velocity))
+                          : control::minimum_norm_joint_rates(J, ref0.velocity);
   s.theta_ar.setConstant(ref0.pose.z() + model.clamp_angle());
   compute_gravity(model, data, s.q);
   compute_input_matrix(model, data, s.q, s.theta_ar);
@@ -346,8 +347,9 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
   require_valid(o.validate());
   const auto t0 = std::chrono::steady_clock::now();
   const MagmasModel model = MagmasModel::build(config);
-  if (model.n() != 3 || model.m() < 1 || model.k() < 1)
-    throw InputError(config.source + ": the paper study needs a 3-link arm, load.modes >= 1 and an aerial robot");
+  if (model.n() < 3 || model.m() < 1 || model.k() < 1)
+    throw InputError(config.source + ": the paper study needs an arm of n >= 3 links (a planar end-effector pose has "
+                     "three degrees of freedom), load.modes >= 1 and an aerial robot");
   const bool write = !o.out_dir.empty();
   if (write) make_directories(o.out_dir);
   const control::EightShapedTrajectory reference(o.gains.nominal_pose);
@@ -395,7 +397,7 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
         m.peak_thrust.push_back(lambda.empty() ? 0.0 : *std::max_element(lambda.begin(), lambda.end()));
         m.min_thrust.push_back(lambda.empty() ? 0.0 : *std::min_element(lambda.begin(), lambda.end()));
       }
-      m.peak_torque = {max_abs(tr.tau0), max_abs(tr.tau1), max_abs(tr.tau2)};
+      for (const auto& tau : tr.tau) m.peak_torque.push_back(max_abs(tau));
       m.thrust_saturation_time = sr.saturation.thrust_time;
       m.torque_saturation_time = sr.saturation.torque_time;
       m.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
@@ -444,6 +446,8 @@ std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& o,
                 {"lqr_q_velocity", o.gains.lqr_q_velocity},
                 {"lqr_q_deflection", o.gains.lqr_q_deflection},
                 {"lqr_r_thrust", o.gains.lqr_r_thrust}};
+  // Only a redundant arm has a null space (the paper's n = 3 output is unchanged).
+  if (config.n() > 3) j["gains"]["null_space_damping"] = o.gains.null_space_damping;
   j["runs"] = json::array();
   for (const auto& m : r.runs) {
     json s;
@@ -467,7 +471,7 @@ std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& o,
                          {"pulse_peak_response_m", m.pulse_peak_response},
                          {"peak_thrust_n", m.peak_thrust},
                          {"min_thrust_n", m.min_thrust},
-                         {"peak_torque_nm", {m.peak_torque.x(), m.peak_torque.y(), m.peak_torque.z()}},
+                         {"peak_torque_nm", m.peak_torque},
                          {"thrust_saturation_time_s", m.thrust_saturation_time},
                          {"torque_saturation_time_s", m.torque_saturation_time},
                          {"wall_time_s", m.wall_time}});

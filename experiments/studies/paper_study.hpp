@@ -6,8 +6,9 @@
 ///  1. System: a validated SystemConfig (default experiments/configs/paper.yaml).
 ///  2. Reference: the eight-shaped end-effector trajectory
 ///     xi_d = nominal + (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t) (control.nominal_pose).
-///  3. Initial state: the arm on the reference at t = 0 (inverse kinematics,
-///     theta' = J^-1 xi_d'(0)), the load at the feedforward equilibrium delta_e
+///  3. Initial state: the arm on the reference at t = 0 (inverse kinematics:
+///     closed form for n = 3, for n > 3 the DLS IK toward control::arm_posture;
+///     theta' = J^-1 xi_d'(0), for n > 3 J^+ xi_d'(0)), the load at the feedforward equilibrium delta_e
 ///     (zero tip deflection), at rest in its modes, robots aligned with the load.
 ///  4. Scenarios: 1) tracking; 2) tracking with tip force pulses (5, 15) N for
 ///     0.05 s at t = 8 s and 16 s.
@@ -72,7 +73,7 @@ struct RunMetrics {
   std::vector<double> pulse_peak_response;           ///< m per pulse, max |dw|
   std::vector<double> peak_thrust;    ///< N per robot (dim k), max applied thrust of robot j
   std::vector<double> min_thrust;     ///< N per robot (dim k), min applied thrust of robot j
-  Eigen::Vector3d peak_torque = Eigen::Vector3d::Zero();  ///< N m, max |tau_i| applied
+  std::vector<double> peak_torque;    ///< N m per joint (dim n), max |tau_i| applied
   std::vector<double> thrust_saturation_time;  ///< s per robot (dim k): time its command was clamped
   std::vector<double> torque_saturation_time;  ///< s per joint (dim n): time its command was clamped
   double energy_residual = 0.0;       ///< J, the simulator's energy-balance residual (sim/simulator.hpp)
@@ -89,11 +90,14 @@ struct PaperStudyResult {
 };
 
 /// Runs the study. Throws InputError on a config the controllers cannot use
-/// (n != 3, m = 0, k = 0, unreachable nominal pose) or an unwritable out_dir.
+/// (n < 3, m = 0, k = 0, unreachable nominal pose) or an unwritable out_dir.
+/// Any n >= 3 (redundant arms with the null-space damping of magmas_controllers.hpp),
+/// m >= 1, k >= 1.
 PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOptions& options);
 
 /// Initial state on the reference at t = 0 (step 3 above): the arm on ref0 by
-/// inverse kinematics (`elbow` branch), theta' = J^-1 xi_d', the load at the
+/// control::arm_inverse_kinematics (`elbow` branch; for n > 3 the DLS IK toward
+/// control::arm_posture), theta' = J^-1 xi_d' (n > 3: J^+ xi_d'), the load at the
 /// feedforward equilibrium delta_e (15), at rest in its modes, robots aligned.
 sim::SimState paper_initial_state(const MagmasModel& model, const control::PoseReference& ref0, int elbow);
 

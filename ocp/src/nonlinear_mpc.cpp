@@ -48,10 +48,10 @@ NonlinearMpc::NonlinearMpc(const MagmasModel& model, const control::ControlGains
   const NmpcWeights& w = s.weights;
   if (!reference_) throw InputError("nmpc: no reference");
   const int n = model.n(), m = model.m(), k = model.k(), nq = model.nq(), nx = 2 * nq, nu = n + 2 * k;
-  if (n != 3 || m < 1 || k < 1)
-    throw InputError("nmpc: needs a 3-link arm (inverse kinematics of the reference), m >= 1 modes and k >= 1 "
-                     "aerial robots; the system has n = " + std::to_string(n) + ", m = " + std::to_string(m) +
-                     ", k = " + std::to_string(k));
+  if (n < 3 || m < 1 || k < 1)
+    throw InputError("nmpc: needs an arm of n >= 3 links (the reference is an end-effector pose, three degrees of "
+                     "freedom), m >= 1 modes and k >= 1 aerial robots; the system has n = " + std::to_string(n) +
+                     ", m = " + std::to_string(m) + ", k = " + std::to_string(k));
   thrust_min_ = model.thrust_min();
   thrust_max_ = model.thrust_max();
   const bool torque_limited = model.has_torque_limit();
@@ -100,12 +100,17 @@ NonlinearMpc::NonlinearMpc(const MagmasModel& model, const control::ControlGains
 void NonlinearMpc::reference_at(double t, Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::VectorXd> u) const {
   const int n = model_.n(), nq = model_.nq();
   const control::PoseReference ref = reference_(t);
-  const Eigen::Vector3d theta = control::inverse_kinematics_3link(model_, ref.pose, settings_.elbow);
-  const StaticEquilibrium eq = static_equilibrium(model_, theta);
+  // n = 3: the closed-form IK and J^-1 xi_d'; n > 3: the DLS IK seeded by the last
+  // reference solution (continuous along the reference) and the minimum-norm J^+ xi_d'.
+  ref_theta_ = control::arm_inverse_kinematics(model_, ref.pose, settings_.elbow, ref_theta_);
+  const StaticEquilibrium eq = static_equilibrium(model_, ref_theta_);
   end_effector_jacobian(model_, ref_data_, ConstVectorRef<double>(eq.q), ref_J_);
   x.head(nq) = eq.q;
   x.tail(nq).setZero();
-  x.segment(nq, n) = ref_J_.partialPivLu().solve(ref.velocity);
+  if (n == 3)
+    x.segment(nq, n) = ref_J_.partialPivLu().solve(ref.velocity);
+  else
+    x.segment(nq, n) = control::minimum_norm_joint_rates(ref_J_, ref.velocity);
   u = eq.u;
 }
 

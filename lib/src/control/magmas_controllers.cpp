@@ -1,5 +1,6 @@
 #include "magmas/control/magmas_controllers.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -80,13 +81,16 @@ PaperMagmasController::PaperMagmasController(const MagmasModel& model, const Con
                                              PaperController which, Reference reference)
     : model_(model), gains_(gains), which_(which), reference_(std::move(reference)), data_(model) {
   const int n = model.n(), m = model.m(), k = model.k();
-  if (n != 3)
+  if (n < 3)
     throw InputError("paper controllers: the arm has " + std::to_string(n) +
-                     " links; workspace control (12) is for a non-redundant 3-link arm");
+                     " links; workspace control (12) needs n >= 3 joints: a planar end-effector pose (x, y, "
+                     "theta) has three degrees of freedom");
   if (m < 1) throw InputError("paper controllers: load.modes is 0; the vibration controllers need m >= 1");
   if (k < 1) throw InputError("paper controllers: no aerial robot in the config (aerial_robots is empty)");
   if (!(gains.Ke.minCoeff() > 0.0 && gains.De.minCoeff() > 0.0))
     throw InputError("paper controllers: control.Ke and control.De must be positive");
+  if (!(gains.null_space_damping >= 0.0 && std::isfinite(gains.null_space_damping)))
+    throw InputError("paper controllers: control.null_space_damping must be finite and >= 0 (1/s)");
   if (which == PaperController::kProposed) {
     const LqrResult r = vibration_lqr(model, gains);
     if (!r.ok()) throw NumericalError("paper controllers: LQR of (16) failed: " + r.message);
@@ -111,6 +115,11 @@ PaperMagmasController::PaperMagmasController(const MagmasModel& model, const Con
   lambda_applied_.resize(k);
   x_tilde_.resize(2 * m);
   tau_.resize(n);
+  J_.resize(3, n);
+  acc_.resize(n);
+  null_rate_.resize(n);
+  J3_.setZero();
+  JJt_llt_.compute(Eigen::Matrix3d::Identity());
   diag_.lambda_ff.resize(k);
   diag_.delta_e.resize(m);
 }
@@ -145,15 +154,27 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
     ay += s.qdot(j) * (data_.joint_velocity(0, n) - data_.joint_velocity(0, j));
   }
   const Eigen::Vector3d Jdot_qdot(ax, ay, 0.0);
-  const double detJ = J_.determinant();
-  if (!(std::abs(detJ) > 1e-9)) {
+  // Conditioning: sigma_min(J) from the eigenvalues of the 3 x 3 J J^T (no allocation).
+  const Eigen::Matrix3d JJt = J_.lazyProduct(J_.transpose());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> JJt_eig(JJt, Eigen::EigenvaluesOnly);
+  const double sigma_min = std::sqrt(std::max(0.0, JJt_eig.eigenvalues()(0)));
+  if (!(sigma_min > kSingularJacobian)) {
     std::ostringstream os;
-    os << "workspace control (12): J_xi is singular at t = " << t << " s (det = " << detJ
-       << ", theta = " << s.q.head(n).transpose() << " rad): the arm is at a kinematic singularity";
+    os << "workspace control (12): J_xi is singular at t = " << t << " s (smallest singular value " << sigma_min
+       << " <= " << kSingularJacobian << ", theta = " << s.q.head(n).transpose()
+       << " rad): the arm is at a kinematic singularity";
     throw NumericalError(os.str());
   }
-  J_lu_.compute(J_);
-  const Eigen::Vector3d xi_dot = J_ * s.qdot.head<3>();
+  const bool redundant = n > 3;
+  Eigen::Vector3d xi_dot;
+  if (redundant) {
+    JJt_llt_.compute(JJt);
+    xi_dot.noalias() = J_ * s.qdot.head(n);
+  } else {
+    J3_ = J_;
+    J_lu_.compute(J3_);
+    xi_dot = J3_ * s.qdot.head<3>();
+  }
   const Eigen::Vector3d e = xi - ref.pose, e_dot = xi_dot - ref.velocity;
 
   // --- Aerial robots: feedforward (15), LQR (19), attitude rate.
@@ -190,30 +211,37 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
   Mbar_.noalias() -= M.topRightCorner(n, m) * Mdd_inv_Mdt_;
   const Eigen::Vector3d pd_force = -(gains_.De.cwiseProduct(e_dot) + gains_.Ke.cwiseProduct(e));
 
+  // Task acceleration xi_d'' - Jdot th' of (12); the PD of [18] drops Jdot th', the
+  // Coriolis and the elastic coupling (h_t and r_d = M_dd^-1 (h_d - b_d) below).
+  Eigen::Vector3d task_acc = ref.acceleration;
   if (which_ == PaperController::kPdBaseline) {
-    // PD of [18]: feedforward acceleration, PD, reduced gravity and thrust compensation.
     h_t_ = data_.gravity.head(n) - b_t_;
     r_d_ = data_.gravity.tail(m) - b_d_;
-    Mdd_llt_.solveInPlace(r_d_);
-    const Eigen::Vector3d acc = J_lu_.solve(ref.acceleration);
-    tau_.noalias() = Mbar_ * acc;
-    tau_.noalias() += J_.transpose() * pd_force;
-    tau_ += h_t_;
-    tau_.noalias() -= M.topRightCorner(n, m) * r_d_;
   } else {
-    // Workspace control (12), exact: M_bar J^-1 (xi_d'' - Jdot th') - J^T (D e' + K e)
-    //   + h_t - M_td M_dd^-1 (h_d - b_d) - b_t.
+    task_acc -= Jdot_qdot;
     h_t_ = data_.coriolis.head(n) + data_.gravity.head(n) - b_t_;
     for (int i = 0; i < m; ++i)
       r_d_(i) = data_.coriolis(n + i) + data_.gravity(n + i) + model_.stiffness_diag()(i) * s.q(n + i) +
                 model_.damping_diag()(i) * s.qdot(n + i) - b_d_(i);
-    Mdd_llt_.solveInPlace(r_d_);
-    const Eigen::Vector3d acc = J_lu_.solve(Eigen::Vector3d(ref.acceleration - Jdot_qdot));
-    tau_.noalias() = Mbar_ * acc;
-    tau_.noalias() += J_.transpose() * pd_force;
-    tau_ += h_t_;
-    tau_.noalias() -= M.topRightCorner(n, m) * r_d_;
   }
+  Mdd_llt_.solveInPlace(r_d_);
+  if (redundant) {
+    // M_bar J^+ (task_acc) - J^T (D e' + K e) - M_bar N d_N th', J^+ = J^T (J J^T)^-1.
+    acc_.noalias() = J_.transpose() * JJt_llt_.solve(task_acc);
+    // N th' = th' - J^+ (J th') = th' - J^T (J J^T)^-1 xi'.
+    null_rate_.noalias() = J_.transpose() * JJt_llt_.solve(xi_dot);
+    null_rate_ = s.qdot.head(n) - null_rate_;
+    acc_ -= gains_.null_space_damping * null_rate_;
+    tau_.noalias() = Mbar_ * acc_;
+    tau_.noalias() += J_.transpose() * pd_force;
+  } else {
+    // n = 3: M_bar J^-1 (task_acc) - J^T (D e' + K e) (the fixed-size path of the paper's arm).
+    const Eigen::Vector3d acc = J_lu_.solve(task_acc);
+    tau_.noalias() = Mbar_ * acc;
+    tau_.noalias() += J3_.transpose() * pd_force;
+  }
+  tau_ += h_t_;
+  tau_.noalias() -= M.topRightCorner(n, m) * r_d_;
   u.tau = tau_;
   diag_.xi = xi;
   diag_.xi_d = ref.pose;

@@ -1,9 +1,11 @@
 #include "magmas/control/trajectory.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
+#include "magmas/control/inverse_kinematics.hpp"
 #include "magmas/core/error.hpp"
 
 namespace magmas::control {
@@ -76,6 +78,65 @@ Eigen::Vector3d inverse_kinematics_3link(const MagmasModel& model, const Eigen::
   const double t2 = (elbow >= 0 ? -1.0 : 1.0) * std::acos(c2);
   const double t1 = std::atan2(yw, xw) - std::atan2(l2 * std::sin(t2), l1 + l2 * std::cos(t2));
   return {t1, t2, xi.z() - t1 - t2};
+}
+
+Eigen::VectorXd arm_posture(const MagmasModel& model, const Eigen::Vector3d& xi, int elbow) {
+  const int n = model.n();
+  if (n < 2) throw InputError("arm posture: the arm has " + std::to_string(n) + " links, expected >= 2");
+  const auto& l = model.link_length();
+  const double xw = xi.x() - l(n - 1) * std::cos(xi.z());
+  const double yw = xi.y() - l(n - 1) * std::sin(xi.z());
+  const int N = n - 1;  // links of the arc
+  double lbar = 0.0;
+  for (int i = 0; i < N; ++i) lbar += l(i) / N;
+  const double d = std::hypot(xw, yw);
+  // chord(beta) = lbar sin(N beta / 2) / sin(beta / 2) falls from N lbar (beta = 0) to 0 (beta = 2 pi / N).
+  const auto chord = [&](double b) { return b < 1e-12 ? N * lbar : lbar * std::sin(0.5 * N * b) / std::sin(0.5 * b); };
+  double lo = 0.0, hi = 2.0 * M_PI / N;
+  if (N > 1 && d < N * lbar) {
+    for (int it = 0; it < 100; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (chord(mid) > d ? lo : hi) = mid;
+    }
+  }
+  const double beta = N > 1 && d < N * lbar ? 0.5 * (lo + hi) : 0.0;
+  const double s = elbow >= 0 ? 1.0 : -1.0;
+  Eigen::VectorXd theta(n);
+  theta(0) = std::atan2(yw, xw) + s * 0.5 * (N - 1) * beta;
+  for (int i = 1; i < N; ++i) theta(i) = -s * beta;
+  theta(n - 1) = xi.z() - theta.head(N).sum();
+  return theta;
+}
+
+Eigen::VectorXd arm_inverse_kinematics(const MagmasModel& model, const Eigen::Vector3d& xi, int elbow,
+                                       const Eigen::VectorXd& seed) {
+  const int n = model.n();
+  if (n < 3)
+    throw InputError("inverse kinematics: the arm has " + std::to_string(n) +
+                     " links; an end-effector pose (x, y, theta) has three degrees of freedom, n >= 3 are needed");
+  if (n == 3) return inverse_kinematics_3link(model, xi, elbow);
+  if (seed.size() != 0 && seed.size() != n)
+    throw InputError("inverse kinematics: the seed has " + std::to_string(seed.size()) + " joint angles, expected " +
+                     std::to_string(n));
+  IkOptions o;
+  o.lever = 0.0;
+  o.angle_weight = 1.0;
+  o.posture = arm_posture(model, xi, elbow);
+  const IkResult r = rigid_inverse_kinematics(model, Eigen::Vector3d(xi.x(), xi.y(), xi.z() + model.clamp_angle()),
+                                              seed.size() == n ? seed : o.posture, o);
+  if (!r.converged) {
+    std::ostringstream os;
+    os << "inverse kinematics: end-effector pose (" << xi.x() << ", " << xi.y() << ", " << xi.z()
+       << ") not reached by the " << n << "-link arm (residual " << r.residual << " m after " << r.iterations
+       << " iterations" << (r.message.empty() ? "" : ": " + r.message) << ")";
+    throw InputError(os.str());
+  }
+  return r.theta;
+}
+
+Eigen::VectorXd minimum_norm_joint_rates(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Vector3d& xi_dot) {
+  const Eigen::Matrix3d JJt = J * J.transpose();
+  return J.transpose() * JJt.llt().solve(xi_dot);
 }
 
 }  // namespace magmas::control

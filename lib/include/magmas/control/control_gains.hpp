@@ -29,8 +29,16 @@ struct ControlGains {
   /// eight-shaped offsets (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t) are applied, m, m, rad.
   Eigen::Vector3d nominal_pose{0.7, 0.4, 0.0};
   /// Elbow branch of the 3-link inverse kinematics: +1 elbow up (theta_2 < 0 with
-  /// the wrist to the right), -1 elbow down.
+  /// the wrist to the right), -1 elbow down. For n > 3 the side the redundant arm's
+  /// posture bends to (trajectory.hpp, arm_posture).
   int elbow = 1;
+  /// Null-space joint damping d_N of the workspace control (12) on a redundant arm
+  /// (n > 3; unused for n = 3, which has no null space), 1/s: the torque term
+  /// -M_bar N d_N theta' makes the self-motion N theta' decay as exp(-d_N t) once the
+  /// workspace error has converged (magmas_controllers.hpp). Default 10 1/s: a time
+  /// constant of 0.1 s, faster than the arm loop of K_e, D_e (~1.6 Hz) and far below
+  /// the control rate.
+  double null_space_damping = 10.0;
 };
 
 }  // namespace magmas::control

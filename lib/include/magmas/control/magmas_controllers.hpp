@@ -2,21 +2,38 @@
 /// \file magmas_controllers.hpp
 /// The paper's controllers (Sec. IV; docs/paper-corrections.md C14-C17) as simulator feedback laws.
 ///
-/// Manipulator (Sec. IV-A). With e = xi - xi_d, xi = (p_e, theta_bar_e), the
-/// workspace control (12) imposes M_xi_bar e'' + D_e e' + K_e e = 0 on the arm
-/// while the load vibrates. Eliminating delta'' from the modal rows of (10),
+/// Manipulator (Sec. IV-A). With e = xi - xi_d, xi = (p_e, theta_bar_e) (m, m, rad),
+/// xi' = J th', xi'' = J th'' + Jdot th' (J = J_xi, 3 x n, rows m/rad, m/rad, 1),
+/// the workspace control (12) imposes
+///     Lambda e'' + D_e e' + K_e e = 0,   Lambda = (J M_bar^-1 J^T)^-1
+/// on the arm while the load vibrates (for n = 3 Lambda = J^-T M_bar J^-1, the
+/// paper's M_xi_bar). Eliminating delta'' from the modal rows of (10),
 /// M_dt th'' + M_dd de'' + h_d = b_d, gives the arm's reduced dynamics
 ///     M_bar th'' + h_t - M_td M_dd^-1 (h_d - b_d) = tau + b_t,
 ///     M_bar = M_tt - M_td M_dd^-1 M_dt,   h = C qdot + g + K q + D qdot,
 /// (b = the thrusts' generalised force), and the joint torque of (12) is
-///     tau = M_bar J^-1 (xi_d'' - Jdot th') - J^T (D_e e' + K_e e)
+///     tau = M_bar J^+ (xi_d'' - Jdot th') - J^T (D_e e' + K_e e)
+///           - M_bar N d_N th'                                   (n > 3 only)
 ///           + h_t - M_td M_dd^-1 (h_d - b_d) - b_t,
-/// i.e. eq. (12) premultiplied by J_xi^T (M_xi_bar = J^-T M_bar J^-1; its terms
-/// C_xi_bar xi', -C_xi_delta delta', -M_xi_delta Kbar delta, g_bar and the thrust
-/// compensation are all inside h and b). docs/paper-corrections.md C14 applies to the PD terms too:
+///     J^+ = J^T (J J^T)^-1 (= J^-1 for n = 3),   N = I - J^+ J  (n x n, 0 for n = 3),
+/// i.e. for n = 3 eq. (12) premultiplied by J_xi^T (its terms C_xi_bar xi', -C_xi_delta
+/// delta', -M_xi_delta Kbar delta, g_bar and the thrust compensation are all inside
+/// h and b). Derivation for any n >= 3: inserting tau in the reduced dynamics cancels
+/// h, b and the load coupling, leaving
+///     th'' = J^+ (xi_d'' - Jdot th') - M_bar^-1 J^T (D_e e' + K_e e) - N d_N th';
+/// premultiplied by J, with J J^+ = I and J N = 0 (J^+ is a right inverse of the
+/// full-row-rank J), e'' = J th'' + Jdot th' - xi_d'' = -J M_bar^-1 J^T (D_e e' + K_e e),
+/// which is the closed loop above: the null-space term does not disturb the task.
+/// In the null space (N J^+ = 0, N^2 = N), once e = e' = 0,
+///     (N th')' = -d_N N th' + N' th',
+/// so the self-motion N th' decays at the rate d_N (ControlGains::null_space_damping,
+/// 1/s) up to the term N' th', quadratic in the joint rates; without it (d_N = 0) the
+/// self-motion of a redundant arm is undamped. J^+ is the minimum-norm right
+/// inverse, the same as the references' th'_ref = J^+ xi_d' (trajectory.hpp).
+/// docs/paper-corrections.md C14 applies to the PD terms too:
 /// they enter with a minus sign for e = xi - xi_d.
 /// The PD control of [18] (controller 3) keeps the same D_e, K_e and the
-/// feedforward M_bar J^-1 xi_d'', the reduced gravity g_t - M_td M_dd^-1 g_d and
+/// feedforward M_bar J^+ xi_d'', the null-space damping (n > 3), the reduced gravity g_t - M_td M_dd^-1 g_d and
 /// the thrust compensation, and drops the velocity-product (Coriolis, Jdot) and
 /// elastic-coupling compensations: the arm then dissipates vibration energy
 /// through D_e (the only damping controller 3 has).
@@ -31,9 +48,12 @@
 /// (u = -K x, docs/paper-corrections.md C14), K_lqr the LQR gain of (16) at theta_ar^L = 0 (the
 /// attitude loop keeps it there), weights from ControlGains.
 ///
-/// Preconditions: n = 3 (non-redundant arm, Sec. IV-A), m >= 1, k >= 1.
-/// A singular J_xi (|det| below 1e-9 m^2) throws NumericalError naming the time
-/// and the configuration. compute() does not allocate.
+/// Preconditions: n >= 3 (a planar pose has three degrees of freedom; n = 3 is the
+/// paper's non-redundant arm, computed with J^-1 by an LU of the 3 x 3 J exactly as
+/// before the generalisation), m >= 1, k >= 1. A singular J_xi (smallest singular
+/// value below kSingularJacobian = 1e-6, in m for a unit joint rate) throws
+/// NumericalError naming the time and the configuration. compute() does not allocate
+/// (workspaces sized for the model's n, m, k in the constructor).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -101,8 +121,11 @@ using VibrationLaw =
 class PaperMagmasController final : public sim::Controller {
  public:
   using Reference = std::function<PoseReference(double)>;
-  /// Keeps a reference to `model`. Throws InputError on n != 3, m = 0 or k = 0,
-  /// and NumericalError if the LQR cannot be computed.
+  /// Smallest singular value of J_xi (3 x n) below which compute() throws.
+  static constexpr double kSingularJacobian = 1e-6;
+  /// Keeps a reference to `model`. Throws InputError on n < 3, m = 0 or k = 0,
+  /// non-positive K_e, D_e or a negative null_space_damping, and NumericalError if
+  /// the LQR cannot be computed.
   PaperMagmasController(const MagmasModel& model, const ControlGains& gains, PaperController which,
                         Reference reference);
   void compute(double t, const sim::SimState& state, sim::Command& u) override;
@@ -126,8 +149,11 @@ class PaperMagmasController final : public sim::Controller {
   Eigen::MatrixXd K_lqr_;
   Eigen::VectorXd lambda_min_, lambda_max_;
   // Workspaces (sized once).
-  Eigen::Matrix3d J_;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J_;  ///< 3 x n
+  Eigen::Matrix3d J3_;                          ///< J_ for n = 3 (the LU path)
   Eigen::PartialPivLU<Eigen::Matrix3d> J_lu_;
+  Eigen::LLT<Eigen::Matrix3d> JJt_llt_;         ///< of J J^T (n > 3)
+  Eigen::VectorXd acc_, null_rate_;             ///< n
   Eigen::MatrixXd Mdd_inv_Mdt_, Mbar_, B_delta_;
   Eigen::LLT<Eigen::MatrixXd> Mdd_llt_;
   Eigen::VectorXd h_t_, h_d_, b_t_, b_d_, r_d_, lambda_, lambda_applied_, x_tilde_, tau_;

@@ -3,8 +3,9 @@
 /// Reference trajectories of the paper's manipulator control (Sec. IV-A, V):
 /// the end-effector pose xi = (x_e, y_e, theta_e) (m, m, rad, world frame) and
 /// its first two time derivatives, the rigid-load map from a desired load-tip
-/// pose to the end-effector pose, and the inverse kinematics of a planar
-/// 3-link arm (n = 3, non-redundant as in the paper).
+/// pose to the end-effector pose, the inverse kinematics of a planar
+/// 3-link arm (n = 3, non-redundant as in the paper) and, for n > 3, the posture
+/// and the damped-least-squares IK (inverse_kinematics.hpp) the studies use.
 #include <Eigen/Core>
 
 #include "magmas/model/magmas_model.hpp"
@@ -59,5 +60,30 @@ Eigen::Vector3d rigid_tip_from_end_effector(const MagmasModel& model, const Eige
 /// Throws InputError if the arm does not have 3 links or the pose is out of
 /// reach (naming the pose and the reach).
 Eigen::Vector3d inverse_kinematics_3link(const MagmasModel& model, const Eigen::Vector3d& xi, int elbow = 1);
+
+/// A posture of an n-link arm (n >= 2) toward the end-effector pose xi (rad, dim n):
+/// the wrist p_w = p_e - l_n (cos, sin)(theta_e) is reached by the first n - 1 links
+/// bent as a circular arc, equal relative angles theta_i = -elbow beta (i = 2..n-1),
+/// theta_1 = atan2(p_w) + elbow (n - 2) beta / 2, beta in [0, 2 pi / (n - 1)) solving
+/// lbar sin((n - 1) beta / 2) / sin(beta / 2) = |p_w| (lbar the mean of l_1..l_{n-1};
+/// beta = 0, stretched, if |p_w| is beyond (n - 1) lbar), and theta_n = theta_e - the
+/// rest. It reaches xi exactly when l_1..l_{n-1} are equal and the wrist is in reach
+/// (for n = 3 it is then inverse_kinematics_3link's elbow branch); otherwise it is the
+/// start the IK corrects. Smooth in xi away from the base and the stretched arm.
+Eigen::VectorXd arm_posture(const MagmasModel& model, const Eigen::Vector3d& xi, int elbow = 1);
+
+/// Joint angles (rad, dim n) reaching the end-effector pose xi with the load rigid:
+/// for n = 3 inverse_kinematics_3link(xi, elbow) (closed form); for n > 3 the
+/// damped-least-squares IK rigid_inverse_kinematics to the load angle
+/// theta_e + clamp_angle with the posture arm_posture(xi, elbow), started from `seed`
+/// (dim n, e.g. the solution at the previous reference time; empty: the posture).
+/// Throws InputError for n < 3, a seed of the wrong size, or a pose the IK does not
+/// reach (naming the pose and the residual).
+Eigen::VectorXd arm_inverse_kinematics(const MagmasModel& model, const Eigen::Vector3d& xi, int elbow = 1,
+                                       const Eigen::VectorXd& seed = {});
+
+/// The minimum-norm joint rates theta' = J^+ xi' = J^T (J J^T)^-1 xi' of a 3 x n
+/// end-effector Jacobian of full row rank (n >= 3; for n = 3 J^-1 xi').
+Eigen::VectorXd minimum_norm_joint_rates(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Vector3d& xi_dot);
 
 }  // namespace magmas::control

@@ -12,7 +12,9 @@
 /// over the horizon Th with N intervals; x = (theta, delta, thetadot, deltadot),
 /// u = (tau, f_1, ..., f_k) with f_j the 2-D thrust force (magmas_plan.hpp).
 /// Reference: the end-effector reference xi_d(t) of the paper's controllers,
-/// theta_ref = inverse_kinematics_3link(xi_d), thetadot_ref = J_xi^-1 xi_d', and at
+/// theta_ref = control::arm_inverse_kinematics(xi_d) (n = 3: inverse_kinematics_3link;
+/// n > 3: the DLS IK toward control::arm_posture, seeded by the previous reference
+/// solution), thetadot_ref = J_xi^-1 xi_d' (n > 3: the minimum-norm J^+ xi_d'), and at
 /// each reference pose the static equilibrium of the feedforward (15):
 /// x_ref = (theta_ref, delta_e, thetadot_ref, 0), u_ref = (tau_e, f_e)
 /// (ocp::static_equilibrium). So the NMPC suppresses the vibration (delta - delta_e,
@@ -35,7 +37,8 @@
 /// A solve that fails keeps the previous plan (counted in failures()).
 /// The solve is assumed instantaneous (no computation delay in the loop); its
 /// wall time is recorded per tick, the real-time factor is solve time / period.
-/// Sizes: the AD kernels of make_magmas_point_function (n = 3, k = 1, m in {1, 2}).
+/// Sizes: n >= 3, m >= 1, k >= 1, as far as make_magmas_point_function has AD
+/// kernels for them (it throws InputError otherwise).
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
@@ -133,6 +136,7 @@ class NonlinearMpc final : public sim::Controller {
   Eigen::VectorXd thrust_min_, thrust_max_;
   mutable MagmasData<double> ref_data_;  ///< workspace of reference_at (kinematics of J_xi)
   mutable Eigen::MatrixXd ref_J_;        ///< 3 x n
+  mutable Eigen::VectorXd ref_theta_;    ///< the last reference joint angles (the IK's seed, n > 3); empty at first
   double first_tick_ = 0.0;
   long tick_count_ = 0;
   bool started_ = false, have_plan_ = false;
