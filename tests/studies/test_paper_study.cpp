@@ -128,3 +128,34 @@ TEST(PaperStudy, RejectsASystemTheControllersCannotUse) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PaperStudy, ThreeLinkResultsAreThoseOfTheNonRedundantLaw) {
+  // The generalisation of (12) to n >= 3 (J^+, null-space damping) keeps the
+  // paper's 3-link arm on its J^-1 path: the metrics of the shipped config, as the
+  // n = 3-only controller computed them (magmas paper --json before the change),
+  // to round-off (bit-identical in practice).
+  struct Expected {
+    int scenario;
+    PaperController c;
+    double rms_w, rms_ee;
+  };
+  const Expected expected[] = {
+      {1, PaperController::kProposed, 0.0012540196263200198, 2.3098695318547197e-05},
+      {1, PaperController::kFeedforwardOnly, 0.011327257796429338, 2.30949197158873e-05},
+      {1, PaperController::kPdBaseline, 0.012226789043435202, 0.005472524126094235},
+      {2, PaperController::kProposed, 0.0026102661743737324, 0.00034519371871029585},
+      {2, PaperController::kFeedforwardOnly, 0.18570941199538335, 0.0003546768870486603},
+      {2, PaperController::kPdBaseline, 0.0740223398287844, 0.005609659762900547},
+  };
+  for (const Expected& e : expected) {
+    const auto& r = study().get(e.scenario, e.c);
+    EXPECT_NEAR(r.rms_tip_deflection, e.rms_w, 1e-12 * e.rms_w) << e.scenario << " " << magmas::control::short_name(e.c);
+    EXPECT_NEAR(r.rms_ee_position_error, e.rms_ee, 1e-12 * e.rms_ee)
+        << e.scenario << " " << magmas::control::short_name(e.c);
+    EXPECT_EQ(r.peak_torque.size(), 3u);
+  }
+}
+
+}  // namespace
