@@ -2,7 +2,10 @@
 // an equilibrium is kept exactly, a pulse is damped far better than by the
 // paper's controller without vibration feedback, the plans respect the thrust
 // bounds that bind, warm-started multipliers cut the iterations, a tick of
-// delay applies the previous plan, and bad settings are named.
+// delay applies the previous plan, and bad settings are named. On a redundant arm
+// (n = 4, 5) the reference is on the pose, with the minimum-norm joint rates,
+// continuous in time and equal to the studies' initial state at t = 0; n = 2 is
+// refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +15,7 @@
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
 #include "studies/paper_study.hpp"
+#include "support/model_factory.hpp"
 
 namespace {
 
@@ -188,6 +192,55 @@ TEST(NonlinearMpc, BadSettingsNameTheField) {
   EXPECT_NE(message([](ocp::NmpcSettings& s) { s.horizon = std::nan(""); }).find("horizon"), std::string::npos);
   EXPECT_NE(message([](ocp::NmpcSettings& s) { s.weights.joint_angle = -1.0; }).find("weights.joint_angle"),
             std::string::npos);
+}
+
+TEST(NonlinearMpc, RedundantArmReferenceIsOnThePoseWithMinimumNormRates) {
+  for (int n : {4, 5}) {
+    const MagmasModel model = MagmasModel::build(magmas::testing::factory_system(n, 2, 2));
+    const control::ControlGains gains;
+    const control::EightShapedTrajectory reference(gains.nominal_pose);
+    ocp::NmpcSettings s;
+    s.intervals = 4;
+    ocp::NonlinearMpc nmpc(model, gains, reference, s);
+    const int nq = model.nq();
+    Eigen::VectorXd xr(2 * nq), ur(n + 2 * model.k()), prev;
+    MagmasData<double> d(model);
+    Eigen::MatrixXd J(3, nq);
+    for (int i = 0; i <= 60; ++i) {
+      const double t = 0.05 * i;
+      nmpc.reference_at(t, xr, ur);
+      const control::PoseReference ref = reference(t);
+      const Eigen::VectorXd q = xr.head(nq), thd = xr.segment(nq, n);
+      EXPECT_LT((end_effector_pose<double>(model, d, q) - ref.pose).norm(), 1e-8) << "n " << n << " t " << t;
+      end_effector_jacobian<double>(model, d, q, J);
+      const Eigen::MatrixXd Ja = J.leftCols(n);
+      EXPECT_LT((Ja * thd - ref.velocity).norm(), 1e-10) << "n " << n << " t " << t;
+      // Minimum norm: th'_ref in the row space of J (no self-motion in the reference).
+      const Eigen::VectorXd row = Ja.transpose() * (Ja * Ja.transpose()).ldlt().solve(Ja * thd);
+      EXPECT_LT((thd - row).norm(), 1e-10) << "n " << n << " t " << t;
+      // Continuous along the reference (|xi_d'| <= 0.15 m/s, 0.1 rad/s: no branch jump in 0.05 s).
+      if (i > 0) {
+        EXPECT_LT((q.head(n) - prev).cwiseAbs().maxCoeff(), 0.05) << "n " << n << " t " << t;
+      }
+      prev = q.head(n);
+      if (i == 0) {
+        const sim::SimState x0 = studies::paper_initial_state(model, ref, gains.elbow);
+        EXPECT_LT((x0.q.head(n) - q.head(n)).norm(), 1e-6) << "n " << n;
+        EXPECT_LT((x0.qdot.head(n) - thd).norm(), 1e-9) << "n " << n;
+      }
+    }
+  }
+}
+
+TEST(NonlinearMpc, TwoLinksAreRefusedForTheThreeDegreesOfFreedom) {
+  const MagmasModel model = MagmasModel::build(magmas::testing::factory_system(2, 2, 1));
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
+  try {
+    ocp::NonlinearMpc nmpc(model, paper_gains(), reference);
+    ADD_FAILURE() << "n = 2 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("three degrees of freedom"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -87,8 +87,9 @@ TEST_P(StudySizes, PaperStudyRunsAndTracks) {
   }
 }
 
-/// bench lqr-vs-mpc, scenario pulse (a pulse at 1 s, and its twin without), 2 s.
-magmas::studies::LqrVsMpcResult short_bench(const SystemConfig& cfg, const std::vector<std::string>& controllers) {
+/// bench lqr-vs-mpc, 2 s: `scenario` pulse (a pulse at 1 s, and its twin without) or tracking.
+magmas::studies::LqrVsMpcResult short_bench(const SystemConfig& cfg, const std::vector<std::string>& controllers,
+                                            const std::string& scenario) {
   magmas::studies::LqrVsMpcOptions o;
   o.out_dir = "";
   o.figures = false;
@@ -97,7 +98,7 @@ magmas::studies::LqrVsMpcResult short_bench(const SystemConfig& cfg, const std::
   // nmpc: the benchmark's settings at a shorter horizon (the test's time budget).
   o.nmpc.horizon = 0.5;
   o.nmpc.intervals = 10;
-  o.scenarios = {"pulse"};
+  o.scenarios = {scenario};
   o.controllers = controllers;
   return magmas::studies::run_lqr_vs_mpc(cfg, o);
 }
@@ -119,12 +120,13 @@ void expect_finished(const magmas::studies::LqrVsMpcResult& r, const Size& z, st
 
 TEST_P(StudySizes, BenchRunsTheVibrationLaws) {
   const Size z = GetParam();
-  expect_finished(short_bench(magmas::testing::factory_system(z.n, z.m, z.k), {"lqr", "dlqr", "mpc"}), z, 3);
+  expect_finished(short_bench(magmas::testing::factory_system(z.n, z.m, z.k), {"lqr", "dlqr", "mpc"}, "pulse"), z, 3);
 }
 
+// Tracking only (no twin run): the nmpc is the expensive one.
 TEST_P(StudySizes, BenchRunsTheNonlinearMpc) {
   const Size z = GetParam();
-  expect_finished(short_bench(magmas::testing::factory_system(z.n, z.m, z.k), {"nmpc"}), z, 1);
+  expect_finished(short_bench(magmas::testing::factory_system(z.n, z.m, z.k), {"nmpc"}, "tracking"), z, 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, StudySizes, ::testing::ValuesIn(sizes()), size_name);
