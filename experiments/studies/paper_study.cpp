@@ -204,8 +204,13 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
         "gravity-deflection feedforward (15) only; 3) PD control of [18] + feedforward (15). **All three use the "
         "same manipulator gains** K_e = ("
      << o.gains.Ke.transpose() << "), D_e = (" << o.gains.De.transpose()
-     << "), so the comparison is fair: they differ only in what the paper says they differ in.\n\n"
-     << "Scenario 2 adds tip forces (" << o.pulse_force.transpose() << ") N for " << o.pulse_duration << " s at t =";
+     << "), so the comparison is fair: they differ only in what the paper says they differ in.\n\n";
+  if (c.n() > 3)
+    md << "Redundant arm (n = " << c.n() << " > 3): (12) maps the task acceleration through J^+ = J^T (J J^T)^-1 and "
+       << "damps the self-motion with -M_bar N d_N theta', N = I - J^+ J, d_N = " << o.gains.null_space_damping
+       << " 1/s (control.null_space_damping); the initial arm pose is the damped-least-squares IK toward the arc "
+          "posture (control::arm_posture).\n\n";
+  md << "Scenario 2 adds tip forces (" << o.pulse_force.transpose() << ") N for " << o.pulse_duration << " s at t =";
   for (double t : o.pulse_times) md << " " << t;
   md << " s.\n\n"
      << "**Settling time** after a pulse: dw(t) = w_tip of scenario 2 minus w_tip of scenario 1 (same controller), "
