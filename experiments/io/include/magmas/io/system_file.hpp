@@ -1,6 +1,6 @@
 #pragma once
 /// \file system_file.hpp
-/// Reading a system file: the description of a MAGMaS (magmas::SystemConfig,
+/// Reading and writing a system file: the description of a MAGMaS (magmas::SystemConfig,
 /// paper Sec. II, V) and the gains of the paper's controllers
 /// (control::ControlGains, Sec. IV; the file's optional `control:` block, absent:
 /// the defaults). The schema and every default are documented in README.md
@@ -32,5 +32,23 @@ SystemFile read_system_file(const Node& root);
 SystemConfig load_system(const std::string& path);
 /// parse_system_file(text, source).system.
 SystemConfig parse_system(const std::string& text, const std::string& source = "<string>");
+
+/// The system file `config_path` with, when `load_path` is not empty, the load file
+/// `load_path` applied (load_file.hpp, apply_load_file: its length, EI, rhoA and damping
+/// ratios replace the config's). The one way the CLI's `--config` / `--load` are read.
+SystemFile load_system_file(const std::string& config_path, const std::string& load_path);
+/// load_system_file(config_path, load_path).system.
+SystemConfig load_system(const std::string& config_path, const std::string& load_path);
+
+/// A system file's text: every key of the schema written explicitly (links' com and inertia,
+/// robots' thrust limits, every gain of the `control:` block), every number in its shortest
+/// form that reads back exactly, so that parse_system_file(system_file_text(f)) gives f again.
+/// Each line of `comment` (may be empty) is written first as a '#' line; `description` (may
+/// be empty) as the file's `description:` key.
+std::string system_file_text(const SystemFile& file, const std::string& comment = "",
+                             const std::string& description = "");
+/// Writes system_file_text(...) to `path` atomically (temporary file, then rename).
+void write_system_file(const std::string& path, const SystemFile& file, const std::string& comment = "",
+                       const std::string& description = "");
 
 }  // namespace magmas::io
