@@ -277,7 +277,7 @@ std::string load_file_text(const LoadFile& f) {
     y << "  # damping_ratio: not measured (no vibration record): add one value or one per mode before\n"
          "  # using this file with --load\n";
   } else {
-    if (f.modes) y << "  modes: " << *f.modes << "                # damping ratios given for modes 1.." << *f.modes << "\n";
+    if (f.modes) y << "  modes: " << *f.modes << "                  # damping ratios given for modes 1.." << *f.modes << "\n";
     y << "  damping_ratio: " << (f.damping_ratio.size() == 1 && !f.modes ? yaml_number(f.damping_ratio[0])
                                                                           : yaml_list(f.damping_ratio))
       << "\n";

@@ -13,6 +13,7 @@
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
 #include "magmas/identification/tap_test.hpp"
+#include "magmas/io/load_file.hpp"
 #include "magmas/io/record_file.hpp"
 #include "studies/gnuplot.hpp"
 #include "studies/number_list.hpp"
@@ -80,26 +81,40 @@ std::vector<double> mean_damping(const std::vector<IdentifyConfiguration>& confi
   return z;
 }
 
-void write_load_yaml(const std::string& path, const IdentifyOptions& o, const BeamFitResult& r,
-                     const std::vector<IdentifyConfiguration>& configs) {
-  std::ostringstream y;
-  y << "# The load identified by `magmas identify` from:";
-  for (const auto& c : configs) y << "\n#   " << c.source << " (tip mass " << format_number(c.tip_mass, 6) << " kg)";
-  y << "\n# EI = " << format_number(*r.EI, 6) << " +- " << format_number(*r.EI_sigma, 6) << " N m^2, rhoA = " << format_number(*r.rhoA, 6) << " +- "
-    << format_number(*r.rhoA_sigma, 6) << " kg/m (1-sigma), correlation " << format_number(*r.correlation, 3) << "\n";
-  const std::vector<double> zeta = mean_damping(configs, o.modes);
-  y << "load:\n  length: " << format_number(o.length, 10) << "\n  EI: " << format_number(*r.EI, 6) << "\n  rhoA: " << format_number(*r.rhoA, 6)
-    << "\n";
-  if (!zeta.empty()) {
-    y << "  modes: " << zeta.size() << "\n  # measured with the records' point masses (weighted mean over the records)\n"
-      << "  damping_ratio: [";
-    for (std::size_t i = 0; i < zeta.size(); ++i) y << (i ? ", " : "") << format_number(zeta[i], 4);
-    y << "]\n";
-  } else {
-    y << "  # modes, damping_ratio: not measured (frequencies given, no records); set them\n";
+/// The damping sigma per mode of the weighted mean (1 / sqrt(sum of the weights)).
+std::vector<double> mean_damping_sigma(const std::vector<IdentifyConfiguration>& configs, int modes) {
+  std::vector<double> s;
+  for (int i = 0; i < modes; ++i) {
+    double sw = 0.0;
+    for (const auto& c : configs)
+      if (c.is_record) sw += 1.0 / std::pow(std::max(c.spectrum.peaks[static_cast<std::size_t>(i)].damping_sigma, 1e-4), 2);
+    if (sw > 0.0) s.push_back(1.0 / std::sqrt(sw));
   }
-  y << "  # clamp_angle: not identified; set it for your system (rad)\n";
-  write_file_atomic(path, y.str());
+  return s;
+}
+
+// DIR/load.yaml (magmas/io/load_file.hpp): the identified load, a `load:` block that --load
+// reads back exactly, with the sources and uncertainties in its `identification:` block.
+void write_load_yaml(const std::string& path, const IdentifyOptions& o, const BeamFitResult& r,
+                     const std::vector<IdentifyConfiguration>& configs, double tip_x, const std::string& status) {
+  io::LoadFile f;
+  f.length = o.length;
+  f.EI = *r.EI;
+  f.rhoA = *r.rhoA;
+  f.damping_ratio = mean_damping(configs, o.modes);  // empty without records
+  if (!f.damping_ratio.empty()) f.modes = static_cast<int>(f.damping_ratio.size());
+  io::LoadIdentification id;
+  id.tool = "magmas identify";
+  id.status = status;
+  for (const auto& c : configs) id.sources.push_back({c.source, c.tip_mass, tip_x});
+  id.EI_sigma = r.EI_sigma;
+  id.rhoA_sigma = r.rhoA_sigma;
+  id.correlation = r.correlation;
+  id.damping_ratio_sigma = mean_damping_sigma(configs, o.modes);
+  id.chi2 = r.chi2;
+  id.dof = r.dof;
+  f.identification = id;
+  io::write_load_file(path, f);
 }
 
 void write_spectrum_figure(const std::string& dir, const std::vector<IdentifyConfiguration>& configs) {
@@ -387,9 +402,12 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
   std::vector<std::string> files;
   if (!o.out_dir.empty()) {
     make_directories(o.out_dir);
-    if (r.identifiable) {
-      write_load_yaml(o.out_dir + "/load.yaml", o, r, configs);
+    if (r.converged && r.identifiable) {
+      write_load_yaml(o.out_dir + "/load.yaml", o, r, configs, tip_x, status);
       files.push_back(o.out_dir + "/load.yaml");
+    } else if (std::remove((o.out_dir + "/load.yaml").c_str()) == 0) {
+      // A load.yaml of an earlier run beside this run's identify.json would look like its result.
+      say("removed " + o.out_dir + "/load.yaml of an earlier run: this fit gives no load");
     }
     const bool any_record = !o.data.empty();
     if (any_record && o.figures) {

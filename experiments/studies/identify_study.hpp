@@ -15,8 +15,11 @@
 /// whose spectrum discarded a peak as a harmonic where the fitted model predicts a mode is
 /// analysed again with the model's frequencies, and the fit repeated once);
 /// 3. the report: one JSON object (identify_json's keys); with out_dir:
-/// out_dir/identify.json, out_dir/load.yaml (the identified `load:` block: EI, rhoA,
-/// damping ratios) and out_dir/spectrum.png (the records' spectra with the detected peaks).
+/// out_dir/identify.json, out_dir/load.yaml (magmas/io/load_file.hpp: the identified `load:`
+/// block, length, EI, rhoA, damping ratios, that `--load` reads back exactly, with the sources
+/// and the 1-sigma in its `identification:` block; written atomically and only when the fit
+/// converged and separated EI from rhoA, an earlier run's load.yaml removed otherwise) and
+/// out_dir/spectrum.png (the records' spectra with the detected peaks).
 /// Units: SI (m, kg, N, Hz); tip masses at `tip_position` m from the clamp.
 #include <functional>
 #include <nlohmann/json.hpp>
