@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "magmas/io/system_file.hpp"
 #include "studies/number_list.hpp"
 
 namespace magmas::cli {
@@ -42,6 +43,29 @@ void print_json(const json& j);
 /// The default config: experiments/configs/paper.yaml of the source tree, or
 /// of the installed share directory.
 std::string default_config_path();
+
+/// `--config FILE` and `--load FILE`, the system of every verb that reads one: added by
+/// add_system_options, read by read(), reported by load_note() (human) and annotate() (JSON).
+struct SystemInput {
+  std::string config;  ///< --config; empty: default_config_path()
+  std::string load;    ///< --load; empty: the config's own load
+
+  std::string config_path() const;
+  /// io::load_system_file(config_path(), load): the config with the load file applied.
+  io::SystemFile read() const;
+  /// One line for the human summary saying what --load replaced and what the config kept;
+  /// empty without --load.
+  std::string load_note(const SystemConfig& system) const;
+  /// j["load_file"]: the --load file, or null.
+  void annotate(json& j) const;
+};
+
+/// Adds --config (with `config_help`) and --load to `cmd`, bound to `input`.
+void add_system_options(CLI::App* cmd, SystemInput& input,
+                        const std::string& config_help = "System file (YAML); default experiments/configs/paper.yaml");
+
+/// Prints input.load_note(system) and a blank line when --load was given.
+void print_load_note(const SystemInput& input, const SystemConfig& system);
 
 /// Progress line on stderr ("magmas paper: [3/6] scenario 2, controller 1").
 void progress(const std::string& verb, const std::string& message);

@@ -1,6 +1,6 @@
 // `magmas attach`: where k aerial robots should hold the load (studies/attach_study.hpp).
 // Flags -> studies::AttachOptions; output: text or --json on stdout; with --out DIR the
-// report and figures in DIR; exit code 2 on bad input.
+// report, DIR/system.yaml (the attached system) and the figures in DIR; exit code 2 on bad input.
 #include <chrono>
 #include <memory>
 #include <string>
@@ -15,30 +15,32 @@ namespace magmas::cli {
 
 namespace {
 
-void run_attach(studies::AttachOptions o, const std::string& config, bool json) {
+void run_attach(studies::AttachOptions o, const SystemInput& input, bool json) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string path = config.empty() ? default_config_path() : config;
-  const SystemConfig c = io::load_system(path);
+  const io::SystemFile file = input.read();
   require_valid(o.validate());
+  o.load_file = input.load;
   o.progress = [](const std::string& m) { progress("attach", m); };
-  studies::AttachResult r = studies::run_attach(c, o);
+  studies::AttachResult r = studies::run_attach(file, o);
   if (json) {
     r.report["total_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    input.annotate(r.report);
     print_json(r.report);
     return;
   }
-  studies::print_attach_report(r, o, c);
+  print_load_note(input, file.system);
+  studies::print_attach_report(r, o, file.system);
 }
 
 }  // namespace
 
 void add_attach_verb(CLI::App& app) {
   auto o = std::make_shared<studies::AttachOptions>();
-  auto config = std::make_shared<std::string>();
+  auto input = std::make_shared<SystemInput>();
   auto json_flag = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand(
       "attach", "Attachment design: where k aerial robots should hold the load (NLopt, Theorem 1's design condition)");
-  cmd->add_option("--config", *config, "System file (YAML); default experiments/configs/paper.yaml");
+  add_system_options(cmd, *input);
   cmd->add_option("--robots", o->robots, "Number of aerial robots k")->required();
   cmd->add_option("--masses", o->masses,
                   "Robot masses M1,... in kg from the clamp outwards (one value: all); default: the config's robots");
@@ -59,8 +61,11 @@ void add_attach_verb(CLI::App& app) {
   cmd->add_option("--map-samples", o->map_samples, "k = 2 figure: grid points per axis")
       ->capture_default_str();
   cmd->add_flag("--json", *json_flag, "Print one JSON object instead of text");
-  cmd->add_option("--out", o->out_dir, "Directory for attach.json and the figures (gnuplot PNG)");
-  cmd->callback([o, config, json_flag]() { run_attach(*o, *config, *json_flag); });
+  cmd->add_option("--out", o->out_dir,
+                  "Directory for attach.json, system.yaml (the input system with the robots at the optimum: "
+                  "--config DIR/system.yaml for the other verbs) and the figures (gnuplot PNG)");
+  cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "With --out: no figures (no gnuplot needed)");
+  cmd->callback([o, input, json_flag]() { run_attach(*o, *input, *json_flag); });
 }
 
 }  // namespace magmas::cli

@@ -22,7 +22,7 @@ namespace {
 /// The flags that are not study options: the config file and the output form; the name
 /// lists, split into the study's vectors.
 struct BenchFlags {
-  std::string config;
+  SystemInput input;
   std::string scenarios, controllers;
   bool json = false;
 };
@@ -64,8 +64,8 @@ std::string per_robot(const std::vector<double>& v, const char* format) {
 }
 
 void run_bench(studies::LqrVsMpcOptions so, const BenchFlags& f) {
-  const std::string path = f.config.empty() ? default_config_path() : f.config;
-  const io::SystemFile file = io::load_system_file(path);
+  const std::string path = f.input.config_path();
+  const io::SystemFile file = f.input.read();
   const SystemConfig& config = file.system;
   so.gains = file.gains;
   so.scenarios = split_names(f.scenarios);
@@ -74,9 +74,12 @@ void run_bench(studies::LqrVsMpcOptions so, const BenchFlags& f) {
   so.progress = [](const std::string& m) { progress("bench lqr-vs-mpc", m); };
   const auto r = studies::run_lqr_vs_mpc(config, so);
   if (f.json) {
-    std::cout << studies::lqr_vs_mpc_json(config, so, r);
+    json j = json::parse(studies::lqr_vs_mpc_json(config, so, r));
+    f.input.annotate(j);
+    print_json(j);
     return;
   }
+  print_load_note(f.input, config);
   std::printf("LQR vs MPC on %s, %g s per run, %zu runs in %.2f s\n", path.c_str(), so.duration, r.runs.size(),
               r.wall_time);
   for (std::size_t j = 0; j < r.thrust_lo.size(); ++j)
@@ -120,7 +123,7 @@ void add_bench_verb(CLI::App& app) {
       "full model: RMS/peak tip deflection, settling, bound violations, effort, solve time per step, missed "
       "deadlines, real-time factor. All scenarios x 4 controllers take several minutes (nmpc dominates; progress "
       "on stderr); --controllers lqr,dlqr,mpc runs in seconds");
-  cmd->add_option("--config", f->config, "System file (default: experiments/configs/paper.yaml)");
+  add_system_options(cmd, f->input);
   cmd->add_option("--out", o->out_dir, "Output directory: results.json, summary.md, figures")->capture_default_str();
   cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str();
   cmd->add_option("--mpc-rate", o->mpc.rate, "Rate of MPC and discrete LQR, Hz")->capture_default_str();

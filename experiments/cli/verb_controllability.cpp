@@ -24,7 +24,7 @@ namespace magmas::cli {
 namespace {
 
 struct ControllabilityCliOptions {
-  std::string config;
+  SystemInput input;
   double position = std::numeric_limits<double>::quiet_NaN();
   double theta = 0.0;
   control::ControllabilityOptions analysis;  ///< --horizon bound to analysis.horizon
@@ -78,7 +78,7 @@ json report_json(const control::ControllabilityReport& r, const SystemConfig& c,
 }
 
 void run_controllability(const ControllabilityCliOptions& o) {
-  SystemConfig c = io::load_system(o.config.empty() ? default_config_path() : o.config);
+  SystemConfig c = o.input.read().system;
   if (c.k() == 0)
     throw InputError(c.source + ": key `aerial_robots`: expected at least one aerial robot for the analysis");
   if (!std::isnan(o.position)) {
@@ -95,6 +95,7 @@ void run_controllability(const ControllabilityCliOptions& o) {
   const control::ControllabilityOptions& opt = o.analysis;
   const auto rep = control::analyse_controllability(c, {o.theta}, opt);
   json j = report_json(rep, c, o.theta);
+  o.input.annotate(j);
 
   control::ControllabilitySweep sw;
   if (o.sweep) {
@@ -136,6 +137,7 @@ void run_controllability(const ControllabilityCliOptions& o) {
     print_json(j);
     return;
   }
+  print_load_note(o.input, c);
   std::printf("Controllability of the linearised deflection dynamics (16), %s\n", c.source.c_str());
   std::printf("modes m = %d, aerial robots k = %d, theta_ar^L = %g rad, robot 1 at x = %g m\n", rep.modes,
               rep.inputs, o.theta, c.aerial_robots[0].position);
@@ -168,7 +170,7 @@ void add_controllability_verb(CLI::App& app) {
   auto o = std::make_shared<ControllabilityCliOptions>();
   CLI::App* cmd = app.add_subcommand("controllability",
                                      "Controllability of the linearised load vibration dynamics (16), Theorem 1");
-  cmd->add_option("--config", o->config, "System file (YAML); default experiments/configs/paper.yaml");
+  add_system_options(cmd, o->input);
   cmd->add_option("--position", o->position, "Attachment position of aerial robot 1, m from the clamp");
   cmd->add_option("--theta-ar-rel", o->theta, "Thrust angle relative to the load frame, rad (default 0)");
   cmd->add_option("--horizon", o->analysis.horizon, "Gramian horizon T, s (default: 3 periods of mode 1)");

@@ -23,7 +23,8 @@ namespace magmas::cli {
 namespace {
 
 struct DynamicsOptions {
-  std::string config, q, qd, u, theta_ar;
+  SystemInput input;
+  std::string q, qd, u, theta_ar;
   bool json = false;
 };
 
@@ -37,8 +38,9 @@ void print_matrix(const char* name, const Eigen::MatrixXd& a) {
 }
 
 void run_dynamics(const DynamicsOptions& o) {
-  const std::string config_path = o.config.empty() ? default_config_path() : o.config;
-  const MagmasModel model = MagmasModel::build(io::load_system(config_path));
+  const std::string config_path = o.input.config_path();
+  const SystemConfig cfg = o.input.read().system;
+  const MagmasModel model = MagmasModel::build(cfg);
   const int nq = model.nq(), k = model.k();
   const Eigen::VectorXd q = o.q.empty() ? Eigen::VectorXd::Zero(nq) : parse_vector("--q", o.q, nq);
   const Eigen::VectorXd qd = o.qd.empty() ? Eigen::VectorXd::Zero(nq) : parse_vector("--qd", o.qd, nq);
@@ -75,6 +77,7 @@ void run_dynamics(const DynamicsOptions& o) {
   if (o.json) {
     json j;
     j["config"] = config_path;
+    o.input.annotate(j);
     j["n"] = model.n();
     j["m"] = model.m();
     j["k"] = k;
@@ -99,6 +102,7 @@ void run_dynamics(const DynamicsOptions& o) {
     print_json(j);
     return;
   }
+  print_load_note(o.input, cfg);
   std::printf("MAGMaS dynamics of %s (n = %d joints, m = %d modes, k = %d robots)\n", config_path.c_str(),
               model.n(), model.m(), k);
   std::printf("M qddot + C qdot + g + K q + D qdot = B u + f_ext   (SI; q = [theta rad; delta modal])\n");
@@ -121,7 +125,7 @@ void run_dynamics(const DynamicsOptions& o) {
 void add_dynamics_verb(CLI::App& app) {
   auto o = std::make_shared<DynamicsOptions>();
   CLI::App* cmd = app.add_subcommand("dynamics", "Terms of the equation of motion (10) at one state: M, C, g, K, B, energies");
-  cmd->add_option("--config", o->config, "System file (YAML); default experiments/configs/paper.yaml");
+  add_system_options(cmd, o->input);
   cmd->add_option("--q", o->q, "q = theta (rad, n) then delta (m modal coordinates): v1,v2,... (default 0)");
   cmd->add_option("--qd", o->qd, "qdot (n + m values, default 0)");
   cmd->add_option("--theta-ar", o->theta_ar, "Absolute robot attitudes, rad (k values; default: the load angle)");

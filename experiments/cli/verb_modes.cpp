@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,7 +17,7 @@ namespace magmas::cli {
 namespace {
 
 struct ModesOptions {
-  std::string config;
+  SystemInput input;
   int modes = -1;
   double EI = 0.0, rhoA = 0.0, length = 0.0;
   std::vector<std::string> masses;
@@ -37,10 +38,11 @@ void run_modes(const ModesOptions& o) {
   int modes = o.modes;
   std::string source;
   const bool beam_flags = o.EI > 0 || o.rhoA > 0 || o.length > 0 || !o.masses.empty();
-  if (!o.config.empty() || !beam_flags) {
-    if (beam_flags) throw InputError("--config cannot be combined with --EI/--rhoA/--length/--mass");
-    const std::string path = o.config.empty() ? default_config_path() : o.config;
-    const SystemConfig c = io::load_system(path);
+  std::optional<SystemConfig> config;
+  if (!o.input.config.empty() || !o.input.load.empty() || !beam_flags) {
+    if (beam_flags) throw InputError("--config/--load cannot be combined with --EI/--rhoA/--length/--mass");
+    const std::string path = o.input.config_path();
+    const SystemConfig& c = config.emplace(o.input.read().system);
     beam = {c.load.length, c.load.EI, c.load.rhoA};
     for (const auto& r : c.aerial_robots) masses.push_back({r.position, r.mass});
     if (modes < 0) modes = c.load.modes;
@@ -62,6 +64,7 @@ void run_modes(const ModesOptions& o) {
   if (o.json) {
     json j;
     j["source"] = source;
+    o.input.annotate(j);
     j["method"] = b.method() == ModalMethod::kAnalyticTipMass ? "analytic_tip_mass" : "transfer_matrix";
     j["length"] = beam.length;
     j["EI"] = beam.EI;
@@ -78,6 +81,7 @@ void run_modes(const ModesOptions& o) {
     print_json(j);
     return;
   }
+  if (config) print_load_note(o.input, *config);
   std::printf("Modal model of the load (%s): L = %g m, EI = %g N m^2, rhoA = %g kg/m\n", source.c_str(),
               beam.length, beam.EI, beam.rhoA);
   if (b.masses().empty()) std::printf("no point masses (bare clamped-free beam)\n");
@@ -99,7 +103,7 @@ void run_modes(const ModesOptions& o) {
 void add_modes_verb(CLI::App& app) {
   auto o = std::make_shared<ModesOptions>();
   CLI::App* cmd = app.add_subcommand("modes", "Natural frequencies and mode shapes of the flexible load");
-  cmd->add_option("--config", o->config, "System file (YAML); its load and aerial robots define the beam (default: experiments/configs/paper.yaml unless --EI/--rhoA/--length are given)");
+  add_system_options(cmd, o->input, "System file (YAML); its load and aerial robots define the beam (default: experiments/configs/paper.yaml unless --EI/--rhoA/--length are given)");
   cmd->add_option("--modes", o->modes, "Number of modes (default: the config's load.modes, or 5)")
       ->check(CLI::Range(0, 30));
   cmd->add_option("--EI", o->EI, "Bending stiffness, N m^2 (without --config)");

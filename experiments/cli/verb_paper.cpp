@@ -15,18 +15,21 @@ namespace magmas::cli {
 
 namespace {
 
-void run_paper(studies::PaperStudyOptions so, const std::string& config_path, bool json) {
-  const std::string path = config_path.empty() ? default_config_path() : config_path;
-  const io::SystemFile file = io::load_system_file(path);
+void run_paper(studies::PaperStudyOptions so, const SystemInput& input, bool json) {
+  const std::string path = input.config_path();
+  const io::SystemFile file = input.read();
   const SystemConfig& config = file.system;
   so.gains = file.gains;
   require_valid(so.validate());
   so.progress = [](const std::string& m) { progress("paper", m); };
   const auto r = studies::run_paper_study(config, so);
   if (json) {
-    std::cout << studies::metrics_json(config, so, r);
+    nlohmann::json j = nlohmann::json::parse(studies::metrics_json(config, so, r));
+    input.annotate(j);
+    print_json(j);
     return;
   }
+  print_load_note(input, config);
   std::printf("The paper's study (Sec. V) on %s, %g s per run, %zu runs in %.2f s\n\n", path.c_str(), so.duration,
               r.runs.size(), r.wall_time);
   // One "max thrust" column per aerial robot.
@@ -57,16 +60,16 @@ void run_paper(studies::PaperStudyOptions so, const std::string& config_path, bo
 
 void add_paper_verb(CLI::App& app) {
   auto o = std::make_shared<studies::PaperStudyOptions>();
-  auto config = std::make_shared<std::string>();
+  auto input = std::make_shared<SystemInput>();
   auto json_flag = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand(
       "paper", "Reproduce the paper's simulation study (Sec. V, Fig. 5 and 6): 2 scenarios x 3 controllers");
-  cmd->add_option("--config", *config, "System file (default: experiments/configs/paper.yaml)");
+  add_system_options(cmd, *input);
   cmd->add_option("--out", o->out_dir, "Output directory")->capture_default_str();
   cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str();
   cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw the PNG figures (no gnuplot needed)");
   cmd->add_flag("--json", *json_flag, "Print metrics.json to stdout instead of a table");
-  cmd->callback([o, config, json_flag]() { run_paper(*o, *config, *json_flag); });
+  cmd->callback([o, input, json_flag]() { run_paper(*o, *input, *json_flag); });
 }
 
 }  // namespace magmas::cli

@@ -43,7 +43,7 @@ namespace magmas::cli {
 namespace {
 
 struct PlanOptions {
-  std::string config;
+  SystemInput input;
   std::string task;
   std::string out = "results/plan";
   int intervals = 0;
@@ -110,6 +110,7 @@ json solution_json(const PlanOptions& o, const std::string& config_path, const M
   const ocp::CollocationResult& s = r.solution;
   json j;
   j["config"] = config_path;
+  o.input.annotate(j);
   j["task"] = o.task;
   j["transcription"] = ocp::to_string(task.grid.transcription);
   j["intervals"] = task.grid.intervals;
@@ -155,8 +156,8 @@ json solution_json(const PlanOptions& o, const std::string& config_path, const M
 }
 
 void run_plan(const PlanOptions& o) {
-  const std::string config_path = o.config.empty() ? default_config_path() : o.config;
-  const io::SystemFile file = io::load_system_file(config_path);
+  const std::string config_path = o.input.config_path();
+  const io::SystemFile file = o.input.read();
   const SystemConfig& cfg = file.system;
   const MagmasModel model = MagmasModel::build(cfg);
   ocp::PlanTask task = io::load_task(o.task, cfg);
@@ -204,6 +205,7 @@ void run_plan(const PlanOptions& o) {
   if (o.json) {
     print_json(j);
   } else {
+    print_load_note(o.input, cfg);
     std::printf("Plan of %s on %s: %s, N = %d, T = %g s\n", o.task.c_str(), config_path.c_str(),
                 ocp::to_string(task.grid.transcription), task.grid.intervals, s.final_time);
     std::printf("outcome     %s\n", r.outcome.c_str());
@@ -244,7 +246,7 @@ void add_plan_verb(CLI::App& app) {
   auto o = std::make_shared<PlanOptions>();
   CLI::App* cmd = app.add_subcommand(
       "plan", "Optimal rest-to-rest load-tip trajectory: direct collocation of the flexible dynamics, Ipopt");
-  cmd->add_option("--config", o->config, "System file (YAML); default experiments/configs/paper.yaml");
+  add_system_options(cmd, o->input);
   cmd->add_option("--task", o->task, "Task file (YAML), e.g. experiments/tasks/rest_to_rest.yaml")->required();
   cmd->add_option("--out", o->out, "Output directory (default results/plan)");
   cmd->add_option("--intervals", o->intervals, "Number of collocation intervals N (overrides the task)");

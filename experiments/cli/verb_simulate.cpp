@@ -35,7 +35,7 @@ namespace magmas::cli {
 namespace {
 
 struct SimulateOptions {
-  std::string config;
+  SystemInput input;
   /// duration, dt and log_rate bound to the flags; the integrator, rates, log path and
   /// progress set from the other flags.
   sim::SimulationOptions sim;
@@ -53,8 +53,8 @@ json energies_json(const sim::Energies& e) {
 
 void run_simulate(const SimulateOptions& o) {
   // 1. System.
-  const std::string config_path = o.config.empty() ? default_config_path() : o.config;
-  const SystemConfig cfg = io::load_system(config_path);
+  const std::string config_path = o.input.config_path();
+  const SystemConfig cfg = o.input.read().system;
   const MagmasModel model = MagmasModel::build(cfg);
   const int n = model.n(), nq = model.nq(), k = model.k();
 
@@ -111,6 +111,7 @@ void run_simulate(const SimulateOptions& o) {
   if (o.json) {
     json j;
     j["config"] = config_path;
+    o.input.annotate(j);
     j["status"] = sim::to_string(r.status);
     j["message"] = r.message;
     j["integrator"] = o.integrator;
@@ -146,6 +147,7 @@ void run_simulate(const SimulateOptions& o) {
     j["wall_time"] = r.wall_time;
     print_json(j);
   } else {
+    print_load_note(o.input, cfg);
     std::printf("Simulation of %s: %s, %g s, %s", config_path.c_str(), sim::to_string(r.status), so.duration,
                 o.integrator.c_str());
     if (o.integrator == "rk4")
@@ -195,7 +197,7 @@ void run_simulate(const SimulateOptions& o) {
 void add_simulate_verb(CLI::App& app) {
   auto o = std::make_shared<SimulateOptions>();
   CLI::App* cmd = app.add_subcommand("simulate", "Free or constant-input response of the MAGMaS (eq. (10))");
-  cmd->add_option("--config", o->config, "System file (YAML); default experiments/configs/paper.yaml");
+  add_system_options(cmd, o->input);
   cmd->add_option("--duration", o->sim.duration, "Simulated time, s")->capture_default_str();
   cmd->add_option("--dt", o->sim.dt, "RK4 step, s")->capture_default_str();
   cmd->add_option("--integrator", o->integrator, "rk4 (fixed step) or adaptive (Dormand-Prince 5(4))");

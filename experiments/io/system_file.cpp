@@ -110,6 +110,14 @@ LoadIdentification read_identification(const Node& n) {
 
 }  // namespace
 
+AerialRobotConfig default_robot(double mass) {
+  AerialRobotConfig r;
+  r.mass = mass;
+  r.thrust_min = 0.0;
+  r.thrust_max = 3.0 * mass * 9.81;
+  return r;
+}
+
 SystemFile read_system_file(const Node& root) {
   SystemFile file;
   SystemConfig& c = file.system;
@@ -155,8 +163,7 @@ SystemFile read_system_file(const Node& root) {
   if (auto robots = root.optional("aerial_robots")) {
     for (const Node& r : robots->elements()) {
       r.reject_unknown({"mass", "position", "thrust_min", "thrust_max"});
-      AerialRobotConfig rc;
-      rc.mass = r.get_positive("mass");
+      AerialRobotConfig rc = default_robot(r.get_positive("mass"));
       rc.position = r["position"].as_double();
       if (!(rc.position > 0.0 && rc.position <= c.load.length))
         r["position"].fail("expected a position in (0, load.length = " + std::to_string(c.load.length) +
@@ -164,8 +171,8 @@ SystemFile read_system_file(const Node& root) {
       for (const auto& other : c.aerial_robots)
         if (std::abs(other.position - rc.position) < 1e-9 * c.load.length)
           r["position"].fail("two aerial robots at one position (" + r["position"].value_text() + " m)");
-      rc.thrust_min = r.get_double_or("thrust_min", 0.0);
-      rc.thrust_max = r.get_double_or("thrust_max", 3.0 * rc.mass * 9.81);
+      rc.thrust_min = r.get_double_or("thrust_min", rc.thrust_min);
+      rc.thrust_max = r.get_double_or("thrust_max", rc.thrust_max);
       if (!(rc.thrust_max > rc.thrust_min))
         r.fail("expected thrust_max > thrust_min, found [" + std::to_string(rc.thrust_min) + ", " +
                std::to_string(rc.thrust_max) + "] N");

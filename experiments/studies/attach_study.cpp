@@ -52,6 +52,31 @@ std::vector<double> robot_masses(const AttachOptions& o, const SystemConfig& c) 
   return m;
 }
 
+// The input system with the design's robots: robot r (from the clamp outwards) is the
+// config's robot r when the masses are the config's k robots', a copy of the config's first
+// robot when they are its mass, else a new robot of mass M with the file's default limits.
+io::SystemFile attached_system(const io::SystemFile& input, const AttachOptions& o,
+                               const design::AttachmentProblem& p, const design::AttachmentDesign& d) {
+  io::SystemFile out = input;
+  const auto& given = input.system.aerial_robots;
+  auto& robots = out.system.aerial_robots;
+  robots.clear();
+  for (std::size_t r = 0; r < d.positions.size(); ++r) {
+    AerialRobotConfig rc;
+    if (o.masses.empty() && given.size() == d.positions.size())
+      rc = given[r];
+    else if (o.masses.empty())
+      rc = given.front();
+    else
+      rc = io::default_robot(p.masses[r]);
+    rc.mass = p.masses[r];
+    rc.position = d.positions[r];
+    robots.push_back(rc);
+  }
+  require_valid(out.system.validate());
+  return out;
+}
+
 json condition_json(const control::TheoremCondition& c) { return {{"value", c.value}, {"satisfied", c.satisfied}}; }
 
 json vec_json(const Eigen::VectorXd& v) {
@@ -155,8 +180,9 @@ ValidationError AttachOptions::validate() const {
   return std::nullopt;
 }
 
-AttachResult run_attach(const SystemConfig& c, const AttachOptions& o) {
+AttachResult run_attach(const io::SystemFile& input, const AttachOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  const SystemConfig& c = input.system;
   require_valid(o.validate());
   const auto say = [&o](const std::string& m) {
     if (o.progress) o.progress(m);
@@ -203,8 +229,12 @@ AttachResult run_attach(const SystemConfig& c, const AttachOptions& o) {
     profile = design::measure_profile(plotted, o.profile_samples);
   }
 
+  // (4) The attached system.
+  io::SystemFile attached = attached_system(input, o, p, d);
+
   json j;
   j["source"] = c.source;
+  j["load_file"] = o.load_file.empty() ? json(nullptr) : json(o.load_file);
   j["load"] = {{"length", p.beam.length}, {"EI", p.beam.EI}, {"rhoA", p.beam.rhoA}, {"modes", p.modes}};
   j["robots"] = p.robots();
   j["masses"] = p.masses;
@@ -233,16 +263,27 @@ AttachResult run_attach(const SystemConfig& c, const AttachOptions& o) {
   j["status"] = design::to_string(d.status);
   j["message"] = d.message;
   j["search_time_s"] = search_time;
+  j["system_file"] = o.out_dir.empty() ? json(nullptr) : json(o.out_dir + "/system.yaml");
   if (p.robots() == 1) {
     j["nodes"] = json::array();
     for (const auto& n : profile.nodes) j["nodes"].push_back(n);
   }
 
-  // (4) Files.
+  // (5) Files.
   std::vector<std::string> files;
   if (!o.out_dir.empty()) {
     make_directories(o.out_dir);
-    if (p.robots() == 1) {
+    std::string comment = "Written by magmas attach --robots " + std::to_string(p.robots()) + ": the system of " +
+                          c.source + (o.load_file.empty() ? "" : " with the load of " + o.load_file + " (--load)") +
+                          ",\nits aerial robots at the optimum of the attachment design (measure " +
+                          format_number(d.measure, 6) + " 1/kg, " + design::to_string(d.status) +
+                          "); attach.json beside it has the report.\nLoad it with --config on any verb.";
+    io::write_system_file(o.out_dir + "/system.yaml", attached, comment,
+                          c.source + ": " + std::to_string(p.robots()) + " aerial robot(s) at the attach optimum");
+    files.push_back(o.out_dir + "/system.yaml");
+    if (!o.figures) {
+      say("no figures (--no-figures)");
+    } else if (p.robots() == 1) {
       say("drawing " + o.out_dir + "/attach_measure.png");
       const auto f = write_profile_figure(o.out_dir, plotted, d, profile);
       files.insert(files.end(), f.begin(), f.end());
@@ -265,6 +306,7 @@ AttachResult run_attach(const SystemConfig& c, const AttachOptions& o) {
   result.problem = std::move(p);
   result.plotted = std::move(plotted);
   result.design = d;
+  result.system = std::move(attached);
   result.profile = std::move(profile);
   result.search_time = search_time;
   result.report = std::move(j);

@@ -8,8 +8,10 @@
 ///
 /// Steps: (1) the load and its modes from the system config; (2) the problem from the
 /// options (k robots, masses, range, spacing, fixed tip); (3) the NLopt search (global, then
-/// local polishing); (4) the report (attach.json's keys); with out_dir: out_dir/attach.json
-/// and, for k = 1, out_dir/attach_measure.png (the measure and each mode's gain over x, the
+/// local polishing); (4) the attached system: the input system file (arm, load, gains) with
+/// the k robots at the optimum; (5) the report (attach.json's keys); with out_dir:
+/// out_dir/attach.json, out_dir/system.yaml (the attached system, io::write_system_file:
+/// every verb loads it with --config) and, if figures, for k = 1, out_dir/attach_measure.png (the measure and each mode's gain over x, the
 /// mode nodes and the optimum marked); for k = 2, out_dir/attach_map.png (the measure over
 /// (x1, x2), the optimum marked). Data files and gnuplot scripts are kept beside the figures.
 /// Units: SI (m, kg); the measure in 1/kg.
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include "magmas/core/error.hpp"
+#include "magmas/io/system_file.hpp"
 #include "magmas/model/system_config.hpp"
 #include "magmas/design/attachment_design.hpp"
 
@@ -38,7 +41,9 @@ struct AttachOptions {
   design::SearchOptions search;  ///< the NLopt search (global, local algorithm, budgets)
   int profile_samples = 401;  ///< k = 1 figure: positions (>= 2)
   int map_samples = 81;       ///< k = 2 figure: grid points per axis (>= 2)
-  std::string out_dir;        ///< attach.json and the figures; empty: write nothing
+  std::string out_dir;        ///< attach.json, system.yaml and the figures; empty: write nothing
+  bool figures = true;        ///< with out_dir: the k = 1 / k = 2 figures (gnuplot)
+  std::string load_file;      ///< the --load file applied to the config (reported; empty: none)
   std::function<void(const std::string&)> progress;  ///< progress lines (stderr in the CLI)
 
   /// The checks on the options alone: robots in 1..12, modes (if given) in 1..30, measure
@@ -50,16 +55,21 @@ struct AttachResult {
   design::AttachmentProblem problem;  ///< as solved
   design::AttachmentProblem plotted;  ///< as drawn: [x_min, L] without the fixed tip
   design::AttachmentDesign design;
+  /// The input system file with the robots at the optimum: the k robots with their masses
+  /// (from the clamp outwards; thrust limits those of the config's robot whose mass they
+  /// have, or the system file's defaults for --masses), everything else unchanged.
+  io::SystemFile system;
   design::MeasureProfile profile;     ///< k = 1: the measure over x and the mode nodes
   double search_time = 0.0;           ///< s, wall time of the search
   nlohmann::json report;              ///< attach.json content
   std::vector<std::string> files;     ///< everything written
 };
 
-/// Runs the design on `config`'s load. Throws InputError on invalid options, a config
-/// without modes or robot masses, an infeasible problem (AttachmentProblem::validate), or an
-/// unwritable out_dir; std::runtime_error when the search fails.
-AttachResult run_attach(const SystemConfig& config, const AttachOptions& options);
+/// Runs the design on `input`'s load (its gains go unchanged into the attached system).
+/// Throws InputError on invalid options, a config without modes or robot masses, an
+/// infeasible problem (AttachmentProblem::validate), or an unwritable out_dir;
+/// std::runtime_error when the search fails.
+AttachResult run_attach(const io::SystemFile& input, const AttachOptions& options);
 
 /// The human report of a result (stdout).
 void print_attach_report(const AttachResult& r, const AttachOptions& options, const SystemConfig& config);

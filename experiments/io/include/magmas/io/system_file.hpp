@@ -19,6 +19,10 @@ struct SystemFile {
   control::ControlGains gains;
 };
 
+/// An aerial robot of `mass` with the system file's default thrust limits (thrust_min 0,
+/// thrust_max 3 mass 9.81: thrust-to-weight 3), at position 0 (to be set).
+AerialRobotConfig default_robot(double mass);
+
 /// Reads and validates a system file. Throws magmas::InputError naming the file,
 /// line, key path, value and the expectation at the first problem.
 SystemFile load_system_file(const std::string& path);
