@@ -1,3 +1,4 @@
-# Tests of magmas::io (experiments/io): the system file and the vibration-record CSV.
+# Tests of magmas::io (experiments/io): the system file (read and write), the load file and the
+# vibration-record CSV.
 # (The task file is tested with the planner, tests/ocp/test_collocation_*.)
-magmas_add_test(test_io SOURCES test_system_file.cpp test_record_file.cpp LIBS magmas::io)
+magmas_add_test(test_io SOURCES test_system_file.cpp test_record_file.cpp test_load_file.cpp LIBS magmas::io)
