@@ -219,6 +219,7 @@ LoadFile parse_load_file(const std::string& text, const std::string& source) {
   f.EI = b.EI;
   f.rhoA = b.rhoA;
   f.damping_ratio = b.damping_ratio;
+  f.damping_for_every_mode = b.damping.is_scalar();
   f.modes = b.modes;
   f.clamp_angle = b.clamp_angle;
   if (auto id = root.optional("identification")) f.identification = read_identification(*id);
@@ -237,7 +238,8 @@ void apply_load_file(SystemConfig& c, const LoadFile& f) {
   const std::string damping_place =
       f.damping_place.empty() ? f.source + ": key `load.damping_ratio`" : f.damping_place;
   const int m = c.load.modes;
-  if (f.damping_ratio.size() != 1 && static_cast<int>(f.damping_ratio.size()) < m)
+  const bool every_mode = f.damping_for_every_mode && f.damping_ratio.size() == 1;
+  if (!every_mode && static_cast<int>(f.damping_ratio.size()) < m)
     fail_at(damping_place, std::to_string(f.damping_ratio.size()) + " damping ratio(s) " +
                                yaml_list(f.damping_ratio) + " for the " + std::to_string(m) + " modes of " + c.source +
                                " (load.modes): expected a single value or at least " + std::to_string(m) +
@@ -251,7 +253,7 @@ void apply_load_file(SystemConfig& c, const LoadFile& f) {
   c.load.length = f.length;
   c.load.EI = f.EI;
   c.load.rhoA = f.rhoA;
-  if (f.damping_ratio.size() == 1)
+  if (every_mode)
     c.load.damping_ratio.assign(static_cast<std::size_t>(m), f.damping_ratio[0]);
   else
     c.load.damping_ratio.assign(f.damping_ratio.begin(), f.damping_ratio.begin() + m);
@@ -285,9 +287,8 @@ std::string load_file_text(const LoadFile& f) {
          "  # using this file with --load\n";
   } else {
     if (f.modes) y << "  modes: " << *f.modes << "                  # damping ratios given for modes 1.." << *f.modes << "\n";
-    y << "  damping_ratio: " << (f.damping_ratio.size() == 1 && !f.modes ? yaml_number(f.damping_ratio[0])
-                                                                          : yaml_list(f.damping_ratio))
-      << "\n";
+    y << "  damping_ratio: "
+      << (f.damping_for_every_mode ? yaml_number(f.damping_ratio.front()) : yaml_list(f.damping_ratio)) << "\n";
   }
   if (f.clamp_angle)
     y << "  clamp_angle: " << yaml_number(*f.clamp_angle) << "\n";

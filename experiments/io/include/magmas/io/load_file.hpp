@@ -11,9 +11,9 @@
 ///     length: L                 m, > 0
 ///     EI: v                     N m^2, > 0
 ///     rhoA: v                   kg/m, > 0
-///     damping_ratio: z          one value (every mode) or a list, one per mode from mode 1,
-///                               >= 0; applied to a config with m modes: the first m values
-///                               (the list must have at least m)
+///     damping_ratio: z          one value (a scalar: every mode's) or a list, one per mode
+///                               from mode 1, >= 0; applied to a config with m modes: the
+///                               first m values (the list must have at least m)
 ///     modes: K                  optional: how many damping ratios the list holds (checked)
 ///     clamp_angle: a            optional, checked, NOT applied (so that the block is a
 ///                               complete `load:` block of a system file)
@@ -56,7 +56,8 @@ struct LoadFile {
   double length = 0.0;                ///< m
   double EI = 0.0;                    ///< N m^2
   double rhoA = 0.0;                  ///< kg/m
-  std::vector<double> damping_ratio;  ///< as written: one value (every mode) or one per mode
+  std::vector<double> damping_ratio;  ///< as written: one per mode from mode 1, or the one value
+  bool damping_for_every_mode = false;  ///< the file gave one value (a scalar): every mode's
   std::optional<int> modes;           ///< the number of damping ratios, if the file says
   std::optional<double> clamp_angle;  ///< if the file has one (never applied)
   std::optional<LoadIdentification> identification;

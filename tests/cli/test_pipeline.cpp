@@ -1,0 +1,111 @@
+// experiments/pipeline.sh --small end to end in a temporary directory: the shipped tap records
+// -> identify (load.yaml) -> attach --robots 2 --load (system.yaml) -> plan -> bench lqr-vs-mpc;
+// every file it promises exists and parses. And: it stops at the first failing step with that
+// step's exit code.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "magmas/io/load_file.hpp"
+#include "magmas/io/system_file.hpp"
+
+namespace {
+
+struct ScriptRun {
+  int code = -1;
+  std::string out;  // stdout and stderr
+};
+
+ScriptRun pipeline(const std::string& args) {
+  const std::string cmd = "bash " + std::string(MAGMAS_SOURCE_DIR) + "/experiments/pipeline.sh " + args + " 2>&1";
+  ScriptRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p)) r.out += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("magmas_pipeline_" + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+std::string text_of(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+nlohmann::json json_of(const std::string& path) {
+  try {
+    return nlohmann::json::parse(text_of(path));
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << path << ": " << e.what();
+    return nullptr;
+  }
+}
+
+}  // namespace
+
+TEST(Pipeline, SmallRunFromRecordsToController) {
+  const std::string out = fresh_dir("small");
+  const ScriptRun r = pipeline("--small --robots 2 --magmas " + std::string(MAGMAS_CLI) + " --out " + out);
+
+  // 1. identify: a load file that loads, with the shipped records' beam (EI 51.3, rhoA 0.205).
+  ASSERT_TRUE(std::filesystem::exists(out + "/identify/load.yaml")) << r.out;
+  const auto load = magmas::io::load_load_file(out + "/identify/load.yaml");
+  EXPECT_NEAR(load.EI, 51.3, 1e-3 * 51.3);
+  EXPECT_NEAR(load.rhoA, 0.205, 1e-3 * 0.205);
+  ASSERT_TRUE(load.identification.has_value());
+  EXPECT_EQ(load.identification->sources.size(), 2u);  // both shipped records
+
+  // 2. attach: the paper's system with the identified load and 2 robots.
+  ASSERT_TRUE(std::filesystem::exists(out + "/attach/system.yaml")) << r.out;
+  const auto system = magmas::io::load_system_file(out + "/attach/system.yaml");
+  EXPECT_EQ(system.system.k(), 2);
+  EXPECT_EQ(system.system.load.EI, load.EI);
+  EXPECT_EQ(system.system.load.rhoA, load.rhoA);
+  const auto attach = json_of(out + "/attach/attach.json");
+  EXPECT_EQ(attach["load_file"], out + "/identify/load.yaml");
+  const std::string summary = text_of(out + "/summary.md");
+  EXPECT_NE(summary.find("| identify | 0 |"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("| attach | 0 |"), std::string::npos) << summary;
+
+  // 3.-4. plan and bench on the attached system (k = 2: needs the planner and the benchmark
+  // for k != 1).
+  EXPECT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(std::filesystem::exists(out + "/plan/solution.json")) << r.out;
+  const auto plan = json_of(out + "/plan/solution.json");
+  EXPECT_EQ(plan["config"], out + "/attach/system.yaml");
+  EXPECT_NE(plan["outcome"], "failure") << plan.dump(2);
+  ASSERT_TRUE(std::filesystem::exists(out + "/bench/results.json")) << r.out;
+  const auto bench = json_of(out + "/bench/results.json");
+  ASSERT_FALSE(bench["runs"].empty());
+  for (const auto& run : bench["runs"]) EXPECT_EQ(run["status"], "success") << run.dump();
+  EXPECT_NE(summary.find("| bench | 0 |"), std::string::npos) << summary;
+  EXPECT_NE(r.out.find("pipeline: done"), std::string::npos) << r.out;
+}
+
+TEST(Pipeline, StopsAtTheFirstFailingStepWithItsExitCode) {
+  const std::string out = fresh_dir("failing");
+  const ScriptRun r = pipeline("--small --length 0 --magmas " + std::string(MAGMAS_CLI) + " --out " + out);
+  EXPECT_EQ(r.code, 2) << r.out;  // identify: bad input
+  EXPECT_NE(r.out.find("[1/4] identify FAILED (exit code 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--length"), std::string::npos) << r.out;  // identify's own message
+  EXPECT_FALSE(std::filesystem::exists(out + "/attach")) << r.out;
+  EXPECT_NE(text_of(out + "/summary.md").find("| identify | 2 |"), std::string::npos);
+  const ScriptRun no_binary = pipeline("--small --magmas /nonexistent/magmas --out " + out);
+  EXPECT_EQ(no_binary.code, 2);
+  EXPECT_NE(no_binary.out.find("--magmas: '/nonexistent/magmas' is not an executable"), std::string::npos)
+      << no_binary.out;
+}
