@@ -66,7 +66,9 @@ void add_identify_verb(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--min-frequency", o->min_frequency, "Lowest frequency searched in records, Hz (default: 3 bins)");
   cmd->add_option("--max-frequency", o->max_frequency, "Highest frequency searched, Hz (default: 0.8 Nyquist)");
-  cmd->add_option("--out", o->out_dir, "Write DIR/identify.json, DIR/load.yaml and DIR/spectrum.png");
+  cmd->add_option("--out", o->out_dir,
+                  "Write DIR/identify.json, DIR/spectrum.png and, when EI and rhoA are identified, DIR/load.yaml "
+                  "(a load: block; --load DIR/load.yaml on any verb with --config uses it)");
   cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "With --out: no spectrum.png (no gnuplot needed)");
   cmd->add_flag("--json", *json_flag, "Print one JSON object instead of the report");
   cmd->add_option("--make-example", *make_example, "Write the example records of experiments/data/ into DIR")
