@@ -80,7 +80,7 @@ TEST(AttachCli, FiguresAndJsonFile) {
   std::ifstream in(dir / "attach.json");
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["robots"].get<int>(), 2);
-  EXPECT_EQ(j["files"].size(), 4u);
+  EXPECT_EQ(j["files"].size(), 5u);  // system.yaml, the map data, PNG, gnuplot script, attach.json
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();  // no temporaries left
   fs::remove_all(dir);
