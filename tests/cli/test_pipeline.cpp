@@ -4,35 +4,23 @@
 // step's exit code.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "magmas/io/load_file.hpp"
 #include "magmas/io/system_file.hpp"
+#include "support/cli_run.hpp"
 
 namespace {
 
-struct ScriptRun {
-  int code = -1;
-  std::string out;  // stdout and stderr
-};
+using ScriptRun = magmas::test::CliRun;
 
+/// experiments/pipeline.sh ARGS, stdout and stderr merged.
 ScriptRun pipeline(const std::string& args) {
-  const std::string cmd = "bash " + std::string(MAGMAS_SOURCE_DIR) + "/experiments/pipeline.sh " + args + " 2>&1";
-  ScriptRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p)) r.out += buf.data();
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return magmas::test::run_shell("bash " + std::string(MAGMAS_SOURCE_DIR) + "/experiments/pipeline.sh " + args + " 2>&1");
 }
 
 std::string fresh_dir(const std::string& name) {

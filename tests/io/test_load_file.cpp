@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "magmas/core/error.hpp"
+#include "io/io_test_support.hpp"
 #include "magmas/io/load_file.hpp"
 #include "magmas/io/system_file.hpp"
 
@@ -69,11 +70,8 @@ identification:
   correlation: 0.926
 )";
 
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto p = s.find(from);
-  EXPECT_NE(p, std::string::npos) << "test bug: '" << from << "' not in the text";
-  if (p != std::string::npos) s.replace(p, from.size(), to);
-  return s;
+std::string replace(const std::string& s, const std::string& from, const std::string& to) {
+  return magmas::test::replace_once(s, from, to);
 }
 
 std::string temp_file(const std::string& name, const std::string& text) {
@@ -85,24 +83,13 @@ std::string temp_file(const std::string& name, const std::string& text) {
 }
 
 std::string load_error(const std::string& text) {
-  try {
-    magmas::io::parse_load_file(text, "bad_load.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError for:\n" << text;
-  return "";
+  return magmas::test::input_error_of([&] { magmas::io::parse_load_file(text, "bad_load.yaml"); }, text);
 }
 
 std::string apply_error(const std::string& config, const std::string& load) {
   auto c = magmas::io::parse_system(config, "config.yaml");
-  try {
-    magmas::io::apply_load_file(c, magmas::io::parse_load_file(load, "load.yaml"));
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError applying:\n" << load;
-  return "";
+  return magmas::test::input_error_of(
+      [&] { magmas::io::apply_load_file(c, magmas::io::parse_load_file(load, "load.yaml")); }, load);
 }
 
 // Every field of two systems, exactly (the writer's numbers read back bit for bit).

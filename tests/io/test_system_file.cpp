@@ -6,6 +6,7 @@
 #include <string>
 
 #include "magmas/core/error.hpp"
+#include "io/io_test_support.hpp"
 #include "magmas/io/system_file.hpp"
 
 using magmas::InputError;
@@ -32,22 +33,14 @@ aerial_robots:
   - {mass: 1.0, position: 2.5}
 )";
 
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto p = s.find(from);
-  EXPECT_NE(p, std::string::npos) << "test bug: '" << from << "' not in the config";
-  if (p != std::string::npos) s.replace(p, from.size(), to);
-  return s;
+using magmas::test::replace_once;
+std::string replace(const std::string& s, const std::string& from, const std::string& to) {
+  return replace_once(s, from, to);
 }
 
 // Parses `text` and returns the InputError message (fails the test if none is thrown).
 std::string error_of(const std::string& text) {
-  try {
-    parse_system(text, "test.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError for:\n" << text;
-  return "";
+  return magmas::test::input_error_of([&] { parse_system(text, "test.yaml"); }, text);
 }
 
 }  // namespace

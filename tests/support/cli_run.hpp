@@ -14,9 +14,8 @@ struct CliRun {
   std::string out;  ///< stdout (and stderr when merged)
 };
 
-/// `magmas ARGS`; stderr merged into `out` or discarded.
-inline CliRun run_cli(const std::string& args, bool merge_stderr = true) {
-  const std::string cmd = std::string(MAGMAS_CLI) + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
+/// The shell command `cmd`: its exit code and stdout.
+inline CliRun run_shell(const std::string& cmd) {
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -25,6 +24,11 @@ inline CliRun run_cli(const std::string& args, bool merge_stderr = true) {
   const int status = pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+/// `magmas ARGS`; stderr merged into `out` or discarded.
+inline CliRun run_cli(const std::string& args, bool merge_stderr = true) {
+  return run_shell(std::string(MAGMAS_CLI) + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null"));
 }
 
 /// The shipped paper configuration.
