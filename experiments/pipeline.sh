@@ -123,7 +123,11 @@ run_step() {
   t1=$(date +%s.%N)
   local secs
   secs=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }')
-  STEPS+=("| $name | $code | $secs | \`$output\` |")
+  if [ "$code" -eq 0 ]; then
+    STEPS+=("| $name | $code | $secs | \`$output\` |")
+  else
+    STEPS+=("| $name | $code | $secs | failed: \`logs/$name.err\` |")
+  fi
   if [ "$code" -ne 0 ]; then
     echo "pipeline: [$STEP/$TOTAL] $name FAILED (exit code $code, $secs s); its last messages ($OUT/logs/$name.err):" >&2
     tail -n 5 "$OUT/logs/$name.err" | sed 's/^/    /' >&2
