@@ -8,10 +8,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 
 #include "magmas/io/load_file.hpp"
 #include "magmas/io/system_file.hpp"
+#include "cli/cli_temp.hpp"
 #include "support/cli_run.hpp"
 
 namespace {
@@ -23,10 +23,9 @@ using nlohmann::json;
 CliRun run(const std::string& args, bool merge_stderr = true) { return magmas::test::run_cli(args, merge_stderr); }
 
 std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("magmas_cli_load_" + std::to_string(::getpid())) / name;
-  std::filesystem::remove_all(dir);
+  const std::string dir = magmas::test::fresh_cli_dir(name);
   std::filesystem::create_directories(dir);
-  return dir.string();
+  return dir;
 }
 
 std::string write(const std::string& path, const std::string& text) {

@@ -8,10 +8,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 
 #include "magmas/io/load_file.hpp"
 #include "magmas/io/system_file.hpp"
+#include "cli/cli_temp.hpp"
 #include "support/cli_run.hpp"
 
 namespace {
@@ -23,11 +23,10 @@ ScriptRun pipeline(const std::string& args) {
   return magmas::test::run_shell("bash " + std::string(MAGMAS_SOURCE_DIR) + "/experiments/pipeline.sh " + args + " 2>&1");
 }
 
-std::string fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("magmas_pipeline_" + std::to_string(::getpid())) / name;
-  std::filesystem::remove_all(dir);
-  return dir.string();
-}
+// The temporary directories go when every test passed (one environment for the executable).
+const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new magmas::test::CliTempCleanUp);
+
+std::string fresh_dir(const std::string& name) { return magmas::test::fresh_cli_dir(name); }
 
 std::string text_of(const std::string& path) {
   std::ifstream in(path);
