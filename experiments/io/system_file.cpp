@@ -343,7 +343,8 @@ std::string system_file_text(const SystemFile& file, const std::string& comment,
   y << "control:\n  Ke: " << yaml_list(g.Ke) << "\n  De: " << yaml_list(g.De)
     << "\n  attitude_gain: " << yaml_number(g.attitude_gain) << "\n  lqr_q_velocity: " << yaml_number(g.lqr_q_velocity)
     << "\n  lqr_q_deflection: " << yaml_number(g.lqr_q_deflection) << "\n  lqr_r_thrust: " << yaml_number(g.lqr_r_thrust)
-    << "\n  nominal_pose: " << yaml_list(g.nominal_pose) << "\n  elbow: " << g.elbow << "\n";
+    << "\n  nominal_pose: " << yaml_list(g.nominal_pose) << "\n  elbow: " << g.elbow
+    << "\n  null_space_damping: " << yaml_number(g.null_space_damping) << "\n";
   return y.str();
 }
 
