@@ -17,7 +17,10 @@
 // keeps solution.json and exits with code 1. A converged plan with warnings
 // (grid resolution, free final time on its bound, large final deflection) has
 // outcome "success_with_warnings" in solution.json, prints them on stderr and exits 0.
-// Systems other than n = 3, k = 1, m in {1, 2} are refused (exit 2, naming the sizes).
+// Any n >= 1 joints, m = 0..10 modes, k = 0..4 aerial robots (others are refused, exit 2,
+// naming the sizes); solution.json has peak_thrust_per_robot (N, one per robot). --compare
+// needs what the paper's controllers track (studies::plan_compare_support: n >= 3, m >= 1,
+// k >= 1) and is refused before the solve otherwise (exit 2, with the reason).
 #include <cmath>
 #include <cstdio>
 #include <iostream>

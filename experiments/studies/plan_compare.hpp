@@ -91,8 +91,9 @@ struct PlanCompareResult {
 /// (named in the message): the workspace control (12) tracks the 3-D end-effector pose
 /// (x, y, angle), so n >= 3 joints; the vibration suppression (19) and the feedforward
 /// (15) need load modes (m >= 1) and aerial robots (k >= 1). Any k >= 1 robots: the
-/// thrust feedforward and the LQR of (19) are per robot. Whatever else the paper's
-/// controllers do not support (today n = 3 only) they refuse themselves (InputError).
+/// thrust feedforward and the LQR of (19) are per robot. Any n >= 3: (12) tracks the
+/// pose with a redundant arm too (control::PaperMagmasController); whatever else the
+/// paper's controllers do not support they refuse themselves (InputError).
 ValidationError plan_compare_support(const MagmasModel& model);
 
 /// Runs the study on `task` (planning errors as in ocp::plan). Throws

@@ -63,5 +63,25 @@ TEST(PlanCompareSizes, TwoRobotPlanIsTrackedClosedLoop) {
   EXPECT_LT(r.optimal.residual_rms_tip_deflection, r.paper.residual_rms_tip_deflection);
 }
 
+TEST(PlanCompareSizes, FourLinkPlanIsTrackedClosedLoop) {
+  // n = 4 (redundant for the pose): the plan of the size-generic planner tracked by the
+  // paper's controllers generalised to n >= 3.
+  const SystemConfig cfg = testing::factory_system(4, 2, 1);
+  const ocp::PlanTask task = io::parse_task(
+      "intervals: 20\nhorizon: {final_time: 3.0}\ninitial: {tip: [3.0, 0.2, 0.0]}\n"
+      "target: {tip: [3.0, 0.7, 0.0], tip_deflection: 0.0}\nbounds: {joint_velocity: 3.0, torque: 200.0}\n",
+      cfg, "four.yaml");
+  PlanCompareOptions o;
+  o.settle_time = 1.0;
+  o.figures = false;
+  const PlanCompareResult r = run_plan_compare(cfg, task, o);
+  ASSERT_TRUE(r.plan.solution.success) << r.plan.diagnosis;
+  for (const ApproachRun* a : {&r.paper, &r.reference_only, &r.optimal}) {
+    EXPECT_EQ(a->status, "success") << a->name;
+    EXPECT_LT(a->final_tip_error, 5e-3) << a->name;
+  }
+  EXPECT_LT(r.optimal.residual_rms_tip_deflection, r.paper.residual_rms_tip_deflection);
+}
+
 }  // namespace
 }  // namespace magmas::studies
