@@ -112,7 +112,9 @@ class PlanThrustFeedforward final : public sim::Controller {
 class ApproachObserver final : public sim::Observer {
  public:
   ApproachObserver(const MagmasModel& model, ApproachRun& run, double T, double h)
-      : model_(model), run_(run), data_(model), T_(T), h_(h) {}
+      : model_(model), run_(run), data_(model), T_(T), h_(h) {
+    run_.peak_thrust_per_robot.assign(static_cast<std::size_t>(model.k()), 0.0);
+  }
   void on_tick(double t, const sim::SimState& s, const sim::Command&, const sim::Command& applied) override {
     const double w = tip_deflection(model_, s.q);
     const Eigen::Vector2d tip = load_point_position(model_, data_, s.q, model_.load_length());
@@ -128,6 +130,7 @@ class ApproachObserver final : public sim::Observer {
       const double lambda = applied.thrust(j);
       run_.thrust_effort += lambda * lambda * h_;
       run_.peak_thrust = std::max(run_.peak_thrust, lambda);
+      run_.peak_thrust_per_robot[static_cast<std::size_t>(j)] = std::max(run_.peak_thrust_per_robot[static_cast<std::size_t>(j)], lambda);
     }
     if (t <= T_ + 1e-12) run_.motion_peak_tip_deflection = std::max(run_.motion_peak_tip_deflection, std::abs(w));
   }
@@ -218,6 +221,12 @@ void write_outputs(const PlanCompareResult& r, const PlanCompareOptions& o, std:
 }
 
 std::string mm(double v) { return format_number(1e3 * v, 3); }
+/// "a / b / c" (N, 4 significant digits), one value per robot.
+std::string per_robot(const std::vector<double>& v) {
+  std::string s;
+  for (std::size_t j = 0; j < v.size(); ++j) s += (j ? " / " : "") + format_number(v[j], 4);
+  return s.empty() ? "-" : s;
+}
 
 }  // namespace
 
@@ -310,13 +319,14 @@ std::string plan_compare_markdown(const PlanCompareResult& r, const PlanCompareO
      << "); thrust from the controller's own (15) + (19).\n"
      << "- **plan**: the same reference, the plan's thrust fed forward, the LQR gain of (19) on the deviation of "
         "the modal state from the plan's; the arm torque of (12) corrected for the thrust applied.\n\n"
-     << "| approach | residual RMS w(L) (mm) | residual peak w(L) (mm) | peak w(L) in motion (mm) | peak thrust (N) "
-        "| int tau^2 dt (N^2 m^2 s) | int lambda^2 dt (N^2 s) | final tip error (mm) | simulator |\n"
+     << "| approach | residual RMS w(L) (mm) | residual peak w(L) (mm) | peak w(L) in motion (mm) | peak thrust (N)"
+     << (r.paper.peak_thrust_per_robot.size() > 1 ? " per robot" : "")
+     << " | int tau^2 dt (N^2 m^2 s) | int lambda^2 dt (N^2 s) | final tip error (mm) | simulator |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
   for (const ApproachRun* a : {&r.paper, &r.reference_only, &r.optimal})
     md << "| " << a->name << " | " << mm(a->residual_rms_tip_deflection) << " | "
        << mm(a->residual_peak_tip_deflection) << " | " << mm(a->motion_peak_tip_deflection) << " | "
-       << format_number(a->peak_thrust, 4) << " | " << format_number(a->torque_effort, 5) << " | "
+       << per_robot(a->peak_thrust_per_robot) << " | " << format_number(a->torque_effort, 5) << " | "
        << format_number(a->thrust_effort, 5) << " | " << mm(a->final_tip_error) << " | " << a->status << " |\n";
   const double ratio = r.optimal.residual_rms_tip_deflection > 0
                            ? r.paper.residual_rms_tip_deflection / r.optimal.residual_rms_tip_deflection
@@ -342,6 +352,7 @@ std::string plan_compare_json(const PlanCompareResult& r, const PlanCompareOptio
                           {"residual_peak_tip_deflection_m", a->residual_peak_tip_deflection},
                           {"motion_peak_tip_deflection_m", a->motion_peak_tip_deflection},
                           {"peak_thrust_n", a->peak_thrust},
+                          {"peak_thrust_per_robot_n", a->peak_thrust_per_robot},
                           {"torque_effort_n2m2s", a->torque_effort},
                           {"thrust_effort_n2s", a->thrust_effort},
                           {"final_tip_error_m", a->final_tip_error}};

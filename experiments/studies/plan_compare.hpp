@@ -70,6 +70,7 @@ struct ApproachRun {
   double residual_peak_tip_deflection = 0.0;  ///< m, max |w(L)| over [T, T + settle]
   double motion_peak_tip_deflection = 0.0;    ///< m, max |w(L)| over [0, T]
   double peak_thrust = 0.0;           ///< N, max commanded lambda (clamped to the robot's limits)
+  std::vector<double> peak_thrust_per_robot;  ///< N, max applied lambda_j of each robot (dim k)
   double torque_effort = 0.0;         ///< N^2 m^2 s, int |tau|^2 dt
   double thrust_effort = 0.0;         ///< N^2 s, int lambda^2 dt
   double final_tip_error = 0.0;       ///< m, |p_tip(T + settle) - target|

@@ -58,7 +58,15 @@ TEST(PlanCompareSizes, TwoRobotPlanIsTrackedClosedLoop) {
   for (const ApproachRun* a : {&r.paper, &r.reference_only, &r.optimal}) {
     EXPECT_EQ(a->status, "success") << a->name;
     EXPECT_LT(a->final_tip_error, 5e-3) << a->name;
+    // One peak per robot, each within its limit, the largest the overall peak; both robots carry load.
+    ASSERT_EQ(a->peak_thrust_per_robot.size(), 2u) << a->name;
+    EXPECT_DOUBLE_EQ(std::max(a->peak_thrust_per_robot[0], a->peak_thrust_per_robot[1]), a->peak_thrust);
+    for (int j = 0; j < 2; ++j) {
+      EXPECT_GT(a->peak_thrust_per_robot[j], 1.0) << a->name << ", robot " << j + 1;
+      EXPECT_LE(a->peak_thrust_per_robot[j], cfg.aerial_robots[j].thrust_max * (1 + 1e-12));
+    }
   }
+  EXPECT_NE(plan_compare_markdown(r, o).find("peak thrust (N) per robot"), std::string::npos);
   // The plan's thrust fed forward leaves less residual vibration than the paper's way.
   EXPECT_LT(r.optimal.residual_rms_tip_deflection, r.paper.residual_rms_tip_deflection);
 }
