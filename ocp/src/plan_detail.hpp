@@ -22,7 +22,7 @@ inline void check_plan_sizes(const MagmasModel& model, const std::string& what) 
   if (n >= 1 && m >= 0 && m <= kMaxPlanModes && k >= 0 && k <= kMaxPlanRobots) return;
   throw InputError(what + ": the planner supports n >= 1 joints, m = 0.." + std::to_string(kMaxPlanModes) +
                    " load modes and k = 0.." + std::to_string(kMaxPlanRobots) +
-                   " aerial robots (the sizes its point function is compiled for); this system has n = " +
+                   " aerial robots (the range its derivatives, guess and battery tests cover); this system has n = " +
                    std::to_string(n) + ", m = " + std::to_string(m) + ", k = " + std::to_string(k));
 }
 

@@ -119,3 +119,48 @@ TEST(CliBattery, SimulateIntegratesWithTheStepItReports) {
   EXPECT_EQ(first.rfind("# magmas simulation log", 0), 0u);
   std::filesystem::remove_all(out);
 }
+
+TEST(CliBattery, PlanAndNonlinearMpcOnEverySystemThePlannerAccepts) {
+  // `magmas plan` on every battery system with m <= 10 (coarse grid), checked from its JSON:
+  // converged, the target met, every robot inside its thrust bound; m = 20 is refused (exit 2,
+  // naming the sizes). The nmpc controller of `bench lqr-vs-mpc` on the redundant arm and on
+  // three robots, a few ticks.
+  const auto out = std::filesystem::temp_directory_path() / ("magmas_cli_battery_plan_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(out);
+  const auto task = out / "task.yaml";
+  {
+    std::ofstream f(task);
+    f << "intervals: 8\nhorizon: {final_time: 2.0}\ninitial: {tip: [3.0, 0.2, 0.0]}\n"
+         "target: {tip: [3.0, 0.5, 0.0], tip_deflection: 0.0}\nbounds: {joint_velocity: 3.0, torque: 200.0}\n";
+  }
+  for (const System& s : battery()) {
+    SCOPED_TRACE(s.name);
+    const std::string cfg = write_yaml(s);
+    const std::string args = "plan --config " + cfg + " --task " + task.string() + " --no-figure --out " +
+                             (out / s.name).string();
+    if (s.modes > 10) {
+      const CliRun r = magmas::test::run_cli(args);
+      EXPECT_EQ(r.code, 2) << r.out;
+      EXPECT_NE(r.out.find("m = 0..10"), std::string::npos) << r.out;
+      continue;
+    }
+    const json p = run_json(args, "plan");
+    EXPECT_NE(p.value("outcome", ""), "failure") << p.dump();
+    ASSERT_TRUE(p.contains("peak_thrust_per_robot")) << p.dump();
+    ASSERT_EQ(p["peak_thrust_per_robot"].size(), s.robots.size());
+    for (std::size_t j = 0; j < s.robots.size(); ++j)
+      EXPECT_LE(p["peak_thrust_per_robot"][j].get<double>(), 3.0 * 9.81 * s.robots[j].first * (1 + 1e-6));
+  }
+  for (const System& s : battery()) {
+    if (s.name != "four_links" && s.name != "three_robots") continue;
+    SCOPED_TRACE(s.name);
+    const json b = run_json("bench lqr-vs-mpc --config " + write_yaml(s) +
+                                " --controllers nmpc --scenarios pulse --duration 0.3 --no-figures --out " +
+                                (out / ("bench_" + s.name)).string(),
+                            "bench nmpc");
+    ASSERT_TRUE(b.contains("runs")) << b.dump();
+    ASSERT_EQ(b["runs"].size(), 1u) << b.dump();
+    EXPECT_EQ(b["runs"][0].value("status", ""), "success") << b.dump();
+  }
+  std::filesystem::remove_all(out);
+}
