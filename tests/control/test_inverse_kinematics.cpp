@@ -11,7 +11,7 @@
 #include "magmas/control/inverse_kinematics.hpp"
 #include "magmas/control/trajectory.hpp"
 #include "magmas/model/dynamics.hpp"
-#include "../support/model_factory.hpp"
+#include "support/model_factory.hpp"
 
 namespace mc = magmas::control;
 using Eigen::Vector3d;

@@ -15,6 +15,7 @@
 #include "magmas/control/magmas_controllers.hpp"
 #include "magmas/model/dynamics.hpp"
 #include "magmas/sim/simulator.hpp"
+#include "workspace_error_dynamics.hpp"
 
 namespace {
 
@@ -187,10 +188,7 @@ TEST(WorkspaceControl, ErrorOnAStiffLoadDecaysAsDeKePrescribe) {
   magmas::end_effector_jacobian<double>(model, d, sref.q, J);
   const Eigen::Matrix3d Jinv = J.leftCols(3).inverse();
   const Eigen::Matrix3d Mxi = Jinv.transpose() * reduced_arm_inertia(model, sref.q) * Jinv;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(6, 6);
-  A.topRightCorner(3, 3).setIdentity();
-  A.bottomLeftCorner(3, 3) = -Mxi.llt().solve(Eigen::Matrix3d(gains.Ke.asDiagonal()));
-  A.bottomRightCorner(3, 3) = -Mxi.llt().solve(Eigen::Matrix3d(gains.De.asDiagonal()));
+  const Eigen::MatrixXd A = magmas::testing::workspace_error_dynamics(Mxi, gains);
   Eigen::VectorXd x0(6);
   x0 << e0, Eigen::Vector3d::Zero();
 

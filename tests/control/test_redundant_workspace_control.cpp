@@ -21,6 +21,7 @@
 #include "magmas/model/dynamics.hpp"
 #include "magmas/sim/simulator.hpp"
 #include "support/model_factory.hpp"
+#include "workspace_error_dynamics.hpp"
 
 namespace {
 
@@ -130,10 +131,7 @@ TEST(RedundantWorkspaceControl, ErrorOnAStiffLoadDecaysAsDeKePrescribe) {
     // Linear prediction with Lambda frozen at the reference pose: x = [e; e'], x' = A x.
     const ArmTerms a = arm_terms(model, state_at(model, gains.nominal_pose).q);
     const MatrixXd Lambda = (a.J * a.Mbar.llt().solve(a.J.transpose())).inverse();
-    MatrixXd A = MatrixXd::Zero(6, 6);
-    A.topRightCorner(3, 3).setIdentity();
-    A.bottomLeftCorner(3, 3) = -Lambda.llt().solve(MatrixXd(gains.Ke.asDiagonal()));
-    A.bottomRightCorner(3, 3) = -Lambda.llt().solve(MatrixXd(gains.De.asDiagonal()));
+    const MatrixXd A = magmas::testing::workspace_error_dynamics(Lambda, gains);
     VectorXd x0(6);
     x0 << e0, Vector3d::Zero();
     for (double T : {0.3, 1.0}) {

@@ -13,7 +13,7 @@
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/magmas_point_function.hpp"
 #include "magmas/ocp/numdiff_point_function.hpp"
-#include "../support/model_factory.hpp"
+#include "support/model_factory.hpp"
 
 namespace magmas::ocp {
 namespace {
