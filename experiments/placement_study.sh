@@ -11,7 +11,7 @@
 # Usage: experiments/placement_study.sh [--out DIR] [--magmas BIN] [--small]
 #   --out DIR     output directory (default results/placement)
 #   --magmas BIN  the magmas binary (default build/experiments/magmas of this tree)
-#   --small       coarse sizes (20 plan intervals, 2 s bench runs of one scenario, no figures)
+#   --small       coarse sizes for CI (20 plan intervals, 1 s bench runs of one scenario, no figures)
 set -uo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -31,7 +31,7 @@ done
 TASK="$ROOT/experiments/tasks/rest_to_rest.yaml"
 if [ "$SMALL" = 1 ]; then
   PLAN_SIZE=(--intervals 20 --no-figure)
-  BENCH_SIZE=(--duration 2 --scenarios pulse --no-figures)
+  BENCH_SIZE=(--duration 1 --scenarios pulse --no-figures)
 else
   PLAN_SIZE=()
   BENCH_SIZE=()

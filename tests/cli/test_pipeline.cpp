@@ -96,3 +96,27 @@ TEST(Pipeline, StopsAtTheFirstFailingStepWithItsExitCode) {
   EXPECT_NE(no_binary.out.find("--magmas: '/nonexistent/magmas' is not an executable"), std::string::npos)
       << no_binary.out;
 }
+
+TEST(PlacementStudy, SmallRunPlansThreeSetUpsAndBenchesTheTwoRobotSystem) {
+  // experiments/placement_study.sh --small: (a) the paper's robot at the tip, (b) one robot at
+  // the attach optimum, (c) two robots at the attach optimum, each planned and tracked closed
+  // loop; the four controllers on (c). Every table it collects is there.
+  const std::string out = fresh_dir("placement");
+  const ScriptRun r = magmas::test::run_shell("bash " + std::string(MAGMAS_SOURCE_DIR) +
+                                              "/experiments/placement_study.sh --small --magmas " +
+                                              std::string(MAGMAS_CLI) + " --out " + out + " 2>&1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto one = magmas::io::load_system_file(out + "/attach1/system.yaml");
+  ASSERT_EQ(one.system.k(), 1);
+  EXPECT_LT(one.system.aerial_robots[0].position, one.system.load.length - 0.5);  // not the tip
+  for (const char* d : {"a_tip", "b_one_optimum", "c_two_optimum"}) {
+    const auto c = json_of(out + "/" + d + "/compare/compare.json");
+    for (const char* run : {"paper", "plan"}) EXPECT_EQ(c["runs"][run]["status"], "success") << d << " " << run;
+  }
+  EXPECT_EQ(json_of(out + "/c_two_optimum/compare/compare.json")["runs"]["plan"]["peak_thrust_per_robot_n"].size(), 2u);
+  const auto bench = json_of(out + "/c_bench/results.json");
+  ASSERT_EQ(bench["runs"].size(), 4u);  // lqr, dlqr, mpc, nmpc on the pulse scenario
+  const std::string summary = text_of(out + "/summary.md");
+  for (const char* h : {"## a_tip", "## b_one_optimum", "## c_two_optimum", "## LQR / MPC / NMPC on (c)"})
+    EXPECT_NE(summary.find(h), std::string::npos) << h << "\n" << summary;
+}
