@@ -135,15 +135,9 @@ TEST(RedundantWorkspaceControl, ErrorOnAStiffLoadDecaysAsDeKePrescribe) {
     VectorXd x0(6);
     x0 << e0, Vector3d::Zero();
     for (double T : {0.3, 1.0}) {
-      magmas::sim::SimulationOptions so;
-      so.duration = T;
-      so.dt = 2e-4;
-      so.control_rate = 5000.0;
-      magmas::sim::Simulator sim(model, so);
-      const auto r = sim.run(s0, ctrl);
-      ASSERT_TRUE(r.ok()) << r.message;
-      MagmasData<double> d(model);
-      const Vector3d e = magmas::end_effector_pose<double>(model, d, r.final_state.q) - hold.pose;
+      const auto run = magmas::testing::simulated_pose_error(model, s0, ctrl, T, hold.pose);
+      ASSERT_TRUE(run.ok) << run.message;
+      const Vector3d e = run.error;
       const VectorXd x_lin = (A * T).exp() * x0;
       EXPECT_LT((e - x_lin.head(3)).norm(), 0.03 * e0.norm())
           << "n " << n << " T " << T << " e " << e.transpose() << " linear " << x_lin.head(3).transpose();
