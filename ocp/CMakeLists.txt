@@ -17,7 +17,9 @@ add_library(magmas_qp
   src/qp/dense_qp.cpp
   src/qp/box_qp.cpp
   src/qp/linear_mpc.cpp
-  src/qp/sampled_vibration_law.cpp)
+  src/qp/sampled_vibration_law.cpp
+  src/qp/ocp_qp.cpp
+  src/qp/ocp_qp_condensing.cpp)
 add_library(magmas::qp ALIAS magmas_qp)
 set_target_properties(magmas_qp PROPERTIES EXPORT_NAME qp OUTPUT_NAME magmas_qp)
 target_include_directories(magmas_qp PUBLIC
@@ -44,7 +46,9 @@ add_library(magmas_ocp
   src/plan_transcription.cpp
   src/plan_replay.cpp
   src/magmas_plan.cpp
-  src/nonlinear_mpc.cpp)
+  src/mpc_tracking_problem.cpp
+  src/nonlinear_mpc.cpp
+  src/rti_mpc.cpp)
 add_library(magmas::ocp ALIAS magmas_ocp)
 set_target_properties(magmas_ocp PROPERTIES EXPORT_NAME ocp OUTPUT_NAME magmas_ocp)
 target_include_directories(magmas_ocp PUBLIC

@@ -27,6 +27,32 @@ struct MagmasWork {
   Eigen::Matrix<S, Eigen::Dynamic, 1> q, qd, u, theta_ar, tau_ext;
 };
 
+/// xdot = f(x, u) of the flexible dynamics (10) for z = (x, u), u = (tau, f_1, ..., f_k):
+/// lib's forward_dynamics with the 2-D thrust forces f_j entering as the external
+/// generalised force sum_j J_f(x_j)^T f_j (their lambda inputs stay 0). Writes F(0..nx-1)
+/// and leaves the kinematics of q in wk.d. On any scalar; z and F fixed-size or dynamic.
+template <class S, class VZ, class VF>
+void thrust_force_dynamics(const MagmasModel& mo, MagmasWork<S>& wk, const VZ& z, VF& F) {
+  const int n = mo.n(), k = mo.k(), nq = mo.nq(), nx = 2 * nq;
+  MagmasData<S>& d = wk.d;
+  for (int r = 0; r < nq; ++r) {
+    wk.q(r) = z(r);
+    wk.qd(r) = z(nq + r);
+    wk.tau_ext(r) = S(0.0);
+  }
+  for (int i = 0; i < n; ++i) wk.u(i) = z(nx + i);
+  forward_kinematics(mo, d, ConstVectorRef<S>(wk.q));
+  for (int j = 0; j < k; ++j)
+    kin::add_load_point_force_from_kinematics(mo, d, mo.robot_position()(j), z(nx + n + 2 * j), z(nx + n + 2 * j + 1),
+                                              wk.tau_ext);
+  forward_dynamics(mo, d, ConstVectorRef<S>(wk.q), ConstVectorRef<S>(wk.qd), ConstVectorRef<S>(wk.u),
+                   ConstVectorRef<S>(wk.theta_ar), ConstVectorRef<S>(wk.tau_ext));
+  for (int r = 0; r < nq; ++r) {
+    F(r) = z(nq + r);
+    F(nq + r) = d.qddot(r);
+  }
+}
+
 /// f(x, u) and the outputs of magmas_plan.hpp for one point, on any scalar.
 /// The dynamics are lib's forward_dynamics with the thrusts entering as the
 /// external generalised force sum_j J_f(x_j)^T f_j (their lambda inputs stay 0).
@@ -69,22 +95,7 @@ struct MagmasFunctor {
     const int n = mo.n(), m = mo.m(), k = mo.k(), nq = mo.nq(), nx = 2 * nq;
     MagmasWork<S>& wk = std::get<MagmasWork<S>>(work);
     MagmasData<S>& d = wk.d;
-    for (int r = 0; r < nq; ++r) {
-      wk.q(r) = z(r);
-      wk.qd(r) = z(nq + r);
-      wk.tau_ext(r) = S(0.0);
-    }
-    for (int i = 0; i < n; ++i) wk.u(i) = z(nx + i);
-    forward_kinematics(mo, d, ConstVectorRef<S>(wk.q));
-    for (int j = 0; j < k; ++j)
-      kin::add_load_point_force_from_kinematics(mo, d, mo.robot_position()(j), z(nx + n + 2 * j),
-                                                z(nx + n + 2 * j + 1), wk.tau_ext);
-    forward_dynamics(mo, d, ConstVectorRef<S>(wk.q), ConstVectorRef<S>(wk.qd), ConstVectorRef<S>(wk.u),
-                     ConstVectorRef<S>(wk.theta_ar), ConstVectorRef<S>(wk.tau_ext));
-    for (int r = 0; r < nq; ++r) {
-      F(r) = z(nq + r);
-      F(nq + r) = d.qddot(r);
-    }
+    thrust_force_dynamics(mo, wk, z, F);
     // Running cost.
     S l(0.0);
     for (int i = 0; i < n; ++i) l = l + S(w.effort * inv_tau_sq(i)) * z(nx + i) * z(nx + i);

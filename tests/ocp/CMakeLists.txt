@@ -16,3 +16,5 @@ magmas_add_test(test_ocp_mpc
           test_mpc_options.cpp
   LIBS magmas::ocp magmas::io magmas_studies)  # closed loop: studies/
 magmas_add_benchmark(bench_mpc SOURCES bench_mpc.cpp LIBS magmas::ocp)
+# The real-time iteration MPC: against the Ipopt NMPC, in closed loop, its QP (test_rti_mpc).
+magmas_add_test(test_ocp_rti SOURCES test_rti_mpc.cpp LIBS magmas::ocp magmas::io magmas_studies)

@@ -138,6 +138,21 @@ struct Solver {
     ws.R.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u);
   }
 
+  /// Drop the most negative inequality multiplier until none is (a valid S-pair),
+  /// the minimiser recomputed after each drop; ws.x and ws.u hold the current pair.
+  void drop_negative_multipliers() {
+    for (;;) {
+      Eigen::Index worst = -1;
+      double most = 0.0;
+      for (Eigen::Index k = neq; k < q; ++k)
+        if (ws.u(k) < most) most = ws.u(k), worst = k;
+      if (worst < 0) return;
+      drop(worst);
+      ++iterations;
+      minimise_on_manifold();
+    }
+  }
+
   enum class Step { kAdded, kInfeasible, kMaxIterations };
 
   /// Goldfarb-Idnani step 2 for the violated constraint c (or an equality):
@@ -293,11 +308,13 @@ void solve_dense_qp(const DenseQpHessian& Hf, const Eigen::VectorXd& g, const Ei
 
   const Problem p{Hf.matrix(), g, lo, hi, A, bl, bu, n, m, ws.At};
   Solver s{p, ws, n};
-  ws.is_active.setZero();
-  ws.J = Hf.inverse_factor();
-  // The unconstrained minimiser x = -H^-1 g = -J0 J0^T g.
-  ws.d.noalias() = ws.J.transpose() * g;
-  ws.x.noalias() = -(ws.J * ws.d);
+  if (!options.prepared) {
+    ws.is_active.setZero();
+    ws.J = Hf.inverse_factor();
+    // The unconstrained minimiser x = -H^-1 g = -J0 J0^T g.
+    ws.d.noalias() = ws.J.transpose() * g;
+    ws.x.noalias() = -(ws.J * ws.d);
+  }
 
   auto finish = [&](QpStatus status, const std::string& message) {
     r.status = status;
@@ -323,36 +340,36 @@ void solve_dense_qp(const DenseQpHessian& Hf, const Eigen::VectorXd& g, const Ei
                                         " cannot be satisfied together with the active constraints");
   };
 
-  // 1. Equalities, by full steps (they are never dropped).
-  for (Eigen::Index i = 0; i < n + m; ++i) {
-    const int index = static_cast<int>(i);
-    if (!p.is_equality(index) || (i >= n && ws.rownorm(i - n) == 0.0)) continue;
-    const QpConstraint c{index, false};
-    const Solver::Step st = s.add_violated(c, true, max_iterations);
-    if (st != Solver::Step::kAdded) return step_failed(st, c);
-    s.neq = s.q;
-  }
-
-  // 2. Warm start: impose the guess, then drop negative multipliers.
-  if (options.warm_start != nullptr) {
-    for (const QpConstraint& c : *options.warm_start) {
-      if (c.index < 0 || c.index >= n + m || ws.is_active(c.index) || p.is_equality(c.index)) continue;
-      if (!std::isfinite(p.side_value(c)) || (c.index >= n && ws.rownorm(c.index - n) == 0.0)) continue;
-      if (s.q == n) break;
-      p.jt_normal(c, ws.J, ws.d);
-      if (s.dependent()) continue;
-      s.add(c);  // not counted as an iteration: no step of the method
+  if (options.prepared) {
+    // The prepared working set: its manifold minimiser, then drop negative multipliers.
+    s.q = ws.prepared_q;
+    s.neq = ws.prepared_neq;
+    s.minimise_on_manifold();
+    s.drop_negative_multipliers();
+  } else {
+    // 1. Equalities, by full steps (they are never dropped).
+    for (Eigen::Index i = 0; i < n + m; ++i) {
+      const int index = static_cast<int>(i);
+      if (!p.is_equality(index) || (i >= n && ws.rownorm(i - n) == 0.0)) continue;
+      const QpConstraint c{index, false};
+      const Solver::Step st = s.add_violated(c, true, max_iterations);
+      if (st != Solver::Step::kAdded) return step_failed(st, c);
+      s.neq = s.q;
     }
-    if (s.q > s.neq) {
-      for (;;) {
+
+    // 2. Warm start: impose the guess, then drop negative multipliers.
+    if (options.warm_start != nullptr) {
+      for (const QpConstraint& c : *options.warm_start) {
+        if (c.index < 0 || c.index >= n + m || ws.is_active(c.index) || p.is_equality(c.index)) continue;
+        if (!std::isfinite(p.side_value(c)) || (c.index >= n && ws.rownorm(c.index - n) == 0.0)) continue;
+        if (s.q == n) break;
+        p.jt_normal(c, ws.J, ws.d);
+        if (s.dependent()) continue;
+        s.add(c);  // not counted as an iteration: no step of the method
+      }
+      if (s.q > s.neq) {
         s.minimise_on_manifold();
-        Eigen::Index worst = -1;
-        double most = 0.0;
-        for (Eigen::Index k = s.neq; k < s.q; ++k)
-          if (ws.u(k) < most) most = ws.u(k), worst = k;
-        if (worst < 0) break;
-        s.drop(worst);
-        ++s.iterations;
+        s.drop_negative_multipliers();
       }
     }
   }
@@ -381,6 +398,44 @@ void solve_dense_qp(const DenseQpHessian& Hf, const Eigen::VectorXd& g, const Ei
     const Solver::Step st = s.add_violated(pick, false, max_iterations);
     if (st != Solver::Step::kAdded) return step_failed(st, pick);
   }
+}
+
+void prepare_dense_qp_working_set(const DenseQpHessian& Hf, const Eigen::MatrixXd& A, const Eigen::VectorXd& lo,
+                                  const Eigen::VectorXd& hi, const Eigen::VectorXd& bl, const Eigen::VectorXd& bu,
+                                  const std::vector<QpConstraint>& guess, DenseQpWorkspace& ws) {
+  const Eigen::Index n = Hf.size(), m = A.rows();
+  require(lo.size() == n && hi.size() == n && (A.cols() == n || m == 0) && bl.size() == m && bu.size() == m,
+          "prepare_dense_qp_working_set: sizes H " + std::to_string(n) + "x" + std::to_string(n) + ", lo " +
+              std::to_string(lo.size()) + ", hi " + std::to_string(hi.size()) + ", A " + std::to_string(A.rows()) +
+              "x" + std::to_string(A.cols()) + ", bl " + std::to_string(bl.size()) + ", bu " +
+              std::to_string(bu.size()) + " do not agree");
+  ws.resize(n, m);
+  ws.At = A.transpose();
+  ws.rownorm.noalias() = ws.At.colwise().norm().transpose();
+  const Eigen::VectorXd& g = ws.work2;  // not used by the factor updates
+  const Problem p{Hf.matrix(), g, lo, hi, A, bl, bu, n, m, ws.At};
+  Solver s{p, ws, n};
+  ws.is_active.setZero();
+  ws.J = Hf.inverse_factor();
+  auto try_add = [&](const QpConstraint& c) {
+    if (s.q == n) return;
+    p.jt_normal(c, ws.J, ws.d);
+    if (!s.dependent()) s.add(c);
+  };
+  for (Eigen::Index i = 0; i < n + m; ++i) {
+    const int index = static_cast<int>(i);
+    if (!p.is_equality(index) || !std::isfinite(p.side_value({index, false})) || (i >= n && ws.rownorm(i - n) == 0.0))
+      continue;
+    try_add({index, false});
+  }
+  s.neq = s.q;
+  for (const QpConstraint& c : guess) {
+    if (c.index < 0 || c.index >= n + m || ws.is_active(c.index) || p.is_equality(c.index)) continue;
+    if (!std::isfinite(p.side_value(c)) || (c.index >= n && ws.rownorm(c.index - n) == 0.0)) continue;
+    try_add(c);
+  }
+  ws.prepared_q = s.q;
+  ws.prepared_neq = s.neq;
 }
 
 DenseQpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,

@@ -50,22 +50,10 @@
 #include "magmas/core/error.hpp"
 #include "magmas/ocp/collocation.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/ocp/mpc_tracking_problem.hpp"
 #include "magmas/sim/simulator.hpp"
 
 namespace magmas::ocp {
-
-/// Diagonal weights of the NMPC cost (SI units; per second of the integral).
-struct NmpcWeights {
-  double joint_angle = 1e4;     ///< on (theta - theta_ref)^2, 1/rad^2
-  double joint_rate = 10.0;     ///< on (thetadot - thetadot_ref)^2, s^2/rad^2
-  double torque = 1e-4;         ///< on (tau - tau_e)^2, 1/(N m)^2
-  /// Multiplies the LQR's weights on delta - delta_e and deltadot (1: those of (19)).
-  /// Default 10: measured on the pulse of the paper's scenario 2 at 50 Hz, the post-pulse RMS
-  /// tip deflection falls from 12.3 mm (1) to 7.1 mm (10) at the same solve time.
-  double vibration_scale = 10.0;
-  /// The terminal weight is terminal_factor x the running state weights (s).
-  double terminal_factor = 1.0;
-};
 
 struct NmpcSettings {
   double rate = 20.0;                  ///< Hz, solves per second (> 0); measured RTF 0.62 at 20 Hz on a quiet core (bench_collocation)
@@ -123,20 +111,14 @@ class NonlinearMpc final : public sim::Controller {
   void solve(double t, const sim::SimState& state);
 
   const MagmasModel& model_;
-  Reference reference_;
   NmpcSettings settings_;
-  std::unique_ptr<PointFunction> fn_;
-  CollocationProblem problem_;
+  MpcTrackingProblem track_;  ///< the NLP, its point function and the reference
   CollocationResult plan_;        ///< applied (plan time 0 = plan_origin_)
   CollocationResult latest_;      ///< last successful solve (the warm start; = plan_ without delay)
   double latest_origin_ = 0.0;
   bool pending_ = false;          ///< latest_ waits for the next tick (delay_ticks = 1)
   CollocationGuess guess_;
   std::unique_ptr<PlannedControls> apply_;
-  Eigen::VectorXd thrust_min_, thrust_max_;
-  mutable MagmasData<double> ref_data_;  ///< workspace of reference_at (kinematics of J_xi)
-  mutable Eigen::MatrixXd ref_J_;        ///< 3 x n
-  mutable Eigen::VectorXd ref_theta_;    ///< the last reference joint angles (the IK's seed, n > 3); empty at first
   double first_tick_ = 0.0;
   long tick_count_ = 0;
   bool started_ = false, have_plan_ = false;

@@ -94,11 +94,18 @@ struct DenseQpWorkspace {
   Eigen::VectorXd d, zdir, rdir, u, x, Az, rownorm, work, work2;
   Eigen::VectorXi is_active;  ///< per constraint (n + m): 0 no, 1 yes
   std::vector<QpConstraint> act;
+  Eigen::Index prepared_q = 0, prepared_neq = 0;  ///< size of the prepared working set, of which equalities
 };
 
 struct DenseQpOptions {
   int max_iterations = 0;  ///< 0: 10 (n + m) + 10
   const std::vector<QpConstraint>* warm_start = nullptr;  ///< guessed active set; entries naming no finite bound are ignored
+  /// The workspace already holds the factors of a working set, made by
+  /// prepare_dense_qp_working_set with the same H and A (warm_start is then ignored):
+  /// the solve starts from that set's manifold minimiser, which costs O(n^2) instead
+  /// of O(n^2) per guessed constraint. The split of a real-time MPC: the factors in
+  /// the preparation phase, the solve when the measurement arrives.
+  bool prepared = false;
   /// Empty when every field holds (max_iterations >= 0), else the message naming the
   /// field and its value. solve_dense_qp does not call it: it takes max_iterations <= 0
   /// as the default.
@@ -114,6 +121,15 @@ void solve_dense_qp(const DenseQpHessian& H, const Eigen::VectorXd& g, const Eig
                     const Eigen::VectorXd& hi, const Eigen::MatrixXd& A, const Eigen::VectorXd& bl,
                     const Eigen::VectorXd& bu, const DenseQpOptions& options, DenseQpWorkspace& ws,
                     DenseQpResult& result);
+/// Factor a working set for a later solve_dense_qp with options.prepared: the
+/// equalities of (lo, hi, bl, bu), then the guessed constraints (skipping linearly
+/// dependent ones and sides whose bound is infinite). Only the normals and which
+/// sides are finite are used, not the bound values, nor g: the preparation needs no
+/// measurement. The bound vectors given to the solve must have the same finite sides
+/// and equalities. Throws NumericalError on bad sizes.
+void prepare_dense_qp_working_set(const DenseQpHessian& H, const Eigen::MatrixXd& A, const Eigen::VectorXd& lo,
+                                  const Eigen::VectorXd& hi, const Eigen::VectorXd& bl, const Eigen::VectorXd& bu,
+                                  const std::vector<QpConstraint>& guess, DenseQpWorkspace& ws);
 /// Convenience form: factors H and allocates its own workspace.
 DenseQpResult solve_dense_qp(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
                              const Eigen::VectorXd& hi, const Eigen::MatrixXd& A, const Eigen::VectorXd& bl,
