@@ -101,6 +101,17 @@ void run_bench(studies::LqrVsMpcOptions so, const BenchFlags& f) {
                 missed, m.real_time_factor,
                 m.status == "success" ? "" : ("  [" + m.status + ": " + m.message + "]").c_str());
   }
+  bool header = false;
+  for (const auto& m : r.runs) {
+    if (m.controller != "rti") continue;
+    if (!header)
+      std::printf("\nrti per tick (us): %-14s %22s %22s %10s\n", "scenario", "preparation med/p99", "feedback med/p99",
+                  "QP it./tick");
+    header = true;
+    std::printf("                   %-14s %11.1f/%-10.1f %11.1f/%-10.1f %10.2f\n", m.scenario.c_str(),
+                1e6 * m.preparation_median, 1e6 * m.preparation_p99, 1e6 * m.feedback_median, 1e6 * m.feedback_p99,
+                m.qp_iterations_mean);
+  }
   print_study_footer(r.runs, studies::failed_runs_warning(static_cast<std::size_t>(failed), r.runs.size()), so.out_dir,
                      r.files.size());
 }
@@ -119,10 +130,11 @@ void add_bench_verb(CLI::App& app) {
   }
   CLI::App* cmd = bench->add_subcommand(
       "lqr-vs-mpc",
-      "LQR with saturation vs linear MPC as the vibration law of controller 1 (12)+(19), and nonlinear MPC of the "
-      "full model: RMS/peak tip deflection, settling, bound violations, effort, solve time per step, missed "
-      "deadlines, real-time factor. All scenarios x 4 controllers take several minutes (nmpc dominates; progress "
-      "on stderr); --controllers lqr,dlqr,mpc runs in seconds");
+      "LQR with saturation vs linear MPC as the vibration law of controller 1 (12)+(19), and the nonlinear MPCs of "
+      "the full model (rti: one real-time iteration per tick; nmpc: a converged Ipopt solve per tick): RMS/peak tip "
+      "deflection, settling, bound violations, effort, solve time per step (rti: preparation and feedback phases), "
+      "missed deadlines, real-time factor. The default lqr, dlqr, mpc, rti on all scenarios takes a few minutes "
+      "(progress on stderr); nmpc, asked for by name, 10-35 min");
   add_system_options(cmd, f->input);
   cmd->add_option("--out", o->out_dir, "Output directory: results.json, summary.md, figures")->capture_default_str();
   cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str();
@@ -132,6 +144,11 @@ void add_bench_verb(CLI::App& app) {
   cmd->add_option("--nmpc-horizon", o->nmpc.horizon, "Nonlinear MPC horizon, s")->capture_default_str();
   cmd->add_option("--nmpc-intervals", o->nmpc.intervals, "Nonlinear MPC collocation intervals, Hermite-Simpson")
       ->capture_default_str();
+  cmd->add_option("--rti-rate", o->rti.rate, "Rate of the real-time iteration MPC, Hz (e.g. 100, 200, 500)")
+      ->capture_default_str();
+  cmd->add_option("--rti-horizon", o->rti.horizon, "Real-time iteration MPC horizon, s")->capture_default_str();
+  cmd->add_option("--rti-intervals", o->rti.intervals, "Real-time iteration MPC collocation intervals, trapezoidal")
+      ->capture_default_str();
   cmd->add_option("--bound-margin", o->bound_margin, "Half width of the binding thrust bounds around lambda_ff(0), N")
       ->capture_default_str();
   cmd->add_option("--rate-limit", o->rate_limit, "Thrust rate limit of the rate-limited scenario, N/s")
@@ -139,7 +156,7 @@ void add_bench_verb(CLI::App& app) {
   cmd->add_option("--tip-bound", o->tip_deflection_max, "Soft bound on |w(L)| of the tip-bound scenario, m")
       ->capture_default_str();
   cmd->add_option("--scenarios", f->scenarios, "Comma-separated subset of: " + names + " (default all)");
-  cmd->add_option("--controllers", f->controllers, "Comma-separated subset of: lqr, dlqr, mpc, nmpc (default all)");
+  cmd->add_option("--controllers", f->controllers, "Comma-separated subset of: lqr, dlqr, mpc, rti, nmpc (default lqr,dlqr,mpc,rti)");
   cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw the PNG figures (no gnuplot needed)");
   cmd->add_flag("--logs", o->logs,
                 "Also write each run's simulator log, one row per control tick: log_<scenario>_<controller>.csv");

@@ -70,13 +70,23 @@ const std::vector<Scenario>& all_scenarios() {
 }
 
 const std::vector<std::string>& all_controllers() {
-  static const std::vector<std::string> c = {"lqr", "dlqr", "mpc", "nmpc"};
+  static const std::vector<std::string> c = {"lqr", "dlqr", "mpc", "rti", "nmpc"};
+  return c;
+}
+
+/// The controllers run when none is named: all but the converged nmpc (slow).
+const std::vector<std::string>& default_controllers() {
+  static const std::vector<std::string> c = {"lqr", "dlqr", "mpc", "rti"};
   return c;
 }
 
 std::string describe_controller(const std::string& c, const LqrVsMpcOptions& o) {
   if (c == "lqr") return "LQR (19) at " + format_number(o.control_rate, 4) + " Hz, saturated";
   if (c == "dlqr") return "discrete LQR at " + format_number(o.mpc.rate, 4) + " Hz, saturated";
+  if (c == "rti")
+    return "real-time iteration MPC of the full model at " + format_number(o.rti.rate, 4) + " Hz, horizon " +
+           format_number(o.rti.horizon, 4) + " s, " + std::to_string(o.rti.intervals) +
+           " trapezoidal intervals, one QP per tick (arm and thrust)";
   if (c == "nmpc")
     return "nonlinear MPC of the full model at " + format_number(o.nmpc.rate, 4) + " Hz, horizon " +
            format_number(o.nmpc.horizon, 4) + " s, " + std::to_string(o.nmpc.intervals) +
@@ -94,7 +104,7 @@ struct Trace {
 /// The law under test as it runs on the plant: it measures the plant's state
 /// through the first m modes of the controller's model (model mismatch), plus
 /// noise on delta and delta' (fixed seed), runs the paper controller `inner`
-/// with its vibration law (or, with `nmpc`, the NMPC instead: `inner` then
+/// with its vibration law (or, with `nmpc` or `rti`, that MPC instead: `inner` then
 /// does not run) and, in the rate-limited scenario, limits the thrust
 /// command's rate of change (an actuator property the simulator does not
 /// model). Keeps the thrust and modal references of the last tick for the
@@ -106,8 +116,8 @@ class MeasuredRateLimitedLaw final : public sim::Controller {
  public:
   MeasuredRateLimitedLaw(const MagmasModel& plant, const MagmasModel& ctrl_model,
                          control::PaperMagmasController& inner, const Scenario& sc, const LqrVsMpcOptions& o,
-                         ocp::NonlinearMpc* nmpc = nullptr)
-      : plant_(plant), inner_(inner), nmpc_(nmpc), noise_(sc.noise), o_(o), rng_(o.seed),
+                         sim::Controller* full = nullptr, const ocp::MpcTrackingProblem* tracking = nullptr)
+      : plant_(plant), inner_(inner), full_(full), tracking_(tracking), noise_(sc.noise), o_(o), rng_(o.seed),
         meas_(sim::SimState::zero(ctrl_model)) {
     xr_.resize(2 * ctrl_model.nq());
     ur_.resize(ctrl_model.n() + 2 * ctrl_model.k());
@@ -128,9 +138,9 @@ class MeasuredRateLimitedLaw final : public sim::Controller {
         meas_.q(n + i) += o_.noise_deflection * normal_(rng_);
         meas_.qdot(n + i) += o_.noise_rate * normal_(rng_);
       }
-    if (nmpc_) {
-      nmpc_->compute(t, meas_, u);
-      nmpc_->reference_at(t, xr_, ur_);
+    if (full_) {
+      full_->compute(t, meas_, u);
+      tracking_->reference_at(t, xr_, ur_);
       for (Eigen::Index j = 0; j < u.thrust.size(); ++j) lambda_ref_(j) = ur_.segment(n + 2 * j, 2).norm();
       delta_ref_ = xr_.segment(n, mc);
     } else {
@@ -158,7 +168,8 @@ class MeasuredRateLimitedLaw final : public sim::Controller {
  private:
   const MagmasModel& plant_;
   control::PaperMagmasController& inner_;
-  ocp::NonlinearMpc* nmpc_;
+  sim::Controller* full_;                     ///< nmpc or rti: replaces `inner_`
+  const ocp::MpcTrackingProblem* tracking_;  ///< its reference
   Eigen::VectorXd xr_, ur_, lambda_ref_, delta_ref_;
   bool noise_;
   const LqrVsMpcOptions& o_;
@@ -268,19 +279,29 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   if (sc.tip_bounded) ls.tip_deflection_max = o.tip_deflection_max;
   ocp::SampledVibrationLaw law(ctrl_model, o.gains, ls);
   std::unique_ptr<ocp::NonlinearMpc> nmpc;
+  std::unique_ptr<ocp::RtiMpc> rti;
   if (controller == "nmpc") {
     ocp::NmpcSettings ns = o.nmpc;
     ns.control_rate = o.control_rate;
     ns.elbow = o.gains.elbow;
     ns.delay_ticks = sc.delay ? 1 : 0;
     nmpc = std::make_unique<ocp::NonlinearMpc>(ctrl_model, o.gains, reference, ns);
+  } else if (controller == "rti") {
+    ocp::RtiSettings rs = o.rti;
+    rs.control_rate = o.control_rate;
+    rs.elbow = o.gains.elbow;
+    rs.delay_ticks = sc.delay ? 1 : 0;
+    if (sc.tip_bounded) rs.tip_deflection_max = o.tip_deflection_max;
+    rti = std::make_unique<ocp::RtiMpc>(ctrl_model, o.gains, reference, rs);
   } else {
     ctrl.set_vibration_law(law.as_law());
   }
 
   RunOut out;
   bool controller_error = false;
-  MeasuredRateLimitedLaw law_on_plant(plant, ctrl_model, ctrl, sc, o, nmpc.get());
+  sim::Controller* full = nmpc ? static_cast<sim::Controller*>(nmpc.get()) : rti.get();
+  const ocp::MpcTrackingProblem* tracking = nmpc ? &nmpc->tracking() : rti ? &rti->tracking() : nullptr;
+  MeasuredRateLimitedLaw law_on_plant(plant, ctrl_model, ctrl, sc, o, full, tracking);
   MetricsObserver metrics(plant, ctrl_model, law_on_plant, o.gains, sc, o, out.trace);
   sim::SimulationOptions so;
   so.duration = o.duration;
@@ -336,22 +357,47 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   r.peak_torque = metrics.peak_torque();
   r.rate_clipped_time = law_on_plant.rate_clipped_time();
   r.time_above_tip_bound = metrics.time_above_tip_bound();
-  r.max_slack = nmpc ? 0.0 : law.max_slack();
   r.lqr_cost = metrics.cost();
-  r.law_rate = nmpc ? o.nmpc.rate : ls.rate;
-  const std::vector<double> st = nmpc ? nmpc->solve_seconds() : law.solve_seconds();
+  // Solve time per tick: the law's; nmpc's Ipopt solves; rti's preparation + feedback
+  // (its start-up tick, an SQP to convergence, excluded).
+  std::vector<double> st, prep, feed;
+  long iterations = law.qp_iterations();
+  r.max_slack = law.max_slack();
+  r.law_rate = ls.rate;
+  r.qp_failures = law.failures();
+  if (nmpc) {
+    st = nmpc->solve_seconds();
+    iterations = 0;
+    for (const auto& tick : nmpc->ticks()) iterations += tick.iterations;
+    r.max_slack = 0.0;
+    r.law_rate = o.nmpc.rate;
+    r.qp_failures = nmpc->failures();
+  } else if (rti) {
+    iterations = 0;
+    r.max_slack = 0.0;
+    for (std::size_t i = 1; i < rti->ticks().size(); ++i) {
+      const ocp::RtiTick& tick = rti->ticks()[i];
+      prep.push_back(tick.preparation_seconds);
+      feed.push_back(tick.feedback_seconds);
+      st.push_back(tick.preparation_seconds + tick.feedback_seconds);
+      iterations += tick.qp_iterations;
+      r.max_slack = std::max(r.max_slack, tick.max_slack);
+    }
+    r.law_rate = rti->settings().rate;
+    r.qp_failures = rti->failures();
+    r.preparation_median = quantile(prep, 0.5);
+    r.preparation_p99 = quantile(prep, 0.99);
+    r.feedback_median = quantile(feed, 0.5);
+    r.feedback_p99 = quantile(feed, 0.99);
+  } else {
+    st = law.solve_seconds();
+  }
   r.solves = static_cast<long>(st.size());
   r.solve_median = quantile(st, 0.5);
   r.solve_p99 = quantile(st, 0.99);
   r.solve_max = st.empty() ? 0.0 : *std::max_element(st.begin(), st.end());
   r.missed_deadlines = std::count_if(st.begin(), st.end(), [&](double s) { return s > 1.0 / r.law_rate; });
-  long iterations = law.qp_iterations();
-  if (nmpc) {
-    iterations = 0;
-    for (const auto& tick : nmpc->ticks()) iterations += tick.iterations;
-  }
   r.qp_iterations_mean = st.empty() ? 0.0 : static_cast<double>(iterations) / static_cast<double>(st.size());
-  r.qp_failures = nmpc ? nmpc->failures() : law.failures();
   r.real_time_factor = r.solve_median * r.law_rate;
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   return out;
@@ -430,7 +476,7 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
   md << "# LQR vs MPC: vibration suppression on the full MAGMaS model\n\n"
      << "System `" << c.source << "`; every run is the paper's controller 1 (workspace control (12) at "
      << o.control_rate << " Hz, eight-shaped reference, RK4 at dt = " << o.dt << " s, " << o.duration
-     << " s) with only its vibration law replaced, except nmpc, which replaces the whole controller. "
+     << " s) with only its vibration law replaced, except nmpc and rti, which replace the whole controller. "
         "Controllers:\n\n";
   for (const auto& k : controllers) md << "- `" << k << "`: " << describe_controller(k, o) << "\n";
   md << "\n";
@@ -453,11 +499,12 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
      << " % of its peak, until the next pulse or the end of the run; \"not applied\": the pulse starts after the end "
         "of the run); per robot r: violation r = time its commanded thrust lay outside its bounds (the simulator "
         "clamps it), thrust r = min...max of its applied thrust, effort r = RMS of its applied thrust - lambda_ff "
-        "(nmpc: - the thrust of the static equilibrium (15) at its reference pose); peak torque = max |tau_i| of the arm; cost (19) = int x^T Q x + u^T R u dt on the plant (what "
+        "(nmpc, rti: - the thrust of the static equilibrium (15) at its reference pose); peak torque = max |tau_i| of the arm; cost (19) = int x^T Q x + u^T R u dt on the plant (what "
         "MPC minimises); solve = time of the law per tick (median / p99 / max); "
         "missed = ticks slower than the law's period; RTF = real-time factor, median solve time x rate (> 1: "
         "slower than real time, the loop is simulated as if the solve were instantaneous); it./tick = QP "
-        "active-set changes (mpc) or Ipopt iterations (nmpc) per tick.\n\n";
+        "active-set changes (mpc, rti) or Ipopt iterations (nmpc) per tick; rti's solve = its preparation + "
+        "feedback phases (the start-up tick, an SQP to convergence, excluded).\n\n";
   const std::size_t k = static_cast<std::size_t>(c.k());
   md << "| scenario | controller | status | RMS w (mm) | peak w (mm) | settling |";
   for (std::size_t j = 0; j < k; ++j) md << " violation " << j + 1 << " (s) |";
@@ -481,12 +528,24 @@ std::string summary_markdown(const SystemConfig& c, const LqrVsMpcOptions& o, co
        << m.solves << " | " << format_number(m.real_time_factor, 3) << " | " << format_number(m.qp_iterations_mean, 3) << " |\n";
   }
   if (failed > 0) md << "\n**" << failed_runs_warning(failed, r.runs.size()) << "**\n";
+  if (std::any_of(r.runs.begin(), r.runs.end(), [](const LqrVsMpcRun& m) { return m.controller == "rti"; })) {
+    md << "\nReal-time iteration (rti) per tick: preparation (shift, linearise, condense, factor; before the "
+          "measurement) and feedback (measurement to updated plan).\n\n"
+       << "| scenario | preparation median / p99 (us) | feedback median / p99 (us) | QP it./tick | RTF | failed QPs |\n"
+       << "|---|---|---|---|---|---|\n";
+    for (const auto& m : r.runs)
+      if (m.controller == "rti")
+        md << "| " << m.scenario << " | " << format_number(1e6 * m.preparation_median, 3) << " / "
+           << format_number(1e6 * m.preparation_p99, 3) << " | " << format_number(1e6 * m.feedback_median, 3) << " / "
+           << format_number(1e6 * m.feedback_p99, 3) << " | " << format_number(m.qp_iterations_mean, 3) << " | "
+           << format_number(m.real_time_factor, 3) << " | " << m.qp_failures << " |\n";
+  }
   bool extra = false;
   for (const auto& m : r.runs) extra = extra || m.scenario == "rate-limited" || m.scenario == "tip-bound";
   if (extra) {
     md << "\nRate limit " << o.rate_limit << " N/s (rate-limited) and soft tip bound " << 1e3 * o.tip_deflection_max
        << " mm (tip-bound): rate-clipped = time the harness had to rate-limit the law's command (as the "
-          "actuator would); above bound = time with |w(L)| over the bound; slack = mpc's largest slack.\n\n"
+          "actuator would); above bound = time with |w(L)| over the bound; slack = the largest slack of mpc's (rti's) soft bound.\n\n"
        << "| scenario | controller | rate-clipped (s) | above bound (s) | slack (mm) |\n|---|---|---|---|---|\n";
     for (const auto& m : r.runs)
       if (m.scenario == "rate-limited" || m.scenario == "tip-bound")
@@ -550,6 +609,13 @@ ValidationError LqrVsMpcOptions::validate() const {
     return fail("nmpc horizon = " + format_number(o.nmpc.horizon) + " s, expected in (0, 20]");
   if (!(o.nmpc.intervals >= 2 && o.nmpc.intervals <= 500))
     return fail("nmpc intervals = " + std::to_string(o.nmpc.intervals) + ", expected 2..500");
+  if (!(std::isfinite(o.rti.rate) && o.rti.rate > 0.0 && o.rti.rate <= o.control_rate))
+    return fail("rti rate = " + format_number(o.rti.rate) + " Hz, expected in (0, control rate = " +
+                format_number(o.control_rate) + "]");
+  if (!(std::isfinite(o.rti.horizon) && o.rti.horizon > 0.0 && o.rti.horizon <= 20.0))
+    return fail("rti horizon = " + format_number(o.rti.horizon) + " s, expected in (0, 20]");
+  if (!(o.rti.intervals >= 2 && o.rti.intervals <= 500))
+    return fail("rti intervals = " + std::to_string(o.rti.intervals) + ", expected 2..500");
   if (!(std::isfinite(o.bound_margin) && o.bound_margin > 0.0 && o.bound_margin <= 1e3))
     return fail("bound margin = " + format_number(o.bound_margin) + " N, expected in (0, 1000]");
   if (!(o.noise_deflection >= 0.0 && o.noise_rate >= 0.0)) return fail("noise levels must be >= 0");
@@ -565,8 +631,10 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
   require_valid(o.validate());
   const auto scenarios =
       select<Scenario>(all_scenarios(), o.scenarios, [](const Scenario& s) { return s.name; }, "scenario");
-  const auto controllers =
-      select<std::string>(all_controllers(), o.controllers, [](const std::string& s) { return s; }, "controller");
+  const auto controllers = o.controllers.empty() ? default_controllers()
+                                                 : select<std::string>(all_controllers(), o.controllers,
+                                                                       [](const std::string& s) { return s; },
+                                                                       "controller");
   const MagmasModel model = MagmasModel::build(config);
   if (model.n() < 3 || model.m() < 1 || model.k() < 1)
     throw InputError(config.source + ": the benchmark needs an arm of n >= 3 links (a planar end-effector pose has "
@@ -659,6 +727,7 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
   j["rate_limit_n_per_s"] = o.rate_limit;
   j["tip_deflection_max_m"] = o.tip_deflection_max;
   j["nmpc"] = {{"rate_hz", o.nmpc.rate}, {"horizon_s", o.nmpc.horizon}, {"intervals", o.nmpc.intervals}};
+  j["rti"] = {{"rate_hz", o.rti.rate}, {"horizon_s", o.rti.horizon}, {"intervals", o.rti.intervals}};
   j["lambda_ff0_n"] = r.lambda_ff0;
   // Per robot [lo, hi]; empty when no bounded scenario ran.
   j["binding_thrust_bounds_n"] = json::array();
@@ -703,6 +772,10 @@ std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o
                          {"missed_deadlines", m.missed_deadlines},
                          {"qp_iterations_mean", m.qp_iterations_mean},
                          {"qp_failures", m.qp_failures},
+                         {"preparation_time_median_s", m.preparation_median},
+                         {"preparation_time_p99_s", m.preparation_p99},
+                         {"feedback_time_median_s", m.feedback_median},
+                         {"feedback_time_p99_s", m.feedback_p99},
                          {"real_time_factor", m.real_time_factor},
                          {"wall_time_s", m.wall_time}});
   }

@@ -13,6 +13,11 @@
 ///  - dlqr: the discrete LQR of the MPC's problem at mpc.rate (ZOH), saturated:
 ///          what MPC reproduces when no bound binds (same rate as MPC);
 ///  - mpc:  linear MPC at mpc.rate, horizon N = mpc.horizon, thrust bounds;
+///  - rti:  real-time iteration MPC (ocp/rti_mpc.hpp) at rti.rate (100 Hz by default) on the
+///          nonlinear MPC's NLP (trapezoidal collocation): one QP per tick, split into a
+///          preparation and a feedback phase, both timed; it replaces the whole controller
+///          like nmpc (in tip-bound it plans with the soft bound; in rate-limited the
+///          harness limits its command like every law's);
 ///  - nmpc: nonlinear MPC on the full model (ocp/nonlinear_mpc.hpp) at nmpc.rate,
 ///          which replaces the whole controller (arm and thrust); the paper's
 ///          controller still runs beside it, unused, for the metrics' lambda_ff
@@ -54,6 +59,7 @@
 #include "magmas/qp/linear_mpc.hpp"
 #include "magmas/qp/sampled_vibration_law.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
+#include "magmas/ocp/rti_mpc.hpp"
 #include "studies/paper_study.hpp"
 
 namespace magmas::studies {
@@ -70,6 +76,9 @@ struct LqrVsMpcOptions {
   /// nmpc: rate (Hz), horizon (s), intervals (Hermite-Simpson), ...; control_rate, elbow and
   /// delay_ticks are set from the study and the scenario.
   ocp::NmpcSettings nmpc;
+  /// rti: rate (Hz, 100 by default), horizon (s), intervals, ...; control_rate, elbow,
+  /// delay_ticks and (tip-bound) tip_deflection_max are set from the study and the scenario.
+  ocp::RtiSettings rti;
   double bound_margin = 1.0;                   ///< N, half width of the binding thrust bounds
   double noise_deflection = 5e-4;              ///< std of the noise on each measured delta_i (modal units)
   double noise_rate = 5e-3;                    ///< std on each measured delta'_i (modal units / s)
@@ -87,7 +96,9 @@ struct LqrVsMpcOptions {
   double pulse_force_y = PaperStudyOptions{}.pulse_force.y();        ///< N
   double settling_band = PaperStudyOptions{}.settling_band;          ///< fraction of the pulse response's peak
   std::vector<std::string> scenarios;    ///< subset by name; empty: all
-  std::vector<std::string> controllers;  ///< subset of lqr, dlqr, mpc, nmpc; empty: all
+  /// Subset of lqr, dlqr, mpc, rti, nmpc; empty: lqr, dlqr, mpc, rti (the converged nmpc,
+  /// one Ipopt solve per tick, takes 10-35 min for all scenarios and is asked for by name).
+  std::vector<std::string> controllers;
   bool figures = true;
   /// Write each run's simulator log (sim/simulator.hpp's CSV, one row per control
   /// tick) as out_dir/log_<scenario>_<controller>.csv (not the twins without pulses).
@@ -126,7 +137,10 @@ struct LqrVsMpcRun {
   long solves = 0;                   ///< ticks of the law
   double solve_median = 0.0, solve_p99 = 0.0, solve_max = 0.0;  ///< s per tick
   long missed_deadlines = 0;         ///< ticks with a solve longer than 1 / law_rate
-  double qp_iterations_mean = 0.0;   ///< active-set changes per tick (mpc), Ipopt iterations per tick (nmpc)
+  double qp_iterations_mean = 0.0;   ///< active-set changes per tick (mpc, rti), Ipopt iterations per tick (nmpc)
+  /// rti only (s per tick, the start-up tick excluded): its preparation phase (linearise,
+  /// condense, factor) and feedback phase (measurement to updated plan), median and p99.
+  double preparation_median = 0.0, preparation_p99 = 0.0, feedback_median = 0.0, feedback_p99 = 0.0;
   int qp_failures = 0;               ///< ticks where the QP failed (mpc: fell back to saturated LQR; nmpc: kept its last plan)
   double real_time_factor = 0.0;     ///< median solve time x law rate (> 1: slower than real time)
   double wall_time = 0.0;            ///< s

@@ -182,8 +182,8 @@ void RtiMpc::build_qp() {
   const Eigen::VectorXd& fmin = track_.thrust_min();
   const Eigen::VectorXd& fmax = track_.thrust_max();
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(nx, nx);
-  Eigen::MatrixXd Qx(nx, nx), Np(nx, nx);
-  Eigen::VectorXd qx(nx), e(nx);
+  Eigen::MatrixXd Np(nx, nx), WE(nx, nx), WF(nx, nu);
+  Eigen::VectorXd qx(nx), e(nx), qdiag(nx);
   max_defect_ = 0.0;
   for (int p = 0; p < P; ++p) {
     OcpQpStage& st = qp_.stages[static_cast<std::size_t>(p)];
@@ -199,20 +199,23 @@ void RtiMpc::build_qp() {
                              format_number(rcond) + "): an open-loop rate above 2/h = " + format_number(2.0 / h) +
                              " 1/s; use more intervals");
       E = lu.inverse();
-      F.noalias() = (0.5 * h) * (E * J.rightCols(nu));
+      F = (0.5 * h) * E.lazyProduct(J.rightCols(nu));
     }
     // Cost: w_p (x - xr)^T Wx (x - xr) + w_p (u - ur)^T Wu (u - ur), + the terminal term.
     const double w = h * ((p == 0 || p == N) ? 0.5 : 1.0);
-    Qx.setZero();
-    Qx.diagonal() = 2.0 * w * tc.state_weight;
-    if (p == N) Qx.diagonal() += 2.0 * tc.terminal_weight;
+    // Qx is diagonal: scale rows instead of multiplying (the products are small, lazyProduct
+    // avoids the blocked GEMM's set-up, measured 2x on 10 x 10 blocks).
+    qdiag = 2.0 * w * tc.state_weight;
+    if (p == N) qdiag += 2.0 * tc.terminal_weight;
     e = plan_.states.col(p) - tc.state_reference.col(p);
-    qx.noalias() = Qx * e;
-    st.Q.noalias() = E.transpose() * Qx * E;
+    qx = qdiag.cwiseProduct(e);
+    WE = qdiag.asDiagonal() * E;
+    WF = qdiag.asDiagonal() * F;
+    st.Q = E.transpose().lazyProduct(WE);
     auto Su = st.S.topRows(nu);
-    Su.noalias() = F.transpose() * Qx * E;
+    Su = F.transpose().lazyProduct(WE);
     auto Ruu = st.R.topLeftCorner(nu, nu);
-    Ruu.noalias() = F.transpose() * Qx * F;
+    Ruu = F.transpose().lazyProduct(WF);
     Ruu.diagonal() += 2.0 * w * tc.control_weight;
     st.q.noalias() = E.transpose() * qx;
     auto ru = st.r.head(nu);
@@ -222,9 +225,9 @@ void RtiMpc::build_qp() {
     // Dynamics to the next stage.
     if (p < N) {
       Np = I + 0.5 * h * J.leftCols(nx);
-      st.A.noalias() = Np * E;
+      st.A = Np.lazyProduct(E);
       auto Bu = st.B.leftCols(nu);
-      Bu.noalias() = Np * F;
+      Bu = Np.lazyProduct(F);
       Bu += 0.5 * h * J.rightCols(nu);
       st.b = -(plan_.states.col(p + 1) - plan_.states.col(p) - 0.5 * h * (fbar_.col(p) + fbar_.col(p + 1)));
       max_defect_ = std::max(max_defect_, st.b.cwiseAbs().maxCoeff());
@@ -258,8 +261,8 @@ void RtiMpc::build_qp() {
       const double wbar = c.dot(plan_.states.col(p)), wmax = settings_.tip_deflection_max;
       for (int side = 0; side < 2; ++side) {
         const int row = k + side;
-        st.C.row(row).noalias() = c * E;
-        st.D.row(row).head(nu).noalias() = c * F;
+        st.C.row(row) = c * E;
+        st.D.row(row).head(nu) = c * F;
         st.D(row, nu) = side == 0 ? -1.0 : 1.0;
         if (side == 0) st.ug(row) = wmax - wbar;   // c^T dx - s <= w_max - wbar
         else st.lg(row) = -wmax - wbar;            // c^T dx + s >= -w_max - wbar
@@ -286,11 +289,16 @@ void RtiMpc::prepare(double t) {
     origin_ = t;
   }
   track_.set_references(t);
+  const auto t1 = std::chrono::steady_clock::now();
   linearise();
+  const auto t2 = std::chrono::steady_clock::now();
   build_qp();
+  const auto t3 = std::chrono::steady_clock::now();
   condensed_.prepare(qp_, &guess_);
   prepared_ = true;
   prep_seconds_ = seconds_since(t0);
+  const auto d = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+  prep_times_ = {d(t0, t1), d(t1, t2), d(t2, t3), prep_seconds_ - d(t0, t3)};
 }
 
 bool RtiMpc::feedback(const sim::SimState& state) {

@@ -18,3 +18,4 @@ magmas_add_test(test_ocp_mpc
 magmas_add_benchmark(bench_mpc SOURCES bench_mpc.cpp LIBS magmas::ocp)
 # The real-time iteration MPC: against the Ipopt NMPC, in closed loop, its QP (test_rti_mpc).
 magmas_add_test(test_ocp_rti SOURCES test_rti_mpc.cpp LIBS magmas::ocp magmas::io magmas_studies)
+magmas_add_benchmark(bench_rti SOURCES bench_rti.cpp LIBS magmas::ocp magmas::io magmas_studies)

@@ -217,16 +217,22 @@ DenseQpHessian::DenseQpHessian(const Eigen::MatrixXd& H) : H_(H) {
   const double scale = n > 0 ? H.cwiseAbs().maxCoeff() : 0.0;
   require((H - H.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * scale || n == 0,
           "DenseQpHessian: H is not symmetric");
-  // H = U U^T with U upper triangular: the Cholesky of the reversed matrix, reversed.
-  const Eigen::MatrixXd Hr = H.reverse();
-  const Eigen::LLT<Eigen::MatrixXd> llt(Hr);
+  // H = U U^T with U upper triangular: the Cholesky of the reversed matrix, reversed
+  // (reverse() is Pi M Pi with Pi the reversal, Pi = Pi^T = Pi^-1). Then
+  // J0 = U^-T = Pi Lr^-T Pi: Lr^-1 column by column on its lower trailing block only
+  // (n^3/3 flops, a third of a solve against the full identity), transposed and reversed.
+  Eigen::MatrixXd Hr = H.reverse();
+  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(Hr);
   require(llt.info() == Eigen::Success, "DenseQpHessian: H is not positive definite");
-  const Eigen::MatrixXd Lr = llt.matrixL();
-  require(n == 0 || Lr.diagonal().minCoeff() > 1e-14 * std::sqrt(scale),
+  require(n == 0 || Hr.diagonal().minCoeff() > 1e-14 * std::sqrt(scale),
           "DenseQpHessian: H is numerically singular (not strictly convex)");
-  const Eigen::MatrixXd U = Lr.reverse();  // upper triangular, H = U U^T
-  // J0 = U^-T (lower triangular).
-  J0_ = U.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(n, n)).transpose();
+  Eigen::MatrixXd Linv = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    auto x = Linv.col(j).tail(n - j);
+    x(0) = 1.0;
+    Hr.bottomRightCorner(n - j, n - j).triangularView<Eigen::Lower>().solveInPlace(x);
+  }
+  J0_ = Linv.transpose().reverse();
 }
 
 void DenseQpWorkspace::resize(Eigen::Index n, Eigen::Index m) {

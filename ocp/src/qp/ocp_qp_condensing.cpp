@@ -34,9 +34,9 @@ void CondensedOcpQp::prepare(const OcpQp& qp, const std::vector<QpConstraint>* g
     const int nx1 = st[i + 1].nx(), used = off_[i];
     Eigen::MatrixXd& G = Gam_[i + 1];
     G.setZero(nx1, nU);
-    if (used > 0) G.leftCols(used).noalias() = s.A * Gam_[i].leftCols(used);
+    if (used > 0) G.leftCols(used) = s.A.lazyProduct(Gam_[i].leftCols(used));
     G.middleCols(off_[i], s.nu()) = s.B;
-    Phi_[i + 1].noalias() = s.A * Phi_[i];
+    Phi_[i + 1] = s.A.lazyProduct(Phi_[i]);
     c_[i + 1] = s.b;
     c_[i + 1].noalias() += s.A * c_[i];
   }
@@ -49,7 +49,7 @@ void CondensedOcpQp::prepare(const OcpQp& qp, const std::vector<QpConstraint>* g
   g0_.resize(nU);
   Gx_.resize(nU, nx0);
   P_[N] = st[N].Q;
-  lamPhi_[N].noalias() = st[N].Q * Phi_[N];
+  lamPhi_[N] = st[N].Q.lazyProduct(Phi_[N]);
   lamc_[N] = st[N].q;
   lamc_[N].noalias() += st[N].Q * c_[N];
   auto stage_terms = [&](int i, const Eigen::MatrixXd* BtP, const Eigen::MatrixXd* K) {
@@ -62,32 +62,33 @@ void CondensedOcpQp::prepare(const OcpQp& qp, const std::vector<QpConstraint>* g
     gi = s.r;
     gi.noalias() += s.S * c_[i];
     auto Gxi = Gx_.middleRows(o, nu);
-    Gxi.noalias() = s.S * Phi_[i];
+    Gxi = s.S.lazyProduct(Phi_[i]);
     if (BtP) {
-      Hii.noalias() += *BtP * s.B;
+      Hii += BtP->lazyProduct(s.B);
       gi.noalias() += s.B.transpose() * lamc_[i + 1];
-      Gxi.noalias() += s.B.transpose() * lamPhi_[i + 1];
+      Gxi += s.B.transpose().lazyProduct(lamPhi_[i + 1]);
     }
     // H_ij = K_i Gamma_{i,j} for j < i (K_i = B_i^T P_{i+1} A_i + S_i), mirrored.
     if (o > 0) {
       auto Hij = H_.block(o, 0, nu, o);
-      if (K) Hij.noalias() = *K * Gam_[i].leftCols(o);
-      else Hij.noalias() = s.S * Gam_[i].leftCols(o);
+      if (K) Hij = K->lazyProduct(Gam_[i].leftCols(o));
+      else Hij = s.S.lazyProduct(Gam_[i].leftCols(o));
       H_.block(0, o, o, nu) = Hij.transpose();
     }
   };
   stage_terms(N, nullptr, nullptr);
-  Eigen::MatrixXd BtP, K;
+  Eigen::MatrixXd BtP, K, AtP;
   for (int i = N - 1; i >= 0; --i) {
     const OcpQpStage& s = st[i];
-    BtP.noalias() = s.B.transpose() * P_[i + 1];
+    BtP = s.B.transpose().lazyProduct(P_[i + 1]);
     K = s.S;
-    K.noalias() += BtP * s.A;
+    K += BtP.lazyProduct(s.A);
     stage_terms(i, &BtP, &K);
+    AtP = s.A.transpose().lazyProduct(P_[i + 1]);
     P_[i] = s.Q;
-    P_[i].noalias() += s.A.transpose() * P_[i + 1] * s.A;
-    lamPhi_[i].noalias() = s.Q * Phi_[i];
-    lamPhi_[i].noalias() += s.A.transpose() * lamPhi_[i + 1];
+    P_[i] += AtP.lazyProduct(s.A);
+    lamPhi_[i] = s.Q.lazyProduct(Phi_[i]);
+    lamPhi_[i] += s.A.transpose().lazyProduct(lamPhi_[i + 1]);
     lamc_[i] = s.q;
     lamc_[i].noalias() += s.Q * c_[i];
     lamc_[i].noalias() += s.A.transpose() * lamc_[i + 1];

@@ -96,6 +96,8 @@ class NonlinearMpc final : public sim::Controller {
   void compute(double t, const sim::SimState& state, sim::Command& u) override;
 
   const NmpcSettings& settings() const { return settings_; }
+  /// The NLP solved at every tick, its point function and reference.
+  const MpcTrackingProblem& tracking() const { return track_; }
   const std::vector<NmpcTick>& ticks() const { return ticks_; }
   std::vector<double> solve_seconds() const;
   int failures() const { return failures_; }

@@ -105,6 +105,12 @@ struct RtiTick {
   std::string status;                ///< the QP's message
 };
 
+/// Where the last preparation spent its time (wall, s): shift and reference, the dynamics'
+/// Jacobians, the stage-wise QP, the condensing (with the factor of H and of the working set).
+struct RtiPreparationTimes {
+  double reference = 0.0, linearise = 0.0, build_qp = 0.0, condense = 0.0;
+};
+
 /// Result of iterate(): a full-step SQP at a fixed initial state.
 struct RtiIterateResult {
   bool converged = false;
@@ -154,6 +160,7 @@ class RtiMpc final : public sim::Controller {
   const OcpQp& qp() const { return qp_; }
   /// The solution of the last QP.
   const OcpQpSolution& qp_solution() const { return sol_; }
+  const RtiPreparationTimes& preparation_times() const { return prep_times_; }
 
   struct Linearisation;  ///< the per-point Jacobian evaluator (rti_mpc.cpp)
 
@@ -181,6 +188,7 @@ class RtiMpc final : public sim::Controller {
   Eigen::MatrixXd fbar_;                ///< nx x P, f at the linearisation point
   Eigen::MatrixXd ubar_shift_, xbar_shift_;
   double prep_seconds_ = 0.0;
+  RtiPreparationTimes prep_times_;
   bool prepared_ = false, started_ = false;
   double first_tick_ = 0.0;
   long tick_count_ = 0;
