@@ -107,4 +107,188 @@ TEST(RtiMpc, IteratedToConvergenceReachesTheIpoptSolutionAndItsActiveSet) {
   }
 }
 
+/// Records the tip deflection and the commanded thrust of robot 1 at every controller tick.
+class Recorder final : public sim::Observer {
+ public:
+  explicit Recorder(const MagmasModel& m) : m_(m) {}
+  void on_tick(double t, const sim::SimState& s, const sim::Command& commanded, const sim::Command&) override {
+    t_.push_back(t);
+    w_.push_back(tip_deflection(m_, s.q));
+    thrust_.push_back(commanded.thrust(0));
+  }
+  double rms(double a, double b) const {
+    double acc = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < t_.size(); ++i)
+      if (t_[i] >= a && t_[i] < b) acc += w_[i] * w_[i], ++n;
+    return n ? std::sqrt(acc / n) : 0.0;
+  }
+  std::vector<double> t_, w_, thrust_;
+
+ private:
+  const MagmasModel& m_;
+};
+
+/// The closed loop from the studies' initial state, with the benchmark's pulse at `pulse_time` (< 0: none).
+sim::SimulationResult run_loop(const MagmasModel& model, sim::Controller& ctrl,
+                               const control::EightShapedTrajectory& reference, double duration, double pulse_time,
+                               Recorder& rec) {
+  sim::SimulationOptions so;
+  so.duration = duration;
+  if (pulse_time >= 0.0) so.pulses.push_back({model.load_length(), Eigen::Vector2d(5.0, 15.0), pulse_time, 0.05});
+  sim::Simulator sim(model, so);
+  return sim.run(studies::paper_initial_state(model, reference(0.0), 1), ctrl, &rec);
+}
+
+TEST(RtiMpc, ItsJacobiansAreExactTheSqpConvergesQuadraticallyWithoutActiveBounds) {
+  // Wide bounds: the QP is the Newton step of the KKT system up to the Gauss-Newton
+  // Hessian, which is exact for the least-squares cost at a feasible point with zero
+  // defect multipliers... and in practice close: quadratic decay of the steps shows
+  // that the linearisation (AD Jacobians, the stage-wise transformation, the
+  // condensing) is exact; an error in any of them gives linear convergence at best.
+  const MagmasModel model = MagmasModel::build(bounded(paper_file().system, paper_gains(), 100.0));
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
+  const sim::SimState x0 = kicked_state(model, reference, 0.4);
+  ocp::RtiSettings rs;
+  rs.initial_iterations = 1;
+  ocp::RtiMpc rti(model, paper_gains(), reference, rs);
+  rti.initialise(0.0, x0);  // the first, large step from the reference
+  std::vector<double> steps;
+  for (int i = 0; i < 4; ++i) steps.push_back(rti.iterate(0.0, x0, 1, 0.0).step_norm);
+  std::printf("SQP steps after the first: %.2e %.2e %.2e %.2e\n", steps[0], steps[1], steps[2], steps[3]);
+  // measured 7.5e-02 5.5e-05 6.7e-07 7.3e-10: superlinear
+  EXPECT_LT(steps[1], 0.01 * steps[0]);
+  EXPECT_LT(steps[2], 0.1 * steps[1]);
+  EXPECT_LT(steps[3], 1e-8);
+}
+
+TEST(RtiMpc, KeepsAStaticEquilibriumExactly) {
+  const MagmasModel model = MagmasModel::build(paper_file().system);
+  const control::EightShapedTrajectory still(paper_gains().nominal_pose, 0.0);
+  ocp::RtiMpc rti(model, paper_gains(), still, {});
+  Recorder rec(model);
+  const sim::SimulationResult r = run_loop(model, rti, still, 0.3, -1.0, rec);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(rti.failures(), 0);
+  Eigen::VectorXd xr(2 * model.nq()), ur(model.n() + 2 * model.k());
+  rti.reference_at(0.0, xr, ur);
+  for (Eigen::Index p = 0; p < rti.plan().states.cols(); ++p) {
+    EXPECT_LT((rti.plan().states.col(p) - xr).cwiseAbs().maxCoeff(), 1e-8) << "point " << p;
+    EXPECT_LT((rti.plan().controls.col(p) - ur).cwiseAbs().maxCoeff(), 1e-8) << "point " << p;
+  }
+  for (double w : rec.w_) EXPECT_LT(std::abs(w), 1e-8);
+}
+
+TEST(RtiMpc, DampsAPulseWithinBindingBoundsAsTheConvergedNmpcDoes) {
+  // Bounds lambda_ff(0) -+ 1 N bind after the pulse. The converged NMPC at 20 Hz (the
+  // benchmark's default) against the RTI at 100 Hz, both on the full model.
+  const SystemConfig cfg = bounded(paper_file().system, paper_gains(), 1.0);
+  const MagmasModel model = MagmasModel::build(cfg);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
+  ocp::RtiMpc rti(model, paper_gains(), reference, {});
+  Recorder rr(model);
+  const sim::SimulationResult r1 = run_loop(model, rti, reference, 2.0, 0.3, rr);
+  ASSERT_TRUE(r1.ok()) << r1.message;
+  ocp::NonlinearMpc nmpc(model, paper_gains(), reference, {});
+  Recorder rn(model);
+  const sim::SimulationResult r2 = run_loop(model, nmpc, reference, 2.0, 0.3, rn);
+  ASSERT_TRUE(r2.ok()) << r2.message;
+  control::PaperMagmasController c2(model, paper_gains(), control::PaperController::kFeedforwardOnly, reference);
+  Recorder rc(model);
+  ASSERT_TRUE(run_loop(model, c2, reference, 2.0, 0.3, rc).ok());
+  std::printf("RMS w(L) over [0.3, 2) s: rti %.3f mm, nmpc %.3f mm, controller 2 %.3f mm; rti RTF %.3g\n",
+              1e3 * rr.rms(0.3, 2.0), 1e3 * rn.rms(0.3, 2.0), 1e3 * rc.rms(0.3, 2.0), rti.real_time_factor());
+  EXPECT_EQ(rti.failures(), 0);
+  EXPECT_LT(rr.rms(0.3, 2.0), 1.1 * rn.rms(0.3, 2.0));
+  EXPECT_LT(rr.rms(0.3, 2.0), 0.1 * rc.rms(0.3, 2.0));
+  double top = 0.0;
+  for (double f : rr.thrust_) {
+    EXPECT_GE(f, cfg.aerial_robots[0].thrust_min - 1e-12);
+    EXPECT_LE(f, cfg.aerial_robots[0].thrust_max + 1e-12);
+    top = std::max(top, f);
+  }
+  EXPECT_GT(top, cfg.aerial_robots[0].thrust_max - 1e-3) << "the bounds should bind after the pulse";
+}
+
+TEST(RtiMpc, RunsOnAFourLinkThreeModeTwoRobotSystem) {
+  const SystemConfig cfg = magmas::testing::factory_system(4, 3, 2);
+  const MagmasModel model = MagmasModel::build(cfg);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
+  ocp::RtiSettings rs;
+  ocp::RtiMpc rti(model, paper_gains(), reference, rs);
+  Recorder rec(model);
+  const sim::SimulationResult r = run_loop(model, rti, reference, 2.0, 0.3, rec);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(rti.failures(), 0);
+  const double before = rec.rms(0.3, 0.8), after = rec.rms(1.5, 2.0);
+  std::printf("n4 m3 k2: RMS w(L) [0.3, 0.8) %.3f mm, [1.5, 2) %.3f mm\n", 1e3 * before, 1e3 * after);
+  EXPECT_LT(after, 0.2 * before);  // the pulse is damped
+}
+
+TEST(RtiMpc, SoftTipBoundIsPlannedFor) {
+  // A bound below the pulse's peak under the default law: the RTI plans with it and
+  // the time above it falls; its slacks are reported.
+  const MagmasModel model = MagmasModel::build(paper_file().system);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
+  double above[2];
+  for (int soft = 0; soft < 2; ++soft) {
+    ocp::RtiSettings rs;
+    if (soft) rs.tip_deflection_max = 0.01;
+    ocp::RtiMpc rti(model, paper_gains(), reference, rs);
+    Recorder rec(model);
+    ASSERT_TRUE(run_loop(model, rti, reference, 1.5, 0.3, rec).ok());
+    above[soft] = 0.0;
+    for (double w : rec.w_) above[soft] += std::abs(w) > 0.01 ? 1e-3 : 0.0;
+    double slack = 0.0;
+    for (const auto& tick : rti.ticks()) slack = std::max(slack, tick.max_slack);
+    if (!soft) {
+      EXPECT_EQ(slack, 0.0);
+    }
+    std::printf("time above 10 mm: %s %.3f s (largest slack %.2f mm)\n", soft ? "with the bound" : "without", above[soft],
+                1e3 * slack);
+  }
+  EXPECT_LT(above[1], 0.5 * above[0]);
+}
+
+TEST(RtiMpc, OneTickOfDelayAppliesThePreviousPlan) {
+  const MagmasModel model = MagmasModel::build(paper_file().system);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
+  for (int delay = 0; delay < 2; ++delay) {
+    ocp::RtiSettings rs;
+    rs.delay_ticks = delay;
+    ocp::RtiMpc rti(model, paper_gains(), reference, rs);
+    Recorder rec(model);
+    ASSERT_TRUE(run_loop(model, rti, reference, 0.05, -1.0, rec).ok());  // ticks at 0, 0.01, ..., 0.04
+    ASSERT_EQ(rti.ticks().size(), 5u);
+    EXPECT_NEAR(rti.plan_origin(), 0.05, 1e-9);  // prepared for the next tick
+  }
+}
+
+TEST(RtiMpc, BadSettingsNameTheField) {
+  const MagmasModel model = MagmasModel::build(paper_file().system);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
+  auto message = [&](auto edit) {
+    ocp::RtiSettings s;
+    edit(s);
+    try {
+      ocp::RtiMpc rti(model, paper_gains(), reference, s);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([](ocp::RtiSettings& s) { s.rate = 0.0; }).find("rti: rate = 0"), std::string::npos);
+  EXPECT_NE(message([](ocp::RtiSettings& s) { s.rate = 2000.0; }).find("control_rate"), std::string::npos);
+  EXPECT_NE(message([](ocp::RtiSettings& s) { s.intervals = 1; }).find("intervals"), std::string::npos);
+  EXPECT_NE(message([](ocp::RtiSettings& s) { s.horizon = std::nan(""); }).find("horizon"), std::string::npos);
+  EXPECT_NE(message([](ocp::RtiSettings& s) { s.delay_ticks = 2; }).find("delay_ticks"), std::string::npos);
+  EXPECT_NE(message([](ocp::RtiSettings& s) { s.tip_deflection_max = -1.0; }).find("tip_deflection_max"),
+            std::string::npos);
+  EXPECT_NE(message([](ocp::RtiSettings& s) { s.weights.torque = -1.0; }).find("rti: weights.torque"),
+            std::string::npos);
+  // Two links: the reference pose has three degrees of freedom.
+  const MagmasModel two = MagmasModel::build(magmas::testing::factory_system(2, 2, 1));
+  EXPECT_THROW(ocp::RtiMpc(two, paper_gains(), reference, {}), InputError);
+}
+
 }  // namespace

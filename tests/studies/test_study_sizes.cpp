@@ -129,6 +129,17 @@ TEST_P(StudySizes, BenchRunsTheNonlinearMpc) {
   expect_finished(short_bench(magmas::testing::factory_system(z.n, z.m, z.k), {"nmpc"}, "tracking"), z, 1);
 }
 
+// The real-time iteration on every size, on the pulse (with its twin): it runs, keeps the
+// load within the harness's bounds, and meets its rate on these sizes.
+TEST_P(StudySizes, BenchRunsTheRealTimeIteration) {
+  const Size z = GetParam();
+  const auto r = short_bench(magmas::testing::factory_system(z.n, z.m, z.k), {"rti"}, "pulse");
+  expect_finished(r, z, 1);
+  EXPECT_EQ(r.runs[0].qp_failures, 0);
+  EXPECT_GT(r.runs[0].preparation_median, 0.0);
+  EXPECT_GT(r.runs[0].feedback_median, 0.0);
+}
+
 INSTANTIATE_TEST_SUITE_P(Sizes, StudySizes, ::testing::ValuesIn(sizes()), size_name);
 
 TEST(StudySizes, TwoLinksAreRefused) {

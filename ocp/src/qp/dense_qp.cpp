@@ -209,30 +209,56 @@ std::string constraint_name(const Problem& p, const QpConstraint& c) {
 
 }  // namespace
 
-DenseQpHessian::DenseQpHessian(const Eigen::MatrixXd& H) : H_(H) {
+namespace {
+
+/// J0 = U^-T with H = U U^T, U upper triangular (see dense_qp.hpp), of a dense H: the
+/// Cholesky of the reversed matrix, reversed (reverse() is Pi M Pi with Pi the reversal,
+/// Pi = Pi^T = Pi^-1), so J0 = Pi Lr^-T Pi; Lr^-1 column by column on its lower trailing
+/// block only (n^3/3 flops, a third of a solve against the full identity).
+void factor_inverse(const Eigen::MatrixXd& H, Eigen::Ref<Eigen::MatrixXd> J0, const char* who) {
   const Eigen::Index n = H.rows();
-  require(H.cols() == n, "DenseQpHessian: H is " + std::to_string(H.rows()) + "x" + std::to_string(H.cols()) +
+  require(H.cols() == n, std::string(who) + ": H is " + std::to_string(H.rows()) + "x" + std::to_string(H.cols()) +
                              ", expected square");
-  require(H.allFinite(), "DenseQpHessian: H is not finite");
+  require(H.allFinite(), std::string(who) + ": H is not finite");
   const double scale = n > 0 ? H.cwiseAbs().maxCoeff() : 0.0;
   require((H - H.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * scale || n == 0,
-          "DenseQpHessian: H is not symmetric");
-  // H = U U^T with U upper triangular: the Cholesky of the reversed matrix, reversed
-  // (reverse() is Pi M Pi with Pi the reversal, Pi = Pi^T = Pi^-1). Then
-  // J0 = U^-T = Pi Lr^-T Pi: Lr^-1 column by column on its lower trailing block only
-  // (n^3/3 flops, a third of a solve against the full identity), transposed and reversed.
+          std::string(who) + ": H is not symmetric");
   Eigen::MatrixXd Hr = H.reverse();
   Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(Hr);
-  require(llt.info() == Eigen::Success, "DenseQpHessian: H is not positive definite");
+  require(llt.info() == Eigen::Success, std::string(who) + ": H is not positive definite");
   require(n == 0 || Hr.diagonal().minCoeff() > 1e-14 * std::sqrt(scale),
-          "DenseQpHessian: H is numerically singular (not strictly convex)");
+          std::string(who) + ": H is numerically singular (not strictly convex)");
   Eigen::MatrixXd Linv = Eigen::MatrixXd::Zero(n, n);
   for (Eigen::Index j = 0; j < n; ++j) {
     auto x = Linv.col(j).tail(n - j);
     x(0) = 1.0;
     Hr.bottomRightCorner(n - j, n - j).triangularView<Eigen::Lower>().solveInPlace(x);
   }
-  J0_ = Linv.transpose().reverse();
+  J0 = Linv.transpose().reverse();
+}
+
+}  // namespace
+
+DenseQpHessian::DenseQpHessian(const Eigen::MatrixXd& H) : H_(H) {
+  J0_.resize(H.rows(), H.rows());
+  factor_inverse(H, J0_, "DenseQpHessian");
+}
+
+DenseQpHessian::DenseQpHessian(const std::vector<Eigen::MatrixXd>& blocks) {
+  Eigen::Index n = 0;
+  for (const Eigen::MatrixXd& b : blocks) n += b.rows();
+  H_.setZero(n, n);
+  J0_.setZero(n, n);
+  Eigen::Index o = 0;
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    const Eigen::MatrixXd& b = blocks[i];
+    const std::string who = "DenseQpHessian: block " + std::to_string(i);
+    require(b.rows() == b.cols(), who + " is " + std::to_string(b.rows()) + "x" + std::to_string(b.cols()) +
+                                      ", expected square");
+    H_.block(o, o, b.rows(), b.rows()) = b;
+    factor_inverse(b, J0_.block(o, o, b.rows(), b.rows()), who.c_str());
+    o += b.rows();
+  }
 }
 
 void DenseQpWorkspace::resize(Eigen::Index n, Eigen::Index m) {

@@ -1,6 +1,8 @@
-// The OCP QP by condensing onto the dense dual active-set QP (magmas/qp/ocp_qp_condensing.hpp).
+// The OCP QP by condensing with Riccati feedback onto the dense dual active-set QP
+// (magmas/qp/ocp_qp_condensing.hpp).
 #include "magmas/qp/ocp_qp_condensing.hpp"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <limits>
 
@@ -17,125 +19,150 @@ void CondensedOcpQp::prepare(const OcpQp& qp, const std::vector<QpConstraint>* g
   const int N = qp.horizon();
   const auto& st = qp.stages;
   const int nx0 = st[0].nx();
-  off_.resize(static_cast<std::size_t>(N) + 2);
+  const auto n1 = static_cast<std::size_t>(N) + 1;
+  off_.resize(n1 + 1);
   off_[0] = 0;
   for (int i = 0; i <= N; ++i) off_[i + 1] = off_[i] + st[i].nu();
-  const int nU = off_[N + 1];
+  const int nV = off_[N + 1];
 
-  // Forward: Phi_i, Gamma_i, c_i.
-  Gam_.resize(static_cast<std::size_t>(N) + 1);
-  Phi_.resize(Gam_.size());
-  c_.resize(Gam_.size());
-  Gam_[0].setZero(nx0, nU);
+  // Backward Riccati recursion of the unconstrained QP: K_i, Rt_i, P_i.
+  P_.resize(n1);
+  K_.resize(n1);
+  Rt_.resize(n1);
+  Acl_.resize(n1);
+  P_[N] = st[N].Q;
+  Eigen::MatrixXd G, BtP, AtP;  // G = S + B^T P A
+  for (int i = N; i >= 0; --i) {
+    const OcpQpStage& s = st[i];
+    Rt_[i] = s.R;
+    G = s.S;
+    if (i < N) {
+      BtP = s.B.transpose().lazyProduct(P_[i + 1]);
+      Rt_[i] += BtP.lazyProduct(s.B);
+      G += BtP.lazyProduct(s.A);
+    }
+    if (s.nu() > 0) {
+      const Eigen::LLT<Eigen::MatrixXd> llt(Rt_[i]);
+      require(llt.info() == Eigen::Success,
+              "CondensedOcpQp: R + B^T P B of stage " + std::to_string(i) +
+                  " is not positive definite (the QP is not strictly convex in u)");
+      K_[i] = -llt.solve(G);
+    } else {
+      K_[i].setZero(0, s.nx());
+    }
+    if (i > 0) {  // P_0 is not needed (x_0 is fixed)
+      P_[i] = s.Q;
+      if (i < N) {
+        AtP = s.A.transpose().lazyProduct(P_[i + 1]);
+        P_[i] += AtP.lazyProduct(s.A);
+      }
+      P_[i] += G.transpose().lazyProduct(K_[i]);
+      P_[i] = 0.5 * (P_[i] + P_[i].transpose()).eval();
+    }
+    if (i < N) Acl_[i] = s.A + s.B.lazyProduct(K_[i]);
+  }
+
+  // Forward along the closed loop: Phi_i, Gamma_i, c_i.
+  Gam_.resize(n1);
+  Phi_.resize(n1);
+  c_.resize(n1);
+  Gam_[0].setZero(nx0, nV);
   Phi_[0].setIdentity(nx0, nx0);
   c_[0].setZero(nx0);
   for (int i = 0; i < N; ++i) {
     const OcpQpStage& s = st[i];
     const int nx1 = st[i + 1].nx(), used = off_[i];
-    Eigen::MatrixXd& G = Gam_[i + 1];
-    G.setZero(nx1, nU);
-    if (used > 0) G.leftCols(used) = s.A.lazyProduct(Gam_[i].leftCols(used));
-    G.middleCols(off_[i], s.nu()) = s.B;
-    Phi_[i + 1] = s.A.lazyProduct(Phi_[i]);
+    Eigen::MatrixXd& Gm = Gam_[i + 1];
+    Gm.setZero(nx1, nV);
+    if (used > 0) Gm.leftCols(used) = Acl_[i].lazyProduct(Gam_[i].leftCols(used));
+    Gm.middleCols(off_[i], s.nu()) = s.B;
+    Phi_[i + 1] = Acl_[i].lazyProduct(Phi_[i]);
     c_[i + 1] = s.b;
-    c_[i + 1].noalias() += s.A * c_[i];
+    c_[i + 1].noalias() += Acl_[i] * c_[i];
   }
 
-  // Backward: P_i and the blocks of H; the adjoints of the free response for g.
-  P_.resize(Gam_.size());
-  lamPhi_.resize(Gam_.size());
-  lamc_.resize(Gam_.size());
-  H_.setZero(nU, nU);
-  g0_.resize(nU);
-  Gx_.resize(nU, nx0);
-  P_[N] = st[N].Q;
-  lamPhi_[N] = st[N].Q.lazyProduct(Phi_[N]);
-  lamc_[N] = st[N].q;
-  lamc_[N].noalias() += st[N].Q * c_[N];
-  auto stage_terms = [&](int i, const Eigen::MatrixXd* BtP, const Eigen::MatrixXd* K) {
+  // The gradient in V: the adjoint of the free response along the closed loop,
+  //   lambda_k = Qt_k xhat_k + qt_k + Acl_k^T lambda_{k+1},  g_i = rt_i + St_i xhat_i + B_i^T lambda_{i+1}
+  // with Qt = Q + S^T K + K^T S + K^T R K, St = S + R K, qt = q + K^T r, rt = r; xhat = Phi x0 + c.
+  g0_.resize(nV);
+  Gx_.resize(nV, nx0);
+  lamPhi_.resize(n1);
+  lamc_.resize(n1);
+  Eigen::MatrixXd St, Qt;
+  Eigen::VectorXd qt;
+  for (int i = N; i >= 0; --i) {
     const OcpQpStage& s = st[i];
+    St = s.S + s.R.lazyProduct(K_[i]);
+    Qt = s.Q + s.S.transpose().lazyProduct(K_[i]) + K_[i].transpose().lazyProduct(St);
+    qt = s.q;
+    qt.noalias() += K_[i].transpose() * s.r;
     const int o = off_[i], nu = s.nu();
-    if (nu == 0) return;
-    auto Hii = H_.block(o, o, nu, nu);
-    Hii = s.R;
     auto gi = g0_.segment(o, nu);
-    gi = s.r;
-    gi.noalias() += s.S * c_[i];
     auto Gxi = Gx_.middleRows(o, nu);
-    Gxi = s.S.lazyProduct(Phi_[i]);
-    if (BtP) {
-      Hii += BtP->lazyProduct(s.B);
+    gi = s.r;
+    gi.noalias() += St * c_[i];
+    Gxi = St.lazyProduct(Phi_[i]);
+    lamPhi_[i] = Qt.lazyProduct(Phi_[i]);
+    lamc_[i] = qt;
+    lamc_[i].noalias() += Qt * c_[i];
+    if (i < N) {
       gi.noalias() += s.B.transpose() * lamc_[i + 1];
       Gxi += s.B.transpose().lazyProduct(lamPhi_[i + 1]);
+      lamPhi_[i] += Acl_[i].transpose().lazyProduct(lamPhi_[i + 1]);
+      lamc_[i].noalias() += Acl_[i].transpose() * lamc_[i + 1];
     }
-    // H_ij = K_i Gamma_{i,j} for j < i (K_i = B_i^T P_{i+1} A_i + S_i), mirrored.
-    if (o > 0) {
-      auto Hij = H_.block(o, 0, nu, o);
-      if (K) Hij = K->lazyProduct(Gam_[i].leftCols(o));
-      else Hij = s.S.lazyProduct(Gam_[i].leftCols(o));
-      H_.block(0, o, o, nu) = Hij.transpose();
-    }
-  };
-  stage_terms(N, nullptr, nullptr);
-  Eigen::MatrixXd BtP, K, AtP;
-  for (int i = N - 1; i >= 0; --i) {
-    const OcpQpStage& s = st[i];
-    BtP = s.B.transpose().lazyProduct(P_[i + 1]);
-    K = s.S;
-    K += BtP.lazyProduct(s.A);
-    stage_terms(i, &BtP, &K);
-    AtP = s.A.transpose().lazyProduct(P_[i + 1]);
-    P_[i] = s.Q;
-    P_[i] += AtP.lazyProduct(s.A);
-    lamPhi_[i] = s.Q.lazyProduct(Phi_[i]);
-    lamPhi_[i] += s.A.transpose().lazyProduct(lamPhi_[i + 1]);
-    lamc_[i] = s.q;
-    lamc_[i].noalias() += s.Q * c_[i];
-    lamc_[i].noalias() += s.A.transpose() * lamc_[i + 1];
   }
-  H_ = 0.5 * (H_ + H_.transpose()).eval();
 
-  // Bounds of U and the rows.
-  lo_.resize(nU);
-  hi_.resize(nU);
+  // The rows: C/D rows, finite u-bounds, finite x-bounds (i >= 1), stage-major.
   rows_.clear();
   for (int i = 0; i <= N; ++i) {
-    lo_.segment(off_[i], st[i].nu()) = st[i].lbu;
-    hi_.segment(off_[i], st[i].nu()) = st[i].ubu;
-    for (int r = 0; r < st[i].ng(); ++r) rows_.push_back({i, 0, r});
+    const OcpQpStage& s = st[i];
+    for (int r = 0; r < s.ng(); ++r) rows_.push_back({i, 0, r});
+    for (int r = 0; r < s.nu(); ++r)
+      if (std::isfinite(s.lbu(r)) || std::isfinite(s.ubu(r))) rows_.push_back({i, 2, r});
     if (i >= 1)
-      for (int r = 0; r < st[i].nx(); ++r)
-        if (std::isfinite(st[i].lbx(r)) || std::isfinite(st[i].ubx(r))) rows_.push_back({i, 1, r});
+      for (int r = 0; r < s.nx(); ++r)
+        if (std::isfinite(s.lbx(r)) || std::isfinite(s.ubx(r))) rows_.push_back({i, 1, r});
   }
   const int nr = static_cast<int>(rows_.size());
-  Ac_.setZero(nr, nU);
+  Ac_.setZero(nr, nV);
   Cx_.resize(nr, nx0);
   cr_.resize(nr);
   bl0_.resize(nr);
   bu0_.resize(nr);
+  Eigen::RowVectorXd cx;  // the row's coefficients on x_i (u_i = K_i x_i + v_i substituted)
   for (int k = 0; k < nr; ++k) {
     const RowRef& rr = rows_[static_cast<std::size_t>(k)];
     const OcpQpStage& s = st[rr.stage];
-    if (rr.kind == 0) {
-      Ac_.row(k).noalias() = s.C.row(rr.index) * Gam_[rr.stage];
-      Ac_.row(k).segment(off_[rr.stage], s.nu()) += s.D.row(rr.index);
-      Cx_.row(k).noalias() = s.C.row(rr.index) * Phi_[rr.stage];
-      cr_(k) = s.C.row(rr.index).dot(c_[rr.stage]);
-      bl0_(k) = s.lg(rr.index);
-      bu0_(k) = s.ug(rr.index);
+    const int o = off_[rr.stage];
+    double lo = 0.0, hi = 0.0;
+    Ac_.row(k).setZero();
+    if (rr.kind == 0) {  // C x + D u = (C + D K) x + D v
+      cx = s.C.row(rr.index) + s.D.row(rr.index) * K_[rr.stage];
+      Ac_.row(k).segment(o, s.nu()) = s.D.row(rr.index);
+      lo = s.lg(rr.index);
+      hi = s.ug(rr.index);
+    } else if (rr.kind == 2) {  // u_r = K_r x + v_r
+      cx = K_[rr.stage].row(rr.index);
+      Ac_(k, o + rr.index) = 1.0;
+      lo = s.lbu(rr.index);
+      hi = s.ubu(rr.index);
     } else {
-      Ac_.row(k) = Gam_[rr.stage].row(rr.index);
-      Cx_.row(k) = Phi_[rr.stage].row(rr.index);
-      cr_(k) = c_[rr.stage](rr.index);
-      bl0_(k) = s.lbx(rr.index);
-      bu0_(k) = s.ubx(rr.index);
+      cx = Eigen::RowVectorXd::Unit(s.nx(), rr.index);
+      lo = s.lbx(rr.index);
+      hi = s.ubx(rr.index);
     }
+    Ac_.row(k) += cx * Gam_[rr.stage];
+    Cx_.row(k) = cx * Phi_[rr.stage];
+    cr_(k) = cx.dot(c_[rr.stage]);
     // The x0-free part of the bounds (an infinite side stays infinite).
-    bl0_(k) -= cr_(k);
-    bu0_(k) -= cr_(k);
+    bl0_(k) = lo - cr_(k);
+    bu0_(k) = hi - cr_(k);
   }
+  lo_ = Eigen::VectorXd::Constant(nV, -std::numeric_limits<double>::infinity());
+  hi_ = Eigen::VectorXd::Constant(nV, std::numeric_limits<double>::infinity());
 
-  Hf_ = DenseQpHessian(H_);
+  Hf_ = DenseQpHessian(Rt_);
   static const std::vector<QpConstraint> none;
   prepare_dense_qp_working_set(Hf_, Ac_, lo_, hi_, bl0_, bu0_, guess ? *guess : none, ws_);
   prepared_ = true;
@@ -164,7 +191,7 @@ void CondensedOcpQp::feedback(const Eigen::VectorXd& x0, OcpQpSolution& s, int m
   solve_dense_qp(Hf_, g_, lo_, hi_, Ac_, bl_, bu_, o, ws_, result_);
   prepared_ = false;
 
-  // Expand: states by the dynamics, multipliers by the adjoint recursion.
+  // Expand: u_i = K_i x_i + v_i and the states by the dynamics; multipliers by the adjoint recursion.
   s.status = result_.status;
   s.message = result_.message;
   s.iterations = result_.iterations;
@@ -178,7 +205,8 @@ void CondensedOcpQp::feedback(const Eigen::VectorXd& x0, OcpQpSolution& s, int m
   s.x[0] = x0;
   for (int i = 0; i <= N; ++i) {
     s.u[i] = result_.z.segment(off_[i], st[i].nu());
-    s.y_u[i] = result_.y_bounds.segment(off_[i], st[i].nu());
+    s.u[i].noalias() += K_[i] * s.x[i];
+    s.y_u[i].setZero(st[i].nu());
     s.y_x[i].setZero(st[i].nx());
     s.y_g[i].setZero(st[i].ng());
     if (i < N) {
@@ -189,7 +217,8 @@ void CondensedOcpQp::feedback(const Eigen::VectorXd& x0, OcpQpSolution& s, int m
   }
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const RowRef& rr = rows_[k];
-    (rr.kind == 0 ? s.y_g : s.y_x)[rr.stage](rr.index) = result_.y_rows(static_cast<Eigen::Index>(k));
+    auto& y = rr.kind == 0 ? s.y_g : rr.kind == 1 ? s.y_x : s.y_u;
+    y[rr.stage](rr.index) = result_.y_rows(static_cast<Eigen::Index>(k));
   }
   // pi_{i-1} = Q_i x_i + S_i^T u_i + q_i + A_i^T pi_i - y_x_i - C_i^T y_g_i (i = N..1).
   double obj = 0.0;

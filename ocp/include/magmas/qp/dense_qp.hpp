@@ -62,6 +62,10 @@ class DenseQpHessian {
  public:
   DenseQpHessian() = default;
   explicit DenseQpHessian(const Eigen::MatrixXd& H);
+  /// H = blockdiag(blocks) (each square, symmetric positive definite): the factor block by
+  /// block, O(sum b^3) instead of O(n^3) (the condensed OCP QP with Riccati feedback,
+  /// ocp_qp_condensing.hpp). Same checks and messages as the dense constructor.
+  explicit DenseQpHessian(const std::vector<Eigen::MatrixXd>& blocks);
   const Eigen::MatrixXd& matrix() const { return H_; }       ///< H, n x n
   const Eigen::MatrixXd& inverse_factor() const { return J0_; }  ///< J0 lower triangular, H^-1 = J0 J0^T
   Eigen::Index size() const { return H_.rows(); }

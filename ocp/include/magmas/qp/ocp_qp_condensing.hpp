@@ -1,31 +1,33 @@
 #pragma once
 /// \file ocp_qp_condensing.hpp
-/// The OCP QP (ocp_qp.hpp) solved by condensing: the states are eliminated,
-///     x_i = Phi_i x0 + Gamma_i U + c_i,    U = [u_0; ...; u_N],
-/// (Phi_{i+1} = A_i Phi_i, Gamma_{i+1} = A_i Gamma_i + B_i in block i, c_{i+1} = A_i c_i + b_i),
-/// and the dense QP in U is solved by the Goldfarb-Idnani dual active-set method
+/// The OCP QP (ocp_qp.hpp) solved by condensing with Riccati feedback: with the gains
+/// K_i of the unconstrained problem's backward Riccati recursion
+///     P_N = Q_N,   Rt_i = R_i + B_i^T P_{i+1} B_i,   K_i = -Rt_i^-1 (S_i + B_i^T P_{i+1} A_i),
+///     P_i = Q_i + A_i^T P_{i+1} A_i + (S_i + B_i^T P_{i+1} A_i)^T K_i,
+/// the inputs are written u_i = K_i x_i + v_i, the states eliminated along the closed loop
+///     x_i = Phi_i x0 + Gamma_i V + c_i,   V = [v_0; ...; v_N]   (A_i + B_i K_i in place of A_i),
+/// and the dense QP in V is solved by the Goldfarb-Idnani dual active-set method
 /// (dense_qp.hpp):
-///     min 1/2 U^T H U + (g0 + Gx x0)^T U
-///     s.t. lbu <= U <= ubu,  bl0 - Cx x0 <= Ac U <= bu0 - Cx x0
-/// with the rows of Ac the C_i/D_i rows of every stage and, for every state
-/// component of x_i (i >= 1) with a finite bound, its row of Gamma_i.
+///     min 1/2 V^T H V + (g0 + Gx x0)^T V,   bl0 - Cx x0 <= Ac V <= bu0 - Cx x0,
+/// where completing the squares makes H = blockdiag(Rt_i) exactly (the v_i decouple in the
+/// cost-to-go), so its factor costs O(N nu^3), not O((N nu)^3), and the predictions run
+/// along the stabilised closed loop: condensing along the open loop instead gave H a
+/// condition number of 1e17 on a 4-link arm whose open loop is unstable (gravity), and the
+/// factor failed. This is the pre-stabilised prediction of Rossiter, Kouvaritakis and Rice
+/// ("A numerically robust state-space approach to stable predictive control strategies",
+/// Automatica 34 (1998) 65-73) with the LQR gain of the QP's own cost.
+/// Every bound (of u_i as well, now a function of x_i and v_i) and every C/D row is a row
+/// of Ac; the rows of u-bounds and of x-bounds are generated for finite sides only.
 ///
-/// H is built by the backward recursion P_N = Q_N, P_i = Q_i + A_i^T P_{i+1} A_i:
-///     H_ii = R_i + B_i^T P_{i+1} B_i,     H_ij = (B_i^T P_{i+1} A_i + S_i) Gamma_{i,j}   (j < i),
-/// O(N^2 nx nu^2 + N^2 nx^2 nu) flops, and the gradient's x0 part Gx by the adjoint
-/// recursion of the free response (J. Frison, "Algorithms and methods for high-
-/// performance model predictive control", PhD thesis, DTU 2015, ch. 3).
+/// Split for a real-time iteration (rti_mpc.hpp): prepare() does everything that does not
+/// need x0 (Riccati, condense, factor H and the guessed working set); feedback(x0) updates
+/// g and the row bounds (O(nV nx)), solves from the prepared working set, and expands the
+/// states. The solution of feedback() is the exact solution of the OCP QP (tested against
+/// the Riccati interior point and Ipopt).
 ///
-/// Split for a real-time iteration (rti_mpc.hpp): prepare() does everything that
-/// does not need x0 (condense, factor H, factor the guessed working set);
-/// feedback(x0) updates g and the row bounds (O(nU nx)), solves from the prepared
-/// working set, and expands the states. The solution of feedback() is the exact
-/// solution of the OCP QP (tested against the Riccati interior point and Ipopt).
-///
-/// Indexing of the dense QP's constraints (QpConstraint, for warm starts): index
-/// < nU is the bound of U(index) (stage i's u occupies U(off_i .. off_i + nu_i - 1),
-/// off_i = sum_{j<i} nu_j); index >= nU is a row, stage-major: stage i's ng_i rows,
-/// then its bounded state components (i >= 1) in order.
+/// Indexing of the dense QP's constraints (QpConstraint, for warm starts): index < nV is
+/// the (infinite) bound of V(index); index >= nV is a row, stage-major: stage i's ng_i
+/// C/D rows, its bounded u components, then its bounded x components (i >= 1).
 #include <Eigen/Core>
 #include <vector>
 
@@ -61,9 +63,11 @@ class CondensedOcpQp {
   std::vector<Eigen::MatrixXd> Gam_, Phi_;  ///< Gamma_i (nx_i x nU), Phi_i (nx_i x nx_0)
   std::vector<Eigen::VectorXd> c_;         ///< c_i
   std::vector<Eigen::MatrixXd> P_;          ///< P_i
+  std::vector<Eigen::MatrixXd> K_, Acl_, Rt_;  ///< K_i, A_i + B_i K_i, Rt_i
   Eigen::MatrixXd H_, Gx_, Ac_, Cx_;
   Eigen::VectorXd g0_, lo_, hi_, bl0_, bu0_, cr_, g_, bl_, bu_, U_;
-  /// Row r of Ac: its stage, and the index of the general row (kind 0) or state component (kind 1).
+  /// Row r of Ac: its stage, and the index of the general row (kind 0), state component
+  /// (kind 1) or input component (kind 2).
   struct RowRef {
     int stage, kind, index;
   };
