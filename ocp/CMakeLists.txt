@@ -1,7 +1,8 @@
 # Optimal control on top of magmas::core, two targets:
 #  - magmas::qp (magmas_qp): the QP solvers and the linear MPC, Eigen and magmas::core only:
 #    dense_qp (Goldfarb-Idnani), box_qp (primal active set), linear_mpc (condensed MPC with the
-#    DARE terminal cost), sampled_vibration_law (the MPC / LQR as a control::VibrationLaw).
+#    DARE terminal cost), sampled_vibration_law (the MPC / LQR as a control::VibrationLaw),
+#    ocp_qp (the stage-wise OCP QP) and ocp_qp_riccati (its Riccati-based interior-point method).
 #  - magmas::ocp (magmas_ocp): direct collocation of the flexible MAGMaS dynamics solved by
 #    Ipopt (collocation*, the plan*, nonlinear_mpc) and the Ipopt reference solver of the QPs
 #    (qp_ipopt); links magmas::qp. Depends on Ipopt (MUMPS only), which is why it is a layer of
@@ -17,7 +18,9 @@ add_library(magmas_qp
   src/qp/dense_qp.cpp
   src/qp/box_qp.cpp
   src/qp/linear_mpc.cpp
-  src/qp/sampled_vibration_law.cpp)
+  src/qp/sampled_vibration_law.cpp
+  src/qp/ocp_qp.cpp
+  src/qp/ocp_qp_riccati.cpp)
 add_library(magmas::qp ALIAS magmas_qp)
 set_target_properties(magmas_qp PROPERTIES EXPORT_NAME qp OUTPUT_NAME magmas_qp)
 target_include_directories(magmas_qp PUBLIC

@@ -85,7 +85,9 @@ struct OcpQpSolution {
 };
 
 /// The OCP QP as one dense QP (dense_qp.hpp's form) in w = [u_0; x_1; u_1; ...; x_N; u_N]
-/// (x_0 = x0 substituted): the dynamics as equality rows, then the C/D rows; the
+/// (x_0 = x0 substituted): the dynamics as equality rows (stage by stage, the row block of
+/// stage i first, x_{i+1} - A_i x_i - B_i u_i = b_i, whose multipliers y_rows are pi_i),
+/// then that stage's C/D rows (C_0 x0 moved to the sides); the
 /// bounds of x_i and u_i as variable bounds. For tests and the Ipopt reference
 /// (solve_dense_qp_ipopt); H may be only positive semidefinite.
 struct OcpQpDense {
@@ -102,5 +104,8 @@ void from_dense(const OcpQp& qp, const Eigen::VectorXd& w, std::vector<Eigen::Ve
 /// data entry): stationarity, primal feasibility (dynamics and bounds), dual
 /// feasibility (signs) and complementarity; max of the four. A check for tests.
 double ocp_qp_kkt_residual(const OcpQp& qp, const OcpQpSolution& s);
+/// 1 + the largest finite |entry| of the data (matrices, vectors, finite bounds, x0; the
+/// ignored lbx_0, ubx_0 excluded): the scale of the residuals above and of the IPM's tolerance.
+double ocp_qp_data_scale(const OcpQp& qp);
 
 }  // namespace magmas::ocp
