@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -31,6 +32,20 @@ using Kind = Constraint::Kind;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Fraction of the step to the boundary of s, lambda >= 0.
 constexpr double kFractionToBoundary = 0.995;
+/// Half-width of the band that replaces an equality side pair (relative to 1 + |b|): two
+/// inequalities with an empty interior drive both slacks to 0 and both multipliers up
+/// together, and the stationarity residual then stalls at eps times their size; with the
+/// band (Ipopt relaxes every bound by its bound_relax_factor for the same reason) one side
+/// is active and the other's multiplier vanishes, as for any other bound. The equality is
+/// then met to this band, far below the tolerance's scale.
+constexpr double kEqualityBand = 1e-11;
+/// Near convergence an active side's weight lambda / s grows like lambda^2 / mu, and
+/// P_i = Qbar - Sbar^T Rbar^-1 Sbar cancels terms of that size: rounding errors of eps W
+/// can make P_i slightly indefinite and the next stage's Cholesky fail. Such a stage is
+/// retried with Rbar + delta I, delta = kRegularization (1 + max |Rbar_jj|) 10^k, k < 8: an
+/// inexact Newton step (the residuals are recomputed exactly at the next iterate), while a
+/// genuinely indefinite Rbar still fails.
+constexpr double kRegularization = 1e-13;
 /// Divergence: multipliers or variables beyond this times the data scale.
 constexpr double kDivergence = 1e12;
 
@@ -53,13 +68,16 @@ void for_each_constraint(const OcpQpStage& st, int i, F&& f) {
   }
 }
 
+/// The bound of a side; an equality (lower = upper = b) becomes the band b -+ kEqualityBand (1 + |b|).
 double bound_of(const OcpQpStage& st, const Constraint& c) {
+  double lo = 0.0, hi = 0.0;
   switch (c.kind) {
-    case Kind::kState: return c.upper() ? st.ubx(c.index) : st.lbx(c.index);
-    case Kind::kInput: return c.upper() ? st.ubu(c.index) : st.lbu(c.index);
-    case Kind::kRow: break;
+    case Kind::kState: lo = st.lbx(c.index), hi = st.ubx(c.index); break;
+    case Kind::kInput: lo = st.lbu(c.index), hi = st.ubu(c.index); break;
+    case Kind::kRow: lo = st.lg(c.index), hi = st.ug(c.index); break;
   }
-  return c.upper() ? st.ug(c.index) : st.lg(c.index);
+  if (lo == hi) return c.upper() ? hi + kEqualityBand * (1.0 + std::abs(hi)) : lo - kEqualityBand * (1.0 + std::abs(lo));
+  return c.upper() ? hi : lo;
 }
 
 /// v_k of a constraint at (x, u) with the row values gv = C x + D u.
@@ -83,7 +101,9 @@ void scatter(const Constraint& c, double w, Eigen::VectorXd& gx, Eigen::VectorXd
 
 struct Residuals {
   double stat = 0.0, dyn = 0.0, cons = 0.0, comp = 0.0, mu = 0.0;
-  double max() const { return std::max({stat, dyn, cons, comp}); }
+  bool converged(double tol, double tol_comp) const {
+    return stat <= tol && dyn <= tol && cons <= tol && comp <= tol_comp;
+  }
   bool finite() const { return std::isfinite(stat + dyn + cons + comp + mu); }
 };
 
@@ -174,6 +194,11 @@ bool factor(const OcpQp& qp, OcpQpIpmWorkspace& ws, std::string& failure) {
     }
     if (w.nu > 0) {
       w.llt.compute(w.Rh);
+      const double delta = kRegularization * (1.0 + w.Rh.diagonal().cwiseAbs().maxCoeff());
+      for (int k = 0; k < 8 && w.llt.info() != Eigen::Success && w.Rh.allFinite(); ++k) {
+        w.Rh.diagonal().array() += delta * std::pow(10.0, k);
+        w.llt.compute(w.Rh);
+      }
       if (w.llt.info() != Eigen::Success || !w.Rh.allFinite()) {
         failure = "solve_ocp_qp_riccati: stage " + std::to_string(i) + ": the reduced Hessian R + B^T P B (" +
                   detail::dims(w.Rh) + ") is not positive definite (Cholesky failed)";
@@ -293,9 +318,14 @@ void fill_solution(const OcpQp& qp, const OcpQpIpmWorkspace& ws, OcpQpSolution& 
   }
 }
 
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
 std::string describe(const Residuals& r) {
-  return "stationarity " + std::to_string(r.stat) + ", dynamics " + std::to_string(r.dyn) + ", constraints " +
-         std::to_string(r.cons) + ", complementarity " + std::to_string(r.comp);
+  return "stationarity " + fmt(r.stat) + ", dynamics " + fmt(r.dyn) + ", constraints " + fmt(r.cons) + ", complementarity " + fmt(r.comp);
 }
 
 }  // namespace
@@ -305,6 +335,9 @@ ValidationError OcpQpIpmOptions::validate() const {
     return "OcpQpIpmOptions: max_iterations = " + std::to_string(max_iterations) + ", expected >= 1";
   if (!(tolerance > 0.0) || !std::isfinite(tolerance))
     return "OcpQpIpmOptions: tolerance = " + std::to_string(tolerance) + ", expected finite and > 0";
+  if (!(complementarity_tolerance >= 0.0) || !std::isfinite(complementarity_tolerance))
+    return "OcpQpIpmOptions: complementarity_tolerance = " + std::to_string(complementarity_tolerance) +
+           ", expected finite and >= 0";
   return std::nullopt;
 }
 
@@ -372,6 +405,8 @@ void solve_ocp_qp_riccati(const OcpQp& qp, const OcpQpIpmOptions& options, OcpQp
   const int N = qp.horizon();
   const double scale = ocp_qp_data_scale(qp);
   const double tol = options.tolerance * scale;
+  const double tol_comp =
+      (options.complementarity_tolerance > 0.0 ? options.complementarity_tolerance : options.tolerance) * scale;
   sol.iterations = 0;
   sol.message.clear();
 
@@ -425,7 +460,7 @@ void solve_ocp_qp_riccati(const OcpQp& qp, const OcpQpIpmOptions& options, OcpQp
                     describe(r) + ")";
       break;
     }
-    if (r.max() <= tol) {
+    if (r.converged(tol, tol_comp)) {
       sol.status = QpStatus::kSolved;
       break;
     }
@@ -442,13 +477,18 @@ void solve_ocp_qp_riccati(const OcpQp& qp, const OcpQpIpmOptions& options, OcpQp
     if (it >= options.max_iterations) {
       sol.status = QpStatus::kMaxIterations;
       sol.message = "solve_ocp_qp_riccati: not converged in " + std::to_string(it) + " iterations: " + describe(r) +
-                    " (tolerance " + std::to_string(tol) + ")";
+                    " (tolerance " + fmt(tol) + ")";
       break;
     }
     std::string failure;
     if (!factor(qp, ws, failure)) {
-      sol.status = QpStatus::kNotConvex;
-      sol.message = failure;
+      // With complementarity already converged, the failure is the rounding of the huge
+      // weights of active sides (see kRegularization): the tolerance is out of reach.
+      const bool stalled = it > 0 && r.comp <= tol_comp && r.dyn <= tol && r.cons <= tol;
+      sol.status = stalled ? QpStatus::kMaxIterations : QpStatus::kNotConvex;
+      sol.message = stalled ? "solve_ocp_qp_riccati: stalled after " + std::to_string(it) + " iterations at " +
+                                  describe(r) + " (tolerance " + std::to_string(tol) + "): " + failure
+                            : failure;
       break;
     }
     double alpha = 1.0;
@@ -463,7 +503,10 @@ void solve_ocp_qp_riccati(const OcpQp& qp, const OcpQpIpmOptions& options, OcpQp
       ws.ds_aff = ws.ds;
       ws.dlam_aff = ws.dlam;
       ws.rm = ws.s.cwiseProduct(ws.lam) + ws.ds_aff.cwiseProduct(ws.dlam_aff);
-      ws.rm.array() -= sigma * r.mu;
+      // The target never below a tenth of the complementarity tolerance: a smaller mu is not
+      // needed, and its weights lambda / s ~ lambda^2 / mu would only add rounding errors
+      // to the stationarity (see kRegularization).
+      ws.rm.array() -= std::max(sigma * r.mu, 0.1 * tol_comp);
       solve_step(qp, ws);
       alpha = std::min(1.0, kFractionToBoundary * max_step(ws));
     } else {

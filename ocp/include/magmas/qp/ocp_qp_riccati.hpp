@@ -39,7 +39,12 @@ struct OcpQpIpmOptions {
   /// Convergence: stationarity, dynamics and constraint residuals (infinity norms) and the
   /// largest s_k lambda_k, each <= tolerance (1 + the largest data entry).
   double tolerance = 1e-8;
-  /// Empty when max_iterations >= 1 and tolerance > 0 (finite), else the message naming the field.
+  /// The complementarity's own tolerance (same scale; 0: `tolerance`). A tighter one puts the
+  /// active sides closer to their bounds (s_k ~ it / lambda_k) at little cost: mu falls
+  /// superlinearly in the last iterations while the other residuals are at rounding level.
+  double complementarity_tolerance = 0.0;
+  /// Empty when max_iterations >= 1, tolerance > 0 and complementarity_tolerance >= 0 (both
+  /// finite), else the message naming the field.
   [[nodiscard]] ValidationError validate() const;
 };
 
