@@ -274,26 +274,26 @@ void compare_with_dense(const Shape& sh) {
 std::vector<int> constant(int n, int v) { return std::vector<int>(static_cast<std::size_t>(n), v); }
 
 TEST(OcpQpRiccati, MatchesIpoptBoxesOnly) {
-  for (unsigned seed = 1; seed <= 4; ++seed) compare_with_dense({constant(6, 3), constant(6, 2), constant(6, 0), false, true, seed});
+  for (unsigned seed = 1; seed <= 8; ++seed) compare_with_dense({constant(6, 3), constant(6, 2), constant(6, 0), false, true, seed});
 }
 
 TEST(OcpQpRiccati, MatchesIpoptWithRows) {
-  for (unsigned seed = 11; seed <= 14; ++seed)
+  for (unsigned seed = 11; seed <= 18; ++seed)
     compare_with_dense({constant(9, 4), constant(9, 2), constant(9, 2), false, true, seed});
 }
 
 TEST(OcpQpRiccati, MatchesIpoptVaryingSizesNoInitialStateNoFinalInput) {
-  for (unsigned seed = 21; seed <= 24; ++seed)
+  for (unsigned seed = 21; seed <= 28; ++seed)
     compare_with_dense({{0, 3, 4, 2, 5, 3, 4}, {2, 3, 1, 2, 3, 2, 0}, {1, 0, 2, 1, 0, 1, 1}, false, true, seed});
 }
 
 TEST(OcpQpRiccati, MatchesIpoptWithEqualityRow) {
-  for (unsigned seed = 31; seed <= 34; ++seed)
+  for (unsigned seed = 31; seed <= 38; ++seed)
     compare_with_dense({{3, 3, 4, 4, 3, 3}, {2, 2, 2, 1, 2, 0}, {1, 2, 1, 1, 2, 1}, true, true, seed});
 }
 
 TEST(OcpQpRiccati, MatchesIpoptLongerHorizonInputBoxesOnly) {
-  for (unsigned seed = 41; seed <= 42; ++seed)
+  for (unsigned seed = 41; seed <= 44; ++seed)
     compare_with_dense({constant(21, 6), constant(21, 3), constant(21, 1), false, false, seed});
 }
 
