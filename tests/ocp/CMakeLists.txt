@@ -18,5 +18,5 @@ magmas_add_test(test_ocp_mpc
 magmas_add_benchmark(bench_mpc SOURCES bench_mpc.cpp LIBS magmas::ocp)
 # The stage-wise OCP QP and its Riccati interior-point method against Ipopt, Goldfarb-Idnani
 # and the LQR closed form; timed against Ipopt on an MPC-shaped QP.
-magmas_add_test(test_ocp_qp_stagewise SOURCES test_ocp_qp.cpp LIBS magmas::ocp)
+magmas_add_test(test_ocp_qp_stagewise SOURCES test_ocp_qp.cpp allocation_counter.cpp LIBS magmas::ocp)
 magmas_add_benchmark(bench_ocp_qp SOURCES bench_ocp_qp.cpp LIBS magmas::ocp)

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "magmas/control/riccati.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/ocp/qp_ipopt.hpp"
@@ -311,6 +312,21 @@ TEST(OcpQpRiccati, WorkspaceReuseGivesTheSameSolution) {
   EXPECT_EQ((primal(sb) - primal(fresh)).lpNorm<Eigen::Infinity>(), 0.0);
   EXPECT_EQ(sb.iterations, fresh.iterations);
   EXPECT_GT((primal(sa) - primal(sb)).lpNorm<Eigen::Infinity>(), 1e-3);
+}
+
+TEST(OcpQpRiccati, ReusedWorkspaceAndSolutionDoNotAllocate) {
+  const OcpQp a = random_ocp_qp({{0, 3, 4, 2, 5, 3, 4}, {2, 3, 1, 2, 3, 2, 0}, {1, 0, 2, 1, 0, 1, 1}, true, true, 52});
+  OcpQp b = a;
+  for (auto& s : b.stages) s.r *= 0.7;
+  OcpQpIpmWorkspace ws(a);
+  OcpQpSolution sol;
+  magmas::ocp::solve_ocp_qp_riccati(a, {}, ws, sol);
+  ASSERT_TRUE(sol.ok()) << sol.message;
+  const long before = magmas::test::allocation_count();
+  magmas::ocp::solve_ocp_qp_riccati(b, {}, ws, sol);
+  const long allocations = magmas::test::allocation_count() - before;
+  ASSERT_TRUE(sol.ok()) << sol.message;
+  EXPECT_EQ(allocations, 0);
 }
 
 TEST(OcpQpRiccati, UnconstrainedLqrWithDareTerminalCostIsTheLqrFeedback) {

@@ -22,19 +22,20 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Empty if `m` is rows x cols with finite entries, else the message (stage, name, size).
 ValidationError check_matrix(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols, int stage,
                              const char* name) {
-  const std::string where = "OcpQp: stage " + std::to_string(stage) + ": " + name + " ";
+  // The message is built only on a failure: validate() runs on every solve, which must not allocate.
+  auto where = [&] { return "OcpQp: stage " + std::to_string(stage) + ": " + name + " "; };
   if (m.rows() != rows || m.cols() != cols)
-    return where + "is " + dims(m) + ", expected " + std::to_string(rows) + "x" + std::to_string(cols);
-  if (!m.allFinite()) return where + "(" + dims(m) + ") has a non-finite entry";
+    return where() + "is " + dims(m) + ", expected " + std::to_string(rows) + "x" + std::to_string(cols);
+  if (!m.allFinite()) return where() + "(" + dims(m) + ") has a non-finite entry";
   return std::nullopt;
 }
 
 /// As check_matrix for a vector; a bound (`bound`) may be infinite, not NaN.
 ValidationError check_vector(const Eigen::VectorXd& v, Eigen::Index n, int stage, const char* name, bool bound) {
-  const std::string where = "OcpQp: stage " + std::to_string(stage) + ": " + name + " ";
-  if (v.size() != n) return where + "has dim " + std::to_string(v.size()) + ", expected " + std::to_string(n);
+  auto where = [&] { return "OcpQp: stage " + std::to_string(stage) + ": " + name + " "; };
+  if (v.size() != n) return where() + "has dim " + std::to_string(v.size()) + ", expected " + std::to_string(n);
   if (bound ? v.hasNaN() : !v.allFinite())
-    return where + "(dim " + std::to_string(n) + ") has a " + (bound ? "NaN" : "non-finite") + " entry";
+    return where() + "(dim " + std::to_string(n) + ") has a " + (bound ? "NaN" : "non-finite") + " entry";
   return std::nullopt;
 }
 

@@ -10,17 +10,27 @@
 /// Method: Mehrotra's predictor-corrector on the KKT conditions with slacks. Every
 /// finite bound side (of u_i, of x_i for i >= 1, of a row C_i x_i + D_i u_i) is one
 /// inequality sigma (v - bound) = s >= 0 (sigma = +1 for a lower, -1 for an upper
-/// side) with a multiplier lambda >= 0; infinite sides get neither. An equality
-/// (lower = upper) is two such inequalities: the iterates stay interior only in the
-/// limit, which costs a few iterations but keeps every stage's system a plain LQ
-/// problem. Eliminating the slacks and multipliers adds G^T diag(lambda / s) G to the
-/// stage Hessian, block diagonal by stage, so the Newton system is the KKT system of an
-/// equality-constrained LQ problem, solved by the backward Riccati recursion
+/// side) with a multiplier lambda >= 0; infinite sides get neither. An equality (lower =
+/// upper = b, a row or a box) is the two sides of the band b -+ 1e-11 (1 + |b|): as two
+/// inequalities with an empty interior both slacks would go to 0 and both multipliers grow
+/// together until the stationarity residual stalls at rounding level (Ipopt relaxes its
+/// bounds for the same reason); with the band it converges like any other active bound and
+/// the equality holds to 1e-11 (1 + |b|). Eliminating the slacks and multipliers adds
+/// G^T diag(lambda / s) G to the stage Hessian, block diagonal by stage, so the Newton
+/// system is the KKT system of an equality-constrained LQ problem, solved by the backward
+/// Riccati recursion
 ///     P_N = Qh_N - Sh_N^T Rh_N^-1 Sh_N,   Rbar_i = Rh_i + B_i^T P_{i+1} B_i  (Cholesky)
 /// and a forward substitution; the predictor and the corrector share the matrix
 /// recursion (only the vector recursion is repeated). Cost O(N (nx + nu)^3) per
 /// iteration. Start: x = u = pi = 0, s = max(constraint value, 1), lambda = 1 (an
 /// infeasible start: the dynamics and the constraints are met only at convergence).
+/// The centring target is kept above a tenth of the complementarity tolerance: a smaller mu
+/// buys nothing and its weights lambda / s ~ lambda^2 / mu only add rounding errors. A
+/// Cholesky factor that fails from those rounding errors (P_{i+1} slightly indefinite) is
+/// retried with a small multiple of the identity added (an inexact Newton step).
+///
+/// Measured (bench_ocp_qp, Release, N = 20, nx = 15, nu = 5, one row per stage, 20 % of the
+/// input bounds active): about 1.1 ms and 10 iterations per solve, Ipopt on the dense form 26 ms.
 ///
 /// Requirements: the QP's conditions of ocp_qp.hpp (convex; Rbar_i positive definite,
 /// which holds when R_i is positive definite and the stage Hessians PSD). A failed
@@ -86,7 +96,8 @@ class OcpQpIpmWorkspace {
 /// (lower > upper) or diverging iterates (the multipliers or the variables beyond 1e12
 /// times the data scale: primal or dual infeasible); kNotConvex when a Cholesky
 /// factor of the Riccati recursion fails or an iterate turns non-finite; kMaxIterations
-/// otherwise, the message giving the residuals. On a failure the fields hold the last
+/// otherwise, the message giving the residuals (also when a factor fails by rounding once
+/// feasibility and complementarity have converged: the tolerance is out of reach). On a failure the fields hold the last
 /// iterate (finite or not) and must not be used.
 void solve_ocp_qp_riccati(const OcpQp& qp, const OcpQpIpmOptions& options, OcpQpIpmWorkspace& ws,
                           OcpQpSolution& sol);
