@@ -298,6 +298,11 @@ TEST(OcpQpRiccati, MatchesIpoptLongerHorizonInputBoxesOnly) {
     compare_with_dense({constant(21, 6), constant(21, 3), constant(21, 1), false, false, seed});
 }
 
+TEST(OcpQpRiccati, MatchesIpoptOnTheMpcShape) {
+  // The nonlinear MPC's QP sizes (bench_ocp_qp): N = 20, nx = 15, nu = 5, one row per stage.
+  compare_with_dense({constant(21, 15), constant(21, 5), constant(21, 1), false, false, 91});
+}
+
 TEST(OcpQpRiccati, WorkspaceReuseGivesTheSameSolution) {
   const OcpQp a = random_ocp_qp({constant(8, 4), constant(8, 2), constant(8, 1), false, true, 51});
   OcpQp b = a;
@@ -448,8 +453,8 @@ TEST(OcpQpRiccati, NonFiniteOrNonConvexOrInfeasibleIsNeverSolved) {
   q.stages[1].lbx = x1.array() + 1.0;
   q.stages[1].ubx = x1.array() + 2.0;
   s = magmas::ocp::solve_ocp_qp_riccati(q);
-  EXPECT_NE(s.status, QpStatus::kSolved);
-  EXPECT_FALSE(s.message.empty());
+  EXPECT_EQ(s.status, QpStatus::kInfeasible) << s.message;
+  EXPECT_NE(s.message.find("diverge"), std::string::npos) << s.message;
   EXPECT_LE(s.iterations, OcpQpIpmOptions{}.max_iterations);
   // Options.
   OcpQpIpmOptions o;

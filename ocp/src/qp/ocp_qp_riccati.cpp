@@ -469,7 +469,7 @@ void solve_ocp_qp_riccati(const OcpQp& qp, const OcpQpIpmOptions& options, OcpQp
     for (const auto& w : ws.stages) zmax = std::max({zmax, inf_norm(w.x), inf_norm(w.u)});
     if (zmax > big) {
       sol.status = QpStatus::kInfeasible;
-      sol.message = "solve_ocp_qp_riccati: the iterates diverge (|lambda|, |x|, |u| up to " + std::to_string(zmax) +
+      sol.message = "solve_ocp_qp_riccati: the iterates diverge (|lambda|, |x|, |u| up to " + fmt(zmax) +
                     ") after " + std::to_string(it) + " iterations: the QP is probably infeasible (" + describe(r) +
                     ")";
       break;
