@@ -101,6 +101,14 @@ void BM_OcpQpRiccatiIpm(benchmark::State& state) {
   magmas::ocp::OcpQpIpmWorkspace ws(qp);
   magmas::ocp::OcpQpSolution sol;
   magmas::ocp::OcpQpIpmOptions o;
+  // The two solvers solve the same QP (objectives to 1e-6).
+  const auto d = magmas::ocp::to_dense(qp);
+  const auto ref = magmas::ocp::solve_dense_qp_ipopt(d.H, d.g, d.lo, d.hi, d.A, d.bl, d.bu,
+                                                     Eigen::VectorXd::Zero(d.g.size()), 1e-10);
+  magmas::ocp::solve_ocp_qp_riccati(qp, o, ws, sol);
+  const double ref_objective = ref.objective + d.constant;
+  if (!ref.ok() || !sol.ok() || std::abs(sol.objective - ref_objective) > 1e-6 * (1.0 + std::abs(ref_objective)))
+    state.SkipWithError("the Riccati IPM and Ipopt disagree on the benchmark QP");
   long it = 0, n = 0;
   for (auto _ : state) {
     magmas::ocp::solve_ocp_qp_riccati(qp, o, ws, sol);

@@ -266,6 +266,14 @@ void compare_with_dense(const Shape& sh) {
   bad.y_u[0](0) = bad.y_u[0](0) > 0 ? -0.1 * scale : 0.1 * scale;
   EXPECT_GT(magmas::ocp::ocp_qp_kkt_residual(qp, bad), 1e-3);
 
+  // The default options (tolerance 1e-8 for the complementarity too): an active side with
+  // multiplier lambda is then s ~ 1e-8 / lambda from its bound, so the solution agrees to
+  // about 1e-6 only (measured up to 2.6e-6 relative); the KKT residual is small.
+  const OcpQpSolution fast = magmas::ocp::solve_ocp_qp_riccati(qp);
+  ASSERT_EQ(fast.status, QpStatus::kSolved) << fast.message;
+  EXPECT_LE((primal(fast) - wr).lpNorm<Eigen::Infinity>(), 1e-5 * (1.0 + wr.lpNorm<Eigen::Infinity>()));
+  EXPECT_LT(magmas::ocp::ocp_qp_kkt_residual(qp, fast), 1e-7);
+
   // Goldfarb-Idnani on the (positive definite) dense H.
   const auto gi = magmas::ocp::solve_dense_qp(d.H, d.g, d.lo, d.hi, d.A, d.bl, d.bu);
   ASSERT_EQ(gi.status, QpStatus::kSolved) << gi.message;

@@ -52,6 +52,9 @@ struct OcpQpIpmOptions {
   /// The complementarity's own tolerance (same scale; 0: `tolerance`). A tighter one puts the
   /// active sides closer to their bounds (s_k ~ it / lambda_k) at little cost: mu falls
   /// superlinearly in the last iterations while the other residuals are at rounding level.
+  /// At the default (1e-8 for both) the variables are accurate to about 1e-6 relative (an
+  /// active side with multiplier lambda sits ~1e-8 / lambda inside its bound); the tests use
+  /// tolerance 1e-9 and complementarity_tolerance 1e-13 to match Ipopt's active sets.
   double complementarity_tolerance = 0.0;
   /// Empty when max_iterations >= 1, tolerance > 0 and complementarity_tolerance >= 0 (both
   /// finite), else the message naming the field.
