@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <string>
 
 #include "magmas/core/error.hpp"
@@ -29,7 +28,6 @@ namespace {
 using Constraint = OcpQpIpmWorkspace::Constraint;
 using Kind = Constraint::Kind;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Fraction of the step to the boundary of s, lambda >= 0.
 constexpr double kFractionToBoundary = 0.995;
 /// Half-width of the band that replaces an equality side pair (relative to 1 + |b|): two
