@@ -73,6 +73,9 @@ class OcpQpIpmWorkspace {
   /// True when the buffers fit `qp` (same stage sizes and finite bound sides).
   bool fits(const OcpQp& qp) const;
 
+  // The buffers below are the method's (public to be inspected, e.g. P_i of the last
+  // Newton step); their layout is not part of the contract.
+
   /// One inequality sigma (v - bound) >= 0; v is x_i(index), u_i(index) or row `index`
   /// of C_i x_i + D_i u_i.
   struct Constraint {
