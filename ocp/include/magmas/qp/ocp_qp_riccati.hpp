@@ -30,7 +30,8 @@
 /// retried with a small multiple of the identity added (an inexact Newton step).
 ///
 /// Measured (bench_ocp_qp, Release, N = 20, nx = 15, nu = 5, one row per stage, 20 % of the
-/// input bounds active): about 1.1 ms and 10 iterations per solve, Ipopt on the dense form 26 ms.
+/// input bounds active): 1.1-1.7 ms and 10 iterations per solve, Ipopt on the dense form
+/// 26-38 ms (14 iterations), on a shared 2-core machine.
 ///
 /// Requirements: the QP's conditions of ocp_qp.hpp (convex; Rbar_i positive definite,
 /// which holds when R_i is positive definite and the stage Hessians PSD). A failed
