@@ -19,3 +19,7 @@ magmas_add_benchmark(bench_mpc SOURCES bench_mpc.cpp LIBS magmas::ocp)
 # The real-time iteration MPC: against the Ipopt NMPC, in closed loop, its QP (test_rti_mpc).
 magmas_add_test(test_ocp_rti SOURCES test_rti_mpc.cpp LIBS magmas::ocp magmas::io magmas_studies)
 magmas_add_benchmark(bench_rti SOURCES bench_rti.cpp LIBS magmas::ocp magmas::io magmas_studies)
+# The stage-wise OCP QP and its Riccati interior-point method against Ipopt, Goldfarb-Idnani
+# and the LQR closed form; timed against Ipopt on an MPC-shaped QP.
+magmas_add_test(test_ocp_qp_stagewise SOURCES test_ocp_qp.cpp allocation_counter.cpp LIBS magmas::ocp)
+magmas_add_benchmark(bench_ocp_qp SOURCES bench_ocp_qp.cpp LIBS magmas::ocp)

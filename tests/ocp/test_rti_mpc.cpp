@@ -14,7 +14,9 @@
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/magmas_point_function.hpp"
 #include "magmas/ocp/nonlinear_mpc.hpp"
+#include "magmas/ocp/qp_ipopt.hpp"
 #include "magmas/ocp/rti_mpc.hpp"
+#include "magmas/qp/ocp_qp_riccati.hpp"
 #include "magmas/ocp/static_equilibrium.hpp"
 #include "studies/paper_study.hpp"
 #include "support/model_factory.hpp"
@@ -289,6 +291,53 @@ TEST(RtiMpc, BadSettingsNameTheField) {
   // Two links: the reference pose has three degrees of freedom.
   const MagmasModel two = MagmasModel::build(magmas::testing::factory_system(2, 2, 1));
   EXPECT_THROW(ocp::RtiMpc(two, paper_gains(), reference, {}), InputError);
+}
+
+TEST(RtiMpc, ItsQpSolvedByCondensingEqualsTheRiccatiInteriorPointAndIpopt) {
+  // The last QP of an SQP at a state where the thrust bounds bind: the condensed solution
+  // the RTI uses against the Riccati interior point and Ipopt on the same stage-wise QP.
+  const SystemConfig cfg = bounded(paper_file().system, paper_gains(), 1.0);
+  const MagmasModel model = MagmasModel::build(cfg);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
+  const sim::SimState x0 = kicked_state(model, reference, 0.3);
+  ocp::RtiSettings rs;
+  rs.initial_iterations = 3;  // a QP with a nonzero step and active thrust rows
+  ocp::RtiMpc rti(model, paper_gains(), reference, rs);
+  rti.initialise(0.0, x0);
+  rti.prepare(0.0);
+  ASSERT_TRUE(rti.feedback(x0));
+  const ocp::OcpQp& qp = rti.qp();
+  const ocp::OcpQpSolution& cond = rti.qp_solution();
+  ocp::OcpQpIpmOptions io;
+  io.tolerance = 1e-10;
+  io.complementarity_tolerance = 1e-13;
+  io.max_iterations = 100;
+  const ocp::OcpQpSolution ipm = ocp::solve_ocp_qp_riccati(qp, io);
+  ASSERT_TRUE(ipm.ok()) << ipm.message;
+  const ocp::OcpQpDense d = ocp::to_dense(qp);
+  const ocp::DenseQpResult ip =
+      ocp::solve_dense_qp_ipopt(d.H, d.g, d.lo, d.hi, d.A, d.bl, d.bu, Eigen::VectorXd::Zero(d.g.size()), 1e-10);
+  ASSERT_TRUE(ip.ok()) << ip.message;
+  std::vector<Eigen::VectorXd> xi, ui;
+  ocp::from_dense(qp, ip.z, xi, ui);
+  double dc = 0.0, di = 0.0, scale = 0.0;
+  int active = 0;
+  for (std::size_t p = 0; p < qp.stages.size(); ++p) {
+    scale = std::max(scale, ui[p].cwiseAbs().maxCoeff());
+    dc = std::max({dc, (cond.u[p] - ui[p]).cwiseAbs().maxCoeff(), (cond.x[p] - xi[p]).cwiseAbs().maxCoeff()});
+    di = std::max({di, (ipm.u[p] - ui[p]).cwiseAbs().maxCoeff(), (ipm.x[p] - xi[p]).cwiseAbs().maxCoeff()});
+    for (int j = 0; j < qp.stages[p].ng(); ++j) {
+      const bool a_cond = std::abs(cond.y_g[p](j)) > 1e-9, a_ipm = std::abs(ipm.y_g[p](j)) > 1e-6;
+      EXPECT_EQ(a_cond, a_ipm) << "stage " << p << " row " << j;
+      active += a_cond;
+    }
+  }
+  std::printf("RTI QP (%d stages, %d active thrust rows): condensed vs Ipopt %.2e, Riccati IPM (%d it.) vs Ipopt %.2e\n",
+              static_cast<int>(qp.stages.size()), active, dc, ipm.iterations, di);
+  EXPECT_GT(active, 0);
+  EXPECT_LT(dc, 1e-6 * (1.0 + scale));
+  EXPECT_LT(di, 1e-6 * (1.0 + scale));
+  EXPECT_LT(ocp::ocp_qp_kkt_residual(qp, cond), 1e-7);
 }
 
 }  // namespace

@@ -220,6 +220,7 @@ void factor_inverse(const Eigen::MatrixXd& H, Eigen::Ref<Eigen::MatrixXd> J0, co
   require(H.cols() == n, std::string(who) + ": H is " + std::to_string(H.rows()) + "x" + std::to_string(H.cols()) +
                              ", expected square");
   require(H.allFinite(), std::string(who) + ": H is not finite");
+  if (n == 0) return;  // an empty block (a stage without inputs)
   const double scale = n > 0 ? H.cwiseAbs().maxCoeff() : 0.0;
   require((H - H.transpose()).cwiseAbs().maxCoeff() <= 1e-10 * scale || n == 0,
           std::string(who) + ": H is not symmetric");
