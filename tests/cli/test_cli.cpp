@@ -51,6 +51,30 @@ TEST(Cli, BenchLqrVsMpcJsonAndBadNames) {
   EXPECT_NE(bad.out.find("nmpc"), std::string::npos) << bad.out;  // the valid names are listed
 }
 
+TEST(Cli, BenchRunsTheRealTimeIterationAtEveryRate) {
+  // 0.5 s of the pulse scenario's opening (the pulse comes later) for rti at 100, 200 and 500 Hz.
+  for (int rate : {100, 200, 500}) {
+    SCOPED_TRACE("rate " + std::to_string(rate));
+    const CliRun r = run("bench lqr-vs-mpc --config " + paper_yaml() + " --scenarios tracking --controllers rti " +
+                             "--rti-rate " + std::to_string(rate) + " --duration 0.5 --no-figures --out '' --json",
+                         false);
+    ASSERT_EQ(r.code, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["runs"].size(), 1u);
+    const auto& run0 = j["runs"][0];
+    EXPECT_EQ(run0["status"], "success") << run0.dump();
+    EXPECT_EQ(run0["controller"], "rti");
+    EXPECT_EQ(run0["law_rate_hz"], rate);
+    EXPECT_EQ(run0["solves"], rate / 2 - 1);  // the start-up tick is not counted
+    EXPECT_GT(run0["preparation_time_median_s"].get<double>(), 0.0);
+    EXPECT_GT(run0["feedback_time_median_s"].get<double>(), 0.0);
+    EXPECT_EQ(run0["qp_failures"], 0);
+  }
+  const CliRun bad = run("bench lqr-vs-mpc --config " + paper_yaml() + " --controllers rti --rti-rate 0 --out ''");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("rti rate = 0"), std::string::npos) << bad.out;
+}
+
 TEST(Cli, DynamicsJsonMatchesTheLibrary) {
   const CliRun r = run("dynamics --config " + paper_yaml() + " --q 0.3,-0.5,0.2,0.01,0.002 --qd 0.1,0.2,0,0.3,0 --json");
   ASSERT_EQ(r.code, 0) << r.out;
