@@ -66,6 +66,7 @@ function(magmas_add_benchmark name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark_main magmas_warnings)
   target_compile_definitions(${name} PRIVATE MAGMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # tests/support/*.hpp
 endfunction()
 
 # Each area keeps its own CMakeLists.txt, so that areas can be added independently.

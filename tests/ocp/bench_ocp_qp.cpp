@@ -13,6 +13,7 @@
 #include "magmas/qp/dense_qp.hpp"
 #include "magmas/qp/ocp_qp.hpp"
 #include "magmas/qp/ocp_qp_riccati.hpp"
+#include "support/test_helpers.hpp"
 
 namespace {
 
@@ -21,13 +22,7 @@ using magmas::ocp::OcpQpStage;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-Eigen::MatrixXd randn(int r, int c, std::mt19937& rng) {
-  std::normal_distribution<double> N01;
-  Eigen::MatrixXd m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = N01(rng);
-  return m;
-}
+using magmas::testing::randn;
 
 /// The QP without bounds on u first; then about 20 % of the u entries get a bound that cuts
 /// into that solution (they bind), the others a bound 1 beyond it. The row C x + D u <= ug

@@ -16,6 +16,7 @@
 #include "magmas/ocp/nonlinear_mpc.hpp"
 #include "studies/paper_study.hpp"
 #include "support/model_factory.hpp"
+#include "support/test_helpers.hpp"
 
 namespace {
 
@@ -179,12 +180,7 @@ TEST(NonlinearMpc, BadSettingsNameTheField) {
   auto message = [&](auto edit) {
     ocp::NmpcSettings s;
     edit(s);
-    try {
-      ocp::NonlinearMpc nmpc(model, paper_gains(), reference, s);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return magmas::testing::input_error_message([&] { ocp::NonlinearMpc nmpc(model, paper_gains(), reference, s); });
   };
   EXPECT_NE(message([](ocp::NmpcSettings& s) { s.rate = 0.0; }).find("rate"), std::string::npos);
   EXPECT_NE(message([](ocp::NmpcSettings& s) { s.intervals = 1; }).find("intervals"), std::string::npos);

@@ -20,6 +20,7 @@
 #include "magmas/qp/ocp_qp.hpp"
 #include "magmas/qp/ocp_qp_condensing.hpp"
 #include "magmas/qp/ocp_qp_riccati.hpp"
+#include "support/test_helpers.hpp"
 
 namespace {
 
@@ -39,13 +40,7 @@ struct Shape {
   unsigned seed = 1;
 };
 
-Eigen::MatrixXd randn(int r, int c, std::mt19937& rng) {
-  std::normal_distribution<double> N01;
-  Eigen::MatrixXd m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = N01(rng);
-  return m;
-}
+using magmas::testing::randn;
 
 /// A convex stage-wise QP, feasible by construction (the bounds placed around a simulated
 /// trajectory), with a strong linear term so that bounds bind; some bound sides infinite.

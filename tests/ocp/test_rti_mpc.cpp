@@ -20,6 +20,7 @@
 #include "magmas/ocp/static_equilibrium.hpp"
 #include "studies/paper_study.hpp"
 #include "support/model_factory.hpp"
+#include "support/test_helpers.hpp"
 
 namespace {
 
@@ -272,12 +273,7 @@ TEST(RtiMpc, BadSettingsNameTheField) {
   auto message = [&](auto edit) {
     ocp::RtiSettings s;
     edit(s);
-    try {
-      ocp::RtiMpc rti(model, paper_gains(), reference, s);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return magmas::testing::input_error_message([&] { ocp::RtiMpc rti(model, paper_gains(), reference, s); });
   };
   EXPECT_NE(message([](ocp::RtiSettings& s) { s.rate = 0.0; }).find("rti: rate = 0"), std::string::npos);
   EXPECT_NE(message([](ocp::RtiSettings& s) { s.rate = 2000.0; }).find("control_rate"), std::string::npos);
