@@ -292,6 +292,7 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
     rs.elbow = o.gains.elbow;
     rs.delay_ticks = sc.delay ? 1 : 0;
     if (sc.tip_bounded) rs.tip_deflection_max = o.tip_deflection_max;
+    if (sc.rate_limited) rs.rate_limit = o.rate_limit;
     rti = std::make_unique<ocp::RtiMpc>(ctrl_model, o.gains, reference, rs);
   } else {
     ctrl.set_vibration_law(law.as_law());

@@ -16,8 +16,8 @@
 ///  - rti:  real-time iteration MPC (ocp/rti_mpc.hpp) at rti.rate (100 Hz by default) on the
 ///          nonlinear MPC's NLP (trapezoidal collocation): one QP per tick, split into a
 ///          preparation and a feedback phase, both timed; it replaces the whole controller
-///          like nmpc (in tip-bound it plans with the soft bound; in rate-limited the
-///          harness limits its command like every law's);
+///          like nmpc (in tip-bound it plans with the soft bound, in rate-limited with the
+///          rate limit, which the harness also applies to its command as to every law's);
 ///  - nmpc: nonlinear MPC on the full model (ocp/nonlinear_mpc.hpp) at nmpc.rate,
 ///          which replaces the whole controller (arm and thrust); the paper's
 ///          controller still runs beside it, unused, for the metrics' lambda_ff

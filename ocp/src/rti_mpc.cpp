@@ -45,6 +45,9 @@ ValidationError RtiSettings::validate() const {
   if (auto e = check(!std::isnan(tip_deflection_max) && tip_deflection_max > 0.0, "tip_deflection_max",
                      tip_deflection_max, "> 0 m (+inf: off)"))
     return e;
+  if (auto e = check(!std::isnan(rate_limit) && rate_limit > 0.0, "rate_limit", rate_limit,
+                     "> 0 N/s (+inf: off)"))
+    return e;
   if (std::isfinite(tip_deflection_max)) {
     if (auto e = check(std::isfinite(soft_linear_weight) && soft_linear_weight >= 0.0, "soft_linear_weight",
                        soft_linear_weight, ">= 0"))
@@ -123,33 +126,39 @@ RtiMpc::RtiMpc(const MagmasModel& model, const control::ControlGains& gains, Ref
   ubar_shift_.resize(nu, P);
   E_.assign(static_cast<std::size_t>(P), Eigen::MatrixXd::Identity(nx, nx));
   F_.assign(static_cast<std::size_t>(P), Eigen::MatrixXd::Zero(nx, nu));
-  const bool soft = std::isfinite(s.tip_deflection_max);
-  const int k = model.k();
+  const bool soft = std::isfinite(s.tip_deflection_max), rate = std::isfinite(s.rate_limit);
+  const int n = model.n(), k = model.k();
+  // Stage state: xi_p, plus with a rate limit the memory of the thrust forces (2 per robot):
+  // stage 0, f_prev - fbar_0 (f_prev the last commanded force); stage p >= 1, df_{p-1}.
+  auto nxs = [&](int) { return nx + (rate ? 2 * k : 0); };
   qp_.stages.resize(static_cast<std::size_t>(P));
   for (int p = 0; p < P; ++p) {
     OcpQpStage& st = qp_.stages[static_cast<std::size_t>(p)];
-    const int nus = nu + (soft && p > 0 ? 1 : 0), ng = k + (soft && p > 0 ? 2 : 0);
+    const int nus = nu + (soft && p > 0 ? 1 : 0), ng = k + (soft && p > 0 ? 2 : 0) + (rate ? k : 0);
     if (p + 1 < P) {
-      st.A.setZero(nx, nx);
-      st.B.setZero(nx, nu + (soft ? 1 : 0) * (p > 0 ? 1 : 0));
-      st.b.setZero(nx);
+      st.A.setZero(nxs(p + 1), nxs(p));
+      st.B.setZero(nxs(p + 1), nus);
+      if (rate) st.B.block(nx, n, 2 * k, 2 * k).setIdentity();  // the next stage's memory: df_p
+      st.b.setZero(nxs(p + 1));
     }
-    st.Q.setZero(nx, nx);
-    st.S.setZero(nus, nx);
+    st.Q.setZero(nxs(p), nxs(p));
+    st.S.setZero(nus, nxs(p));
     st.R.setZero(nus, nus);
-    st.q.setZero(nx);
+    st.q.setZero(nxs(p));
     st.r.setZero(nus);
-    st.lbx = Eigen::VectorXd::Constant(nx, -kInf);
-    st.ubx = Eigen::VectorXd::Constant(nx, kInf);
+    st.lbx = Eigen::VectorXd::Constant(nxs(p), -kInf);
+    st.ubx = Eigen::VectorXd::Constant(nxs(p), kInf);
     st.lbu = Eigen::VectorXd::Constant(nus, -kInf);
     st.ubu = Eigen::VectorXd::Constant(nus, kInf);
     if (nus > nu) st.lbu(nu) = 0.0;  // the slack s_p >= 0
-    st.C.setZero(ng, nx);
+    st.C.setZero(ng, nxs(p));
     st.D.setZero(ng, nus);
     st.lg = Eigen::VectorXd::Constant(ng, -kInf);
     st.ug = Eigen::VectorXd::Constant(ng, kInf);
   }
-  qp_.x0.setZero(nx);
+  qp_.x0.setZero(nxs(0));
+  last_force_.setZero(2 * k);
+  u_cmd_.setZero(nu);
 }
 
 RtiMpc::~RtiMpc() = default;
@@ -211,13 +220,13 @@ void RtiMpc::build_qp() {
     qx = qdiag.cwiseProduct(e);
     WE = qdiag.asDiagonal() * E;
     WF = qdiag.asDiagonal() * F;
-    st.Q = E.transpose().lazyProduct(WE);
-    auto Su = st.S.topRows(nu);
+    st.Q.topLeftCorner(nx, nx) = E.transpose().lazyProduct(WE);
+    auto Su = st.S.topLeftCorner(nu, nx);
     Su = F.transpose().lazyProduct(WE);
     auto Ruu = st.R.topLeftCorner(nu, nu);
     Ruu = F.transpose().lazyProduct(WF);
     Ruu.diagonal() += 2.0 * w * tc.control_weight;
-    st.q.noalias() = E.transpose() * qx;
+    st.q.head(nx).noalias() = E.transpose() * qx;
     auto ru = st.r.head(nu);
     ru.noalias() = F.transpose() * qx;
     ru += (2.0 * w * tc.control_weight.array() *
@@ -225,12 +234,12 @@ void RtiMpc::build_qp() {
     // Dynamics to the next stage.
     if (p < N) {
       Np = I + 0.5 * h * J.leftCols(nx);
-      st.A = Np.lazyProduct(E);
-      auto Bu = st.B.leftCols(nu);
+      st.A.topLeftCorner(nx, nx) = Np.lazyProduct(E);
+      auto Bu = st.B.topLeftCorner(nx, nu);
       Bu = Np.lazyProduct(F);
       Bu += 0.5 * h * J.rightCols(nu);
-      st.b = -(plan_.states.col(p + 1) - plan_.states.col(p) - 0.5 * h * (fbar_.col(p) + fbar_.col(p + 1)));
-      max_defect_ = std::max(max_defect_, st.b.cwiseAbs().maxCoeff());
+      st.b.head(nx) = -(plan_.states.col(p + 1) - plan_.states.col(p) - 0.5 * h * (fbar_.col(p) + fbar_.col(p + 1)));
+      max_defect_ = std::max(max_defect_, st.b.head(nx).cwiseAbs().maxCoeff());
     }
     // Torque limits: bounds on du.
     if (track_.torque_limited()) {
@@ -261,7 +270,7 @@ void RtiMpc::build_qp() {
       const double wbar = c.dot(plan_.states.col(p)), wmax = settings_.tip_deflection_max;
       for (int side = 0; side < 2; ++side) {
         const int row = k + side;
-        st.C.row(row) = c * E;
+        st.C.row(row).head(nx) = c * E;
         st.D.row(row).head(nu) = c * F;
         st.D(row, nu) = side == 0 ? -1.0 : 1.0;
         if (side == 0) st.ug(row) = wmax - wbar;   // c^T dx - s <= w_max - wbar
@@ -269,6 +278,35 @@ void RtiMpc::build_qp() {
       }
       st.R(nu, nu) = 2.0 * w * settings_.soft_quadratic_weight;
       st.r(nu) = w * settings_.soft_linear_weight;
+    }
+    // Rate limit on each thrust magnitude, linearised along the thrust directions
+    // nhat = fbar / |fbar|: |f_p| - |f_{p-1}| within r h between points, and at p = 0 |f_0|
+    // within r / control_rate of the last commanded |f_prev| (the x0 entries e = f_prev - fbar_0,
+    // |f_prev| ~ |fbar_0| + nhat_0^T e). The actuator limits the magnitude, not the direction,
+    // so the direction stays free; the price is the linearisation's error in the tangential
+    // direction, measured in closed loop after a pulse: 0.5 s of 2 s with the command
+    // clipped by more than a tenth of a step (against 1.7 s without the rows), while a
+    // strict per-component box, feasible to 0.02 s, damped the pulse 5x worse (24 vs 4.9 mm).
+    if (std::isfinite(settings_.rate_limit)) {
+      const int r0 = k + (soft && p > 0 ? 2 : 0);
+      const double r = settings_.rate_limit;
+      for (int j = 0; j < k; ++j) {
+        const int row = r0 + j;
+        st.C.row(row).setZero();
+        st.D.row(row).setZero();
+        st.lg(row) = -kInf;
+        st.ug(row) = kInf;
+        const Eigen::Vector2d fb = plan_.controls.col(p).segment<2>(n + 2 * j);
+        const Eigen::Vector2d fa = plan_.controls.col(p > 0 ? p - 1 : 0).segment<2>(n + 2 * j);
+        const double nb = fb.norm(), na = fa.norm();
+        if (!(nb > 0.0 && na > 0.0) || (p == 0 && !have_last_force_)) continue;
+        st.D.block(row, n + 2 * j, 1, 2) = (fb / nb).transpose();
+        st.C.block(row, nx + 2 * j, 1, 2) = -(fa / na).transpose();
+        const double step = p == 0 ? r / settings_.control_rate : r * h;
+        const double jump = p == 0 ? 0.0 : nb - na;
+        st.lg(row) = -step - jump;
+        st.ug(row) = step - jump;
+      }
     }
   }
 }
@@ -306,7 +344,9 @@ bool RtiMpc::feedback(const sim::SimState& state) {
   const int nq = model_.nq();
   track_.set_initial_state(origin_, state.q, state.qdot);
   qp_.x0.head(nq) = state.q - plan_.states.col(0).head(nq);
-  qp_.x0.tail(nq) = state.qdot - plan_.states.col(0).tail(nq);
+  qp_.x0.segment(nq, nq) = state.qdot - plan_.states.col(0).tail(nq);
+  if (std::isfinite(settings_.rate_limit))
+    qp_.x0.tail(2 * model_.k()) = last_force_ - plan_.controls.col(0).tail(2 * model_.k());
   condensed_.feedback(qp_.x0, sol_, settings_.qp_max_iterations);
   prepared_ = false;
   if (!sol_.ok()) return false;
@@ -323,8 +363,8 @@ void RtiMpc::apply_step() {
   for (int p = 0; p < P; ++p) {
     const auto sp = static_cast<std::size_t>(p);
     const auto du = sol_.u[sp].head(nu);
-    if (p == 0) dx = qp_.x0;
-    else dx.noalias() = E_[sp] * sol_.x[sp] + F_[sp] * du;
+    if (p == 0) dx = qp_.x0.head(nx);
+    else dx.noalias() = E_[sp] * sol_.x[sp].head(nx) + F_[sp] * du;
     if (sol_.u[sp].size() > nu) max_slack_ = std::max(max_slack_, sol_.u[sp](nu));
     step_norm_ = std::max({step_norm_, p > 0 ? dx.cwiseAbs().maxCoeff() : 0.0, du.cwiseAbs().maxCoeff()});
     plan_.states.col(p) += dx;
@@ -433,6 +473,19 @@ void RtiMpc::compute(double t, const sim::SimState& state, sim::Command& u) {
   apply_->compute(t, state, u);
   for (Eigen::Index j = 0; j < u.thrust.size(); ++j)
     u.thrust(j) = std::clamp(u.thrust(j), track_.thrust_min()(j), track_.thrust_max()(j));
+  // The force just commanded (the applied plan at the hold's midpoint, as PlannedControls
+  // reads it), the rate limit's f_prev at the next tick.
+  if (std::isfinite(settings_.rate_limit)) {
+    // Its magnitude is the clamped thrust u.thrust: a force beyond the bounds would make
+    // the next QP's first rate row contradict its thrust-bound row.
+    interpolate_control(applied_, t - applied_origin_ + 0.5 / settings_.control_rate, u_cmd_);
+    for (int j = 0; j < model_.k(); ++j) {
+      auto f = u_cmd_.segment<2>(model_.n() + 2 * j);
+      const double nf = f.norm();
+      last_force_.segment<2>(2 * j) = nf > 0.0 ? Eigen::Vector2d(f * (u.thrust(j) / nf)) : Eigen::Vector2d(f);
+    }
+    have_last_force_ = true;
+  }
 }
 
 double RtiMpc::real_time_factor() const {

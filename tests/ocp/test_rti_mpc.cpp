@@ -336,4 +336,56 @@ TEST(RtiMpc, ItsQpSolvedByCondensingEqualsTheRiccatiInteriorPointAndIpopt) {
   EXPECT_LT(ocp::ocp_qp_kkt_residual(qp, cond), 1e-7);
 }
 
+/// `inner`'s thrust command rate-limited to `rate` N/s per control tick (as an actuator,
+/// and as the benchmark's harness, would), counting the time the limit clipped it by more
+/// than a tenth of a step (a linearised plan overshoots the limit by a little).
+class RateLimited final : public sim::Controller {
+ public:
+  RateLimited(sim::Controller& inner, double rate, double control_rate)
+      : inner_(inner), step_(rate / control_rate), dt_(1.0 / control_rate) {}
+  void compute(double t, const sim::SimState& s, sim::Command& u) override {
+    inner_.compute(t, s, u);
+    if (prev_.size() == 0) prev_ = u.thrust;
+    for (Eigen::Index j = 0; j < u.thrust.size(); ++j) {
+      const double c = std::clamp(u.thrust(j), prev_(j) - step_, prev_(j) + step_);
+      if (std::abs(c - u.thrust(j)) > 0.1 * step_) clipped += dt_;
+      u.thrust(j) = c;
+    }
+    prev_ = u.thrust;
+  }
+  double clipped = 0.0;
+
+ private:
+  sim::Controller& inner_;
+  double step_, dt_;
+  Eigen::VectorXd prev_;
+};
+
+TEST(RtiMpc, RateLimitIsPlannedFor) {
+  // 20 N/s on the thrust magnitude (the benchmark's rate-limited scenario), the pulse: the RTI
+  // that plans with the limit commands (up to its linearisation) what the actuator can follow
+  // and damps the pulse; the one that does not is clipped most of the time and does not.
+  const MagmasModel model = MagmasModel::build(paper_file().system);
+  const control::EightShapedTrajectory reference(paper_gains().nominal_pose);
+  double clipped[2], rms[2];
+  for (int planned = 0; planned < 2; ++planned) {
+    ocp::RtiSettings rs;
+    if (planned) rs.rate_limit = 20.0;
+    ocp::RtiMpc rti(model, paper_gains(), reference, rs);
+    RateLimited limited(rti, 20.0, rs.control_rate);
+    Recorder rec(model);
+    const sim::SimulationResult r = run_loop(model, limited, reference, 2.0, 0.3, rec);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_EQ(rti.failures(), 0);
+    for (const auto& tick : rti.ticks())
+      if (!tick.success) std::printf("  tick %.3f: %s\n", tick.time, tick.status.c_str());
+    clipped[planned] = limited.clipped;
+    rms[planned] = rec.rms(0.3, 2.0);
+    std::printf("rate limit %s: clipped %.3f s of 2 s, RMS w(L) over [0.3, 2) s %.3f mm\n",
+                planned ? "planned" : "not planned", clipped[planned], 1e3 * rms[planned]);
+  }
+  EXPECT_LT(clipped[1], 0.5 * clipped[0]);  // measured 0.51 vs 1.69 s
+  EXPECT_LT(rms[1], 0.3 * rms[0]);          // measured 4.9 vs 26.9 mm
+}
+
 }  // namespace

@@ -46,7 +46,10 @@
 /// Optional constraints of the linear MPC (RtiSettings): the soft bound on the tip
 /// deflection |w(L)| = |Phi(L)^T delta| <= w_max + s_p at every point p >= 1, slack
 /// penalty rho1 s + rho2 s^2 integrated with the trapezoidal weights, the slacks as
-/// extra inputs of the stages (an exact penalty for rho1 above the bound's multiplier).
+/// extra inputs of the stages (an exact penalty for rho1 above the bound's multiplier);
+/// and a rate limit on the thrust magnitudes, |f_p| - |f_{p-1}| linearised between points,
+/// with the previous point's thrust increment as extra stage state (and at p = 0 the last
+/// commanded force f_prev - fbar_0 as part of x0).
 ///
 /// Between ticks the plan is applied as NonlinearMpc does (PlannedControls: the
 /// interpolated controls plus a joint PD on the deviation from the predicted joint
@@ -87,6 +90,11 @@ struct RtiSettings {
   double tip_deflection_max = std::numeric_limits<double>::infinity();
   double soft_linear_weight = 1e6;
   double soft_quadratic_weight = 1e6;
+  /// Rate limit on each robot's thrust magnitude |f_j|, N/s; +inf = off. Linearised rows
+  /// between consecutive points (|f_p| - |f_{p-1}| within rate_limit h) and, at the first
+  /// point, |f_0| within rate_limit / control_rate of the last command (what a rate-limited
+  /// actuator allows at the next control tick); the direction is free.
+  double rate_limit = std::numeric_limits<double>::infinity();
   /// Empty when every field holds, else the message naming the field, its value and
   /// what is expected (the constructor of RtiMpc throws it as InputError).
   [[nodiscard]] ValidationError validate() const;
@@ -196,6 +204,8 @@ class RtiMpc final : public sim::Controller {
   std::vector<RtiTick> ticks_;
   int failures_ = 0;
   double max_slack_ = 0.0;
+  Eigen::VectorXd last_force_, u_cmd_;  ///< N, the last commanded thrust forces (rate limit), dim 2k
+  bool have_last_force_ = false;
 };
 
 }  // namespace magmas::ocp
