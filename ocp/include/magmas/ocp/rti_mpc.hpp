@@ -17,18 +17,22 @@
 ///  - feedback (measurement in, first control out): dx0 = x0 - xbar_0 enters the QP's
 ///    gradient and row bounds, the dense dual active-set QP is solved from the
 ///    prepared working set, and u_0 = ubar_0 + du_0 is applied at once. The full
-///    step is then taken on the whole trajectory (no line search: the RTI's
-///    contraction relies on the small change between ticks, Diehl et al. Thm 5.6).
+///    step is then taken on the whole trajectory (no line search, as in Diehl et al.:
+///    the contraction relies on the small change of the problem between ticks).
 /// Iterated at a fixed x0 (iterate()), the same steps are a full-step SQP that
 /// converges to the NLP's solution, i.e. to what NonlinearMpc's Ipopt returns for
 /// the same problem (tested to 1e-6).
 ///
 /// Hessian: Gauss-Newton. The cost is a sum of squares linear in the points'
 /// variables, so its Gauss-Newton Hessian is its exact Hessian; what it omits is
-/// the curvature of the constraints (defects and thrust norms) weighted by their
-/// multipliers, which vanishes as the plan becomes feasible with small multipliers
-/// (Bock's generalised Gauss-Newton). The exact Hessian of the Lagrangian is not
-/// offered: it is indefinite in general and the dense QP needs a convex one.
+/// the curvature of the constraints weighted by their multipliers (Bock's generalised
+/// Gauss-Newton). One convex part of it is added: -2 y I on the thrust block of an
+/// active upper thrust bound (|f|^2 <= thrust_max^2, multiplier y <= 0 of the last QP);
+/// without it the linearised annulus leaves the thrust direction free and full steps
+/// cycle. The defects' and the lower bounds' curvature stay out, so the SQP converges
+/// linearly where they matter (measured rate 0.55 with active lower bounds). The exact
+/// Hessian of the Lagrangian is not offered: it is indefinite in general and the
+/// dense QP needs a convex one.
 ///
 /// The QP stage-wise. Trapezoidal defects d_p = x_{p+1} - x_p - h/2 (f_p + f_{p+1})
 /// linearised at (xbar, ubar) with A_p, B_p = df/dx, df/du read
@@ -41,7 +45,7 @@
 /// |fbar_j|^2 + 2 fbar_j^T df_j in [thrust_min_j^2, thrust_max_j^2] on du_p, the torque
 /// limits as bounds on du_p. Requires I - h/2 A_p invertible: h below 2 / (the largest
 /// real eigenvalue of A), true unless an open-loop instability is faster than 40 1/s
-/// at h = 50 ms (a failed factor is reported as the tick's status).
+/// at h = 50 ms (otherwise prepare() throws NumericalError naming the point and 2/h).
 ///
 /// Optional constraints of the linear MPC (RtiSettings): the soft bound on the tip
 /// deflection |w(L)| = |Phi(L)^T delta| <= w_max + s_p at every point p >= 1, slack
