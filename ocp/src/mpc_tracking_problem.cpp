@@ -12,6 +12,20 @@
 
 namespace magmas::ocp {
 
+ValidationError validate_receding_horizon(const std::string& who, double rate, double control_rate, double horizon,
+                                         int intervals, int delay_ticks) {
+  auto fail = [&](const std::string& name, double value, const std::string& expected) -> ValidationError {
+    return who + ": " + name + " = " + format_number(value) + ", expected " + expected;
+  };
+  if (!(std::isfinite(rate) && rate > 0.0)) return fail("rate", rate, "> 0 Hz");
+  if (!(std::isfinite(control_rate) && control_rate >= rate))
+    return fail("control_rate", control_rate, ">= rate = " + format_number(rate) + " Hz");
+  if (!(std::isfinite(horizon) && horizon > 0.0)) return fail("horizon", horizon, "> 0 s");
+  if (!(intervals >= 2 && intervals <= 500)) return fail("intervals", intervals, "2..500");
+  if (!(delay_ticks == 0 || delay_ticks == 1)) return fail("delay_ticks", delay_ticks, "0 or 1");
+  return std::nullopt;
+}
+
 ValidationError NmpcWeights::validate(const std::string& who) const {
   for (auto [name, v] : {std::pair<const char*, double>{"weights.joint_angle", joint_angle},
                          {"weights.joint_rate", joint_rate}, {"weights.torque", torque},

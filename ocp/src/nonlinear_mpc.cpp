@@ -24,14 +24,9 @@ ValidationError check_setting(bool ok, const std::string& name, double value, co
 }  // namespace
 
 ValidationError NmpcSettings::validate() const {
-  if (auto e = check_setting(std::isfinite(rate) && rate > 0.0, "rate", rate, "> 0 Hz")) return e;
-  if (auto e = check_setting(std::isfinite(control_rate) && control_rate >= rate, "control_rate", control_rate,
-                             ">= rate = " + format_number(rate) + " Hz")) return e;
-  if (auto e = check_setting(std::isfinite(horizon) && horizon > 0.0, "horizon", horizon, "> 0 s")) return e;
-  if (auto e = check_setting(intervals >= 2, "intervals", intervals, ">= 2")) return e;
+  if (auto e = validate_receding_horizon("nmpc", rate, control_rate, horizon, intervals, delay_ticks)) return e;
   if (auto e = check_setting(max_iterations >= 1, "max_iterations", max_iterations, ">= 1")) return e;
   if (auto e = check_setting(std::isfinite(tolerance) && tolerance > 0.0, "tolerance", tolerance, "> 0")) return e;
-  if (auto e = check_setting(delay_ticks == 0 || delay_ticks == 1, "delay_ticks", delay_ticks, "0 or 1")) return e;
   return weights.validate("nmpc");
 }
 

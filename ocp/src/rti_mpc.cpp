@@ -29,13 +29,7 @@ ValidationError check(bool ok, const std::string& name, double value, const std:
 }  // namespace
 
 ValidationError RtiSettings::validate() const {
-  if (auto e = check(std::isfinite(rate) && rate > 0.0, "rate", rate, "> 0 Hz")) return e;
-  if (auto e = check(std::isfinite(control_rate) && control_rate >= rate, "control_rate", control_rate,
-                     ">= rate = " + format_number(rate) + " Hz"))
-    return e;
-  if (auto e = check(std::isfinite(horizon) && horizon > 0.0, "horizon", horizon, "> 0 s")) return e;
-  if (auto e = check(intervals >= 2 && intervals <= 500, "intervals", intervals, "2..500")) return e;
-  if (auto e = check(delay_ticks == 0 || delay_ticks == 1, "delay_ticks", delay_ticks, "0 or 1")) return e;
+  if (auto e = validate_receding_horizon("rti", rate, control_rate, horizon, intervals, delay_ticks)) return e;
   if (auto e = check(initial_iterations >= 1, "initial_iterations", initial_iterations, ">= 1")) return e;
   if (auto e = check(std::isfinite(initial_tolerance) && initial_tolerance > 0.0, "initial_tolerance",
                      initial_tolerance, "> 0"))

@@ -49,6 +49,12 @@ struct NmpcWeights {
   [[nodiscard]] ValidationError validate(const std::string& who) const;
 };
 
+/// The timing both nonlinear MPCs share, checked once: rate > 0 Hz, control_rate >= rate,
+/// horizon > 0 s, intervals in 2..500, delay_ticks 0 or 1. Empty when they hold, else the
+/// message "<who>: <field> = <value>, expected ...".
+[[nodiscard]] ValidationError validate_receding_horizon(const std::string& who, double rate, double control_rate,
+                                                        double horizon, int intervals, int delay_ticks);
+
 class MpcTrackingProblem {
  public:
   using Reference = std::function<control::PoseReference(double)>;

@@ -59,7 +59,7 @@ struct NmpcSettings {
   double rate = 20.0;                  ///< Hz, solves per second (> 0); measured RTF 0.62 at 20 Hz on a quiet core (bench_collocation)
   double control_rate = 1000.0;        ///< Hz, the rate compute() is called at (>= rate)
   double horizon = 1.0;                ///< s, Th (> 0)
-  int intervals = 20;                  ///< N (>= 2)
+  int intervals = 20;                  ///< N (2..500)
   Transcription transcription = Transcription::kHermiteSimpson;
   int max_iterations = 30;             ///< Ipopt iterations per tick (the first solve: 10x)
   double tolerance = 1e-6;             ///< Ipopt tol
