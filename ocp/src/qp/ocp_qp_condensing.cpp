@@ -46,7 +46,9 @@ void CondensedOcpQp::prepare(const OcpQp& qp, const std::vector<QpConstraint>* g
       require(llt.info() == Eigen::Success,
               "CondensedOcpQp: R + B^T P B of stage " + std::to_string(i) +
                   " is not positive definite (the QP is not strictly convex in u)");
-      K_[i] = -llt.solve(G);
+      // (a solve with an empty right-hand side, nx_i = 0, binds a null reference in Eigen)
+      if (s.nx() > 0) K_[i] = -llt.solve(G);
+      else K_[i].setZero(s.nu(), 0);
     } else {
       K_[i].setZero(0, s.nx());
     }

@@ -202,9 +202,11 @@ bool factor(const OcpQp& qp, OcpQpIpmWorkspace& ws, std::string& failure) {
                   detail::dims(w.Rh) + ") is not positive definite (Cholesky failed)";
         return false;
       }
-      w.K = w.Sh;
-      w.llt.solveInPlace(w.K);
-      w.K = -w.K;
+      if (w.nx > 0) {  // a solve with an empty right-hand side binds a null reference in Eigen
+        w.K = w.Sh;
+        w.llt.solveInPlace(w.K);
+        w.K = -w.K;
+      }
     }
     if (i > 0) {
       w.P = w.Qh;
@@ -365,7 +367,9 @@ void OcpQpIpmWorkspace::resize(const OcpQp& qp) {
     w.BtP.resize(w.nu, w.nx_next);
     w.WC.resize(w.ng, w.nx);
     w.WD.resize(w.ng, w.nu);
-    w.llt = Eigen::LLT<Eigen::MatrixXd>(w.nu);
+    // Sized by a factorisation of the identity: LLT(size) leaves its status unset, and copying
+    // that uninitialised enum is undefined behaviour (UBSan).
+    w.llt.compute(Eigen::MatrixXd::Identity(w.nu, w.nu));
     for (Eigen::VectorXd* v : {&w.qh, &w.p, &w.rx, &w.dx, &w.x}) v->resize(w.nx);
     for (Eigen::VectorXd* v : {&w.rh, &w.k, &w.ru, &w.du, &w.u}) v->resize(w.nu);
     for (Eigen::VectorXd* v : {&w.gv, &w.gd, &w.wrow, &w.trow}) v->resize(w.ng);
