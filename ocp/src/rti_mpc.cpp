@@ -151,6 +151,14 @@ RtiMpc::RtiMpc(const MagmasModel& model, const control::ControlGains& gains, Ref
     st.ug = Eigen::VectorXd::Constant(ng, kInf);
   }
   qp_.x0.setZero(nxs(0));
+  work_.z.resize(nx + nu);
+  work_.I.setIdentity(nx, nx);
+  work_.Np.resize(nx, nx);
+  work_.WE.resize(nx, nx);
+  work_.WF.resize(nx, nu);
+  work_.qx.resize(nx);
+  work_.e.resize(nx);
+  work_.qdiag.resize(nx);
   last_force_.setZero(2 * k);
   u_cmd_.setZero(nu);
 }
@@ -163,7 +171,7 @@ void RtiMpc::reference_at(double t, Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Ei
 
 void RtiMpc::linearise() {
   const int nx = 2 * model_.nq(), nu = model_.n() + 2 * model_.k(), P = track_.problem().points();
-  Eigen::VectorXd z(nx + nu);
+  Eigen::VectorXd& z = work_.z;
   if (jac_.size() != static_cast<std::size_t>(P)) jac_.assign(static_cast<std::size_t>(P), Eigen::MatrixXd(nx, nx + nu));
   for (int p = 0; p < P; ++p) {
     z.head(nx) = plan_.states.col(p);
@@ -184,9 +192,11 @@ void RtiMpc::build_qp() {
   const bool soft = std::isfinite(settings_.tip_deflection_max);
   const Eigen::VectorXd& fmin = track_.thrust_min();
   const Eigen::VectorXd& fmax = track_.thrust_max();
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(nx, nx);
-  Eigen::MatrixXd Np(nx, nx), WE(nx, nx), WF(nx, nu);
-  Eigen::VectorXd qx(nx), e(nx), qdiag(nx);
+  // Scratch of the constructor's sizes (no allocation per tick).
+  const Eigen::MatrixXd& I = work_.I;
+  Eigen::MatrixXd &Np = work_.Np, &WE = work_.WE, &WF = work_.WF;
+  Eigen::VectorXd &qx = work_.qx, &e = work_.e, &qdiag = work_.qdiag;
+  Eigen::PartialPivLU<Eigen::MatrixXd>& lu = work_.lu;
   max_defect_ = 0.0;
   for (int p = 0; p < P; ++p) {
     OcpQpStage& st = qp_.stages[static_cast<std::size_t>(p)];
@@ -195,7 +205,8 @@ void RtiMpc::build_qp() {
     Eigen::MatrixXd& F = F_[static_cast<std::size_t>(p)];
     if (p > 0) {
       // E_p = (I - h/2 A_p)^-1, F_p = E_p h/2 B_p.
-      const Eigen::PartialPivLU<Eigen::MatrixXd> lu(I - 0.5 * h * J.leftCols(nx));
+      Np = I - 0.5 * h * J.leftCols(nx);
+      lu.compute(Np);
       const double rcond = lu.rcond();
       if (!(rcond > 1e-12))
         throw NumericalError("rti: I - h/2 df/dx is singular at point " + std::to_string(p) + " (rcond " +

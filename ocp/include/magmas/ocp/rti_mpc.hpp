@@ -61,6 +61,7 @@
 /// the plan of tick j from tick j + 1 (one tick of computation delay).
 /// Sizes: n >= 3, m >= 1, k >= 1 (those of mpc_tracking_problem.hpp).
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <limits>
 #include <memory>
 #include <string>
@@ -196,6 +197,12 @@ class RtiMpc final : public sim::Controller {
   std::vector<QpConstraint> guess_;
   std::vector<Eigen::MatrixXd> E_, F_;  ///< dx_p = E_p xi_p + F_p du_p
   std::vector<Eigen::MatrixXd> jac_;    ///< df/d(x, u) at the points, nx x (nx + nu)
+  /// Scratch of linearise() and build_qp(), sized once (no allocation per tick).
+  struct Work {
+    Eigen::VectorXd z, qx, e, qdiag;
+    Eigen::MatrixXd I, Np, WE, WF;
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  } work_;
   double max_defect_ = 0.0, step_norm_ = 0.0;
   Eigen::MatrixXd fbar_;                ///< nx x P, f at the linearisation point
   Eigen::MatrixXd ubar_shift_, xbar_shift_;
