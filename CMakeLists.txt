@@ -10,6 +10,10 @@ option(MAGMAS_WERROR "Treat warnings as errors" OFF)
 option(MAGMAS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MAGMAS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MAGMAS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The Python module (python/, pybind11). Not in a sanitizer build: an ASan extension can only be
+# loaded into an interpreter started with the ASan runtime preloaded, and the C++ code it binds
+# is the code the sanitized GoogleTest suite already runs.
+option(MAGMAS_BUILD_PYTHON "Build the Python module (pybind11, Debian's /usr/bin/python3)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -71,6 +75,9 @@ add_subdirectory(experiments)
 if(MAGMAS_BUILD_TESTS OR MAGMAS_BUILD_BENCHMARKS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(MAGMAS_BUILD_PYTHON AND NOT MAGMAS_SANITIZE)
+  add_subdirectory(python)
 endif()
 
 # ---------------------------------------------------------------------------
