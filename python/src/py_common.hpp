@@ -46,6 +46,8 @@ struct System {
 
 /// magmas.Controller: a feedback law bound from C++ (the paper's controllers, the MPCs).
 /// Stateful: step() and simulate() advance it (an MPC's warm start, a reference's time).
+/// bind_simulation registers it (holder std::shared_ptr<Controller>) with step(t, q, qd,
+/// theta_ar=None) -> magmas.Command calling impl->compute; subclasses add their diagnostics.
 /// A binding file makes one with make_shared<Controller>() (or a subclass holding typed
 /// access for its Python methods), sets `impl` and `model`, and puts in `keep_alive` whatever
 /// `impl` refers to (a problem, a task) so that it lives as long as the controller.
