@@ -67,6 +67,7 @@ std::string python_to_yaml(const py::handle& tree, const std::string& what) {
     throw InputError(what + ": expected a dict, found " + py::repr(tree).cast<std::string>());
   YAML::Emitter out;
   out.SetDoublePrecision(17);
+  out.SetSeqFormat(YAML::Flow);
   out << to_yaml(tree, "");
   return out.c_str();
 }
