@@ -191,7 +191,7 @@ relative); delta (m, modal)], u = [tau (n, N m); lambda (k, N)].)doc")
           "length, EI, rhoA and damping.")
       .def_static(
           "from_dict",
-          [](const py::dict& d) {
+          [](const py::object& d) {
             const std::string source = "<dict>";
             const std::string text = python_to_yaml(d, "System.from_dict");
             try {
