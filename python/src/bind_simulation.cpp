@@ -19,64 +19,70 @@ namespace magmas::python {
 
 namespace {
 
+/// A (rows, width) row-major table filled row by row without the GIL: sized for the expected
+/// rows up front (grown if a run has more), handed to numpy without a copy (to_numpy).
+struct Table {
+  Table(int w, std::size_t capacity) : width(static_cast<std::size_t>(w)) { v.resize(capacity * width); }
+  void put(std::size_t row, const double* src) {
+    if ((row + 1) * width > v.size()) v.resize(std::max(2 * v.size(), (row + 1) * width));
+    std::copy_n(src, width, v.data() + row * width);
+  }
+  void repeat(std::size_t row) {  // row := row - 1 (zeros for row 0)
+    if ((row + 1) * width > v.size()) v.resize((row + 1) * width);
+    for (std::size_t i = 0; i < width; ++i) v[row * width + i] = row > 0 ? v[(row - 1) * width + i] : 0.0;
+  }
+  std::size_t width;
+  std::vector<double> v;
+};
+
+/// The first `rows` rows of a table as a numpy array owning the table's buffer (no copy).
+py::array_t<double> to_numpy(Table& t, std::size_t rows, bool one_dimensional = false) {
+  const auto r = static_cast<py::ssize_t>(rows), w = static_cast<py::ssize_t>(t.width);
+  if (t.width == 0 || rows == 0) return one_dimensional ? py::array_t<double>(r) : py::array_t<double>({r, w});
+  auto* buffer = new std::vector<double>(std::move(t.v));
+  buffer->resize(rows * t.width);
+  py::capsule owner(buffer, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+  if (one_dimensional) return py::array_t<double>({r}, buffer->data(), owner);
+  return py::array_t<double>({r, w}, buffer->data(), owner);
+}
+
 /// What simulate() records at every tick (file comment).
 class Recorder final : public sim::Observer {
  public:
-  Recorder(const MagmasModel& model, std::size_t capacity) : n_(model.n()), k_(model.k()), nq_(model.nq()) {
-    t_.reserve(capacity);
-    q_.reserve(capacity * nq_);
-    qd_.reserve(capacity * nq_);
-    theta_ar_.reserve(capacity * k_);
-    tau_.reserve(capacity * n_);
-    thrust_.reserve(capacity * k_);
-    rate_.reserve(capacity * k_);
-    tau_cmd_.reserve(capacity * n_);
-    thrust_cmd_.reserve(capacity * k_);
-  }
+  Recorder(const MagmasModel& model, std::size_t capacity)
+      : t_(1, capacity), q_(model.nq(), capacity), qd_(model.nq(), capacity), theta_ar_(model.k(), capacity),
+        tau_(model.n(), capacity), thrust_(model.k(), capacity), rate_(model.k(), capacity),
+        tau_cmd_(model.n(), capacity), thrust_cmd_(model.k(), capacity) {}
   void on_tick(double t, const sim::SimState& s, const sim::Command& commanded, const sim::Command& applied) override {
-    push(t, s, applied);
-    tau_cmd_.insert(tau_cmd_.end(), commanded.tau.data(), commanded.tau.data() + n_);
-    thrust_cmd_.insert(thrust_cmd_.end(), commanded.thrust.data(), commanded.thrust.data() + k_);
+    put_state(t, s);
+    tau_.put(rows_, applied.tau.data());
+    thrust_.put(rows_, applied.thrust.data());
+    rate_.put(rows_, applied.attitude_rate.data());
+    tau_cmd_.put(rows_, commanded.tau.data());
+    thrust_cmd_.put(rows_, commanded.thrust.data());
+    ++rows_;
   }
   /// The final row: the final state, the last command repeated (zero if there was no tick).
   void finish(const sim::SimState& s) {
-    const bool ticked = !t_.empty();
-    t_.push_back(s.t);
-    q_.insert(q_.end(), s.q.data(), s.q.data() + nq_);
-    qd_.insert(qd_.end(), s.qdot.data(), s.qdot.data() + nq_);
-    theta_ar_.insert(theta_ar_.end(), s.theta_ar.data(), s.theta_ar.data() + k_);
-    for (auto* v : {&tau_, &tau_cmd_}) repeat_last(*v, n_, ticked);
-    for (auto* v : {&thrust_, &rate_, &thrust_cmd_}) repeat_last(*v, k_, ticked);
+    put_state(s.t, s);
+    for (Table* table : {&tau_, &thrust_, &rate_, &tau_cmd_, &thrust_cmd_}) table->repeat(rows_);
+    ++rows_;
   }
-  std::size_t rows() const { return t_.size(); }
+  std::size_t rows() const { return rows_; }
 
-  std::vector<double> t_, q_, qd_, theta_ar_, tau_, thrust_, rate_, tau_cmd_, thrust_cmd_;
+  Table t_, q_, qd_, theta_ar_, tau_, thrust_, rate_, tau_cmd_, thrust_cmd_;
 
  private:
-  static void repeat_last(std::vector<double>& v, int width, bool ticked) {
-    const std::size_t start = v.size() - (ticked ? static_cast<std::size_t>(width) : 0);
-    for (int i = 0; i < width; ++i) v.push_back(ticked ? v[start + static_cast<std::size_t>(i)] : 0.0);
+  void put_state(double t, const sim::SimState& s) {
+    t_.put(rows_, &t);
+    q_.put(rows_, s.q.data());
+    qd_.put(rows_, s.qdot.data());
+    theta_ar_.put(rows_, s.theta_ar.data());
   }
-  void push(double t, const sim::SimState& s, const sim::Command& u) {
-    t_.push_back(t);
-    q_.insert(q_.end(), s.q.data(), s.q.data() + nq_);
-    qd_.insert(qd_.end(), s.qdot.data(), s.qdot.data() + nq_);
-    theta_ar_.insert(theta_ar_.end(), s.theta_ar.data(), s.theta_ar.data() + k_);
-    tau_.insert(tau_.end(), u.tau.data(), u.tau.data() + n_);
-    thrust_.insert(thrust_.end(), u.thrust.data(), u.thrust.data() + k_);
-    rate_.insert(rate_.end(), u.attitude_rate.data(), u.attitude_rate.data() + k_);
-  }
-  int n_, k_, nq_;
+  std::size_t rows_ = 0;
 };
 
 using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-/// (rows, cols) array of a row-major buffer.
-py::array_t<double> table(const std::vector<double>& v, std::size_t rows, int cols) {
-  py::array_t<double> a({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)});
-  if (!v.empty()) std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
 
 struct SimulationOutput {
   sim::SimulationResult result;
@@ -247,20 +253,19 @@ SimulationOutput simulate(const System& sys, double duration, double dt, const s
   if (recorder) {
     recorder->finish(out.result.final_state);
     const std::size_t rows = out.rows = recorder->rows();
-    out.t = py::array_t<double>(static_cast<py::ssize_t>(rows));
-    std::copy(recorder->t_.begin(), recorder->t_.end(), out.t.mutable_data());
-    out.q = table(recorder->q_, rows, nq);
-    out.qd = table(recorder->qd_, rows, nq);
-    out.theta_ar = table(recorder->theta_ar_, rows, k);
-    out.tau = table(recorder->tau_, rows, n);
-    out.thrust = table(recorder->thrust_, rows, k);
-    out.attitude_rate = table(recorder->rate_, rows, k);
-    out.tau_cmd = table(recorder->tau_cmd_, rows, n);
-    out.thrust_cmd = table(recorder->thrust_cmd_, rows, k);
     out.tip_deflection = py::array_t<double>(static_cast<py::ssize_t>(rows));
-    const Eigen::Map<const RowMajor> Q(recorder->q_.data(), static_cast<Eigen::Index>(rows), nq);
+    const Eigen::Map<const RowMajor> Q(recorder->q_.v.data(), static_cast<Eigen::Index>(rows), nq);
     double* w = out.tip_deflection.mutable_data();
     for (std::size_t r = 0; r < rows; ++r) w[r] = tip_deflection(model, Q.row(static_cast<Eigen::Index>(r)).transpose());
+    out.t = to_numpy(recorder->t_, rows, true);
+    out.q = to_numpy(recorder->q_, rows);
+    out.qd = to_numpy(recorder->qd_, rows);
+    out.theta_ar = to_numpy(recorder->theta_ar_, rows);
+    out.tau = to_numpy(recorder->tau_, rows);
+    out.thrust = to_numpy(recorder->thrust_, rows);
+    out.attitude_rate = to_numpy(recorder->rate_, rows);
+    out.tau_cmd = to_numpy(recorder->tau_cmd_, rows);
+    out.thrust_cmd = to_numpy(recorder->thrust_cmd_, rows);
   }
   return out;
 }
