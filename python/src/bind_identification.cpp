@@ -187,12 +187,44 @@ struct Configuration {
   FitConfiguration fit;
 };
 
-py::dict identify(const std::vector<RecordArg>& records, const std::optional<std::vector<double>>& tip_masses_arg,
+/// The `records` argument as a list of records: a sequence (list, tuple) of records, each a str
+/// path or an array-like; a single array or path is refused with a hint (numpy would otherwise
+/// iterate its rows as records).
+std::vector<RecordArg> records_from_object(const py::object& obj) {
+  if (obj.is_none()) return {};
+  if (py::isinstance<py::str>(obj) || py::isinstance<py::array>(obj))
+    throw InputError("records: expected a list of records, got a single " +
+                     std::string(py::isinstance<py::str>(obj) ? "path" : "array") + "; wrap it in a list: [record]");
+  if (!py::isinstance<py::sequence>(obj))
+    throw InputError("records: expected a list of records (arrays or CSV paths), got " + py::repr(obj).cast<std::string>());
+  std::vector<RecordArg> out;
+  std::size_t i = 0;
+  for (const auto& e : obj) {
+    if (py::isinstance<py::str>(e)) {
+      out.emplace_back(e.cast<std::string>());
+    } else {
+      try {
+        out.emplace_back(Array::ensure(e));
+      } catch (const py::error_already_set&) {
+        throw InputError("records[" + std::to_string(i) + "]: expected a numpy array of numbers or a CSV path, got " +
+                         py::repr(e).cast<std::string>());
+      }
+      if (!std::get<Array>(out.back()))
+        throw InputError("records[" + std::to_string(i) + "]: expected a numpy array of numbers or a CSV path, got " +
+                         py::repr(e).cast<std::string>());
+    }
+    ++i;
+  }
+  return out;
+}
+
+py::dict identify(const py::object& records_arg, const std::optional<std::vector<double>>& tip_masses_arg,
                   double length, std::optional<double> sample_rate,
                   const std::optional<std::vector<std::vector<double>>>& frequencies_arg,
                   std::optional<double> tip_position, double frequency_sigma, std::optional<double> beam_mass,
                   double beam_mass_sigma, std::optional<double> rhoA, double static_load, double static_deflection,
                   double static_sigma, int modes, int bootstrap, double min_frequency, double max_frequency) {
+  const std::vector<RecordArg> records = records_from_object(records_arg);
   const std::vector<std::vector<double>> frequencies = frequencies_arg.value_or(std::vector<std::vector<double>>{});
   // The checks of IdentifyOptions::validate, naming the Python arguments.
   if (!(length > 0.0) || !std::isfinite(length))

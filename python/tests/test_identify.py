@@ -224,6 +224,8 @@ def test_non_identifiable_record_is_a_status(synthetic):
     (lambda s: magmas.identify([s], [0.5], 2.5, sample_rate=200.0, static_load=1.0), r"static_load"),
     (lambda s: magmas.identify(["/nonexistent.csv"], [0.5], 2.5), r"records\[0\]"),
     (lambda s: magmas.spectrum(s[:100], 200.0, modes=2), r"signal"),  # too short for mode 1
+    (lambda s: magmas.identify(s, [0.5], 2.5, sample_rate=200.0), r"records: .*single array"),
+    (lambda s: magmas.identify([["a", "b"]], [0.5], 2.5), r"records\[0\]: expected a numpy array"),
 ])
 def test_bad_input_raises_value_error(synthetic, call, match):
     with pytest.raises(ValueError, match=match):
