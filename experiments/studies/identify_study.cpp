@@ -199,11 +199,12 @@ ValidationError IdentifyOptions::validate() const {
   const IdentifyOptions& o = *this;
   if (!(o.length > 0.0) || !std::isfinite(o.length))
     return "--length: " + format_number(o.length, 6) + ", expected the load's length in m (> 0; required)";
-  const std::size_t count = o.data.size() + o.frequencies.size();
+  const std::size_t count = o.records.size() + o.data.size() + o.frequencies.size();
   if (count == 0) return std::string("give at least one --data FILE.csv or --frequencies F1,F2,...");
   if (!o.tip_mass.empty() && o.tip_mass.size() != count)
     return "--tip-mass: " + std::to_string(o.tip_mass.size()) + " value(s) for " + std::to_string(count) +
-           " configuration(s) (" + std::to_string(o.data.size()) + " --data, " + std::to_string(o.frequencies.size()) +
+           " configuration(s) (" + (o.records.empty() ? "" : std::to_string(o.records.size()) + " records, ") +
+           std::to_string(o.data.size()) + " --data, " + std::to_string(o.frequencies.size()) +
            " --frequencies); expected one per configuration, or none";
   for (std::size_t i = 0; i < o.tip_mass.size(); ++i)
     if (!(o.tip_mass[i] >= 0.0) || !std::isfinite(o.tip_mass[i]))
@@ -231,7 +232,8 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
     if (o.progress) o.progress(m);
   };
   // 1. Configurations.
-  const std::size_t count = o.data.size() + o.frequencies.size();
+  const std::size_t records = o.records.size() + o.data.size();
+  const std::size_t count = records + o.frequencies.size();
   const double tip_x = o.tip_position > 0.0 ? o.tip_position : o.length;
   SpectrumOptions sopt;
   sopt.modes = o.modes;
@@ -249,12 +251,12 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
     IdentifyConfiguration c;
     c.tip_mass = o.tip_mass.empty() ? 0.0 : o.tip_mass[i];
     if (c.tip_mass > 0.0) c.fit.masses = {{tip_x, c.tip_mass}};
-    if (i < o.data.size()) {
+    if (i < records) {
       c.is_record = true;
-      c.source = o.data[i];
-      if (count > 1 || o.data.size() > 1)
-        say("[" + std::to_string(i + 1) + "/" + std::to_string(o.data.size()) + "] spectrum of " + c.source);
-      c.record = io::read_vibration_csv(c.source);
+      c.source = i < o.records.size() ? o.records[i].source : o.data[i - o.records.size()];
+      if (count > 1 || records > 1)
+        say("[" + std::to_string(i + 1) + "/" + std::to_string(records) + "] spectrum of " + c.source);
+      c.record = i < o.records.size() ? o.records[i] : io::read_vibration_csv(c.source);
       try {
         analyse_spectrum(c.record, sopt, workspace, c.spectrum);
       } catch (const FewerModesError& e) {
@@ -262,8 +264,8 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
       }
       set_record_frequencies(c);
     } else {
-      const std::string flag = "--frequencies #" + std::to_string(i - o.data.size() + 1);
-      c.source = o.frequencies[i - o.data.size()];
+      const std::string flag = "--frequencies #" + std::to_string(i - records + 1);
+      c.source = o.frequencies[i - records];
       const auto f = parse_number_list(flag, c.source);
       c.fit.frequencies_hz = Eigen::Map<const Eigen::VectorXd>(f.data(), static_cast<Eigen::Index>(f.size()));
       c.fit.sigma_hz = Eigen::VectorXd::Constant(c.fit.frequencies_hz.size(), o.frequency_sigma);
@@ -409,7 +411,7 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
       // A load.yaml of an earlier run beside this run's identify.json would look like its result.
       say("removed " + o.out_dir + "/load.yaml of an earlier run: this fit gives no load");
     }
-    const bool any_record = !o.data.empty();
+    const bool any_record = records > 0;
     if (any_record && o.figures) {
       if (studies::gnuplot_available()) {
         write_spectrum_figure(o.out_dir, configs);

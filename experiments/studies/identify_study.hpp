@@ -34,6 +34,9 @@
 namespace magmas::studies {
 
 struct IdentifyOptions {
+  /// Records already in memory (from Python, from a simulation), analysed before the files of
+  /// `data`; each record's `source` names it in messages. Tip masses: these first.
+  std::vector<identification::VibrationRecord> records;
   std::vector<std::string> data;         ///< vibration record files (CSV)
   std::vector<std::string> frequencies;  ///< measured frequency sets "F1,F2,..." (Hz, modes 1, 2, ...)
   std::vector<double> tip_mass;          ///< kg, one per configuration (records first), or none

@@ -2,11 +2,9 @@
 // frequencies, paper Sec. V; what `magmas identify` runs) and magmas.spectrum (the modal peaks of
 // one record), on magmas::identification (spectrum.hpp: FFTW, beam_fit.hpp: Ceres).
 //
-// studies::run_identify reads its records from files; here they come from numpy arrays (or
-// file paths), so identify() runs the same steps as experiments/studies/identify_study.cpp on
-// in-memory records: spectrum of each record, the fit, the re-analysis of a record whose peak was
-// discarded as a harmonic where the fitted model predicts a mode, and the status. The tests
-// compare its numbers with the CLI's (python/tests/test_identify.py).
+// identify() converts numpy arrays (or file paths) to records and runs studies::run_identify, the
+// pipeline of `magmas identify` (IdentifyOptions::records: records in memory); the tests compare
+// its numbers with the CLI's (python/tests/test_identify.py).
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -19,8 +17,10 @@
 #include "magmas/identification/beam_fit.hpp"
 #include "magmas/identification/spectrum.hpp"
 #include "magmas/identification/vibration_record.hpp"
+#include "magmas/core/format.hpp"
 #include "magmas/io/record_file.hpp"
 #include "py_common.hpp"
+#include "studies/identify_study.hpp"
 
 namespace magmas::python {
 
@@ -177,16 +177,6 @@ SpectrumOptions spectrum_options(int modes, int bootstrap, double min_frequency,
   return o;
 }
 
-/// One configuration of identify(): what identify_study.cpp's IdentifyConfiguration holds.
-struct Configuration {
-  std::string source;
-  bool is_record = false;
-  double tip_mass = 0.0;
-  VibrationRecord record;
-  SpectrumResult spectrum;
-  FitConfiguration fit;
-};
-
 /// The `records` argument as a list of records: a sequence (list, tuple) of records, each a str
 /// path or an array-like; a single array or path is refused with a hint (numpy would otherwise
 /// iterate its rows as records).
@@ -267,101 +257,48 @@ py::dict identify(const py::object& records_arg, const std::optional<std::vector
   }
   const SpectrumOptions sopt = spectrum_options(modes, bootstrap, min_frequency, max_frequency);
 
-  // Records are converted (and checked) under the GIL; the numerics run without it.
-  std::vector<Configuration> configs(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    Configuration& c = configs[i];
-    c.tip_mass = tip_masses.empty() ? 0.0 : tip_masses[i];
-    if (c.tip_mass > 0.0) c.fit.masses = {{tip_x, c.tip_mass}};
-    if (i < records.size()) {
-      const std::string name = "records[" + std::to_string(i) + "]";
-      c.is_record = true;
-      c.record = record_from_arg(records[i], sample_rate, name);
-      c.source = std::holds_alternative<std::string>(records[i]) ? std::get<std::string>(records[i]) : name;
-    } else {
-      const auto& f = frequencies[i - records.size()];
-      c.fit.frequencies_hz = Eigen::Map<const Eigen::VectorXd>(f.data(), static_cast<Eigen::Index>(f.size()));
-      c.fit.sigma_hz = Eigen::VectorXd::Constant(c.fit.frequencies_hz.size(), frequency_sigma);
-      c.source = "frequencies[" + std::to_string(i - records.size()) + "]";
-    }
-    c.fit.label = c.source;
+  // The pipeline is the CLI's (studies::run_identify: spectra, the fit, the re-analysis of a
+  // record whose peak was discarded as a harmonic, the status): records converted (and checked)
+  // under the GIL, the numerics without it.
+  studies::IdentifyOptions o;
+  o.length = length;
+  o.tip_mass = tip_masses;
+  o.tip_position = tip_position.value_or(0.0);
+  o.frequency_sigma = frequency_sigma;
+  o.beam_mass = beam_mass.value_or(0.0);
+  o.beam_mass_sigma = beam_mass_sigma;
+  o.rhoA = rhoA.value_or(0.0);
+  o.static_load = static_load;
+  o.static_deflection = static_deflection;
+  o.static_sigma = static_sigma;
+  o.modes = sopt.modes;
+  o.bootstrap = sopt.bootstrap_replicas;
+  o.min_frequency = sopt.min_frequency;
+  o.max_frequency = sopt.max_frequency;
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const std::string name = "records[" + std::to_string(i) + "]";
+    o.records.push_back(record_from_arg(records[i], sample_rate, name));
+    if (std::holds_alternative<std::string>(records[i])) o.records.back().source = std::get<std::string>(records[i]);
   }
-
-  BeamFitProblem prob;
-  BeamFitResult r;
+  for (const auto& f : frequencies) {
+    std::string list;
+    for (double v : f) {
+      if (!list.empty()) list += ',';
+      list += format_number(v, 17);  // reads back exactly
+    }
+    o.frequencies.push_back(list);
+  }
+  studies::IdentifyResult result;
   {
     py::gil_scoped_release release;
-    SpectrumWorkspace workspace;  // the records' FFT buffers, shared
-    // 1. The records' spectra (a record with fewer modes than asked is bad input, as in the CLI).
-    for (std::size_t i = 0; i < records.size(); ++i) {
-      Configuration& c = configs[i];
-      try {
-        analyse_spectrum(c.record, sopt, workspace, c.spectrum);
-      } catch (const InputError& e) {
-        // An array's record is named records[i] already (its source); a file's by its path.
-        if (c.source == "records[" + std::to_string(i) + "]") throw;
-        throw InputError("records[" + std::to_string(i) + "]: " + e.what());
-      }
-      c.fit = configuration_from_spectrum(c.spectrum, c.fit.masses, c.source);
-    }
-    // 2. The fit.
-    prob.length = length;
-    for (const auto& c : configs) prob.configurations.push_back(c.fit);
-    if (beam_mass) prob.beam_mass = *beam_mass;
-    if (rhoA) prob.beam_mass = *rhoA * length;
-    prob.beam_mass_sigma = beam_mass_sigma;
-    if (static_load != 0.0)  // default 1-sigma: 1 % of the deflection, as the CLI
-      prob.static_tip = StaticTipDeflection{static_load, static_deflection,
-                                            static_sigma > 0.0 ? static_sigma : 0.01 * std::abs(static_deflection)};
-    if (auto e = prob.validate()) throw InputError("identify: " + *e);
-    r = fit_beam(prob);
-    // A peak discarded as a harmonic where the fitted model predicts a mode is that mode: the
-    // record is analysed again with the model's frequencies as predictions, and the fit repeated
-    // once (identify_study.cpp, step 2).
-    bool reanalysed = false;
-    for (auto& c : configs) {
-      if (!c.is_record || c.spectrum.harmonics_hz.empty() || !r.converged) continue;
-      if (!r.identifiable && !c.fit.masses.empty()) continue;
-      Eigen::VectorXd f;
-      try {
-        const BeamProperties b = r.identifiable ? BeamProperties{length, *r.EI, *r.rhoA}
-                                                : BeamProperties{length, r.ratio_EI_over_rhoA, 1.0};
-        f = model_frequencies_hz(b, c.fit.masses, std::min(30, modes + 4));
-      } catch (const std::exception&) {
-        continue;
-      }
-      bool predicted = false;
-      for (double h : c.spectrum.harmonics_hz)
-        for (Eigen::Index i = 0; i < f.size(); ++i)
-          predicted = predicted || std::abs(h - f[i]) <= std::max(2.0 * c.spectrum.bin_width_hz, 5e-3 * f[i]);
-      if (!predicted) continue;
-      SpectrumOptions again = sopt;
-      again.predicted_modes_hz.assign(f.data(), f.data() + f.size());
-      analyse_spectrum(c.record, again, workspace, c.spectrum);
-      c.fit = configuration_from_spectrum(c.spectrum, c.fit.masses, c.source);
-      reanalysed = true;
-    }
-    if (reanalysed) {
-      prob.configurations.clear();
-      for (const auto& c : configs) prob.configurations.push_back(c.fit);
-      r = fit_beam(prob);
-    }
+    result = studies::run_identify(o);
   }
+  const auto& configs = result.configurations;
+  const BeamFitResult& r = result.fit;
+  const BeamFitProblem& prob = result.problem;
+  const std::vector<std::string>& warnings = result.warnings;
+  const std::string& status = result.status;
 
-  // 3. The report: the keys of `magmas identify --json`, vectors as numpy arrays.
-  std::vector<std::string> warnings;
-  for (const auto& c : configs)
-    if (c.is_record) warnings.insert(warnings.end(), c.spectrum.warnings.begin(), c.spectrum.warnings.end());
-  const int residual_count = r.dof + 2;
-  if (r.converged && r.chi2 > 25.0 * residual_count)
-    warnings.push_back("the model does not fit the measured frequencies (chi^2 = " + num(r.chi2) + " for " +
-                       std::to_string(residual_count) + " residuals, expected about " + std::to_string(residual_count) +
-                       "): check tip_masses, tip_position and length, and that the frequencies are those of modes "
-                       "1, 2, ... of the beam");
-  const std::string status = !r.converged        ? "failed"
-                             : !r.identifiable   ? "not_identifiable"
-                             : !warnings.empty() ? "warning"
-                                                 : "ok";
   py::dict d;
   d["status"] = status;
   d["success"] = r.converged && r.identifiable;
