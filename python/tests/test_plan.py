@@ -9,7 +9,6 @@ import re
 
 import numpy as np
 import pytest
-import yaml
 
 import magmas
 from conftest import BATTERY, PAPER_YAML, REPO
@@ -19,9 +18,22 @@ N = 12  # intervals of every plan here (the shipped task has 50)
 
 
 def task_dict(**changes):
-    """The shipped rest-to-rest task as a dict, with top-level keys replaced."""
-    with open(TASK_YAML) as f:
-        d = yaml.safe_load(f)
+    """The shipped rest-to-rest task (experiments/tasks/rest_to_rest.yaml) as a dict, with top-level
+    keys replaced (written out here: test_dict_task_equals_file checks it is the file's task)."""
+    d = {
+        "transcription": "hermite-simpson",
+        "intervals": 50,
+        "horizon": {"final_time": 3.0},
+        "initial": {"tip": [3.0, 0.2, 0.0]},
+        "target": {"tip": [3.0, 0.7, 0.0], "tip_deflection": 0.0},
+        "weights": {"effort": 1.0, "thrust_deviation": 1.0, "vibration": 10.0, "smoothness": 1.0e-3},
+        "bounds": {
+            "joint_angle": {"lower": [-3.1416, -3.1416, -3.1416], "upper": [3.1416, -0.5, 3.1416]},
+            "joint_velocity": 3.0,
+            "torque": 200.0,
+        },
+        "solver": {"hessian": "exact", "max_iterations": 300, "tolerance": 1.0e-8},
+    }
     d.update(changes)
     return d
 
