@@ -228,7 +228,12 @@ std::shared_ptr<py::object> hold_python(py::object o) {
 }
 
 Eigen::Vector3d vector3(const py::handle& h, const std::string& name) {
-  const Eigen::VectorXd v = h.cast<Eigen::VectorXd>();
+  Eigen::VectorXd v;
+  try {
+    v = h.cast<Eigen::VectorXd>();
+  } catch (const py::cast_error&) {
+    throw InputError(name + ": expected 3 numbers (x, y (m), angle (rad)), found " + py::repr(h).cast<std::string>());
+  }
   check_vector(v, 3, name, "x, y (m), angle (rad)");
   return v;
 }
@@ -246,8 +251,9 @@ struct ReferenceChoice {
 control::PoseReference pose_from_python(const py::handle& v, double t) {
   control::PoseReference r;
   const std::string who = "reference(" + std::to_string(t) + ")";
+  // (pose, velocity, acceleration) when the first entry is itself a sequence (an array, a list).
   if ((py::isinstance<py::tuple>(v) || py::isinstance<py::list>(v)) && py::len(v) == 3 &&
-      !py::isinstance<py::float_>(v[py::int_(0)]) && !py::isinstance<py::int_>(v[py::int_(0)])) {
+      py::hasattr(v[py::int_(0)], "__len__")) {
     const py::sequence seq = py::reinterpret_borrow<py::sequence>(v);
     r.pose = vector3(seq[0], who + " pose");
     r.velocity = vector3(seq[1], who + " velocity");
@@ -276,9 +282,10 @@ ReferenceChoice make_reference(const System& s, const py::object& ref) {
                      ref.cast<std::string>() + "'");
   } else if (py::isinstance<PlanResult>(ref)) {
     const PlanResult& plan = ref.cast<const PlanResult&>();
-    if (plan.model != s.model && plan.model->nq() != s.model->nq())
-      throw InputError("reference: the plan is of another system (nq " + std::to_string(plan.model->nq()) +
-                       ", expected " + std::to_string(s.model->nq()) + ")");
+    if (plan.model != s.model && (plan.model->n() != s.model->n() || plan.model->nq() != s.model->nq()))
+      throw InputError("reference: the plan is of another system (n " + std::to_string(plan.model->n()) + ", nq " +
+                       std::to_string(plan.model->nq()) + "; expected n " + std::to_string(s.model->n()) + ", nq " +
+                       std::to_string(s.model->nq()) + ")");
     c.fn = PlanPoseReference(plan);
     c.kind = "plan";
   } else if (PyCallable_Check(ref.ptr())) {

@@ -203,3 +203,25 @@ def test_bad_settings_raise_naming_them(paper):
     no_robot = dict(BATTERY["four_links"], aerial_robots=[])
     with pytest.raises(ValueError):
         magmas.RtiMpc(magmas.System.from_dict(no_robot))
+
+
+def test_reference_inputs(paper):
+    x0 = magmas.RtiMpc(paper, "hold").initial_state()
+    pose = np.asarray(paper.gains["nominal_pose"])
+    # A callable returning (pose, velocity, acceleration): zero rates = the constant pose.
+    a = magmas.LinearMpc(paper, lambda t: (pose, np.zeros(3), np.zeros(3)))
+    b = magmas.LinearMpc(paper, pose)
+    np.testing.assert_array_equal(a.reference_pose(0.5)["pose"], pose)
+    np.testing.assert_array_equal(a.step(0.0, x0["q"], x0["qd"])["tau"], b.step(0.0, x0["q"], x0["qd"])["tau"])
+    # A callable returning something else: ValueError naming the reference and its time.
+    with pytest.raises(ValueError, match=r"reference\(0\.0+\)"):
+        magmas.LinearMpc(paper, lambda t: "up").step(0.0, x0["q"], x0["qd"])
+    # A failed plan cannot be tracked.
+    failed = magmas.plan(paper, TASK_YAML, intervals=6, max_iterations=1)
+    assert not failed.success
+    with pytest.raises(ValueError, match="the plan failed"):
+        magmas.RtiMpc(paper, failed)
+    # The eight-shaped default moves: its pose at t = 1 s is not the nominal one.
+    eight = magmas.NonlinearMpc(paper)
+    assert eight.reference_kind == "eight"
+    assert np.abs(eight.reference_pose(1.0)["pose"] - pose).max() > 0.05
