@@ -333,8 +333,8 @@ struct MpcController : Controller {
 
   /// One call of the C++ compute() at time t (s) and the state (q, qd (nq,), theta_ar (k,) rad,
   /// default: every robot aligned with the load).
-  py::dict step(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
-                const std::optional<Eigen::VectorXd>& theta_ar) {
+  sim::Command step(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                    const std::optional<Eigen::VectorXd>& theta_ar) {
     const MagmasModel& mdl = *model;
     if (!std::isfinite(t)) throw InputError("t: expected a finite time (s), got " + std::to_string(t));
     check_vector(q, mdl.nq(), "q", "n + m: joint angles, rad, then modal coordinates");
@@ -359,13 +359,12 @@ struct MpcController : Controller {
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     py::dict out;
-    out["tau"] = command.tau;
-    out["thrust"] = command.thrust;
-    out["attitude_rate"] = command.attitude_rate;
     out["wall_seconds"] = wall;
     diagnostics(out, before);
-    return out;
+    last_step = out;
+    return command;
   }
+  py::dict last_step;  ///< the diagnostics of the last step() (empty before the first)
 
   /// The state on the reference at t = 0 (studies::paper_initial_state: the arm on xi_d(0) by the
   /// inverse kinematics of the `elbow` branch, rates J^-1 xi_d'(0), the load at the feedforward
@@ -373,9 +372,9 @@ struct MpcController : Controller {
   py::dict initial_state() const {
     const sim::SimState s0 = studies::paper_initial_state(*model, reference.fn(0.0), elbow);
     py::dict d;
-    d["q"] = s0.q;
-    d["qd"] = s0.qdot;
-    d["theta_ar"] = s0.theta_ar;
+    d["q0"] = s0.q;
+    d["qd0"] = s0.qdot;
+    d["theta_ar0"] = s0.theta_ar;
     return d;
   }
 };
@@ -516,11 +515,14 @@ void def_common(py::class_<T, Controller, std::shared_ptr<T>>& c) {
         "One call of the C++ compute() (what simulate() does at every control tick) at time t (s) and\n"
         "the state q, qd (nq,) (rad, modal; rad/s, modal/s), theta_ar (k,) rad (default: every robot\n"
         "aligned with the load, thrust normal to it). Stateful: the controller advances (its ticks\n"
-        "fall every 1/rate s; between them it applies its last plan). Returns a dict: tau (n,) N m,\n"
-        "thrust (k,) N, attitude_rate (k,) rad/s, wall_seconds (of the call), tick (the diagnostics of\n"
-        "the solve this call made, or None between ticks), failures, and the controller's own fields.")
+        "fall every 1/rate s; between them it applies its last plan). Returns a magmas.Command: tau (n,)\n"
+        "N m, thrust (k,) N, attitude_rate (k,) rad/s; `last_step` then holds the call's diagnostics.")
+      .def_property_readonly("last_step", [](const T& self) { return self.last_step; },
+                             "Diagnostics of the last step(): wall_seconds (of the call), tick (the solve this\n"
+                             "call made, or None between ticks), failures, and the controller's own fields.")
       .def("initial_state", &T::initial_state,
-           "The state on the reference at t = 0, a dict q, qd (nq,), theta_ar (k,): the arm on xi_d(0)\n"
+           "The state on the reference at t = 0, a dict q0, qd0 (nq,), theta_ar0 (k,) (System.simulate's\n"
+           "keywords: simulate(T, controller=c, **c.initial_state())): the arm on xi_d(0)\n"
            "(inverse kinematics, `elbow` branch), rates from xi_d'(0), the load at the equilibrium of the\n"
            "feedforward (15), robots aligned (what the benchmark starts from).")
       .def("reference_pose", [](const T& self, double t) {
@@ -549,13 +551,6 @@ const char* kReferenceDoc =
 }  // namespace
 
 void bind_ocp(py::module_& m) {
-  // The base magmas.Controller is registered by bind_simulation (called before); a build without
-  // it (a worktree of this file alone) gets a minimal one, so that the classes below can derive.
-  if (!py::detail::get_type_info(typeid(Controller)))
-    py::class_<Controller, std::shared_ptr<Controller>>(m, "Controller",
-                                                        "A feedback law bound from C++ (see System.simulate).")
-        .def_property_readonly("name", [](const Controller& c) { return c.name; });
-
   // -------------------------------------------------------------------------------------------
   py::class_<PlanResult>(m, "PlanResult", R"doc(
 The outcome of magmas.plan (ocp::PlanReport): the solver's status, the trajectory at the P

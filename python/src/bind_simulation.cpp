@@ -151,7 +151,8 @@ sim::Command step(Controller& c, double t, const Eigen::VectorXd& q, const Eigen
     forward_kinematics<double>(model, data, s.q);
     s.theta_ar.setConstant(data.theta_bar_l);
   }
-  sim::Command u = sim::Command::zero(model);
+  sim::Command& u = c.last_command;
+  if (u.tau.size() != model.n() || u.thrust.size() != model.k()) u = sim::Command::zero(model);
   if (c.calls_python) {
     c.impl->compute(t, s, u);
   } else {

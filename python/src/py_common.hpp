@@ -59,6 +59,8 @@ struct Controller {
   /// True when impl calls back into Python (a Python reference): simulate() then keeps the GIL.
   bool calls_python = false;
   std::string name;  ///< "proposed", "rti", ... (for repr and messages)
+  /// The last command of step(), given to the next compute() as the simulator does (empty: zero).
+  sim::Command last_command;
 };
 
 /// Raises ValueError (through InputError) unless `v` has `size` entries, all finite:

@@ -19,11 +19,20 @@ def paper():
     return magmas.System.from_yaml(PAPER_YAML)
 
 
+def step(c, *args):
+    """c.step(*args) as one dict: the command's tau, thrust, attitude_rate and c.last_step."""
+    u = c.step(*args)
+    assert isinstance(u, magmas.Command)
+    d = dict(c.last_step)
+    d.update(tau=u.tau, thrust=u.thrust, attitude_rate=u.attitude_rate)
+    return d
+
+
 def kicked(state, rate):
     """The state with the modal rates kicked by +-rate (modal units / s)."""
-    qd = state["qd"].copy()
+    qd = state["qd0"].copy()
     qd[-2:] += [rate, -rate]
-    return state["q"], qd, state["theta_ar"]
+    return state["q0"], qd, state["theta_ar0"]
 
 
 @pytest.mark.parametrize("cls, tol", [(magmas.RtiMpc, 1e-8), (magmas.NonlinearMpc, 1e-4)], ids=["rti", "nmpc"])
@@ -33,9 +42,9 @@ def test_nonlinear_mpc_commands_the_feedforward_at_equilibrium(paper, cls, tol):
     x0 = c.initial_state()
     ref = c.reference_at(0.0)
     # The initial state is the reference's equilibrium (same IK, same (15)).
-    np.testing.assert_allclose(x0["q"], ref["q"], atol=1e-10)
-    np.testing.assert_allclose(x0["qd"], 0.0, atol=1e-12)
-    r = c.step(0.0, x0["q"], x0["qd"], x0["theta_ar"])
+    np.testing.assert_allclose(x0["q0"], ref["q"], atol=1e-10)
+    np.testing.assert_allclose(x0["qd0"], 0.0, atol=1e-12)
+    r = step(c, 0.0, x0["q0"], x0["qd0"], x0["theta_ar0"])
     assert r["tick"] is not None and r["tick"]["success"], r["tick"]
     np.testing.assert_allclose(r["tau"], ref["tau"], rtol=tol, atol=tol)
     np.testing.assert_allclose(r["thrust"], ref["thrust"], rtol=tol)
@@ -48,7 +57,7 @@ def test_linear_mpc_commands_the_feedforward_at_equilibrium(paper):
     lin = magmas.LinearMpc(paper, "hold")
     rti = magmas.RtiMpc(paper, "hold")
     x0 = lin.initial_state()
-    r = lin.step(0.0, x0["q"], x0["qd"], x0["theta_ar"])
+    r = step(lin, 0.0, x0["q0"], x0["qd0"], x0["theta_ar0"])
     np.testing.assert_allclose(r["thrust"], r["lambda_ff"], rtol=1e-12)
     np.testing.assert_allclose(r["xi"], r["xi_d"], atol=1e-9)
     # The controller's (15) and the MPCs' static equilibrium: one feedforward, two codes.
@@ -61,9 +70,10 @@ def test_linear_mpc_commands_the_feedforward_at_equilibrium(paper):
 def test_linear_mpc_equals_discrete_lqr_until_a_bound_binds(paper):
     def first_thrust(kind, rate):
         c = magmas.LinearMpc(paper, "hold", kind=kind)
-        return c.step(0.0, *kicked(c.initial_state(), rate))["thrust"]
+        return step(c, 0.0, *kicked(c.initial_state(), rate))["thrust"]
 
-    ff = magmas.LinearMpc(paper, "hold").step(0.0, *kicked(magmas.LinearMpc(paper, "hold").initial_state(), 0.0))
+    hold = magmas.LinearMpc(paper, "hold")
+    ff = step(hold, 0.0, *kicked(hold.initial_state(), 0.0))
     # Small kick: no bound binds over the horizon, MPC = DLQR (C++: tested to 1e-6).
     small_mpc, small_dlqr = first_thrust("mpc", 0.1), first_thrust("dlqr", 0.1)
     np.testing.assert_allclose(small_mpc, small_dlqr, rtol=1e-6)
@@ -79,7 +89,7 @@ def test_rti_thrust_within_bounds_and_ticks_at_its_rate(paper):
     q, qd, th = kicked(c.initial_state(), 2.0)
     ticks = 0
     for i in range(31):  # 30 ms at the 1 kHz control rate: ticks at 0, 10, 20, 30 ms
-        r = c.step(1e-3 * i, q, qd, th)
+        r = step(c, 1e-3 * i, q, qd, th)
         ticks += r["tick"] is not None
         assert np.all(r["thrust"] >= paper.thrust_min - 1e-9) and np.all(r["thrust"] <= paper.thrust_max + 1e-9)
         assert np.all(np.isfinite(r["tau"]))
@@ -95,7 +105,7 @@ def test_rti_on_two_robots_commands_their_feedforward():
     s = magmas.System.from_dict(BATTERY["two_robots"])
     c = magmas.RtiMpc(s, "hold")
     x0 = c.initial_state()
-    r = c.step(0.0, x0["q"], x0["qd"], x0["theta_ar"])
+    r = step(c, 0.0, x0["q0"], x0["qd0"], x0["theta_ar0"])
     ref = c.reference_at(0.0)
     assert r["thrust"].shape == (2,)
     np.testing.assert_allclose(r["thrust"], ref["thrust"], rtol=1e-8)
@@ -125,7 +135,7 @@ def test_plan_as_reference(paper):
     np.testing.assert_allclose(c.reference_at(plan.final_time + 1.0)["q"][:paper.n], plan.q[-1, :paper.n], atol=1e-8)
     # From there the MPC anticipates the motion (its command leaves the hold), within the bounds.
     x0 = c.initial_state()
-    r = c.step(0.0, x0["q"], x0["qd"], x0["theta_ar"])
+    r = step(c, 0.0, x0["q0"], x0["qd0"], x0["theta_ar0"])
     assert r["tick"]["success"]
     assert np.all(r["thrust"] <= paper.thrust_max + 1e-9) and np.all(r["thrust"] >= paper.thrust_min - 1e-9)
 
@@ -142,8 +152,8 @@ def test_callable_reference_equals_the_constant_pose(paper):
     b = magmas.RtiMpc(paper, "hold")
     assert a.reference_kind == "callable" and b.reference_kind == "hold"
     x0 = b.initial_state()
-    ra = a.step(0.0, x0["q"], x0["qd"], x0["theta_ar"])
-    rb = b.step(0.0, x0["q"], x0["qd"], x0["theta_ar"])
+    ra = step(a, 0.0, x0["q0"], x0["qd0"], x0["theta_ar0"])
+    rb = step(b, 0.0, x0["q0"], x0["qd0"], x0["theta_ar0"])
     assert calls
     np.testing.assert_array_equal(ra["tau"], rb["tau"])
     np.testing.assert_array_equal(ra["thrust"], rb["thrust"])
@@ -151,14 +161,14 @@ def test_callable_reference_equals_the_constant_pose(paper):
     def broken(t):
         raise ZeroDivisionError("broken reference")
     with pytest.raises(ZeroDivisionError, match="broken reference"):
-        magmas.RtiMpc(paper, broken).step(0.0, x0["q"], x0["qd"])
+        step(magmas.RtiMpc(paper, broken), 0.0, x0["q0"], x0["qd0"])
 
 
 @pytest.mark.skipif(not hasattr(magmas.System, "simulate"), reason="System.simulate not in this build")
 def test_simulate_runs_the_controller(paper):
     c = magmas.RtiMpc(paper, "hold")
     x0 = c.initial_state()
-    res = paper.simulate(0.3, q0=x0["q"], qd0=x0["qd"], theta_ar0=x0["theta_ar"], controller=c)
+    res = paper.simulate(0.3, q0=x0["q0"], qd0=x0["qd0"], theta_ar0=x0["theta_ar0"], controller=c)
     assert res.success, res.message
     assert np.abs(res.tip_deflection).max() < 1e-4  # it holds the equilibrium
     assert len(c.ticks) == 30  # 100 Hz over 0.3 s
@@ -168,15 +178,15 @@ def test_bad_states_raise_naming_them(paper):
     c = magmas.RtiMpc(paper, "hold")
     x0 = c.initial_state()
     with pytest.raises(ValueError, match=r"q: expected 5 values"):
-        c.step(0.0, x0["q"][:4], x0["qd"])
+        step(c, 0.0, x0["q0"][:4], x0["qd0"])
     with pytest.raises(ValueError, match=r"qd: expected 5 values"):
-        c.step(0.0, x0["q"], np.zeros(6))
+        step(c, 0.0, x0["q0"], np.zeros(6))
     with pytest.raises(ValueError, match=r"theta_ar: expected 1 values"):
-        c.step(0.0, x0["q"], x0["qd"], np.zeros(2))
+        step(c, 0.0, x0["q0"], x0["qd0"], np.zeros(2))
     with pytest.raises(ValueError, match=r"q\[1\]"):
-        c.step(0.0, np.array([0.0, np.nan, 0, 0, 0]), x0["qd"])
+        step(c, 0.0, np.array([0.0, np.nan, 0, 0, 0]), x0["qd0"])
     with pytest.raises(ValueError, match=r"^t:"):
-        c.step(float("inf"), x0["q"], x0["qd"])
+        step(c, float("inf"), x0["q0"], x0["qd0"])
     assert len(c.ticks) == 0  # nothing ran
 
 
@@ -212,10 +222,10 @@ def test_reference_inputs(paper):
     a = magmas.LinearMpc(paper, lambda t: (pose, np.zeros(3), np.zeros(3)))
     b = magmas.LinearMpc(paper, pose)
     np.testing.assert_array_equal(a.reference_pose(0.5)["pose"], pose)
-    np.testing.assert_array_equal(a.step(0.0, x0["q"], x0["qd"])["tau"], b.step(0.0, x0["q"], x0["qd"])["tau"])
+    np.testing.assert_array_equal(step(a, 0.0, x0["q0"], x0["qd0"])["tau"], step(b, 0.0, x0["q0"], x0["qd0"])["tau"])
     # A callable returning something else: ValueError naming the reference and its time.
     with pytest.raises(ValueError, match=r"reference\(0\.0+\)"):
-        magmas.LinearMpc(paper, lambda t: "up").step(0.0, x0["q"], x0["qd"])
+        magmas.LinearMpc(paper, lambda t: "up").step(0.0, x0["q0"], x0["qd0"])
     # A failed plan cannot be tracked.
     failed = magmas.plan(paper, TASK_YAML, intervals=6, max_iterations=1)
     assert not failed.success
