@@ -17,4 +17,4 @@ target_link_libraries(magmas PRIVATE magmas_studies magmas::core magmas::io CLI1
                       magmas_warnings)
 target_compile_definitions(magmas PRIVATE MAGMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS magmas RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY configs tasks DESTINATION ${CMAKE_INSTALL_DATADIR}/magmas OPTIONAL)
+install(DIRECTORY configs tasks data DESTINATION ${CMAKE_INSTALL_DATADIR}/magmas OPTIONAL)

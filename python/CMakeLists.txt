@@ -22,7 +22,8 @@ set_target_properties(magmas_python PROPERTIES OUTPUT_NAME _magmas
 target_include_directories(magmas_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(magmas_python PRIVATE magmas_studies magmas::core magmas::io magmas_ocp
                       magmas_identification magmas_design magmas_warnings)
-target_compile_definitions(magmas_python PRIVATE MAGMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(magmas_python PRIVATE MAGMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           MAGMAS_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/magmas" MAGMAS_VERSION="${PROJECT_VERSION}")
 
 # The pure-Python part of the package, copied beside the extension (re-copied when it changes).
 file(GLOB MAGMAS_PYTHON_PACKAGE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/magmas/*.py)

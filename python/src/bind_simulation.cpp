@@ -203,11 +203,16 @@ SimulationOutput simulate(const System& sys, double duration, double dt, const s
     sim::ForcePulse p;
     for (const auto& [key, value] : d) {
       const std::string name = py::str(key);
-      if (name == "position") p.position = value.cast<double>();
-      else if (name == "force") p.force = value.cast<Eigen::Vector2d>();
-      else if (name == "start") p.start = value.cast<double>();
-      else if (name == "duration") p.duration = value.cast<double>();
-      else throw InputError(where + ": unknown key '" + name + "' (expected position, force, start, duration)");
+      try {
+        if (name == "position") p.position = value.cast<double>();
+        else if (name == "force") p.force = value.cast<Eigen::Vector2d>();
+        else if (name == "start") p.start = value.cast<double>();
+        else if (name == "duration") p.duration = value.cast<double>();
+        else throw InputError(where + ": unknown key '" + name + "' (expected position, force, start, duration)");
+      } catch (const py::cast_error&) {
+        throw InputError(where + "." + name + ": expected " + (name == "force" ? "2 numbers (N, world x and y)" : "a number") +
+                         ", got " + py::repr(value).cast<std::string>());
+      }
     }
     so.pulses.push_back(p);
   }

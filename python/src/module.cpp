@@ -106,6 +106,9 @@ PYBIND11_MODULE(_magmas, m) {
   namespace mp = magmas::python;
   namespace py = pybind11;
   m.doc() = "magmas: optimal control of aerial-ground co-manipulation of flexible loads (C++ extension).";
+  m.attr("__version__") = MAGMAS_VERSION;
+  m.attr("_source_dir") = MAGMAS_SOURCE_DIR;  // experiments/ of the tree it was built from
+  m.attr("_share_dir") = MAGMAS_SHARE_DIR;    // configs/, tasks/ once installed
   static py::exception<magmas::NumericalError> numerical_error(m, "NumericalError", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {

@@ -103,6 +103,10 @@ def test_bad_input_raises_value_error():
         s.simulate(1.0, integrator="euler")
     with pytest.raises(ValueError, match=r"pulses\[0\]: unknown key 'forse'"):
         s.simulate(1.0, pulses=[{"position": 2.5, "forse": [1, 0], "start": 0.1, "duration": 0.1}])
+    with pytest.raises(ValueError, match=r"pulses\[0\]\.force: expected 2 numbers"):
+        s.simulate(1.0, pulses=[{"position": 2.5, "force": [1, 0, 3], "start": 0.1, "duration": 0.1}])
+    with pytest.raises(ValueError, match=r"position"):
+        s.simulate(1.0, pulses=[{"position": 9.0, "force": [1, 0], "start": 0.1, "duration": 0.1}])
     with pytest.raises(ValueError, match="controller: expected None"):
         s.simulate(1.0, controller=42)
     with pytest.raises(ValueError, match="controller's thrust: expected 1 values"):
