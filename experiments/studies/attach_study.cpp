@@ -52,6 +52,8 @@ std::vector<double> robot_masses(const AttachOptions& o, const SystemConfig& c) 
   return m;
 }
 
+}  // namespace
+
 // The input system with the design's robots: robot r (from the clamp outwards) is the
 // config's robot r when the masses are the config's k robots', a copy of the config's first
 // robot when they are its mass, else a new robot of mass M with the file's default limits.
@@ -76,6 +78,8 @@ io::SystemFile attached_system(const io::SystemFile& input, const AttachOptions&
   require_valid(out.system.validate());
   return out;
 }
+
+namespace {
 
 json condition_json(const control::TheoremCondition& c) { return {{"value", c.value}, {"satisfied", c.satisfied}}; }
 
@@ -180,15 +184,7 @@ ValidationError AttachOptions::validate() const {
   return std::nullopt;
 }
 
-AttachResult run_attach(const io::SystemFile& input, const AttachOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const SystemConfig& c = input.system;
-  require_valid(o.validate());
-  const auto say = [&o](const std::string& m) {
-    if (o.progress) o.progress(m);
-  };
-
-  // (2) The problem.
+design::AttachmentProblem attach_problem(const SystemConfig& c, const AttachOptions& o) {
   design::AttachmentProblem p;
   p.beam = {c.load.length, c.load.EI, c.load.rhoA};
   p.modes = o.modes >= 0 ? o.modes : c.load.modes;
@@ -201,8 +197,21 @@ AttachResult run_attach(const io::SystemFile& input, const AttachOptions& o) {
   p.fix_tip = o.fix_tip;
   if (o.measure == "gramian") p.measure.kind = control::AttachmentMeasureKind::kGramianMinEigenvalue;
   p.measure.horizon = o.horizon;
-  const design::SearchOptions& so = o.search;
   require_valid(p.validate());
+  return p;
+}
+
+AttachResult run_attach(const io::SystemFile& input, const AttachOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const SystemConfig& c = input.system;
+  require_valid(o.validate());
+  const auto say = [&o](const std::string& m) {
+    if (o.progress) o.progress(m);
+  };
+
+  // (2) The problem.
+  const design::AttachmentProblem p = attach_problem(c, o);
+  const design::SearchOptions& so = o.search;
   require_valid(so.validate());
 
   // (3) The search.

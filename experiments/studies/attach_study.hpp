@@ -65,6 +65,17 @@ struct AttachResult {
   std::vector<std::string> files;     ///< everything written
 };
 
+/// The design problem of `config` and `options` (step 2: the load, its modes, the robots' masses
+/// as AttachOptions::masses says, the bounds and the measure), validated (InputError).
+design::AttachmentProblem attach_problem(const SystemConfig& config, const AttachOptions& options);
+
+/// The input system file with the design's robots (step 4): robot r (from the clamp outwards) is
+/// the config's robot r when the masses are the config's k robots', a copy of the config's first
+/// robot when they are its mass, else a new robot of mass M with the system file's default limits;
+/// at design.positions[r]. Validated.
+io::SystemFile attached_system(const io::SystemFile& input, const AttachOptions& options,
+                               const design::AttachmentProblem& problem, const design::AttachmentDesign& design);
+
 /// Runs the design on `input`'s load (its gains go unchanged into the attached system).
 /// Throws InputError on invalid options, a config without modes or robot masses, an
 /// infeasible problem (AttachmentProblem::validate), or an unwritable out_dir;

@@ -12,7 +12,9 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/design/attachment_design.hpp"
+#include "magmas/core/format.hpp"
 #include "py_common.hpp"
+#include "studies/attach_study.hpp"
 
 namespace magmas::python {
 
@@ -47,34 +49,23 @@ py::dict condition_dict(const control::TheoremCondition& c) {
   return d;
 }
 
-/// Robot masses, kg, from the clamp outwards, as attach_study's robot_masses: `masses` (one
-/// value for all, or one per robot), else the config's robots (exactly k of them), else the
-/// config's first robot's mass for every robot.
-std::vector<double> robot_masses(const std::optional<std::variant<double, std::vector<double>>>& masses, int k,
-                                 const SystemConfig& c) {
-  const auto n = static_cast<std::size_t>(k);
-  std::vector<double> m;
-  if (masses) {
-    if (std::holds_alternative<double>(*masses))
-      m.assign(n, std::get<double>(*masses));
-    else
-      m = std::get<std::vector<double>>(*masses);
-    if (m.size() == 1) m.assign(n, m[0]);
-    if (m.size() != n)
-      throw InputError("masses: " + std::to_string(m.size()) + " values, expected 1 or k = " + std::to_string(k) +
-                       " (one per robot, kg, from the clamp outwards)");
-    for (std::size_t r = 0; r < m.size(); ++r)
-      if (!(m[r] > 0.0) || !std::isfinite(m[r]))
-        throw InputError("masses[" + std::to_string(r) + "]: " + std::to_string(m[r]) + ", expected a finite mass > 0 kg");
-    return m;
+/// `masses` (one value for all robots, or one per robot, kg, from the clamp outwards) checked with
+/// the Python names, as AttachOptions::masses text ("" for None: the study's rule, the config's).
+std::string masses_text(const std::optional<std::variant<double, std::vector<double>>>& masses, int k) {
+  if (!masses) return "";
+  std::vector<double> m = std::holds_alternative<double>(*masses) ? std::vector<double>{std::get<double>(*masses)}
+                                                                  : std::get<std::vector<double>>(*masses);
+  if (m.size() != 1 && m.size() != static_cast<std::size_t>(k))
+    throw InputError("masses: " + std::to_string(m.size()) + " values, expected 1 or k = " + std::to_string(k) +
+                     " (one per robot, kg, from the clamp outwards)");
+  std::string text;
+  for (std::size_t r = 0; r < m.size(); ++r) {
+    if (!(m[r] > 0.0) || !std::isfinite(m[r]))
+      throw InputError("masses[" + std::to_string(r) + "]: " + std::to_string(m[r]) + ", expected a finite mass > 0 kg");
+    if (!text.empty()) text += ',';
+    text += format_number(m[r], 17);  // reads back exactly
   }
-  if (c.aerial_robots.empty())
-    throw InputError("masses: the system has no aerial robots; give the robots' masses (kg)");
-  if (c.aerial_robots.size() == n)
-    for (const auto& r : c.aerial_robots) m.push_back(r.mass);
-  else
-    m.assign(n, c.aerial_robots.front().mass);
-  return m;
+  return text;
 }
 
 AttachResult attach(const System& s, int k, const std::optional<std::variant<double, std::vector<double>>>& masses,
@@ -95,24 +86,32 @@ AttachResult attach(const System& s, int k, const std::optional<std::variant<dou
   if (local_evaluations < 0)
     throw InputError("local_evaluations: " + std::to_string(local_evaluations) + ", expected >= 0");
 
-  design::AttachmentProblem p;
-  p.beam = {c.load.length, c.load.EI, c.load.rhoA};
-  p.modes = modes ? *modes : c.load.modes;
-  if (p.modes < 1) throw InputError("modes: the system's load has no modes; give modes=N (1..30)");
-  p.masses = robot_masses(masses, k, c);
-  p.x_min = x_min;
-  p.min_spacing = min_spacing;
-  p.fix_tip = fix_tip;
-  if (measure == "gramian") p.measure.kind = control::AttachmentMeasureKind::kGramianMinEigenvalue;
-  p.measure.horizon = horizon;
-  design::SearchOptions so;
+  if (!c.aerial_robots.size() && !masses)
+    throw InputError("masses: the system has no aerial robots; give the robots' masses (kg)");
+  // The problem and the attached system are the study's (attach_study.hpp), so the numbers are the CLI's.
+  studies::AttachOptions o;
+  o.robots = k;
+  o.masses = masses_text(masses, k);
+  o.modes = modes ? *modes : -1;
+  if (!modes && c.load.modes < 1) throw InputError("modes: the system's load has no modes; give modes=N (1..30)");
+  o.x_min = x_min;
+  o.min_spacing = min_spacing;
+  o.fix_tip = fix_tip;
+  o.measure = measure;
+  o.horizon = horizon;
+  design::SearchOptions& so = o.search;
   so.global_algorithm = global_algorithm;
   so.local_algorithm = local_algorithm;
   so.global_evaluations = evaluations;
   so.local_evaluations = local_evaluations;
   so.local_xtol = local_xtol;
   so.seed = seed;
-  if (auto e = p.validate()) throw InputError("attach: " + *e);  // infeasible (spacing, x_min): names the quantity
+  design::AttachmentProblem p;
+  try {
+    p = studies::attach_problem(c, o);
+  } catch (const InputError& e) {
+    throw InputError(std::string("attach: ") + e.what());  // infeasible (spacing, x_min): names the quantity
+  }
   if (auto e = so.validate()) throw InputError("global_algorithm/local_algorithm/local_xtol: " + *e);
 
   design::AttachmentDesign d;
@@ -150,26 +149,7 @@ AttachResult attach(const System& s, int k, const std::optional<std::variant<dou
   r.modes = p.modes;
 
   if (r.success && d.positions.size() == p.masses.size()) {
-    // The attached system, as attach_study's attached_system: robot r is the config's robot r
-    // when the masses are the config's k robots', a copy of its first robot when they are its
-    // mass, else a robot of that mass with the system file's default thrust limits.
-    io::SystemFile out = *s.file;
-    const auto& given = s.config().aerial_robots;
-    auto& robots = out.system.aerial_robots;
-    robots.clear();
-    for (std::size_t i = 0; i < d.positions.size(); ++i) {
-      AerialRobotConfig rc;
-      if (!masses && given.size() == d.positions.size())
-        rc = given[i];
-      else if (!masses)
-        rc = given.front();
-      else
-        rc = io::default_robot(p.masses[i]);
-      rc.mass = p.masses[i];
-      rc.position = d.positions[i];
-      robots.push_back(rc);
-    }
-    require_valid(out.system.validate());
+    io::SystemFile out = studies::attached_system(*s.file, o, p, d);
     r.system = System::make(std::move(out), s.source + " (attach optimum)");
   }
   return r;
