@@ -316,7 +316,6 @@ struct MpcController : Controller {
   ReferenceChoice reference;
   int elbow = 1;
   sim::Command command;  ///< the last command of step() (compute() receives it, as in simulate)
-  std::unique_ptr<MagmasData<double>> data;
 
   void init_common(const System& s, ReferenceChoice ref, int elbow_branch, std::string kind) {
     model = s.model;
@@ -324,7 +323,6 @@ struct MpcController : Controller {
     calls_python = reference.calls_python;
     elbow = elbow_branch;
     command = sim::Command::zero(*s.model);
-    data = std::make_unique<MagmasData<double>>(*s.model);
     name = std::move(kind);
   }
   /// The diagnostics of the last compute() into `out` (ticks_before: the tick count before it).
@@ -335,21 +333,7 @@ struct MpcController : Controller {
   /// default: every robot aligned with the load).
   sim::Command step(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                     const std::optional<Eigen::VectorXd>& theta_ar) {
-    const MagmasModel& mdl = *model;
-    if (!std::isfinite(t)) throw InputError("t: expected a finite time (s), got " + std::to_string(t));
-    check_vector(q, mdl.nq(), "q", "n + m: joint angles, rad, then modal coordinates");
-    check_vector(qd, mdl.nq(), "qd", "n + m: joint rates, rad/s, then modal rates");
-    sim::SimState state;
-    state.t = t;
-    state.q = q;
-    state.qdot = qd;
-    if (theta_ar) {
-      check_vector(*theta_ar, mdl.k(), "theta_ar", "k: robot attitudes, rad, from the world x axis");
-      state.theta_ar = *theta_ar;
-    } else {
-      forward_kinematics<double>(mdl, *data, q);
-      state.theta_ar.setConstant(mdl.k(), data->theta_bar_l);
-    }
+    const sim::SimState state = controller_state(*model, t, q, qd, theta_ar);
     const std::size_t before = tick_count();
     const auto w0 = std::chrono::steady_clock::now();
     {
@@ -437,51 +421,60 @@ py::dict reference_dict(const ocp::MpcTrackingProblem& tr, const MagmasModel& mo
   return d;
 }
 
-/// magmas.NonlinearMpc.
-struct NonlinearMpcController final : MpcController {
-  std::shared_ptr<Parts<ocp::NonlinearMpc>> parts;
-  const ocp::NonlinearMpc& mpc() const { return *parts->controller; }
-  std::size_t tick_count() const override { return mpc().ticks().size(); }
-  static py::dict tick_dict(const ocp::NmpcTick& k) {
-    py::dict d;
-    d["time"] = k.time;
-    d["solve_seconds"] = k.solve_seconds;
-    d["ipopt_seconds"] = k.ipopt_seconds;
-    d["iterations"] = k.iterations;
-    d["success"] = k.success;
-    d["thrust_bound_violation"] = k.thrust_bound_violation;
-    d["status"] = k.status;
-    return d;
-  }
-  void diagnostics(py::dict& out, std::size_t before) const override {
-    const auto& ticks = mpc().ticks();
-    out["tick"] = ticks.size() > before ? py::object(tick_dict(ticks.back())) : py::object(py::none());
-    out["failures"] = mpc().failures();
-  }
-};
+py::dict tick_dict(const ocp::NmpcTick& k) {
+  py::dict d;
+  d["time"] = k.time;
+  d["solve_seconds"] = k.solve_seconds;
+  d["ipopt_seconds"] = k.ipopt_seconds;
+  d["iterations"] = k.iterations;
+  d["success"] = k.success;
+  d["thrust_bound_violation"] = k.thrust_bound_violation;
+  d["status"] = k.status;
+  return d;
+}
 
-/// magmas.RtiMpc.
-struct RtiMpcController final : MpcController {
-  std::shared_ptr<Parts<ocp::RtiMpc>> parts;
-  const ocp::RtiMpc& mpc() const { return *parts->controller; }
+py::dict tick_dict(const ocp::RtiTick& k) {
+  py::dict d;
+  d["time"] = k.time;
+  d["preparation_seconds"] = k.preparation_seconds;
+  d["feedback_seconds"] = k.feedback_seconds;
+  d["qp_iterations"] = k.qp_iterations;
+  d["success"] = k.success;
+  d["max_slack"] = k.max_slack;
+  d["status"] = k.status;
+  return d;
+}
+
+/// magmas.NonlinearMpc and magmas.RtiMpc: a nonlinear MPC of ocp/ (Mpc = ocp::NonlinearMpc or
+/// ocp::RtiMpc) that solves at ticks, with the tracking problem of mpc_tracking_problem.hpp.
+template <class Mpc>
+struct TickedMpcController final : MpcController {
+  std::shared_ptr<Parts<Mpc>> parts;
+  const Mpc& mpc() const { return *parts->controller; }
   std::size_t tick_count() const override { return mpc().ticks().size(); }
-  static py::dict tick_dict(const ocp::RtiTick& k) {
-    py::dict d;
-    d["time"] = k.time;
-    d["preparation_seconds"] = k.preparation_seconds;
-    d["feedback_seconds"] = k.feedback_seconds;
-    d["qp_iterations"] = k.qp_iterations;
-    d["success"] = k.success;
-    d["max_slack"] = k.max_slack;
-    d["status"] = k.status;
-    return d;
-  }
   void diagnostics(py::dict& out, std::size_t before) const override {
     const auto& ticks = mpc().ticks();
     out["tick"] = ticks.size() > before ? py::object(tick_dict(ticks.back())) : py::object(py::none());
     out["failures"] = mpc().failures();
   }
+  /// The controller of `settings` (its elbow already resolved) tracking `reference` on `s`.
+  template <class Settings>
+  static std::shared_ptr<TickedMpcController> make(const System& s, const py::object& reference,
+                                                   const Settings& settings, const std::string& name) {
+    auto self = std::make_shared<TickedMpcController>();
+    self->init_common(s, make_reference(s, reference), settings.elbow, name);
+    auto parts = std::make_shared<Parts<Mpc>>();
+    parts->model = s.model;
+    parts->reference = self->reference.fn;
+    parts->controller = std::make_unique<Mpc>(*s.model, s.gains(), parts->reference, settings);
+    self->impl = std::shared_ptr<sim::Controller>(parts, parts->controller.get());
+    self->keep_alive = parts;
+    self->parts = parts;
+    return self;
+  }
 };
+using NonlinearMpcController = TickedMpcController<ocp::NonlinearMpc>;
+using RtiMpcController = TickedMpcController<ocp::RtiMpc>;
 
 /// The proposed controller with the sampled linear MPC (or LQR) as its vibration law. The law
 /// must outlive the controller's copy of its as_law() function: both live in this struct.
@@ -539,6 +532,34 @@ void def_common(py::class_<T, Controller, std::shared_ptr<T>>& c) {
       .def("__repr__", [](const T& self) {
         return "<magmas." + self.name + " reference=" + self.reference.kind + ">";
       });
+}
+
+/// What NonlinearMpc and RtiMpc share in Python: def_common and the tick diagnostics.
+template <class Mpc>
+void def_ticked(py::class_<TickedMpcController<Mpc>, Controller, std::shared_ptr<TickedMpcController<Mpc>>>& c,
+                const char* ticks_doc, const char* failures_doc, const char* rtf_doc, const char* origin_doc) {
+  using T = TickedMpcController<Mpc>;
+  def_common(c);
+  c.def_property_readonly("ticks",
+                          [](const T& self) {
+                            py::list l;
+                            for (const auto& k : self.mpc().ticks()) l.append(tick_dict(k));
+                            return l;
+                          },
+                          ticks_doc)
+      .def_property_readonly("failures", [](const T& self) { return self.mpc().failures(); }, failures_doc)
+      .def_property_readonly("real_time_factor",
+                             [](const T& self) {
+                               return self.mpc().ticks().empty() ? std::numeric_limits<double>::quiet_NaN()
+                                                                 : self.mpc().real_time_factor();
+                             },
+                             rtf_doc)
+      .def_property_readonly("weights", [](const T& self) { return weights_from(self.mpc().settings().weights); })
+      .def_property_readonly("plan_origin", [](const T& self) { return self.mpc().plan_origin(); }, origin_doc)
+      .def("reference_at", [](const T& self, double t) { return reference_dict(self.mpc().tracking(), *self.model, t); },
+           py::arg("t"),
+           "The tracking reference at t: q, qd (nq,) (the arm on xi_d, the load at the equilibrium (15)),\n"
+           "tau (n,) N m, thrust_force (k, 2) N, thrust (k,) N (the feedforward holding it).");
 }
 
 const char* kReferenceDoc =
@@ -839,16 +860,7 @@ vibration_scale, terminal_factor; elbow: IK branch (None: the system's control.e
             ns.weights = weights_to(weights, "NonlinearMpc");
             ns.elbow = elbow.value_or(s.gains().elbow);
             ns.delay_ticks = delay_ticks;
-            auto self = std::make_shared<NonlinearMpcController>();
-            self->init_common(s, make_reference(s, reference), ns.elbow, "NonlinearMpc");
-            auto parts = std::make_shared<Parts<ocp::NonlinearMpc>>();
-            parts->model = s.model;
-            parts->reference = self->reference.fn;
-            parts->controller = std::make_unique<ocp::NonlinearMpc>(*s.model, s.gains(), parts->reference, ns);
-            self->impl = std::shared_ptr<sim::Controller>(parts, parts->controller.get());
-            self->keep_alive = parts;
-            self->parts = parts;
-            return self;
+            return NonlinearMpcController::make(s, reference, ns, "NonlinearMpc");
           }),
           py::arg("system"), py::arg("reference") = py::none(), py::kw_only(), py::arg("rate") = d.rate,
           py::arg("control_rate") = d.control_rate, py::arg("horizon") = d.horizon, py::arg("intervals") = d.intervals,
@@ -856,32 +868,13 @@ vibration_scale, terminal_factor; elbow: IK branch (None: the system's control.e
           py::arg("tolerance") = d.tolerance, py::arg("warm_duals") = d.warm_duals, py::arg("inner_kp") = d.inner.kp,
           py::arg("inner_kd") = d.inner.kd, py::arg("weights") = py::none(), py::arg("elbow") = py::none(),
           py::arg("delay_ticks") = d.delay_ticks);
-    def_common(c);
-    c.def_property_readonly("ticks",
-                            [](const NonlinearMpcController& self) {
-                              py::list l;
-                              for (const ocp::NmpcTick& k : self.mpc().ticks()) l.append(NonlinearMpcController::tick_dict(k));
-                              return l;
-                            },
-                            "one dict per solve: time, solve_seconds, ipopt_seconds, iterations, success,\n"
-                            "thrust_bound_violation (N), status")
-        .def_property_readonly("failures", [](const NonlinearMpcController& self) { return self.mpc().failures(); },
-                               "ticks whose solve failed (the previous plan kept)")
-        .def_property_readonly("real_time_factor",
-                               [](const NonlinearMpcController& self) {
-                                 return self.mpc().ticks().empty() ? std::numeric_limits<double>::quiet_NaN()
-                                                                   : self.mpc().real_time_factor();
-                               },
-                               "median solve time x rate (> 1: slower than real time; nan before any tick)")
-        .def_property_readonly("solve_seconds", [](const NonlinearMpcController& self) { return self.mpc().solve_seconds(); })
-        .def_property_readonly("weights", [](const NonlinearMpcController& self) { return weights_from(self.mpc().settings().weights); })
-        .def_property_readonly("plan_origin", [](const NonlinearMpcController& self) { return self.mpc().plan_origin(); },
-                               "s, the simulation time of the applied plan's time 0")
-        .def("reference_at",
-             [](const NonlinearMpcController& self, double t) { return reference_dict(self.mpc().tracking(), *self.model, t); },
-             py::arg("t"),
-             "The tracking reference at t: q, qd (nq,) (the arm on xi_d, the load at the equilibrium (15)),\n"
-             "tau (n,) N m, thrust_force (k, 2) N, thrust (k,) N (the feedforward holding it).");
+    def_ticked(c,
+               "one dict per solve: time, solve_seconds, ipopt_seconds, iterations, success,\n"
+               "thrust_bound_violation (N), status",
+               "ticks whose solve failed (the previous plan kept)",
+               "median solve time x rate (> 1: slower than real time; nan before any tick)",
+               "s, the simulation time of the applied plan's time 0");
+    c.def_property_readonly("solve_seconds", [](const NonlinearMpcController& self) { return self.mpc().solve_seconds(); });
   }
 
   // -------------------------------------------------------------------------------------------
@@ -918,16 +911,7 @@ rate_limit: N/s on each thrust magnitude (inf: off).)doc").c_str());
             rs.soft_linear_weight = soft_linear_weight;
             rs.soft_quadratic_weight = soft_quadratic_weight;
             rs.rate_limit = rate_limit;
-            auto self = std::make_shared<RtiMpcController>();
-            self->init_common(s, make_reference(s, reference), rs.elbow, "RtiMpc");
-            auto parts = std::make_shared<Parts<ocp::RtiMpc>>();
-            parts->model = s.model;
-            parts->reference = self->reference.fn;
-            parts->controller = std::make_unique<ocp::RtiMpc>(*s.model, s.gains(), parts->reference, rs);
-            self->impl = std::shared_ptr<sim::Controller>(parts, parts->controller.get());
-            self->keep_alive = parts;
-            self->parts = parts;
-            return self;
+            return RtiMpcController::make(s, reference, rs, "RtiMpc");
           }),
           py::arg("system"), py::arg("reference") = py::none(), py::kw_only(), py::arg("rate") = d.rate,
           py::arg("control_rate") = d.control_rate, py::arg("horizon") = d.horizon, py::arg("intervals") = d.intervals,
@@ -937,40 +921,23 @@ rate_limit: N/s on each thrust magnitude (inf: off).)doc").c_str());
           py::arg("qp_max_iterations") = d.qp_max_iterations, py::arg("tip_deflection_max") = kInf,
           py::arg("soft_linear_weight") = d.soft_linear_weight, py::arg("soft_quadratic_weight") = d.soft_quadratic_weight,
           py::arg("rate_limit") = kInf);
-    def_common(c);
-    c.def_property_readonly("ticks",
-                            [](const RtiMpcController& self) {
-                              py::list l;
-                              for (const ocp::RtiTick& k : self.mpc().ticks()) l.append(RtiMpcController::tick_dict(k));
-                              return l;
-                            },
-                            "one dict per tick: time, preparation_seconds, feedback_seconds, qp_iterations,\n"
-                            "success, max_slack (m), status")
-        .def_property_readonly("failures", [](const RtiMpcController& self) { return self.mpc().failures(); },
-                               "ticks whose QP failed")
-        .def_property_readonly("real_time_factor",
-                               [](const RtiMpcController& self) {
-                                 return self.mpc().ticks().empty() ? std::numeric_limits<double>::quiet_NaN()
-                                                                   : self.mpc().real_time_factor();
-                               },
-                               "median (preparation + feedback) time x rate (nan before any tick)")
-        .def_property_readonly("preparation_times",
-                               [](const RtiMpcController& self) {
-                                 const ocp::RtiPreparationTimes& p = self.mpc().preparation_times();
-                                 py::dict dd;
-                                 dd["reference"] = p.reference;
-                                 dd["linearise"] = p.linearise;
-                                 dd["build_qp"] = p.build_qp;
-                                 dd["condense"] = p.condense;
-                                 return dd;
-                               },
-                               "s of the last preparation: reference (and shift), linearise, build_qp, condense")
-        .def_property_readonly("weights", [](const RtiMpcController& self) { return weights_from(self.mpc().settings().weights); })
-        .def_property_readonly("plan_origin", [](const RtiMpcController& self) { return self.mpc().plan_origin(); },
-                               "s, the simulation time of the current iterate's time 0")
-        .def("reference_at",
-             [](const RtiMpcController& self, double t) { return reference_dict(self.mpc().tracking(), *self.model, t); },
-             py::arg("t"), "The tracking reference at t (as NonlinearMpc.reference_at).");
+    def_ticked(c,
+               "one dict per tick: time, preparation_seconds, feedback_seconds, qp_iterations,\n"
+               "success, max_slack (m), status",
+               "ticks whose QP failed", "median (preparation + feedback) time x rate (nan before any tick)",
+               "s, the simulation time of the current iterate's time 0");
+    c.def_property_readonly(
+        "preparation_times",
+        [](const RtiMpcController& self) {
+          const ocp::RtiPreparationTimes& p = self.mpc().preparation_times();
+          py::dict dd;
+          dd["reference"] = p.reference;
+          dd["linearise"] = p.linearise;
+          dd["build_qp"] = p.build_qp;
+          dd["condense"] = p.condense;
+          return dd;
+        },
+        "s of the last preparation: reference (and shift), linearise, build_qp, condense");
   }
 }
 

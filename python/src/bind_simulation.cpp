@@ -17,6 +17,26 @@
 
 namespace magmas::python {
 
+sim::SimState controller_state(const MagmasModel& model, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                               const std::optional<Eigen::VectorXd>& theta_ar, const std::string& suffix) {
+  if (!std::isfinite(t)) throw InputError("t" + suffix + ": expected a finite time (s), got " + std::to_string(t));
+  check_vector(q, model.nq(), "q" + suffix, "n + m: joint angles, rad, then modal coordinates");
+  check_vector(qd, model.nq(), "qd" + suffix, "n + m: joint rates, rad/s, then modal rates");
+  sim::SimState s = sim::SimState::zero(model);
+  s.t = t;
+  s.q = q;
+  s.qdot = qd;
+  if (theta_ar) {
+    check_vector(*theta_ar, model.k(), "theta_ar" + suffix, "k: robot attitudes, rad, from the world x axis");
+    s.theta_ar = *theta_ar;
+  } else {
+    MagmasData<double> data(model);
+    forward_kinematics<double>(model, data, s.q);
+    s.theta_ar.setConstant(data.theta_bar_l);
+  }
+  return s;
+}
+
 namespace {
 
 /// A (rows, width) row-major table filled row by row without the GIL: sized for the expected
@@ -137,20 +157,7 @@ class PythonController final : public sim::Controller {
 sim::Command step(Controller& c, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                   const std::optional<Eigen::VectorXd>& theta_ar) {
   const MagmasModel& model = *c.model;
-  sim::SimState s = sim::SimState::zero(model);
-  check_vector(q, model.nq(), "q", "n + m");
-  check_vector(qd, model.nq(), "qd", "n + m");
-  s.t = t;
-  s.q = q;
-  s.qdot = qd;
-  if (theta_ar) {
-    check_vector(*theta_ar, model.k(), "theta_ar", "k: robot attitudes, rad");
-    s.theta_ar = *theta_ar;
-  } else {
-    MagmasData<double> data(model);
-    forward_kinematics<double>(model, data, s.q);
-    s.theta_ar.setConstant(data.theta_bar_l);
-  }
+  const sim::SimState s = controller_state(model, t, q, qd, theta_ar);
   sim::Command& u = c.last_command;
   if (u.tau.size() != model.n() || u.thrust.size() != model.k()) u = sim::Command::zero(model);
   if (c.calls_python) {
@@ -170,18 +177,8 @@ SimulationOutput simulate(const System& sys, double duration, double dt, const s
                           const std::string& log, double energy_tolerance, bool record, double t0) {
   const MagmasModel& model = *sys.model;
   const int n = model.n(), nq = model.nq(), k = model.k();
-  sim::SimState s0 = sim::SimState::zero(model);
-  s0.t = t0;
-  if (q0) check_vector(*q0, nq, "q0", "n + m: joint angles, rad, then modal coordinates"), s0.q = *q0;
-  if (qd0) check_vector(*qd0, nq, "qd0", "n + m: joint rates, rad/s, then modal rates"), s0.qdot = *qd0;
-  if (theta_ar0) {
-    check_vector(*theta_ar0, k, "theta_ar0", "k: robot attitudes, rad, from the world x axis");
-    s0.theta_ar = *theta_ar0;
-  } else {
-    MagmasData<double> data(model);
-    forward_kinematics<double>(model, data, s0.q);
-    s0.theta_ar.setConstant(data.theta_bar_l);
-  }
+  const sim::SimState s0 = controller_state(model, t0, q0 ? *q0 : Eigen::VectorXd::Zero(nq),
+                                            qd0 ? *qd0 : Eigen::VectorXd::Zero(nq), theta_ar0, "0");
   sim::SimulationOptions so;
   so.duration = duration;
   so.dt = dt;

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -62,6 +63,11 @@ struct Controller {
   /// The last command of step(), given to the next compute() as the simulator does (empty: zero).
   sim::Command last_command;
 };
+
+/// The state a controller sees at time t (s): q, qd (nq,) checked (naming `q<suffix>`, ...), theta_ar (k,)
+/// rad, or for None every robot aligned with the load (thrust normal to it) (bind_simulation.cpp).
+sim::SimState controller_state(const MagmasModel& model, double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                               const std::optional<Eigen::VectorXd>& theta_ar, const std::string& suffix = "");
 
 /// Raises ValueError (through InputError) unless `v` has `size` entries, all finite:
 /// "NAME: expected SIZE values (WHAT), got N".
