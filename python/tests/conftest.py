@@ -76,6 +76,18 @@ BATTERY = {
 }
 
 
+def system_and_file(name, tmp_path):
+    """(System, YAML path) of "paper" (the shipped file) or a BATTERY system (written to tmp_path),
+    so that the CLI reads the very system the bindings have."""
+    import magmas
+    if name == "paper":
+        return magmas.System.from_yaml(PAPER_YAML), PAPER_YAML
+    s = magmas.System.from_dict(BATTERY[name])
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(s.yaml())
+    return s, str(path)
+
+
 @pytest.fixture(scope="session")
 def magmas_module():
     import magmas

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import magmas
-from conftest import BATTERY, PAPER_YAML
+from conftest import BATTERY, PAPER_YAML, system_and_file
 
 PULSES = [{"position": None, "force": [5.0, 15.0], "start": t, "duration": 0.05} for t in (8.0, 16.0)]
 
@@ -24,12 +24,7 @@ def paper_runs(s, duration):
 
 @pytest.mark.parametrize("name", ["paper", "four_links"])
 def test_paper_study_matches_cli(cli, tmp_path, name):
-    if name == "paper":
-        s, path = magmas.System.from_yaml(PAPER_YAML), PAPER_YAML
-    else:
-        s = magmas.System.from_dict(BATTERY[name])
-        path = tmp_path / "system.yaml"
-        path.write_text(s.yaml())
+    s, path = system_and_file(name, tmp_path)
     duration = 10.0
     j = cli("paper", "--config", path, "--duration", duration, "--no-figures", "--out", tmp_path / "paper")
     runs = paper_runs(s, duration)
@@ -114,12 +109,7 @@ def test_controller_preconditions():
 
 @pytest.mark.parametrize("name", ["paper", "two_robots", "three_modes"])
 def test_controllability_matches_cli(cli, tmp_path, name):
-    if name == "paper":
-        s, path = magmas.System.from_yaml(PAPER_YAML), PAPER_YAML
-    else:
-        s = magmas.System.from_dict(BATTERY[name])
-        path = tmp_path / "system.yaml"
-        path.write_text(s.yaml())
+    s, path = system_and_file(name, tmp_path)
     r = s.controllability()
     j = cli("controllability", "--config", path)
     assert r["controllable"] == j["controllable"] and r["rank"] == j["rank"]

@@ -4,19 +4,13 @@ import numpy as np
 import pytest
 
 import magmas
-from conftest import BATTERY, PAPER_YAML
+from conftest import BATTERY, PAPER_YAML, system_and_file
 
 fmt = lambda v: ",".join(repr(float(x)) for x in v)
 
 
 def cases(tmp_path):
-    out = [("paper", magmas.System.from_yaml(PAPER_YAML), PAPER_YAML)]
-    for name in ("four_links", "two_robots", "stiff_load"):
-        s = magmas.System.from_dict(BATTERY[name])
-        path = tmp_path / f"{name}.yaml"
-        path.write_text(s.yaml())
-        out.append((name, s, str(path)))
-    return out
+    return [(name, *system_and_file(name, tmp_path)) for name in ("paper", "four_links", "two_robots", "stiff_load")]
 
 
 def initial(s):

@@ -5,19 +5,13 @@ import numpy as np
 import pytest
 
 import magmas
-from conftest import BATTERY, PAPER_YAML, TWO_ROBOTS_YAML, paper_dict
+from conftest import BATTERY, PAPER_YAML, TWO_ROBOTS_YAML, paper_dict, system_and_file
 
 
 def systems_with_yaml(tmp_path):
     """(name, System, yaml path) for the paper's, the shipped two-robot and the battery systems."""
-    out = [("paper", magmas.System.from_yaml(PAPER_YAML), PAPER_YAML),
-           ("two_robots_yaml", magmas.System.from_yaml(TWO_ROBOTS_YAML), TWO_ROBOTS_YAML)]
-    for name, d in BATTERY.items():
-        s = magmas.System.from_dict(d)
-        path = tmp_path / f"{name}.yaml"
-        path.write_text(s.yaml())
-        out.append((name, s, str(path)))
-    return out
+    out = [("two_robots_yaml", magmas.System.from_yaml(TWO_ROBOTS_YAML), TWO_ROBOTS_YAML)]
+    return out + [(name, *system_and_file(name, tmp_path)) for name in ("paper", *BATTERY)]
 
 
 def test_done_when_paper_frequencies():
