@@ -136,7 +136,9 @@ attitude_gain, lqr_q_velocity, lqr_q_deflection, lqr_r_thrust, nominal_pose, elb
 null_space_damping). reference: None for the paper's eight-shaped trajectory about
 gains['nominal_pose'] (offsets scaled by `amplitude`), or a callable f(t) -> (pose, velocity,
 acceleration), each (3,) in m, m, rad (and their rates), called at every tick.)doc")
-      .def_property_readonly("kind", [](const PaperControllerPy& c) { return std::string(control::short_name(c.paper->which())); })
+      .def_property_readonly(
+          "kind", [](const PaperControllerPy& c) { return std::string(control::short_name(c.paper->which())); },
+          "'proposed', 'feedforward' or 'pd'")
       .def_property_readonly("lqr_gain", [](const PaperControllerPy& c) { return c.paper->lqr_gain(); },
                              "(k, 2m) K of (19), on x = [delta' ; delta - delta_e]")
       .def_property_readonly("gains", [](const PaperControllerPy& c) {
@@ -151,7 +153,7 @@ acceleration), each (3,) in m, m, rad (and their rates), called at every tick.)d
         d["elbow"] = c.gains.elbow;
         d["null_space_damping"] = c.gains.null_space_damping;
         return d;
-      })
+      }, "the gains in use (the system's `control:` block with the overrides), as a dict")
       .def("reference", [](const PaperControllerPy& c, double t) {
         const control::PoseReference r = c.reference(t);
         return py::make_tuple(r.pose, r.velocity, r.acceleration);

@@ -554,7 +554,8 @@ void def_ticked(py::class_<TickedMpcController<Mpc>, Controller, std::shared_ptr
                                                                  : self.mpc().real_time_factor();
                              },
                              rtf_doc)
-      .def_property_readonly("weights", [](const T& self) { return weights_from(self.mpc().settings().weights); })
+      .def_property_readonly("weights", [](const T& self) { return weights_from(self.mpc().settings().weights); },
+                             "the tracking cost's weights in use (a dict)")
       .def_property_readonly("plan_origin", [](const T& self) { return self.mpc().plan_origin(); }, origin_doc)
       .def("reference_at", [](const T& self, double t) { return reference_dict(self.mpc().tracking(), *self.model, t); },
            py::arg("t"),
@@ -603,7 +604,7 @@ exception: `success` False, `status` 'failure', `diagnosis` naming the largest v
                              "upper, amount, scaled, text), largest scaled first")
       .def_property_readonly("objective", [](const PlanResult& r) { return r.report.solution.objective; },
                              "the cost at the solution")
-      .def_property_readonly("iterations", [](const PlanResult& r) { return r.report.solution.iterations; })
+      .def_property_readonly("iterations", [](const PlanResult& r) { return r.report.solution.iterations; }, "Ipopt iterations")
       .def_property_readonly("solve_time_s", [](const PlanResult& r) { return r.report.solution.solve_time_s; },
                              "s, wall clock of Ipopt")
       .def_property_readonly("constraint_violation",
@@ -613,10 +614,12 @@ exception: `success` False, `status` 'failure', `diagnosis` naming the largest v
                              "max |defect| of the collocation constraints")
       .def_property_readonly("final_time", [](const PlanResult& r) { return r.report.solution.final_time; }, "T, s")
       .def_property_readonly("transcription",
-                             [](const PlanResult& r) { return std::string(ocp::to_string(r.task.grid.transcription)); })
+                             [](const PlanResult& r) { return std::string(ocp::to_string(r.task.grid.transcription)); },
+                             "'trapezoidal' or 'hermite-simpson'")
       .def_property_readonly("intervals", [](const PlanResult& r) { return r.task.grid.intervals; }, "N")
       .def_property_readonly("hessian",
-                             [](const PlanResult& r) { return r.task.solver.exact_hessian ? "exact" : "limited-memory"; })
+                             [](const PlanResult& r) { return r.task.solver.exact_hessian ? "exact" : "limited-memory"; },
+                             "the Lagrangian Hessian Ipopt used")
       .def_property_readonly("task_source", [](const PlanResult& r) { return r.task_source; },
                              "the task file, or '<dict>'")
       .def_property_readonly("grid_omega_h",
@@ -663,7 +666,8 @@ exception: `success` False, `status` 'failure', `diagnosis` naming the largest v
                                return r.report.replayed
                                           ? py::object(py::str(sim::to_string(r.report.replay.simulation.status)))
                                           : py::object(py::none());
-                             })
+                             },
+                             "the simulator's status of the closed-loop replay, or None if not replayed")
       // The trajectory.
       .def_property_readonly("t", [](const PlanResult& r) { return r.report.solution.time; }, "(P,) s")
       .def_property_readonly("q",
@@ -805,9 +809,9 @@ soft_linear_weight, soft_quadratic_weight: its penalty (per m, per m^2).)doc").c
           py::arg("soft_linear_weight") = ocp::SampledLawSettings{}.soft_linear_weight,
           py::arg("soft_quadratic_weight") = ocp::SampledLawSettings{}.soft_quadratic_weight);
     def_common(c);
-    c.def_property_readonly("kind", [](const LinearMpcController& self) {
-       return std::string(ocp::to_string(self.parts->law->settings().kind));
-     })
+    c.def_property_readonly(
+         "kind", [](const LinearMpcController& self) { return std::string(ocp::to_string(self.parts->law->settings().kind)); },
+         "'mpc', 'dlqr' or 'lqr'")
         .def_property_readonly("solve_seconds", [](const LinearMpcController& self) { return self.parts->law->solve_seconds(); },
                                "s per tick of the law (wall)")
         .def_property_readonly("qp_iterations", [](const LinearMpcController& self) { return self.parts->law->qp_iterations(); },
@@ -874,7 +878,8 @@ vibration_scale, terminal_factor; elbow: IK branch (None: the system's control.e
                "ticks whose solve failed (the previous plan kept)",
                "median solve time x rate (> 1: slower than real time; nan before any tick)",
                "s, the simulation time of the applied plan's time 0");
-    c.def_property_readonly("solve_seconds", [](const NonlinearMpcController& self) { return self.mpc().solve_seconds(); });
+    c.def_property_readonly("solve_seconds", [](const NonlinearMpcController& self) { return self.mpc().solve_seconds(); },
+                            "s per solve (wall), one per tick");
   }
 
   // -------------------------------------------------------------------------------------------

@@ -312,7 +312,7 @@ interpreter in the loop.)doc")
       .def("step", &step, py::arg("t"), py::arg("q"), py::arg("qd"), py::arg("theta_ar") = py::none(),
            "The command at time t (s) for the state q, qd (nq,) and robot attitudes theta_ar (k,) rad\n"
            "(default: aligned with the load). Returns a Command (not saturated).")
-      .def_property_readonly("name", [](const Controller& c) { return c.name; })
+      .def_property_readonly("name", [](const Controller& c) { return c.name; }, "the law: proposed, feedforward, pd, LinearMpc, ...")
       .def("__repr__", [](const Controller& c) { return "<magmas.Controller " + c.name + ">"; });
 
   py::class_<SimulationOutput>(m, "SimulationResult", R"doc(
@@ -320,9 +320,11 @@ A simulation (System.simulate). Arrays have one row per controller tick plus the
 (ticks + 1 rows): the state the controller saw and the command applied from then on (saturated
 to the torque and thrust limits; *_cmd: as commanded). `status` is 'success' only when the run
 ended and its energy balance holds; 'inaccurate' means the trajectory may be wrong (see message).)doc")
-      .def_property_readonly("status", [](const SimulationOutput& o) { return std::string(sim::to_string(o.result.status)); })
-      .def_property_readonly("success", [](const SimulationOutput& o) { return o.result.ok(); })
-      .def_property_readonly("message", [](const SimulationOutput& o) { return o.result.message; })
+      .def_property_readonly("status", [](const SimulationOutput& o) { return std::string(sim::to_string(o.result.status)); },
+                             "'success', 'inaccurate' (energy balance off: may be wrong), 'non-finite', 'blow-up', 'integrator-failure'")
+      .def_property_readonly("success", [](const SimulationOutput& o) { return o.result.ok(); }, "status == 'success'")
+      .def_property_readonly("message", [](const SimulationOutput& o) { return o.result.message; },
+                             "'' on success; else the time, the coordinate and what to try")
       .def_property_readonly("note", [](const SimulationOutput& o) { return o.result.note; },
                              "what the simulator chose (RK4 substeps on a stiff load), or ''")
       .def_readonly("t", &SimulationOutput::t, "(N,) s")
@@ -339,24 +341,27 @@ ended and its energy balance holds; 'inaccurate' means the trajectory may be wro
         py::module_ np = py::module_::import("numpy");
         return np.attr("hstack")(py::make_tuple(o.tau, o.thrust));
       }, "(N, n + k) applied [tau, thrust]")
-      .def_property_readonly("final_q", [](const SimulationOutput& o) { return o.result.final_state.q; })
-      .def_property_readonly("final_qd", [](const SimulationOutput& o) { return o.result.final_state.qdot; })
-      .def_property_readonly("final_time", [](const SimulationOutput& o) { return o.result.final_state.t; })
+      .def_property_readonly("final_q", [](const SimulationOutput& o) { return o.result.final_state.q; },
+                             "(nq,) at the end (on failure: the last good break point)")
+      .def_property_readonly("final_qd", [](const SimulationOutput& o) { return o.result.final_state.qdot; }, "(nq,)")
+      .def_property_readonly("final_time", [](const SimulationOutput& o) { return o.result.final_state.t; }, "s")
       .def_property_readonly("energy_residual", [](const SimulationOutput& o) { return o.result.energy_residual; },
                              "E(end) - E(0) - (W_in - W_d), J (0 for the exact solution)")
       .def_property_readonly("energy_scale", [](const SimulationOutput& o) { return o.result.energy_scale; }, "J")
       .def_property_readonly("relative_energy_residual",
-                             [](const SimulationOutput& o) { return o.result.relative_energy_residual(); })
-      .def_property_readonly("initial_energy", [](const SimulationOutput& o) { return energies(o.result.initial_energy); })
-      .def_property_readonly("final_energy", [](const SimulationOutput& o) { return energies(o.result.final_energy); })
+                             [](const SimulationOutput& o) { return o.result.relative_energy_residual(); },
+                             "|energy_residual| / energy_scale (> energy_tolerance: status 'inaccurate')")
+      .def_property_readonly("initial_energy", [](const SimulationOutput& o) { return energies(o.result.initial_energy); },
+                             "dict kinetic, gravity, elastic, total, J")
+      .def_property_readonly("final_energy", [](const SimulationOutput& o) { return energies(o.result.final_energy); }, "as initial_energy")
       .def_property_readonly("work_in", [](const SimulationOutput& o) { return o.result.work_in; }, "J")
       .def_property_readonly("work_damping", [](const SimulationOutput& o) { return o.result.work_damping; }, "J")
       .def_property_readonly("omega_max", [](const SimulationOutput& o) { return o.result.omega_max; }, "rad/s")
       .def_property_readonly("step", [](const SimulationOutput& o) { return o.result.step; }, "RK4 step used, s")
-      .def_property_readonly("substeps", [](const SimulationOutput& o) { return o.result.substeps; })
-      .def_property_readonly("steps", [](const SimulationOutput& o) { return o.result.steps; })
-      .def_property_readonly("evaluations", [](const SimulationOutput& o) { return o.result.evaluations; })
-      .def_property_readonly("controller_ticks", [](const SimulationOutput& o) { return o.result.controller_ticks; })
+      .def_property_readonly("substeps", [](const SimulationOutput& o) { return o.result.substeps; }, "RK4 steps per dt (> 1: a stiff load)")
+      .def_property_readonly("steps", [](const SimulationOutput& o) { return o.result.steps; }, "accepted integrator steps")
+      .def_property_readonly("evaluations", [](const SimulationOutput& o) { return o.result.evaluations; }, "dynamics evaluations")
+      .def_property_readonly("controller_ticks", [](const SimulationOutput& o) { return o.result.controller_ticks; }, "ticks (rows - 1)")
       .def_property_readonly("saturation", [](const SimulationOutput& o) {
         py::dict d;
         d["torque_ticks"] = o.result.saturation.torque_ticks;

@@ -110,6 +110,7 @@ PYBIND11_MODULE(_magmas, m) {
   m.attr("_source_dir") = MAGMAS_SOURCE_DIR;  // experiments/ of the tree it was built from
   m.attr("_share_dir") = MAGMAS_SHARE_DIR;    // configs/, tasks/ once installed
   static py::exception<magmas::NumericalError> numerical_error(m, "NumericalError", PyExc_RuntimeError);
+  numerical_error.doc() = "A numerical precondition failed (a singular Jacobian, a matrix that must be positive definite).";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
