@@ -10,8 +10,12 @@
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Interpreter the Python module is built for")
 endif()
-find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
-find_package(pybind11 2.10 REQUIRED CONFIG)
+find_package(Python 3 COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.10 CONFIG)
+if(NOT Python_FOUND OR NOT pybind11_FOUND)
+  message(FATAL_ERROR "The Python module needs Debian's python3-dev and pybind11-dev (bash scripts/setup.sh "
+                      "installs them), or configure with -DMAGMAS_BUILD_PYTHON=OFF to build without it.")
+endif()
 
 file(GLOB MAGMAS_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 # NO_EXTRAS: no link-time optimisation (it doubles the link time of this one target and
