@@ -92,13 +92,25 @@ void expect_calibrated(const Coverage& c, const char* what, double noise, double
 
 }  // namespace
 
+// Under AddressSanitizer a fit costs ~5x (127 s for this test, the longest of the sanitized suite):
+// the sanitizer build runs the first 8 of the 60 seeds, which take every code path the memory checks
+// need, with a loose bound (>= 0.75 inside; measured 0.94-1.0 on those seeds); the calibration band
+// itself is asserted by the Release run of the same test.
+#ifdef __SANITIZE_ADDRESS__
+constexpr int kMonteCarloSeeds = 8;
+constexpr double kCoverageLowest = 0.75, kCoverageHighest = 1.0;
+#else
+constexpr int kMonteCarloSeeds = 60;
+constexpr double kCoverageLowest = 0.90, kCoverageHighest = 0.98;
+#endif
+
 TEST(Uncertainty, TwoSigmaCoversTheTruthAtTwoAndFivePercentNoise) {
   for (double noise : {0.02, 0.05}) {
-    const MonteCarlo mc = run(noise, 60, 30);
-    expect_calibrated(mc.f1, "f1", noise);
-    expect_calibrated(mc.f2, "f2", noise);
-    expect_calibrated(mc.ei, "EI", noise);
-    expect_calibrated(mc.rhoa, "rhoA", noise);
+    const MonteCarlo mc = run(noise, kMonteCarloSeeds, 30);
+    expect_calibrated(mc.f1, "f1", noise, kCoverageLowest, kCoverageHighest);
+    expect_calibrated(mc.f2, "f2", noise, kCoverageLowest, kCoverageHighest);
+    expect_calibrated(mc.ei, "EI", noise, kCoverageLowest, kCoverageHighest);
+    expect_calibrated(mc.rhoa, "rhoA", noise, kCoverageLowest, kCoverageHighest);
   }
 }
 
