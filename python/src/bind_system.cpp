@@ -51,27 +51,6 @@ void evaluate(const MagmasModel& model, MagmasData<double>& data, const Eigen::V
   }
 }
 
-/// The per-System workspace of dynamics() (used under the GIL only, so never concurrently).
-struct Workspace {
-  explicit Workspace(const MagmasModel& model) : data(model) {}
-  MagmasData<double> data;
-};
-
-std::shared_ptr<Workspace> workspace_of(const System& s) {
-  // One workspace per model, created on first use and kept with the model's owner.
-  static std::vector<std::pair<std::weak_ptr<const MagmasModel>, std::shared_ptr<Workspace>>> cache;
-  for (auto it = cache.begin(); it != cache.end();) {
-    if (it->first.expired()) {
-      it = cache.erase(it);
-      continue;
-    }
-    if (it->first.lock() == s.model) return it->second;
-    ++it;
-  }
-  cache.emplace_back(s.model, std::make_shared<Workspace>(*s.model));
-  return cache.back().second;
-}
-
 Dynamics dynamics(const System& s, const Eigen::VectorXd& q, const std::optional<Eigen::VectorXd>& qd,
                   const std::optional<Eigen::VectorXd>& u, const std::optional<Eigen::VectorXd>& theta_ar) {
   const MagmasModel& model = *s.model;
@@ -85,7 +64,7 @@ Dynamics dynamics(const System& s, const Eigen::VectorXd& q, const std::optional
   if (theta_ar) check_vector(*theta_ar, model.k(), "theta_ar", "k: robot attitudes, rad, from the world x axis");
   out.stiffness = model.stiffness_matrix();
   out.damping = model.damping_matrix();
-  evaluate(model, workspace_of(s)->data, out.q, out.qd, u ? &*u : nullptr, theta_ar ? &*theta_ar : nullptr, out);
+  evaluate(model, *s.workspace, out.q, out.qd, u ? &*u : nullptr, theta_ar ? &*theta_ar : nullptr, out);
   return out;
 }
 

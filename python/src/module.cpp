@@ -15,6 +15,7 @@ System System::make(io::SystemFile f, std::string source) {
   System s;
   auto file = std::make_shared<io::SystemFile>(std::move(f));
   s.model = std::make_shared<const MagmasModel>(MagmasModel::build(file->system));
+  s.workspace = std::make_shared<MagmasData<double>>(*s.model);
   s.file = std::move(file);
   s.source = std::move(source);
   return s;

@@ -37,6 +37,9 @@ struct System {
   std::shared_ptr<const io::SystemFile> file;  ///< validated system and the `control:` gains
   std::shared_ptr<const MagmasModel> model;    ///< built from file->system
   std::string source;                          ///< the YAML path, or "<dict>"
+  /// The buffers of System.dynamics (sized once from the model; used under the GIL only, so never
+  /// by two calls at once). Shared by the copies of this System, which share the model.
+  std::shared_ptr<MagmasData<double>> workspace;
 
   const SystemConfig& config() const { return file->system; }
   const control::ControlGains& gains() const { return file->gains; }
