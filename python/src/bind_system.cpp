@@ -51,8 +51,12 @@ void evaluate(const MagmasModel& model, MagmasData<double>& data, const Eigen::V
   }
 }
 
-Dynamics dynamics(const System& s, const Eigen::VectorXd& q, const std::optional<Eigen::VectorXd>& qd,
-                  const std::optional<Eigen::VectorXd>& u, const std::optional<Eigen::VectorXd>& theta_ar) {
+/// Arguments as Eigen::Ref: a contiguous float64 array is read in place (no copy on the way in;
+/// the binding's overhead is measured by python/benchmarks/bench_bindings.py).
+using VectorArg = Eigen::Ref<const Eigen::VectorXd>;
+
+Dynamics dynamics(const System& s, const VectorArg& q, const std::optional<VectorArg>& qd,
+                  const std::optional<VectorArg>& u, const std::optional<VectorArg>& theta_ar) {
   const MagmasModel& model = *s.model;
   const int nq = model.nq();
   check_vector(q, nq, "q", "n + m: joint angles, rad, then modal coordinates");
@@ -64,7 +68,9 @@ Dynamics dynamics(const System& s, const Eigen::VectorXd& q, const std::optional
   if (theta_ar) check_vector(*theta_ar, model.k(), "theta_ar", "k: robot attitudes, rad, from the world x axis");
   out.stiffness = model.stiffness_matrix();
   out.damping = model.damping_matrix();
-  evaluate(model, *s.workspace, out.q, out.qd, u ? &*u : nullptr, theta_ar ? &*theta_ar : nullptr, out);
+  if (u) out.u = *u;
+  if (theta_ar) out.theta_ar = *theta_ar;
+  evaluate(model, *s.workspace, out.q, out.qd, u ? &out.u : nullptr, theta_ar ? &out.theta_ar : nullptr, out);
   return out;
 }
 
