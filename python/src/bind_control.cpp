@@ -26,16 +26,7 @@ control::ControlGains gains_with(const System& system, const py::object& overrid
   if (overrides.is_none()) return g;
   if (!py::isinstance<py::dict>(overrides)) throw InputError("gains: expected a dict of the `control:` keys");
   // One validation: the system file's reader, on the system's text with a `control:` block merged in.
-  py::dict control;
-  control["Ke"] = g.Ke;
-  control["De"] = g.De;
-  control["attitude_gain"] = g.attitude_gain;
-  control["lqr_q_velocity"] = g.lqr_q_velocity;
-  control["lqr_q_deflection"] = g.lqr_q_deflection;
-  control["lqr_r_thrust"] = g.lqr_r_thrust;
-  control["nominal_pose"] = g.nominal_pose;
-  control["elbow"] = g.elbow;
-  control["null_space_damping"] = g.null_space_damping;
+  py::dict control = gains_dict(g);
   for (const auto& [key, value] : overrides.cast<py::dict>()) {
     const std::string k = py::str(key);
     if (!control.contains(key)) {
@@ -141,19 +132,8 @@ acceleration), each (3,) in m, m, rad (and their rates), called at every tick.)d
           "'proposed', 'feedforward' or 'pd'")
       .def_property_readonly("lqr_gain", [](const PaperControllerPy& c) { return c.paper->lqr_gain(); },
                              "(k, 2m) K of (19), on x = [delta' ; delta - delta_e]")
-      .def_property_readonly("gains", [](const PaperControllerPy& c) {
-        py::dict d;
-        d["Ke"] = c.gains.Ke;
-        d["De"] = c.gains.De;
-        d["attitude_gain"] = c.gains.attitude_gain;
-        d["lqr_q_velocity"] = c.gains.lqr_q_velocity;
-        d["lqr_q_deflection"] = c.gains.lqr_q_deflection;
-        d["lqr_r_thrust"] = c.gains.lqr_r_thrust;
-        d["nominal_pose"] = c.gains.nominal_pose;
-        d["elbow"] = c.gains.elbow;
-        d["null_space_damping"] = c.gains.null_space_damping;
-        return d;
-      }, "the gains in use (the system's `control:` block with the overrides), as a dict")
+      .def_property_readonly("gains", [](const PaperControllerPy& c) { return gains_dict(c.gains); },
+                             "the gains in use (the system's `control:` block with the overrides), as a dict")
       .def("reference", [](const PaperControllerPy& c, double t) {
         const control::PoseReference r = c.reference(t);
         return py::make_tuple(r.pose, r.velocity, r.acceleration);

@@ -114,6 +114,9 @@ Eigen::MatrixXd mode_shapes(const System& s, const Eigen::VectorXd& x, int deriv
   return out;
 }
 
+
+}  // namespace
+
 py::dict gains_dict(const control::ControlGains& g) {
   py::dict d;
   d["Ke"] = g.Ke;
@@ -127,8 +130,6 @@ py::dict gains_dict(const control::ControlGains& g) {
   d["null_space_damping"] = g.null_space_damping;
   return d;
 }
-
-}  // namespace
 
 void bind_system(py::module_& m) {
   py::class_<Dynamics>(m, "Dynamics", R"doc(

@@ -87,6 +87,9 @@ std::string python_to_yaml(const py::handle& tree, const std::string& what);
 /// "<source>:LINE: " prefix (the line of generated text means nothing to the user) removed.
 std::string dict_message(const std::string& message, const std::string& source);
 
+/// The gains of the paper's controllers as a dict with the keys of a system file's `control:` block.
+py::dict gains_dict(const control::ControlGains& gains);
+
 /// A JSON value as Python objects (dict, list, float, int, str, bool, None).
 py::object json_to_python(const nlohmann::json& j);
 
