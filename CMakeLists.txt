@@ -65,6 +65,7 @@ find_package(yaml-cpp 0.7 REQUIRED CONFIG)
 find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
+find_package(MPI REQUIRED COMPONENTS CXX)   # OpenMPI: `magmas sweep` across ranks (experiments/ only)
 
 # The layers: lib (core, design) <- ocp, identification <- experiments (io, studies, cli).
 add_subdirectory(lib)

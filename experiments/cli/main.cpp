@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   magmas::cli::add_attach_verb(app);
   magmas::cli::add_identify_verb(app);
   magmas::cli::add_bench_verb(app);
+  magmas::cli::add_sweep_verb(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -16,5 +16,6 @@ void add_plan_verb(CLI::App& app);
 void add_attach_verb(CLI::App& app);
 void add_identify_verb(CLI::App& app);
 void add_bench_verb(CLI::App& app);
+void add_sweep_verb(CLI::App& app);
 
 }  // namespace magmas::cli

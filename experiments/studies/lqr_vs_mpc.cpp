@@ -116,8 +116,12 @@ class MeasuredRateLimitedLaw final : public sim::Controller {
  public:
   MeasuredRateLimitedLaw(const MagmasModel& plant, const MagmasModel& ctrl_model,
                          control::PaperMagmasController& inner, const Scenario& sc, const LqrVsMpcOptions& o,
-                         sim::Controller* full = nullptr, const ocp::MpcTrackingProblem* tracking = nullptr)
-      : plant_(plant), inner_(inner), full_(full), tracking_(tracking), noise_(sc.noise), o_(o), rng_(o.seed),
+                         const RunPerturbation& p, sim::Controller* full = nullptr,
+                         const ocp::MpcTrackingProblem* tracking = nullptr)
+      : plant_(plant), inner_(inner), full_(full), tracking_(tracking),
+        noise_deflection_(std::hypot(sc.noise ? o.noise_deflection : 0.0, p.noise_deflection)),
+        noise_rate_(std::hypot(sc.noise ? o.noise_rate : 0.0, p.noise_rate)),
+        noise_(noise_deflection_ > 0.0 || noise_rate_ > 0.0), o_(o), rng_(p.noise_seed),
         meas_(sim::SimState::zero(ctrl_model)) {
     xr_.resize(2 * ctrl_model.nq());
     ur_.resize(ctrl_model.n() + 2 * ctrl_model.k());
@@ -135,8 +139,8 @@ class MeasuredRateLimitedLaw final : public sim::Controller {
     meas_.theta_ar = s.theta_ar;
     if (noise_)
       for (int i = 0; i < mc; ++i) {
-        meas_.q(n + i) += o_.noise_deflection * normal_(rng_);
-        meas_.qdot(n + i) += o_.noise_rate * normal_(rng_);
+        meas_.q(n + i) += noise_deflection_ * normal_(rng_);
+        meas_.qdot(n + i) += noise_rate_ * normal_(rng_);
       }
     if (full_) {
       full_->compute(t, meas_, u);
@@ -171,6 +175,7 @@ class MeasuredRateLimitedLaw final : public sim::Controller {
   sim::Controller* full_;                     ///< nmpc or rti: replaces `inner_`
   const ocp::MpcTrackingProblem* tracking_;  ///< its reference
   Eigen::VectorXd xr_, ur_, lambda_ref_, delta_ref_;
+  double noise_deflection_, noise_rate_;  ///< stds: the scenario's and the perturbation's in quadrature
   bool noise_;
   const LqrVsMpcOptions& o_;
   std::mt19937 rng_;
@@ -252,20 +257,31 @@ struct RunOut {
   Trace trace;
 };
 
-RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::string& controller, bool pulses,
-               const LqrVsMpcOptions& o, const std::vector<double>& lo, const std::vector<double>& hi,
-               const std::string& log_path) {
-  const auto w0 = std::chrono::steady_clock::now();
-  SystemConfig ctrl_cfg = sc.bounded ? with_bounds(nominal, lo, hi) : nominal;
+/// The plant of a run: the controller's config with the scenario's and the perturbation's
+/// changes (EI, rhoA, unmodelled modes, damping, robot masses and positions).
+SystemConfig plant_config(const SystemConfig& ctrl_cfg, const Scenario& sc, const RunPerturbation& p) {
   SystemConfig plant_cfg = ctrl_cfg;
-  plant_cfg.load.EI *= sc.ei_scale;
-  plant_cfg.load.rhoA *= sc.rhoa_scale;
+  plant_cfg.load.EI *= sc.ei_scale * p.ei_scale;
+  plant_cfg.load.rhoA *= sc.rhoa_scale * p.rhoa_scale;
   for (int e = 0; e < sc.extra_modes; ++e) {
     plant_cfg.load.modes += 1;
     plant_cfg.load.damping_ratio.push_back(plant_cfg.load.damping_ratio.empty() ? 0.0
                                                                                 : plant_cfg.load.damping_ratio.back());
   }
-  const MagmasModel plant = MagmasModel::build(plant_cfg);
+  for (double& zeta : plant_cfg.load.damping_ratio) zeta *= p.damping_scale;
+  for (auto& robot : plant_cfg.aerial_robots) {
+    robot.mass *= p.robot_mass_scale;
+    robot.position += p.robot_position_shift;
+  }
+  return plant_cfg;
+}
+
+RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::string& controller, bool pulses,
+               const LqrVsMpcOptions& o, const std::vector<double>& lo, const std::vector<double>& hi,
+               const std::string& log_path, const RunPerturbation& p = {}) {
+  const auto w0 = std::chrono::steady_clock::now();
+  const SystemConfig ctrl_cfg = sc.bounded ? with_bounds(nominal, lo, hi) : nominal;
+  const MagmasModel plant = MagmasModel::build(plant_config(ctrl_cfg, sc, p));
   const MagmasModel ctrl_model = MagmasModel::build(ctrl_cfg);
   const control::EightShapedTrajectory reference(o.gains.nominal_pose);
   control::PaperMagmasController ctrl(ctrl_model, o.gains, control::PaperController::kProposed, reference);
@@ -274,7 +290,8 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
             : controller == "dlqr" ? ocp::SampledLawSettings::Kind::kDiscreteLqr
                                    : ocp::SampledLawSettings::Kind::kMpc;
   ls.rate = controller == "lqr" ? o.control_rate : o.mpc.rate;
-  ls.delay_steps = sc.delay ? 1 : 0;
+  const int delay = std::max(sc.delay ? 1 : 0, p.delay_steps);  // the laws take 0 or 1
+  ls.delay_steps = delay;
   if (sc.rate_limited) ls.rate_limit = o.rate_limit;
   if (sc.tip_bounded) ls.tip_deflection_max = o.tip_deflection_max;
   ocp::SampledVibrationLaw law(ctrl_model, o.gains, ls);
@@ -284,13 +301,13 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
     ocp::NmpcSettings ns = o.nmpc;
     ns.control_rate = o.control_rate;
     ns.elbow = o.gains.elbow;
-    ns.delay_ticks = sc.delay ? 1 : 0;
+    ns.delay_ticks = delay;
     nmpc = std::make_unique<ocp::NonlinearMpc>(ctrl_model, o.gains, reference, ns);
   } else if (controller == "rti") {
     ocp::RtiSettings rs = o.rti;
     rs.control_rate = o.control_rate;
     rs.elbow = o.gains.elbow;
-    rs.delay_ticks = sc.delay ? 1 : 0;
+    rs.delay_ticks = delay;
     if (sc.tip_bounded) rs.tip_deflection_max = o.tip_deflection_max;
     if (sc.rate_limited) rs.rate_limit = o.rate_limit;
     rti = std::make_unique<ocp::RtiMpc>(ctrl_model, o.gains, reference, rs);
@@ -302,7 +319,7 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   bool controller_error = false;
   sim::Controller* full = nmpc ? static_cast<sim::Controller*>(nmpc.get()) : rti.get();
   const ocp::MpcTrackingProblem* tracking = nmpc ? &nmpc->tracking() : rti ? &rti->tracking() : nullptr;
-  MeasuredRateLimitedLaw law_on_plant(plant, ctrl_model, ctrl, sc, o, full, tracking);
+  MeasuredRateLimitedLaw law_on_plant(plant, ctrl_model, ctrl, sc, o, p, full, tracking);
   MetricsObserver metrics(plant, ctrl_model, law_on_plant, o.gains, sc, o, out.trace);
   sim::SimulationOptions so;
   so.duration = o.duration;
@@ -314,7 +331,8 @@ RunOut run_one(const SystemConfig& nominal, const Scenario& sc, const std::strin
   }
   if (pulses)
     for (double tp : o.pulse_times)
-      so.pulses.push_back({plant.load_length(), Eigen::Vector2d(o.pulse_force_x, o.pulse_force_y), tp, o.pulse_duration});
+      so.pulses.push_back({plant.load_length(), p.pulse_scale * Eigen::Vector2d(o.pulse_force_x, o.pulse_force_y),
+                           tp + p.pulse_time_shift, o.pulse_duration});
   sim::Simulator simulator(plant, so);
   const sim::SimState x0 = paper_initial_state(plant, reference(0.0), o.gains.elbow);
   // A controller that throws (e.g. the arm control (12) at a singular pose, an NMPC
@@ -579,6 +597,45 @@ std::vector<T> select(const std::vector<T>& all, const std::vector<std::string>&
   return out;
 }
 
+/// The binding bounds: robot j's band is its own feedforward (15) at t = 0 -+ margin,
+/// within its own thrust limits (lo, hi empty unless `bounded`). Throws InputError when
+/// a bounded scenario runs and a robot's feedforward lies outside its limits.
+void binding_bounds(const SystemConfig& config, const MagmasModel& model, const LqrVsMpcOptions& o, bool bounded,
+                    std::vector<double>& lambda_ff0, std::vector<double>& lo, std::vector<double>& hi) {
+  {
+    const control::EightShapedTrajectory reference(o.gains.nominal_pose);
+    control::PaperMagmasController probe(model, o.gains, control::PaperController::kProposed, reference);
+    sim::Command u = sim::Command::zero(model);
+    probe.compute(0.0, paper_initial_state(model, reference(0.0), o.gains.elbow), u);
+    const Eigen::VectorXd& ff = probe.diagnostics().lambda_ff;
+    lambda_ff0.assign(ff.data(), ff.data() + ff.size());
+  }
+  lo.clear();
+  hi.clear();
+  if (bounded)
+    for (std::size_t j = 0; j < config.aerial_robots.size(); ++j) {
+      const auto& robot = config.aerial_robots[j];
+      const double ff = lambda_ff0[j];
+      const std::string key = config.source + ": aerial_robots[" + std::to_string(j) + "]";
+      if (!(ff >= robot.thrust_min && ff <= robot.thrust_max))
+        throw InputError(key + " needs the feedforward thrust lambda_ff = " + format_number(ff, 5) +
+                         " N at t = 0, outside its limits [thrust_min, thrust_max] = [" +
+                         format_number(robot.thrust_min) + ", " + format_number(robot.thrust_max) +
+                         "] N: the bounded scenarios need lambda_ff inside them");
+      lo.push_back(std::max(ff - o.bound_margin, robot.thrust_min));
+      hi.push_back(std::min(ff + o.bound_margin, robot.thrust_max));
+    }
+}
+
+/// The benchmark's size conditions on a system.
+MagmasModel benchmark_model(const SystemConfig& config) {
+  MagmasModel model = MagmasModel::build(config);
+  if (model.n() < 3 || model.m() < 1 || model.k() < 1)
+    throw InputError(config.source + ": the benchmark needs an arm of n >= 3 links (a planar end-effector pose has "
+                     "three degrees of freedom), load.modes >= 1 and an aerial robot");
+  return model;
+}
+
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> lqr_vs_mpc_scenarios() {
@@ -636,38 +693,13 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
                                                  : select<std::string>(all_controllers(), o.controllers,
                                                                        [](const std::string& s) { return s; },
                                                                        "controller");
-  const MagmasModel model = MagmasModel::build(config);
-  if (model.n() < 3 || model.m() < 1 || model.k() < 1)
-    throw InputError(config.source + ": the benchmark needs an arm of n >= 3 links (a planar end-effector pose has "
-                     "three degrees of freedom), load.modes >= 1 and an aerial robot");
+  const MagmasModel model = benchmark_model(config);
   const bool write = !o.out_dir.empty();
   if (write) make_directories(o.out_dir);
 
-  // The binding bounds: robot j's band is its own feedforward at t = 0 -+ margin,
-  // within its own thrust limits.
   LqrVsMpcResult result;
-  {
-    const control::EightShapedTrajectory reference(o.gains.nominal_pose);
-    control::PaperMagmasController probe(model, o.gains, control::PaperController::kProposed, reference);
-    sim::Command u = sim::Command::zero(model);
-    probe.compute(0.0, paper_initial_state(model, reference(0.0), o.gains.elbow), u);
-    const Eigen::VectorXd& ff = probe.diagnostics().lambda_ff;
-    result.lambda_ff0.assign(ff.data(), ff.data() + ff.size());
-  }
   const bool any_bounded = std::any_of(scenarios.begin(), scenarios.end(), [](const Scenario& s) { return s.bounded; });
-  if (any_bounded)
-    for (std::size_t j = 0; j < config.aerial_robots.size(); ++j) {
-      const auto& robot = config.aerial_robots[j];
-      const double ff = result.lambda_ff0[j];
-      const std::string key = config.source + ": aerial_robots[" + std::to_string(j) + "]";
-      if (!(ff >= robot.thrust_min && ff <= robot.thrust_max))
-        throw InputError(key + " needs the feedforward thrust lambda_ff = " + format_number(ff, 5) +
-                         " N at t = 0, outside its limits [thrust_min, thrust_max] = [" +
-                         format_number(robot.thrust_min) + ", " + format_number(robot.thrust_max) +
-                         "] N: the bounded scenarios need lambda_ff inside them");
-      result.thrust_lo.push_back(std::max(ff - o.bound_margin, robot.thrust_min));
-      result.thrust_hi.push_back(std::min(ff + o.bound_margin, robot.thrust_max));
-    }
+  binding_bounds(config, model, o, any_bounded, result.lambda_ff0, result.thrust_lo, result.thrust_hi);
   std::vector<std::pair<std::string, std::vector<const Trace*>>> shown;
   std::vector<std::unique_ptr<Trace>> kept;
   const std::size_t total = scenarios.size() * controllers.size();
@@ -714,6 +746,41 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
     result.files.push_back(md);
   }
   return result;
+}
+
+void check_benchmark_system(const SystemConfig& config, const LqrVsMpcOptions& o,
+                            const std::vector<std::string>& scenarios) {
+  const auto selected =
+      select<Scenario>(all_scenarios(), scenarios, [](const Scenario& s) { return s.name; }, "scenario");
+  const MagmasModel model = benchmark_model(config);
+  std::vector<double> ff0, lo, hi;
+  binding_bounds(config, model, o, std::any_of(selected.begin(), selected.end(), [](const Scenario& s) { return s.bounded; }),
+                 ff0, lo, hi);
+}
+
+LqrVsMpcRun run_perturbed(const SystemConfig& nominal, const std::string& scenario, const std::string& controller,
+                          const LqrVsMpcOptions& o, const RunPerturbation& p) {
+  require_valid(o.validate());
+  const Scenario sc =
+      select<Scenario>(all_scenarios(), {scenario}, [](const Scenario& s) { return s.name; }, "scenario").front();
+  select<std::string>(all_controllers(), {controller}, [](const std::string& s) { return s; }, "controller");
+  const MagmasModel model = benchmark_model(nominal);
+  std::vector<double> ff0, lo, hi;
+  binding_bounds(nominal, model, o, sc.bounded, ff0, lo, hi);
+  LqrVsMpcRun failed;
+  failed.scenario = scenario;
+  failed.controller = controller;
+  try {
+    return run_one(nominal, sc, controller, sc.pulses, o, lo, hi, "", p).run;
+  } catch (const InputError& e) {
+    // The perturbed plant is not a valid system (e.g. a robot shifted off the load).
+    failed.status = "invalid case";
+    failed.message = e.what();
+  } catch (const std::exception& e) {
+    failed.status = "error";
+    failed.message = e.what();
+  }
+  return failed;
 }
 
 std::string lqr_vs_mpc_json(const SystemConfig& config, const LqrVsMpcOptions& o, const LqrVsMpcResult& r) {

@@ -157,6 +157,40 @@ struct LqrVsMpcResult {
   const LqrVsMpcRun& get(const std::string& scenario, const std::string& controller) const;
 };
 
+/// A perturbed closed-loop run, one case of a robustness sweep (studies/sweep.hpp), applied
+/// on top of a named scenario: the plant differs from the nominal config the controller is
+/// designed on (and from the scenario's plant), the measurement and the pulses differ from
+/// the scenario's. The defaults change nothing (then the run is the scenario's own).
+struct RunPerturbation {
+  double ei_scale = 1.0;              ///< plant EI / nominal EI (times the scenario's scale), > 0
+  double rhoa_scale = 1.0;            ///< plant rhoA / nominal rhoA (times the scenario's), > 0
+  double damping_scale = 1.0;         ///< plant modal damping ratios zeta_i / nominal, >= 0
+  double robot_mass_scale = 1.0;      ///< every plant robot's mass / nominal, > 0
+  double robot_position_shift = 0.0;  ///< m added to every plant robot's position along the load
+  /// Std of the extra noise on each measured delta_i (modal units) and delta'_i (modal
+  /// units / s), independent of the scenario's own (noise scenario): the two add in quadrature.
+  double noise_deflection = 0.0, noise_rate = 0.0;
+  int delay_steps = 0;                ///< 0 or 1 tick of delay of the law (the delay scenario has 1)
+  double pulse_scale = 1.0;           ///< pulse force / the options' pulse force
+  double pulse_time_shift = 0.0;      ///< s added to every pulse start time
+  unsigned noise_seed = 7;            ///< seed of the measurement noise (replaces options.seed)
+};
+
+/// One run of `controller` on `scenario` with the perturbation `p`; no twin run without
+/// pulses, so settling_time is empty. What goes wrong in the run is its status, never an
+/// exception: "invalid case" when the perturbed plant is not a valid system (message: why,
+/// e.g. a robot shifted off the load), "error" for any other failure, the simulator's status
+/// or "controller error" otherwise. Throws InputError on an unknown scenario or controller,
+/// bad options, or a nominal config the benchmark cannot use (run_lqr_vs_mpc's conditions).
+LqrVsMpcRun run_perturbed(const SystemConfig& nominal, const std::string& scenario, const std::string& controller,
+                          const LqrVsMpcOptions& options, const RunPerturbation& p);
+
+/// Throws InputError when `config` cannot run the benchmark's `scenarios` (names; unknown
+/// ones are errors too): run_lqr_vs_mpc's conditions (n >= 3, m >= 1, k >= 1; a bounded
+/// scenario needs each robot's feedforward at t = 0 inside its thrust limits).
+void check_benchmark_system(const SystemConfig& config, const LqrVsMpcOptions& options,
+                            const std::vector<std::string>& scenarios);
+
 /// Names and one-line descriptions of the scenarios, in run order.
 std::vector<std::pair<std::string, std::string>> lqr_vs_mpc_scenarios();
 
