@@ -268,7 +268,7 @@ SystemConfig plant_config(const SystemConfig& ctrl_cfg, const Scenario& sc, cons
     plant_cfg.load.damping_ratio.push_back(plant_cfg.load.damping_ratio.empty() ? 0.0
                                                                                 : plant_cfg.load.damping_ratio.back());
   }
-  for (double& zeta : plant_cfg.load.damping_ratio) zeta *= p.damping_scale;
+  for (double& zeta : plant_cfg.load.damping_ratio) zeta = (p.damping_ratio >= 0.0 ? p.damping_ratio : zeta) * p.damping_scale;
   for (auto& robot : plant_cfg.aerial_robots) {
     robot.mass *= p.robot_mass_scale;
     robot.position += p.robot_position_shift;

@@ -164,7 +164,9 @@ struct LqrVsMpcResult {
 struct RunPerturbation {
   double ei_scale = 1.0;              ///< plant EI / nominal EI (times the scenario's scale), > 0
   double rhoa_scale = 1.0;            ///< plant rhoA / nominal rhoA (times the scenario's), > 0
-  double damping_scale = 1.0;         ///< plant modal damping ratios zeta_i / nominal, >= 0
+  /// Plant modal damping ratio of every mode (>= 0), replacing the config's; < 0: the config's.
+  double damping_ratio = -1.0;
+  double damping_scale = 1.0;         ///< plant modal damping ratios zeta_i / nominal (after damping_ratio), >= 0
   double robot_mass_scale = 1.0;      ///< every plant robot's mass / nominal, > 0
   double robot_position_shift = 0.0;  ///< m added to every plant robot's position along the load
   /// Std of the extra noise on each measured delta_i (modal units) and delta'_i (modal

@@ -79,6 +79,7 @@ struct Range {
 Range parameter_range(const std::string& name, const SystemConfig& sys, const LqrVsMpcOptions& o) {
   if (name == "ei_scale" || name == "rhoa_scale" || name == "robot_mass_scale") return {0.0, 100.0, true};
   if (name == "damping_scale" || name == "pulse_scale") return {0.0, 100.0, false};
+  if (name == "damping_ratio") return {0.0, 1.0, false};
   if (name == "noise_deflection") return {0.0, 1.0, false};
   if (name == "noise_rate") return {0.0, 10.0, false};
   if (name == "delay_steps") return {0.0, 1.0, false};
@@ -101,6 +102,7 @@ Range parameter_range(const std::string& name, const SystemConfig& sys, const Lq
 void set_parameter(RunPerturbation& p, const std::string& name, double v) {
   if (name == "ei_scale") p.ei_scale = v;
   else if (name == "rhoa_scale") p.rhoa_scale = v;
+  else if (name == "damping_ratio") p.damping_ratio = v;
   else if (name == "damping_scale") p.damping_scale = v;
   else if (name == "robot_mass_scale") p.robot_mass_scale = v;
   else if (name == "robot_position_shift") p.robot_position_shift = v;
@@ -516,7 +518,8 @@ const std::vector<std::pair<std::string, std::string>>& sweep_parameter_names() 
   static const std::vector<std::pair<std::string, std::string>> p = {
       {"ei_scale", "plant EI / nominal EI, > 0"},
       {"rhoa_scale", "plant rhoA / nominal rhoA, > 0"},
-      {"damping_scale", "plant modal damping ratios / nominal, >= 0"},
+      {"damping_ratio", "plant modal damping ratio of every mode, in [0, 1] (replaces the config's)"},
+      {"damping_scale", "plant modal damping ratios / nominal (after damping_ratio), >= 0"},
       {"robot_mass_scale", "every plant robot's mass / nominal, > 0"},
       {"robot_position_shift", "m added to every plant robot's position along the load (stays on the load)"},
       {"noise_deflection", "std of the noise on each measured delta_i, modal units"},

@@ -5,7 +5,7 @@
 # Every case runs the paper's closed loop on the benchmark's pulse-bounded scenario (thrust
 # bounds of +-1 N around the feedforward that bind, the two tip pulses) with a plant drawn
 # from the distributions below; the controllers are designed on the nominal system.
-description: EI and rhoA +-20 %, damping x0.5-2, robot mass +-15 %, robot position +-5 cm, sensor noise, delay, pulse size and time
+description: EI and rhoA +-20 %, modal damping 0-2 %, robot mass +-15 %, robot up to 10 cm inboard, sensor noise, delay, pulse size and time
 system: ../configs/paper.yaml
 scenarios: [pulse-bounded]
 controllers:
@@ -21,9 +21,10 @@ options:
 parameters:
   ei_scale: {distribution: uniform, min: 0.8, max: 1.2}
   rhoa_scale: {distribution: uniform, min: 0.8, max: 1.2}
-  damping_scale: {distribution: uniform, min: 0.5, max: 2.0}
+  damping_ratio: {distribution: uniform, min: 0.0, max: 0.02}   # paper.yaml's load is undamped
+  damping_scale: 1.0
   robot_mass_scale: {distribution: normal, mean: 1.0, std: 0.075, min: 0.85, max: 1.15}
-  robot_position_shift: {distribution: normal, mean: 0.0, std: 0.025, min: -0.05, max: 0.05}
+  robot_position_shift: {distribution: uniform, min: -0.1, max: 0.0}   # the robot is at the tip
   noise_deflection: {distribution: uniform, min: 0.0, max: 1.0e-3}
   noise_rate: {distribution: uniform, min: 0.0, max: 1.0e-2}
   delay_steps: {values: [0, 1]}
