@@ -416,7 +416,20 @@ json record_of(const std::string& line, const std::string& path, std::size_t ind
   }
 }
 
-double metric_of(const json& r, const std::string& name) { return r.value(name, 0.0); }
+/// A record's metric; NaN when absent or not a number (JSON has no NaN: nlohmann writes null).
+double metric_of(const json& r, const std::string& name) {
+  const auto it = r.find(name);
+  return it != r.end() && it->is_number() ? it->get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// A run counts as a success when its status says so and its metrics are finite numbers.
+std::string effective_status(const json& r) {
+  std::string status = r.value("status", "");
+  if (status == "success")
+    for (const auto& [m, u] : sweep_metric_names())
+      if (!std::isfinite(metric_of(r, m))) return "non-finite metrics";
+  return status;
+}
 
 Estimate estimate(const std::vector<double>& v, const Statistic& stat, std::uint64_t seed) {
   std::vector<double> copy = v;
@@ -474,7 +487,7 @@ void write_boxplot(const std::string& dir, const SweepSpec& spec, const std::vec
   std::map<std::pair<std::string, std::string>, std::vector<std::pair<double, double>>> data;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const json r = record_of(lines[i], dir + "/records.jsonl", i);
-    if (r.value("status", "") != "success") continue;
+    if (effective_status(r) != "success") continue;
     data[{r.value("scenario", ""), r.value("controller", "")}].emplace_back(
         1e3 * metric_of(r, "rms_tip_deflection"), 1e3 * metric_of(r, "peak_tip_deflection"));
   }
@@ -652,7 +665,9 @@ SweepOutput run_sweep_task(const SweepSpec& spec, const SweepTask& t, int rank) 
               {"rank", rank},                 {"wall_time", r.wall_time},     {"solve_median", r.solve_median},
               {"solve_p99", r.solve_p99},     {"solve_max", r.solve_max},     {"solves", r.solves},
               {"missed_deadlines", r.missed_deadlines}};
-  return {rec.dump(), timing.dump()};
+  // Invalid UTF-8 in a message (from a library's exception) must not cost the record.
+  return {rec.dump(-1, ' ', false, json::error_handler_t::replace),
+          timing.dump(-1, ' ', false, json::error_handler_t::replace)};
 }
 
 SweepStore::SweepStore(const std::string& dir, const SweepSpec& spec) : dir_(dir) {
@@ -750,7 +765,7 @@ SweepSummary summarize_sweep(const SweepSpec& spec, const std::vector<std::strin
       for (const auto& [key, r] : by_key) {
         if (std::get<1>(key) != sc || std::get<2>(key) != c.name) continue;
         ++g.runs;
-        const std::string status = r.value("status", "");
+        const std::string status = effective_status(r);
         ++g.statuses[status];
         if (status != "success") {
           ++g.failures;

@@ -23,7 +23,9 @@
 ///  - **One spec per folder.** The spec's hash (of its canonical form and of the system it
 ///    names) is in D/spec.json and in every record; a rerun with another spec into D
 ///    refuses (InputError), and a second sweep running into D at the same time refuses (a
-///    lock on D/.lock).
+///    lock on D/.lock). The hash covers the spec and the system, not the code: records
+///    resumed with another build of magmas whose numerics changed would mix two versions
+///    (start a new folder after such a change).
 #include <cstdint>
 #include <functional>
 #include <map>

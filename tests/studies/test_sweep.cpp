@@ -243,6 +243,24 @@ TEST(SweepTask, IsARecordWithItsParametersAndNoTime) {
   EXPECT_NE(nlohmann::json::parse(run_sweep_task(s, {2, 0, 0}).record)["rms_tip_deflection"], r["rms_tip_deflection"]);
 }
 
+// A second method: a case without perturbation is the benchmark's own run of the scenario.
+TEST(SweepTask, WithoutPerturbationIsTheBenchmarksRun) {
+  const SweepSpec s = parse("system: ../configs/paper.yaml\ncontrollers: [lqr, mpc]\ncases: 1\noptions: {duration: 3}\n");
+  LqrVsMpcOptions o = s.options;
+  o.out_dir = "";
+  o.figures = false;
+  o.scenarios = {"pulse-bounded"};
+  o.controllers = {"lqr", "mpc"};
+  const LqrVsMpcResult bench = run_lqr_vs_mpc(s.system.system, o);
+  for (int c = 0; c < 2; ++c) {
+    const auto r = nlohmann::json::parse(run_sweep_task(s, {0, 0, c}).record);
+    const LqrVsMpcRun& b = bench.get("pulse-bounded", c == 0 ? "lqr" : "mpc");
+    EXPECT_DOUBLE_EQ(r["rms_tip_deflection"].get<double>(), b.rms_tip_deflection);
+    EXPECT_DOUBLE_EQ(r["peak_tip_deflection"].get<double>(), b.peak_tip_deflection);
+    EXPECT_DOUBLE_EQ(r["lqr_cost"].get<double>(), b.lqr_cost);
+  }
+}
+
 TEST(SweepStore, ResumesDropsATornLineAndRefusesAnotherSpec) {
   const SweepSpec s = parse(spec_text("  ei_scale: 1.0\n", "cases: 3\n"));
   const std::string dir = temp_dir("store");
