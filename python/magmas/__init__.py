@@ -9,6 +9,8 @@ A ground arm (n links) and k aerial robots carry a flexible Euler-Bernoulli load
     identify, spectrum   EI and rhoA of a load from vibration records (numpy arrays or CSV files)
     attach           where k aerial robots attach (Theorem 1's measures, NLopt)
     plan             an optimal load-tip trajectory by direct collocation (Ipopt)
+    sweep            a robustness campaign (Monte Carlo over the plant, resumable, bootstrap
+                     intervals), serially; `mpirun magmas sweep` runs the same spec on MPI
     vibration_lqr    the LQR of (19)
 
 Conventions: SI units, radians. q = [theta (n, rad; theta_1 from the world x axis, the others
@@ -26,7 +28,7 @@ from ._magmas import __version__, _share_dir, _source_dir  # noqa: F401
 
 def shipped(name="configs/paper.yaml"):
     """Path of a file shipped with magmas: 'configs/paper.yaml', 'configs/two_robots.yaml',
-    'tasks/rest_to_rest.yaml', 'data/tap_tip1kg.csv' (the source tree's experiments/, or the
+    'tasks/rest_to_rest.yaml', 'data/tap_tip1kg.csv', 'sweeps/tiny.yaml' (the source tree's experiments/, or the
     installed share/magmas/). Raises ValueError if it is in neither."""
     for root in (_os.path.join(_source_dir, "experiments"), _share_dir):
         path = _os.path.join(root, name)

@@ -127,4 +127,5 @@ PYBIND11_MODULE(_magmas, m) {
   mp::bind_identification(m);
   mp::bind_design(m);
   mp::bind_ocp(m);
+  mp::bind_sweep(m);
 }

@@ -100,5 +100,6 @@ void bind_control(py::module_& m);         // bind_control.cpp: paper controller
 void bind_identification(py::module_& m);  // bind_identification.cpp: identify
 void bind_design(py::module_& m);          // bind_design.cpp: attach
 void bind_ocp(py::module_& m);             // bind_ocp.cpp: plan, linear MPC, nmpc, rti
+void bind_sweep(py::module_& m);           // bind_sweep.cpp: robustness sweeps
 
 }  // namespace magmas::python
