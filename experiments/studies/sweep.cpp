@@ -267,7 +267,8 @@ SweepSpec read_spec(const io::Node& root, const std::string& source, const std::
     s.system_source = source + ":system";
   } else {
     std::string path = sys.as_string();
-    if (!path.empty() && path.front() != '/' && !base_dir.empty()) path = base_dir + "/" + path;
+    if (!path.empty() && path.front() != '/' && !base_dir.empty())
+      path = (std::filesystem::path(base_dir) / path).lexically_normal().string();
     if (!std::filesystem::exists(path)) sys.fail("no such system file '" + path + "'");
     s.system = io::load_system_file(path);
     s.system_source = path;
