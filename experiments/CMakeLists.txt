@@ -9,6 +9,20 @@ add_library(magmas_studies STATIC ${MAGMAS_STUDY_SOURCES})
 target_include_directories(magmas_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(magmas_studies PUBLIC magmas::core magmas::io nlohmann_json::nlohmann_json
                       magmas_ocp magmas_identification magmas_design PRIVATE magmas_warnings)
+# report.html (studies/report.hpp) is self-contained: its script and style, real files in
+# studies/report_assets/, are embedded into the binary as a generated header (no npm, no CDN,
+# no file to find at run time; README.md, "Report").
+set(MAGMAS_REPORT_ASSETS ${CMAKE_CURRENT_SOURCE_DIR}/studies/report_assets)
+set(MAGMAS_REPORT_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/magmas_report_assets.hpp)
+add_custom_command(OUTPUT ${MAGMAS_REPORT_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${MAGMAS_REPORT_HEADER} -DJS=${MAGMAS_REPORT_ASSETS}/report.js
+          -DCSS=${MAGMAS_REPORT_ASSETS}/report.css -P ${MAGMAS_REPORT_ASSETS}/embed.cmake
+  DEPENDS ${MAGMAS_REPORT_ASSETS}/report.js ${MAGMAS_REPORT_ASSETS}/report.css ${MAGMAS_REPORT_ASSETS}/embed.cmake
+  COMMENT "Embedding the report's script and style")
+target_sources(magmas_studies PRIVATE ${MAGMAS_REPORT_HEADER})
+target_include_directories(magmas_studies PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/studies/report.cpp PROPERTIES
+  COMPILE_DEFINITIONS MAGMAS_VERSION="${PROJECT_VERSION}")
 
 file(GLOB MAGMAS_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(magmas ${MAGMAS_CLI_SOURCES})

@@ -7,6 +7,7 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "magmas/io/input_file.hpp"
 
 namespace magmas::cli {
 
@@ -19,6 +20,25 @@ Eigen::VectorXd parse_vector(const std::string& flag, const std::string& text, i
 }
 
 void print_json(const json& j) { std::cout << j.dump(2) << "\n"; }
+
+void set_command_line(int argc, const char* const* argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool plain = !arg.empty() && arg.find_first_of(" \t'\"\\$") == std::string::npos;
+    line += (i ? " " : "") + (plain ? arg : "'" + arg + "'");
+  }
+  studies::set_report_command_line(line);
+}
+
+studies::ReportInputs report_inputs(const SystemInput& input,
+                                    const std::vector<std::pair<std::string, std::string>>& extra) {
+  studies::ReportInputs r;
+  r.files.emplace_back("system file " + input.config_path(), io::read_input_file(input.config_path(), "system file"));
+  if (!input.load.empty()) r.files.emplace_back("--load " + input.load, io::read_input_file(input.load, "load file"));
+  for (const auto& [title, path] : extra) r.files.emplace_back(title + " " + path, io::read_input_file(path, title));
+  return r;
+}
 
 std::string default_config_path() {
   namespace fs = std::filesystem;

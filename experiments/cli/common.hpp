@@ -12,6 +12,7 @@
 
 #include "magmas/io/system_file.hpp"
 #include "studies/number_list.hpp"
+#include "studies/report.hpp"
 
 namespace magmas::cli {
 
@@ -66,6 +67,14 @@ void add_system_options(CLI::App* cmd, SystemInput& input,
 
 /// Prints input.load_note(system) and a blank line when --load was given.
 void print_load_note(const SystemInput& input, const SystemConfig& system);
+
+/// Records the command line as typed (main() calls it), for report_inputs.
+void set_command_line(int argc, const char* const* argv);
+
+/// A report's inputs section (studies/report.hpp): the command line, the texts of the system
+/// file and of the --load file, then of each `extra` {title, path} (e.g. the task file).
+studies::ReportInputs report_inputs(const SystemInput& input,
+                                    const std::vector<std::pair<std::string, std::string>>& extra = {});
 
 /// Progress line on stderr ("magmas paper: [3/6] scenario 2, controller 1").
 void progress(const std::string& verb, const std::string& message);

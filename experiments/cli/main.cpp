@@ -1,6 +1,7 @@
 // magmas — command-line tool of the MAGMaS toolkit. See README.md.
 #include <iostream>
 
+#include "cli/common.hpp"
 #include "cli/verbs.hpp"
 #include "magmas/core/error.hpp"
 
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   magmas::cli::add_attach_verb(app);
   magmas::cli::add_identify_verb(app);
   magmas::cli::add_bench_verb(app);
+  magmas::cli::set_command_line(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -20,6 +20,7 @@ void run_paper(studies::PaperStudyOptions so, const SystemInput& input, bool jso
   const io::SystemFile file = input.read();
   const SystemConfig& config = file.system;
   so.gains = file.gains;
+  so.report = report_inputs(input);
   require_valid(so.validate());
   so.progress = [](const std::string& m) { progress("paper", m); };
   const auto r = studies::run_paper_study(config, so);

@@ -12,7 +12,8 @@
 // 5. with --compare: the comparison study (experiments/studies/plan_compare.hpp):
 // the same manoeuvre the paper's way (minimum-jerk rigid reference + (12) + (19))
 // against the plan tracked by the same controllers, into DIR/compare/ (summary.md,
-// compare.json, compare.png) and a `compare` object in solution.json.
+// compare.json, compare.png) and a `compare` object in solution.json; 6. DIR/report.html
+// (studies/study_reports.hpp: the plan animated, its figures and tables, the inputs).
 // A failed solve prints its diagnosis (the largest constraint violations, named),
 // keeps solution.json and exits with code 1. A converged plan with warnings
 // (grid resolution, free final time on its bound, large final deflection) has
@@ -40,6 +41,7 @@
 #include "magmas/ocp/magmas_plan.hpp"
 #include "studies/gnuplot.hpp"
 #include "studies/plan_compare.hpp"
+#include "studies/study_reports.hpp"
 
 namespace magmas::cli {
 
@@ -191,8 +193,8 @@ void run_plan(const PlanOptions& o) {
   for (const ocp::PlanWarning& w : r.warnings) std::fprintf(stderr, "plan: warning (%s): %s\n", w.code.c_str(), w.message.c_str());
   json j = solution_json(o, config_path, model, task, r);
   std::optional<studies::PlanCompareResult> cmp;
+  studies::PlanCompareOptions co;
   if (o.compare && s.success) {
-    studies::PlanCompareOptions co;
     co.gains = file.gains;
     co.out_dir = o.out + "/compare";
     co.figures = !o.no_figure;
@@ -208,6 +210,11 @@ void run_plan(const PlanOptions& o) {
     figure = o.out + "/plan.png";
     draw_figure(figure, csv, model);
   }
+  // report.html (studies/report.hpp): the plan animated, its figures and tables, the inputs.
+  const std::string report = o.out + "/report.html";
+  studies::ReportSpec spec = studies::plan_report_spec(task, csv, j.dump(2), cmp, co);
+  spec.inputs = report_inputs(o.input, {{"task file", o.task}});
+  studies::write_report(report, model, spec);
   if (o.json) {
     print_json(j);
   } else {
@@ -244,8 +251,8 @@ void run_plan(const PlanOptions& o) {
       if (!cmp->figure_note.empty()) std::printf("  %s\n", cmp->figure_note.c_str());
     }
     if (!r.diagnosis.empty()) std::printf("diagnosis   %s\n", r.diagnosis.c_str());
-    std::printf("wrote %s/solution.json, %s%s%s\n", o.out.c_str(), csv.c_str(), figure.empty() ? "" : ", ",
-                figure.c_str());
+    std::printf("wrote %s/solution.json, %s%s%s, %s\n", o.out.c_str(), csv.c_str(), figure.empty() ? "" : ", ",
+                figure.c_str(), report.c_str());
   }
   if (!s.success) throw std::runtime_error("no plan: " + r.diagnosis);
 }

@@ -20,6 +20,7 @@
 #include "magmas/sim/simulator.hpp"
 #include "studies/gnuplot.hpp"
 #include "studies/paper_study.hpp"
+#include "studies/study_reports.hpp"
 
 namespace magmas::studies {
 
@@ -672,6 +673,10 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
   std::vector<std::unique_ptr<Trace>> kept;
   const std::size_t total = scenarios.size() * controllers.size();
   std::size_t done = 0;
+  // report.html (study_reports.hpp) animates one scenario from its runs' logs: they are written.
+  std::vector<std::string> scenario_names;
+  for (const auto& sc : scenarios) scenario_names.push_back(sc.name);
+  const std::string report_scenario = write && o.report.enabled ? bench_report_scenario(scenario_names) : "";
   for (const auto& sc : scenarios) {
     std::vector<const Trace*> traces;
     for (const auto& c : controllers) {
@@ -683,7 +688,8 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
         if (c == "nmpc") m.append(" (slow: one Ipopt solve per tick)");
         o.progress(m);
       }
-      const std::string log = write && o.logs ? o.out_dir + "/log_" + sc.name + "_" + c + ".csv" : "";
+      const std::string log =
+          write && (o.logs || sc.name == report_scenario) ? o.out_dir + "/log_" + sc.name + "_" + c + ".csv" : "";
       RunOut run = run_one(config, sc, c, sc.pulses, o, result.thrust_lo, result.thrust_hi, log);
       run.run.log_file = log;
       if (!log.empty()) result.files.push_back(log);
@@ -712,6 +718,12 @@ LqrVsMpcResult run_lqr_vs_mpc(const SystemConfig& config, const LqrVsMpcOptions&
     write_file_atomic(md, summary_markdown(config, o, result, controllers));
     result.files.push_back(js);
     result.files.push_back(md);
+    if (o.report.enabled) {
+      const std::string html = o.out_dir + "/report.html";
+      const std::string summary = summary_markdown(config, o, result, controllers);
+      write_report(html, model, bench_report_spec(config, o, result, summary, lqr_vs_mpc_json(config, o, result)));
+      result.files.push_back(html);
+    }
   }
   return result;
 }

@@ -61,6 +61,7 @@
 #include "magmas/ocp/nonlinear_mpc.hpp"
 #include "magmas/ocp/rti_mpc.hpp"
 #include "studies/paper_study.hpp"
+#include "studies/report.hpp"
 
 namespace magmas::studies {
 
@@ -104,6 +105,9 @@ struct LqrVsMpcOptions {
   /// tick) as out_dir/log_<scenario>_<controller>.csv (not the twins without pulses).
   bool logs = false;
   std::function<void(const std::string&)> progress;
+  /// report.html (study_reports.hpp): its inputs section; report.enabled = false: no report.
+  /// The report animates one scenario (bench_report_scenario), whose runs are always logged.
+  ReportInputs report;
 
   /// duration in (0, 3600] s; mpc.rate and nmpc.rate in (0, control_rate]; mpc.horizon in
   /// 1..1000; nmpc.horizon in (0, 20] s; nmpc.intervals in 2..500; bound_margin in (0, 1e3] N;

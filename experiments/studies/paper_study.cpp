@@ -15,6 +15,7 @@
 #include "magmas/model/dynamics.hpp"
 #include "magmas/sim/simulator.hpp"
 #include "studies/gnuplot.hpp"
+#include "studies/study_reports.hpp"
 
 namespace magmas::studies {
 
@@ -428,8 +429,14 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
     const std::string mj = o.out_dir + "/metrics.json", md = o.out_dir + "/summary.md";
     result.files.push_back(mj);
     result.files.push_back(md);
-    write_file_atomic(mj, metrics_json(config, o, result));
-    write_file_atomic(md, summary_markdown(config, o, result));
+    const std::string metrics = metrics_json(config, o, result), summary = summary_markdown(config, o, result);
+    write_file_atomic(mj, metrics);
+    write_file_atomic(md, summary);
+    if (o.report.enabled) {
+      const std::string html = o.out_dir + "/report.html";
+      write_report(html, model, paper_report_spec(config, o, result, summary, metrics));
+      result.files.push_back(html);
+    }
   }
   return result;
 }

@@ -16,7 +16,8 @@
 ///     all with the same D_e, K_e.
 ///  6. Outputs in `out_dir`: scenario<S>_<controller>.csv (simulator logs),
 ///     metrics.json, summary.md, fig6_tip_deflection.png, fig5_snapshots.png,
-///     thrust.png (each robot's applied thrust in scenario 2, one panel per robot).
+///     thrust.png (each robot's applied thrust in scenario 2, one panel per robot),
+///     report.html (study_reports.hpp: the six runs animated, the figures, the tables).
 ///
 /// Settling time after a pulse: with dw(t) = w_tip(t) of scenario 2 minus
 /// w_tip(t) of scenario 1 (same controller, same times), so that only the
@@ -36,6 +37,7 @@
 #include "magmas/core/error.hpp"
 #include "magmas/model/system_config.hpp"
 #include "magmas/sim/simulator.hpp"
+#include "studies/report.hpp"
 
 namespace magmas::studies {
 
@@ -52,6 +54,7 @@ struct PaperStudyOptions {
   Eigen::Vector2d pulse_force{5.0, 15.0};       ///< N, world frame, at the load tip
   double settling_band = 0.05;                  ///< fraction of the pulse response's peak
   std::function<void(const std::string&)> progress;  ///< progress lines (stderr in the CLI)
+  ReportInputs report;  ///< report.html's inputs section; report.enabled = false: no report
 
   /// duration in (0, 3600] s, dt, control_rate and log_rate > 0, settling_band in (0, 1).
   [[nodiscard]] ValidationError validate() const;
