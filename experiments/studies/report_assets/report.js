@@ -250,7 +250,8 @@
     ctx.fillText('t = ' + f.t[i].toFixed(2) + ' s   w(L) = ' + (1e3 * wTip(f, i)).toFixed(2) + ' mm', 8, 16);
     var rect = p.canvas.getBoundingClientRect();
     var left = rect.left + window.scrollX, top = rect.top + window.scrollY;
-    return {label: r.label, run: p.run, frame: i, frame_t: f.t[i],
+    return {label: r.label, run: p.run, log: r.log, frame: i, frame_t: f.t[i],
+      rect: {left: left, top: top, width: rect.width, height: rect.height},
       map: {x0: left + p.ox, y0: top + p.oy, s: p.scale},
       joints: jointsPx.map(function (v) { return [left + v[0], top + v[1]]; }),
       tip: [left + X(tip[0]), top + Y(tip[1])]};
