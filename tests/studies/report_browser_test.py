@@ -6,7 +6,8 @@ For `magmas paper`, `magmas plan` and `magmas bench lqr-vs-mpc` (short runs), th
   2. checks the file is self-contained: no src= or href= to http:// or https://, a
      <script> with the data, under the size bound (5 MB);
   3. opens the report in headless Chromium at two times of the animation (URL fragment
-     #t=T&group=G&exaggeration=1: paused at T) with --dump-dom and fails on any console
+     #t=T&group=G&exaggeration=1: paused at T) with --dump-dom and --screenshot (one load
+     per time) and fails on any console
      message (the page writes none: Chromium's stderr CONSOLE lines) and on any error the
      page caught (window.onerror, console.error: its <pre id="magmas-state">);
   4. for every panel, takes the log row the page shows (the time it reports must be the
@@ -17,11 +18,12 @@ For `magmas paper`, `magmas plan` and `magmas bench lqr-vs-mpc` (short runs), th
      requires (a) the joints the page says it drew within 1 px of them, (b) in the
      screenshot, the end-effector joint's colour at that pixel and the tip's colour at the
      logged load tip (tip_x, tip_y: with exaggeration 1 the drawn load is the model's);
-  5. takes a screenshot at each time (saved in OUT as report_<kind>_t<T>.png, the test's
-     artefacts) and requires the animation panels to differ between the two times.
+  5. keeps the screenshot of each time (OUT/report_<kind>_t<T>.png, the test's artefacts)
+     and requires the animation panels to differ between the two times.
 Exit code 0: pass; 1: fail; 77: skipped (no chromium, and CI is not "true": in CI a
-missing chromium fails). --docs DIR also copies one screenshot per kind to
-DIR/report_<kind>.png (the README's; scripts/report_screenshots.sh).
+missing chromium fails). --docs DIR also writes one screenshot per kind, at the page's
+default deflection exaggeration, to DIR/report_<kind>.png (the README's;
+scripts/report_screenshots.sh).
 """
 import argparse
 import html
@@ -72,8 +74,9 @@ def console_lines(stderr):
     return [l for l in stderr.splitlines() if ":CONSOLE" in l or "Uncaught" in l]
 
 
-def page_state(chromium, profile, url):
-    p, _ = run(chromium_cmd(chromium, profile) + ["--dump-dom", url])
+def open_page(chromium, profile, url, png):
+    """One headless load of `url`: its DOM (the page's state) and its screenshot (saved to png)."""
+    p, _ = run(chromium_cmd(chromium, profile) + ["--screenshot=" + png, "--dump-dom", url])
     msgs = console_lines(p.stderr)
     if msgs:
         fail(url + ": console messages:\n" + "\n".join(msgs))
@@ -85,17 +88,9 @@ def page_state(chromium, profile, url):
         fail(url + ": page not ready: " + m.group(1)[:300])
     if state["errors"]:
         fail(url + ": errors in the page: " + "; ".join(state["errors"]))
-    return state
-
-
-def screenshot(chromium, profile, url, png):
-    p, _ = run(chromium_cmd(chromium, profile) + ["--screenshot=" + png, url])
-    msgs = console_lines(p.stderr)
-    if msgs:
-        fail(url + ": console messages:\n" + "\n".join(msgs))
     if not os.path.exists(png):
         fail(url + ": no screenshot written")
-    return load_png(png)
+    return state, load_png(png)
 
 
 def load_png(path):
@@ -124,10 +119,16 @@ def read_csv(path):
 
 
 def link_lengths(config_path):
-    import yaml
-    with open(config_path) as f:
-        cfg = yaml.safe_load(f)
-    return [float(link["length"]) for link in cfg["arm"]["links"]]
+    """arm.links[*].length of a system file (PyYAML if installed, else the block-list form
+    `- {mass: .., length: ..}` of experiments/configs/*.yaml)."""
+    text = open(config_path).read()
+    try:
+        import yaml
+        return [float(link["length"]) for link in yaml.safe_load(text)["arm"]["links"]]
+    except ImportError:
+        block = re.search(r"^arm:\n((?:[ \t].*\n|\n)*)", text, re.M).group(1)
+        links = block[block.index("links:"):]
+        return [float(v) for v in re.findall(r"length:\s*([-+0-9.eE]+)", links)]
 
 
 def joints_from_row(header, row, lengths):
@@ -171,9 +172,8 @@ def check_report(kind, path, config, times, group, chromium, profile, out_dir, f
     shots, states = [], []
     for t in times:
         url = "file://%s#t=%g&group=%d&exaggeration=1" % (os.path.abspath(path), t, group)
-        state = page_state(chromium, profile, url)
         png = os.path.join(out_dir, "report_%s_t%g.png" % (kind, t))
-        img = screenshot(chromium, profile, url, png)
+        state, img = open_page(chromium, profile, url, png)
         if not state["panels"]:
             fail(url + ": no animation panel")
         for p in state["panels"]:
@@ -268,10 +268,10 @@ def main():
             if not os.path.exists(report):
                 fail("%s wrote no %s" % (kind, report))
             check_report(kind, report, config, times, group, chromium, profile, a.out)
-            if a.docs:
+            if a.docs:  # the README's picture: the page's default deflection exaggeration
                 os.makedirs(a.docs, exist_ok=True)
-                shutil.copyfile(os.path.join(a.out, "report_%s_t%g.png" % (kind, times[1])),
-                                os.path.join(a.docs, "report_%s.png" % kind))
+                url = "file://%s#t=%g&group=%d" % (os.path.abspath(report), times[1], group)
+                open_page(chromium, profile, url, os.path.join(a.docs, "report_%s.png" % kind))
     finally:
         shutil.rmtree(profile, ignore_errors=True)
     print("all reports ok in %.1f s" % (time.time() - t_start))
