@@ -160,6 +160,7 @@ void add_bench_verb(CLI::App& app) {
   cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw the PNG figures (no gnuplot needed)");
   cmd->add_flag("--logs", o->logs,
                 "Also write each run's simulator log, one row per control tick: log_<scenario>_<controller>.csv");
+  cmd->add_flag_callback("--no-report", [o]() { o->report.enabled = false; }, "Do not write report.html");
   cmd->add_flag("--json", f->json, "Print results.json to stdout instead of a table");
   cmd->callback([o, f]() { run_bench(*o, *f); });
 }

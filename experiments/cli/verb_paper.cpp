@@ -20,7 +20,7 @@ void run_paper(studies::PaperStudyOptions so, const SystemInput& input, bool jso
   const io::SystemFile file = input.read();
   const SystemConfig& config = file.system;
   so.gains = file.gains;
-  so.report = report_inputs(input);
+  if (so.report.enabled) so.report = report_inputs(input);
   require_valid(so.validate());
   so.progress = [](const std::string& m) { progress("paper", m); };
   const auto r = studies::run_paper_study(config, so);
@@ -69,6 +69,7 @@ void add_paper_verb(CLI::App& app) {
   cmd->add_option("--out", o->out_dir, "Output directory")->capture_default_str();
   cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str();
   cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw the PNG figures (no gnuplot needed)");
+  cmd->add_flag_callback("--no-report", [o]() { o->report.enabled = false; }, "Do not write report.html");
   cmd->add_flag("--json", *json_flag, "Print metrics.json to stdout instead of a table");
   cmd->callback([o, input, json_flag]() { run_paper(*o, *input, *json_flag); });
 }

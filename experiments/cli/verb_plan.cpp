@@ -57,6 +57,7 @@ struct PlanOptions {
   bool no_figure = false;
   bool json = false;
   bool compare = false;
+  bool no_report = false;
 };
 
 void write_trajectory_csv(const std::string& path, const MagmasModel& model, const ocp::CollocationResult& s) {
@@ -211,10 +212,12 @@ void run_plan(const PlanOptions& o) {
     draw_figure(figure, csv, model);
   }
   // report.html (studies/report.hpp): the plan animated, its figures and tables, the inputs.
-  const std::string report = o.out + "/report.html";
-  studies::ReportSpec spec = studies::plan_report_spec(task, csv, j.dump(2), cmp, co);
-  spec.inputs = report_inputs(o.input, {{"task file", o.task}});
-  studies::write_report(report, model, spec);
+  const std::string report = o.no_report ? "" : o.out + "/report.html";
+  if (!o.no_report) {
+    studies::ReportSpec spec = studies::plan_report_spec(task, csv, j.dump(2), cmp, co);
+    spec.inputs = report_inputs(o.input, {{"task file", o.task}});
+    studies::write_report(report, model, spec);
+  }
   if (o.json) {
     print_json(j);
   } else {
@@ -251,8 +254,8 @@ void run_plan(const PlanOptions& o) {
       if (!cmp->figure_note.empty()) std::printf("  %s\n", cmp->figure_note.c_str());
     }
     if (!r.diagnosis.empty()) std::printf("diagnosis   %s\n", r.diagnosis.c_str());
-    std::printf("wrote %s/solution.json, %s%s%s, %s\n", o.out.c_str(), csv.c_str(), figure.empty() ? "" : ", ",
-                figure.c_str(), report.c_str());
+    std::printf("wrote %s/solution.json, %s%s%s%s%s\n", o.out.c_str(), csv.c_str(), figure.empty() ? "" : ", ",
+                figure.c_str(), report.empty() ? "" : ", ", report.c_str());
   }
   if (!s.success) throw std::runtime_error("no plan: " + r.diagnosis);
 }
@@ -270,6 +273,7 @@ void add_plan_verb(CLI::App& app) {
   cmd->add_option("--transcription", o->transcription, "hermite-simpson or trapezoidal (overrides the task)");
   cmd->add_option("--hessian", o->hessian, "exact or limited-memory (overrides the task)");
   cmd->add_flag("--no-figure", o->no_figure, "Do not draw plan.png (no gnuplot needed)");
+  cmd->add_flag("--no-report", o->no_report, "Do not write report.html");
   cmd->add_flag("--json", o->json, "Print solution.json to stdout instead of a summary");
   cmd->add_flag("--compare", o->compare,
                 "Also run the comparison study (paper's min-jerk + (12) + (19) vs the plan tracked by them) "
