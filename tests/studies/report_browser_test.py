@@ -19,7 +19,8 @@ For `magmas paper`, `magmas plan` and `magmas bench lqr-vs-mpc` (short runs), th
      screenshot, the end-effector joint's colour at that pixel and the tip's colour at the
      logged load tip (tip_x, tip_y: with exaggeration 1 the drawn load is the model's);
   5. keeps the screenshot of each time (OUT/report_<kind>_t<T>.png, the test's artefacts)
-     and requires the animation panels to differ between the two times.
+     and requires the animation panels to differ between the two times;
+  6. (paper) opened without a time, the animation plays: its time advances.
 Exit code 0: pass; 1: fail; 77: skipped (no chromium, and CI is not "true": in CI a
 missing chromium fails). --docs DIR also writes one screenshot per kind, at the page's
 default deflection exaggeration, to DIR/report_<kind>.png (the README's;
@@ -229,6 +230,11 @@ def check_report(kind, path, config, times, group, chromium, profile, out_dir, f
                 for a, b in zip(states[0]["panels"][0]["joints"], states[1]["panels"][0]["joints"]))
     if moved < 1.0:
         fail("%s: the arm did not move between t = %g and %g" % (path, times[0], times[1]))
+    if kind == "paper":  # opened without a time, the animation plays (virtual time runs its frames)
+        url = "file://%s" % os.path.abspath(path)
+        state, _ = open_page(chromium, profile, url, os.path.join(out_dir, "report_%s_playing.png" % kind))
+        if not state["t"] > 0:
+            fail(url + ": the animation does not play (t = %s after the virtual time budget)" % state["t"])
     print("%s: ok (%d bytes, %d panels, checked at t = %s)" % (kind, size, changed, times))
 
 
