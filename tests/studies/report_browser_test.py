@@ -57,9 +57,9 @@ def find_chromium():
     return None
 
 
-def run(cmd, timeout=120):
+def run(cmd, timeout=120, cwd=None):
     t0 = time.time()
-    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=cwd)
     if p.returncode != 0:
         fail("%s exited %d:\n%s\n%s" % (" ".join(cmd), p.returncode, p.stdout[-2000:], p.stderr[-2000:]))
     return p, time.time() - t0
@@ -255,8 +255,11 @@ def main():
         return SKIP
     a.out = os.path.abspath(a.out)
     os.makedirs(a.out, exist_ok=True)
-    config = os.path.join(a.source, "experiments/configs/paper.yaml")
-    task = os.path.join(a.source, "experiments/tasks/rest_to_rest.yaml")
+    # The verbs run in the source tree with relative inputs (as a user types them; the
+    # report shows them); the outputs go to absolute paths in the build tree.
+    a.magmas = os.path.abspath(a.magmas)
+    config = "experiments/configs/paper.yaml"
+    task = "experiments/tasks/rest_to_rest.yaml"
     runs = {
         "paper": ([a.magmas, "paper", "--config", config, "--duration", "4", "--no-figures"], [1.0, 3.0], 1),
         "plan": ([a.magmas, "plan", "--config", config, "--task", task, "--intervals", "20", "--no-figure",
@@ -269,11 +272,11 @@ def main():
         for kind, (cmd, times, group) in runs.items():
             out = os.path.join(a.out, kind)
             shutil.rmtree(out, ignore_errors=True)
-            _, secs = run(cmd + ["--out", out])
+            run(cmd + ["--out", out], cwd=a.source)
             report = os.path.join(out, "report.html")
             if not os.path.exists(report):
                 fail("%s wrote no %s" % (kind, report))
-            check_report(kind, report, config, times, group, chromium, profile, a.out)
+            check_report(kind, report, os.path.join(a.source, config), times, group, chromium, profile, a.out)
             if a.docs:  # the README's picture: the page's default deflection exaggeration
                 os.makedirs(a.docs, exist_ok=True)
                 url = "file://%s#t=%g&group=%d" % (os.path.abspath(report), times[1], group)
