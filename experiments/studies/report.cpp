@@ -93,6 +93,7 @@ json frames_json(const MagmasModel& model, const io::NumericTable& table, const 
   for (const std::size_t i : decimate(table, c.t, rate)) {
     const auto& row = table.rows[i];
     for (int j = 0; j < model.nq(); ++j) q(j) = row[static_cast<std::size_t>(c.q[static_cast<std::size_t>(j)])];
+    if (!q.allFinite()) continue;  // a failed run's last row: nothing to draw
     const Eigen::Vector2d p_tip = load_point_position(model, data, ConstVectorRef<double>(q), model.load_length());
     // load_point_position ran forward_kinematics at q: joint positions and the load angle.
     json jp = json::array();
@@ -203,11 +204,13 @@ std::string report_html(const MagmasModel& model, const ReportSpec& spec) {
       ref_t.push_back(round6(run.reference_t[i]));
       ref_xy.push_back({round6(run.reference_xy[i].x()), round6(run.reference_xy[i].y())});
     }
+    json frames = frames_json(model, tables.back(), c, spec.frame_rate);
+    const bool drawable = !frames["t"].empty();
     data["runs"].push_back({{"label", run.label},
                             {"group", run.group},
-                            {"animate", run.animate},
+                            {"animate", run.animate && drawable},
                             {"log", run.log_file},
-                            {"frames", frames_json(model, tables.back(), c, spec.frame_rate)},
+                            {"frames", std::move(frames)},
                             {"reference", {{"t", ref_t}, {"xy", ref_xy}, {"label", run.reference_label}}}});
   }
   data["plots"] = json::array();

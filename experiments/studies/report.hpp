@@ -56,7 +56,7 @@ struct ReportRun {
   std::string label;     ///< e.g. "1) proposed (12) + LQR (19)"
   std::string group;     ///< runs of one group are animated side by side, e.g. "scenario 2"
   std::string log_file;  ///< the table to read (io/table_file.hpp)
-  bool animate = true;   ///< false: only plotted
+  bool animate = true;   ///< false: only plotted (also when no logged state is finite)
   /// The reference drawn as a dashed path with a marker at the current time: times (s,
   /// increasing) and world points (m), e.g. the end-effector reference xi_d(t).
   std::vector<double> reference_t;

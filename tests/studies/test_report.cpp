@@ -183,4 +183,20 @@ TEST(Report, RefusesALogWithoutTheModelsColumnsAndEscapesTheTitle) {
   EXPECT_NE(magmas::studies::report_html(model, empty).find("<title>&lt;b&gt;&amp;</title>"), std::string::npos);
 }
 
+TEST(Report, SkipsTheNonFiniteRowsOfAFailedRun) {
+  const std::string dir = temp_dir("nan");
+  const std::string log = dir + "/log.csv";
+  std::ofstream(log) << "t,q1,q2,q3,q4,q5,theta_ar1,thrust1\n0,1.5,-1.4,0,0,0,0,10\n0.1,nan,0,0,0,0,0,10\n";
+  std::ofstream(dir + "/bad.csv") << "t,q1,q2,q3,q4,q5,theta_ar1,thrust1\n0,nan,0,0,0,0,0,10\n";
+  const magmas::MagmasModel model = magmas::MagmasModel::build(paper_config());
+  magmas::studies::ReportSpec spec;
+  spec.runs.push_back({"failed late", "g", log, true, {}, {}, "reference"});
+  spec.runs.push_back({"failed at once", "g", dir + "/bad.csv", true, {}, {}, "reference"});
+  const nlohmann::json d = report_data(magmas::studies::report_html(model, spec));
+  ASSERT_EQ(d["runs"].size(), 2u);
+  EXPECT_EQ(d["runs"][0]["frames"]["t"].size(), 1u);
+  EXPECT_TRUE(d["runs"][0]["animate"].get<bool>());
+  EXPECT_FALSE(d["runs"][1]["animate"].get<bool>());  // nothing to draw: plotted only
+}
+
 }  // namespace
