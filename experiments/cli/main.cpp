@@ -6,6 +6,7 @@
 #include "magmas/core/error.hpp"
 
 int main(int argc, char** argv) {
+  magmas::cli::set_command_line(argc, argv);  // shown by the reports (studies/report.hpp)
   CLI::App app{"magmas: model, control, plan and identify aerial-ground co-manipulation of flexible loads (MAGMaS)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "magmas 0.1.0");
@@ -18,7 +19,6 @@ int main(int argc, char** argv) {
   magmas::cli::add_attach_verb(app);
   magmas::cli::add_identify_verb(app);
   magmas::cli::add_bench_verb(app);
-  magmas::cli::set_command_line(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
