@@ -16,3 +16,5 @@ if(MAGMAS_BUILD_TESTS AND NOT MAGMAS_SANITIZE)
   # 77: chromium missing outside CI (the script fails instead when CI=true).
   set_tests_properties(studies.report_browser PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()
+# The robustness sweeps (studies/sweep.hpp) and their statistics (studies/statistics.hpp).
+magmas_add_test(test_sweep SOURCES test_sweep.cpp test_statistics.cpp LIBS magmas_studies nlohmann_json::nlohmann_json)
