@@ -6,8 +6,8 @@ For `magmas paper`, `magmas plan` and `magmas bench lqr-vs-mpc` (short runs), th
   2. checks the file is self-contained: no src= or href= to http:// or https://, a
      <script> with the data, under the size bound (5 MB);
   3. opens the report in headless Chromium at two times of the animation (URL fragment
-     #t=T&group=G&exaggeration=1: paused at T) with --dump-dom and --screenshot (one load
-     per time) and fails on any console
+     #t=T&group=G&exaggeration=1: paused at T) with --dump-dom and --screenshot (two loads
+     side by side per time) and fails on any console
      message (the page writes none: Chromium's stderr CONSOLE lines) and on any error the
      page caught (window.onerror, console.error: its <pre id="magmas-state">);
   4. for every panel, takes the log row the page shows (the time it reports must be the
@@ -75,13 +75,29 @@ def console_lines(stderr):
     return [l for l in stderr.splitlines() if ":CONSOLE" in l or "Uncaught" in l]
 
 
-def open_page(chromium, profile, url, png):
-    """One headless load of `url`: its DOM (the page's state) and its screenshot (saved to png)."""
-    p, _ = run(chromium_cmd(chromium, profile) + ["--screenshot=" + png, "--dump-dom", url])
-    msgs = console_lines(p.stderr)
-    if msgs:
-        fail(url + ": console messages:\n" + "\n".join(msgs))
-    m = re.search(r'<pre id="magmas-state">(.*?)</pre>', p.stdout, re.S)
+def open_page(chromium, profile, url, png, timeout=120):
+    """Two headless loads of `url`, run side by side: its DOM (the page's state) and, unless
+    png is None, its screenshot (saved to png). Not one load with both flags: Chromium 156 hangs on that for a
+    large page (the default 30 s paper report)."""
+    cmds = [chromium_cmd(chromium, os.path.join(profile, "dom")) + ["--dump-dom", url]]
+    if png:
+        cmds.append(chromium_cmd(chromium, os.path.join(profile, "shot")) + ["--screenshot=" + png, url])
+    procs = [subprocess.Popen(c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for c in cmds]
+    outs = []
+    for c, p in zip(cmds, procs):
+        try:
+            out, err = p.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            for q in procs:
+                q.kill()
+            fail("%s timed out after %d s" % (" ".join(c), timeout))
+        if p.returncode != 0:
+            fail("%s exited %d:\n%s" % (" ".join(c), p.returncode, err[-2000:]))
+        msgs = console_lines(err)
+        if msgs:
+            fail(url + ": console messages:\n" + "\n".join(msgs))
+        outs.append(out)
+    m = re.search(r'<pre id="magmas-state">(.*?)</pre>', outs[0], re.S)
     if not m or not m.group(1).strip():
         fail(url + ": the page wrote no state (its script did not run?)")
     state = json.loads(html.unescape(m.group(1)))
@@ -89,6 +105,8 @@ def open_page(chromium, profile, url, png):
         fail(url + ": page not ready: " + m.group(1)[:300])
     if state["errors"]:
         fail(url + ": errors in the page: " + "; ".join(state["errors"]))
+    if not png:
+        return state, None
     if not os.path.exists(png):
         fail(url + ": no screenshot written")
     return state, load_png(png)
@@ -232,7 +250,7 @@ def check_report(kind, path, config, times, group, chromium, profile, out_dir, f
         fail("%s: the arm did not move between t = %g and %g" % (path, times[0], times[1]))
     if kind == "paper":  # opened without a time, the animation plays (virtual time runs its frames)
         url = "file://%s" % os.path.abspath(path)
-        state, _ = open_page(chromium, profile, url, os.path.join(out_dir, "report_%s_playing.png" % kind))
+        state, _ = open_page(chromium, profile, url, None)
         if not state["t"] > 0:
             fail(url + ": the animation does not play (t = %s after the virtual time budget)" % state["t"])
     print("%s: ok (%d bytes, %d panels, checked at t = %s)" % (kind, size, changed, times))
