@@ -1,10 +1,12 @@
 // magmas — command-line tool of the MAGMaS toolkit. See README.md.
 #include <iostream>
 
+#include "cli/common.hpp"
 #include "cli/verbs.hpp"
 #include "magmas/core/error.hpp"
 
 int main(int argc, char** argv) {
+  magmas::cli::set_command_line(argc, argv);  // shown by the reports (studies/report.hpp)
   CLI::App app{"magmas: model, control, plan and identify aerial-ground co-manipulation of flexible loads (MAGMaS)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "magmas 0.1.0");
