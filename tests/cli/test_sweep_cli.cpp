@@ -221,28 +221,26 @@ TEST_F(SweepCli, MpiResumesAfterKill9OfARankAndOfTheWholeJob) {
     if (std::getenv("CI")) FAIL() << "mpirun is missing (scripts/setup.sh installs openmpi-bin)";
     GTEST_SKIP() << "mpirun is not installed";
   }
-  const std::string dir = fresh_cli_dir("sweep_mpi_killed");
-  const std::string cmd = mpirun(2) + MAGMAS_CLI + " sweep --spec " + spec_ + " --out " + dir + " --no-figures";
-  // 1. kill -9 of one rank (the newest magmas process of this job): mpirun ends the job.
-  pid_t pid = spawn_shell(cmd + " >/dev/null 2>&1");
-  ASSERT_TRUE(wait_for_lines(dir + "/records.jsonl", 8, pid));
-  run_shell("pkill -9 -n -f '^" + std::string(MAGMAS_CLI) + " sweep --spec .*" + dir + "'");
-  ::waitpid(pid, nullptr, 0);
-  ASSERT_TRUE(wait_unlocked(dir)) << "a rank of the killed job still holds the folder";
-  const long after_rank_kill = count_lines(dir + "/records.jsonl");
-  // 2. Resume, and kill -9 the whole job (mpirun and its ranks, as a scheduler does).
-  pid = spawn_shell(cmd + " >/dev/null 2>&1");
-  ASSERT_TRUE(wait_for_lines(dir + "/records.jsonl", after_rank_kill + 8, pid));
-  ::kill(-pid, SIGKILL);
-  run_shell("pkill -9 -f '" + dir + "'");
-  ::waitpid(pid, nullptr, 0);
-  ASSERT_TRUE(wait_unlocked(dir));
-  // 3. Finish: exactly the serial records.
-  const CliRun r = run_shell(cmd + " --json 2>/dev/null");
-  ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_GE(nlohmann::json::parse(r.out)["run"]["skipped"].get<long>(), after_rank_kill);
-  EXPECT_EQ(sorted_records(dir), reference_);
-  expect_no_duplicates(dir);
+  // Each kill on its own folder, 8 records into the 60: 1. kill -9 of one rank (the newest
+  // magmas process of the job: mpirun then ends the job); 2. kill -9 of the whole job, mpirun
+  // and its ranks, as a scheduler does. Then the same command finishes the sweep.
+  for (const bool whole_job : {false, true}) {
+    const std::string dir = fresh_cli_dir(whole_job ? "sweep_mpi_killed_job" : "sweep_mpi_killed_rank");
+    const std::string cmd = mpirun(2) + MAGMAS_CLI + " sweep --spec " + spec_ + " --out " + dir + " --no-figures";
+    const pid_t pid = spawn_shell(cmd + " >/dev/null 2>&1");
+    ASSERT_TRUE(wait_for_lines(dir + "/records.jsonl", 8, pid)) << "the job ended before it could be killed";
+    if (whole_job) ::kill(-pid, SIGKILL);
+    run_shell("pkill -9 " + std::string(whole_job ? "" : "-n ") + "-f '^" + std::string(MAGMAS_CLI) +
+              " sweep --spec .*" + dir + "'");
+    ::waitpid(pid, nullptr, 0);
+    ASSERT_TRUE(wait_unlocked(dir)) << "a rank of the killed job still holds the folder";
+    const long kept = count_lines(dir + "/records.jsonl");
+    const CliRun r = run_shell(cmd + " --json 2>/dev/null");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["run"]["skipped"].get<long>(), kept);
+    EXPECT_EQ(sorted_records(dir), reference_) << (whole_job ? "whole job killed" : "one rank killed");
+    expect_no_duplicates(dir);
+  }
 }
 
 TEST(SweepCliErrors, BadSpecsExit2NamingFileLineAndKey) {
