@@ -74,7 +74,8 @@ void run(studies::SweepRunOptions o, const SweepFlags& f) {
   if (s.records != s.expected)
     std::printf("\nwarning: %ld of %ld records: the sweep is incomplete; rerun the same command to finish it\n",
                 s.records, s.expected);
-  std::printf("\n%zu files in %s (summary.md, summary.json, records.jsonl)\n", rep->files.size(), o.out_dir.c_str());
+  std::printf("\n%zu files in %s (summary.md, summary.json, report.html, records.jsonl)\n", rep->files.size(),
+              o.out_dir.c_str());
 }
 
 }  // namespace
@@ -95,6 +96,8 @@ void add_sweep_verb(CLI::App& app) {
                   "rerun with the same spec resumes, with another refuses")
       ->capture_default_str();
   cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw boxplot.png (no gnuplot needed)");
+  cmd->add_flag_callback("--no-report", [o]() { o->report.enabled = false; },
+                         "Do not write report.html (nor run the hardest case again with logs for it)");
   cmd->add_flag("--json", f->json, "Print summary.json (and the run's counts) to stdout instead of tables");
   cmd->callback([o, f]() { run(*o, *f); });
 }

@@ -770,8 +770,14 @@ void check_benchmark_system(const SystemConfig& config, const LqrVsMpcOptions& o
                  ff0, lo, hi);
 }
 
+SystemConfig perturbed_plant(const SystemConfig& nominal, const std::string& scenario, const RunPerturbation& p) {
+  const Scenario sc =
+      select<Scenario>(all_scenarios(), {scenario}, [](const Scenario& s) { return s.name; }, "scenario").front();
+  return plant_config(nominal, sc, p);
+}
+
 LqrVsMpcRun run_perturbed(const SystemConfig& nominal, const std::string& scenario, const std::string& controller,
-                          const LqrVsMpcOptions& o, const RunPerturbation& p) {
+                          const LqrVsMpcOptions& o, const RunPerturbation& p, const std::string& log_path) {
   require_valid(o.validate());
   const Scenario sc =
       select<Scenario>(all_scenarios(), {scenario}, [](const Scenario& s) { return s.name; }, "scenario").front();
@@ -783,7 +789,9 @@ LqrVsMpcRun run_perturbed(const SystemConfig& nominal, const std::string& scenar
   failed.scenario = scenario;
   failed.controller = controller;
   try {
-    return run_one(nominal, sc, controller, sc.pulses, o, lo, hi, "", p).run;
+    LqrVsMpcRun run = run_one(nominal, sc, controller, sc.pulses, o, lo, hi, log_path, p).run;
+    run.log_file = log_path;
+    return run;
   } catch (const InputError& e) {
     // The perturbed plant is not a valid system (e.g. a robot shifted off the load).
     failed.status = "invalid case";

@@ -188,8 +188,15 @@ struct RunPerturbation {
 /// e.g. a robot shifted off the load), "error" for any other failure, the simulator's status
 /// or "controller error" otherwise. Throws InputError on an unknown scenario or controller,
 /// bad options, or a nominal config the benchmark cannot use (run_lqr_vs_mpc's conditions).
+/// `log_path` (may be empty): the run's simulator log (sim/simulator.hpp's CSV, one row per
+/// control tick), as bench's --logs writes it.
 LqrVsMpcRun run_perturbed(const SystemConfig& nominal, const std::string& scenario, const std::string& controller,
-                          const LqrVsMpcOptions& options, const RunPerturbation& p);
+                          const LqrVsMpcOptions& options, const RunPerturbation& p, const std::string& log_path = "");
+
+/// The plant of run_perturbed(nominal, scenario, ..., p) (with the nominal thrust limits): its
+/// EI, rhoA, modes, damping, robot masses and positions. Throws InputError on an unknown
+/// scenario; the config is not validated (MagmasModel::build does that).
+SystemConfig perturbed_plant(const SystemConfig& nominal, const std::string& scenario, const RunPerturbation& p);
 
 /// Throws InputError when `config` cannot run the benchmark's `scenarios` (names; unknown
 /// ones are errors too): run_lqr_vs_mpc's conditions (n >= 3, m >= 1, k >= 1; a bounded

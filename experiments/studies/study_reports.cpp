@@ -1,6 +1,8 @@
 #include "studies/study_reports.hpp"
 
 #include <algorithm>
+#include <map>
+#include <nlohmann/json.hpp>
 
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
@@ -124,6 +126,63 @@ ReportSpec plan_report_spec(const ocp::PlanTask& task, const std::string& trajec
   }
   spec.json.emplace_back("solution.json", solution);
   return spec;
+}
+
+ReportSpec sweep_report_spec(const SweepSpec& spec, const std::vector<std::string>& records, long hardest,
+                             const std::vector<LqrVsMpcRun>& runs, const ReportInputs& inputs,
+                             const std::string& summary, const std::string& summary_json) {
+  ReportSpec r;
+  r.title = "Robustness sweep " + spec.hash + ": " + std::to_string(spec.cases) + " cases";
+  r.study = "sweep";
+  r.inputs = inputs;
+  std::vector<double> ref_t;
+  std::vector<Eigen::Vector2d> ref_xy;
+  eight_shaped_reference_path(spec.options.gains.nominal_pose, spec.options.duration, r.frame_rate, ref_t, ref_xy);
+  std::vector<int> animated;
+  int k = 0;
+  for (const LqrVsMpcRun& m : runs) {
+    if (m.log_file.empty()) continue;
+    k = static_cast<int>(m.thrust_max.size());
+    animated.push_back(static_cast<int>(r.runs.size()));
+    r.runs.push_back({m.controller + " (" + m.status + ")", "case " + std::to_string(hardest), m.log_file, true, ref_t,
+                      ref_xy, "end-effector reference xi_d"});
+  }
+  // Quantile curves of the successful runs, per scenario and metric.
+  std::map<std::pair<std::string, std::string>, std::map<std::string, std::vector<double>>> values;
+  for (const auto& line : records) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.value("status", "") != "success") continue;
+    for (const char* m : {"rms_tip_deflection", "peak_tip_deflection"}) {
+      const auto it = j.find(m);
+      if (it != j.end() && it->is_number())
+        values[{j.value("scenario", ""), m}][j.value("controller", "")].push_back(1e3 * it->get<double>());
+    }
+  }
+  for (const auto& sc : spec.scenarios)
+    for (const auto& [metric, title] : {std::pair<std::string, std::string>{"rms_tip_deflection", "RMS"},
+                                        std::pair<std::string, std::string>{"peak_tip_deflection", "peak"}}) {
+      ReportPlot p{title + " tip deflection over the cases, " + sc + " (sorted: the fraction of cases at or below)",
+                   "fraction of cases", title + " w(L) (mm)", "", 1.0, {}, {}};
+      for (const auto& c : spec.controllers) {
+        std::vector<double> v = values[{sc, metric}][c.name];
+        if (v.empty()) continue;
+        std::sort(v.begin(), v.end());
+        ReportSeries series{c.name + " (" + std::to_string(v.size()) + " runs)", {}, v};
+        for (std::size_t i = 0; i < v.size(); ++i)
+          series.x.push_back((static_cast<double>(i) + 0.5) / static_cast<double>(v.size()));
+        p.series.push_back(std::move(series));
+      }
+      r.plots.push_back(std::move(p));
+    }
+  if (!animated.empty()) {
+    r.plots.push_back({"Load-tip deflection w(L), the hardest case (" + std::to_string(hardest) + ") of " +
+                           spec.controllers.front().name + ", every controller on it",
+                       "t (s)", "w(L) (mm)", "w_tip", 1e3, animated, {}});
+    add_thrust_plots(r, k, animated, ", case " + std::to_string(hardest));
+  }
+  r.markdown.emplace_back("summary.md", summary);
+  r.json.emplace_back("summary.json", summary_json);
+  return r;
 }
 
 }  // namespace magmas::studies

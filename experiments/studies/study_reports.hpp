@@ -12,6 +12,7 @@
 #include "studies/paper_study.hpp"
 #include "studies/plan_compare.hpp"
 #include "studies/report.hpp"
+#include "studies/sweep.hpp"
 
 namespace magmas::studies {
 
@@ -37,5 +38,15 @@ ReportSpec bench_report_spec(const SystemConfig& config, const LqrVsMpcOptions& 
 /// comparison table; solution.json (`solution`) as a table.
 ReportSpec plan_report_spec(const ocp::PlanTask& task, const std::string& trajectory_csv, const std::string& solution,
                             const std::optional<PlanCompareResult>& compare, const PlanCompareOptions& compare_options);
+
+/// A robustness sweep (sweep.hpp): the hardest case of its first controller (`hardest`, its
+/// largest RMS w(L) in the first scenario; -1: none) run again by every controller that ran it
+/// (`runs`, with their logs), animated side by side over the eight-shaped reference; per
+/// scenario the quantile curves of the RMS and peak w(L) of each controller over its
+/// successful runs (sorted values, mm, against the fraction of cases: where one curve lies
+/// below another, that law is better at that quantile); the summary and summary.json.
+ReportSpec sweep_report_spec(const SweepSpec& spec, const std::vector<std::string>& records, long hardest,
+                             const std::vector<LqrVsMpcRun>& runs, const ReportInputs& inputs,
+                             const std::string& summary, const std::string& summary_json);
 
 }  // namespace magmas::studies

@@ -22,6 +22,7 @@
 #include "magmas/io/input_file.hpp"
 #include "magmas/io/yaml_reader.hpp"
 #include "studies/gnuplot.hpp"
+#include "studies/study_reports.hpp"
 
 namespace magmas::studies {
 
@@ -356,7 +357,9 @@ SweepSpec read_spec(const io::Node& root, const std::string& source, const std::
     sys.fail(e.what());
   }
 
-  json canonical{{"system", io::system_file_text(s.system)},
+  // `generator` names how cases are drawn (sweep_case): a change to it must change every hash.
+  json canonical{{"generator", "splitmix64(seed, case, fnv1a64(parameter name)); inverse-CDF truncated normal"},
+                 {"system", io::system_file_text(s.system)},
                  {"scenarios", s.scenarios},
                  {"cases", s.cases},
                  {"grid", s.grid},
@@ -568,7 +571,6 @@ RunPerturbation sweep_case(const SweepSpec& spec, long i, std::map<std::string, 
   if (i < 0 || i >= spec.cases)
     throw InputError("sweep: case " + std::to_string(i) + " outside 0.." + std::to_string(spec.cases - 1));
   RunPerturbation p;
-  const auto& names = sweep_parameter_names();
   long rest = i;  // grid: mixed-radix digits, the last list varying fastest
   std::vector<std::size_t> digit(spec.parameters.size(), 0);
   if (spec.grid)
@@ -580,11 +582,9 @@ RunPerturbation sweep_case(const SweepSpec& spec, long i, std::map<std::string, 
       }
   for (std::size_t j = 0; j < spec.parameters.size(); ++j) {
     const SweepParameter& q = spec.parameters[j];
-    // The stream of a parameter is its canonical index: adding a parameter to a spec leaves
-    // the others' draws unchanged.
-    const auto at = std::find_if(names.begin(), names.end(), [&](const auto& n) { return n.first == q.name; });
-    const std::uint64_t stream = 1 + static_cast<std::uint64_t>(at - names.begin());
-    const double u = case_uniform(spec.seed, i, stream);
+    // The stream of a parameter is the hash of its name: adding a parameter to a spec, or to
+    // the toolkit's list, leaves the others' draws unchanged.
+    const double u = case_uniform(spec.seed, i, fnv1a64(q.name));
     double v = q.value;
     switch (q.kind) {
       case SweepParameter::Kind::kFixed: break;
@@ -893,16 +893,53 @@ std::string sweep_summary_markdown(const SweepSpec& spec, const SweepSummary& s)
 }
 
 std::vector<std::string> write_sweep_summary(const SweepSpec& spec, const std::string& dir, bool figures,
-                                             SweepSummary& summary) {
+                                             const ReportInputs& report, SweepSummary& summary) {
   const auto lines = read_sweep_records(dir);
   summary = summarize_sweep(spec, lines);
   std::vector<std::string> files;
   const std::string js = dir + "/summary.json", md = dir + "/summary.md";
-  write_file_atomic(js, sweep_summary_json(spec, summary));
-  write_file_atomic(md, sweep_summary_markdown(spec, summary));
+  const std::string js_text = sweep_summary_json(spec, summary), md_text = sweep_summary_markdown(spec, summary);
+  write_file_atomic(js, js_text);
+  write_file_atomic(md, md_text);
   files.push_back(js);
   files.push_back(md);
   if (figures && !lines.empty()) write_boxplot(dir, spec, lines, files);
+  if (report.enabled && !lines.empty()) {
+    // The hardest case of the first controller in the first scenario, every controller on it.
+    const std::string& scenario = spec.scenarios.front();
+    long hardest = -1;
+    double worst = -1.0;
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      const json r = record_of(lines[i], dir + "/records.jsonl", i);
+      if (r.value("scenario", "") != scenario || r.value("controller", "") != spec.controllers.front().name ||
+          effective_status(r) != "success")
+        continue;
+      if (metric_of(r, "rms_tip_deflection") > worst) worst = metric_of(r, "rms_tip_deflection"), hardest = r.value("case", -1L);
+    }
+    std::vector<LqrVsMpcRun> runs;
+    if (hardest >= 0) {
+      const RunPerturbation p = sweep_case(spec, hardest);
+      for (const auto& c : spec.controllers) {
+        if (c.cases >= 0 && hardest >= c.cases) continue;
+        const std::string log = dir + "/report_case" + std::to_string(hardest) + "_" + c.name + ".csv";
+        runs.push_back(run_perturbed(spec.system.system, scenario, c.name, spec.options, p, log));
+        files.push_back(log);
+      }
+    }
+    ReportInputs inputs = report;
+    try {
+      inputs.files.emplace_back("sweep spec " + spec.source, io::read_input_file(spec.source, "sweep spec"));
+    } catch (const InputError&) {
+      // a spec parsed from text: its canonical form is in summary.json
+    }
+    inputs.files.emplace_back("system (" + spec.system_source + "), as read", io::system_file_text(spec.system));
+    const SystemConfig plant =
+        hardest >= 0 ? perturbed_plant(spec.system.system, scenario, sweep_case(spec, hardest)) : spec.system.system;
+    const std::string html = dir + "/report.html";
+    write_report(html, MagmasModel::build(plant),
+                 sweep_report_spec(spec, lines, hardest, runs, inputs, md_text, js_text));
+    files.push_back(html);
+  }
   return files;
 }
 
@@ -935,7 +972,7 @@ SweepReport run_sweep(const SweepSpec& spec, const SweepRunOptions& o) {
                                      std::chrono::duration<double>(now - t0).count()));
     }
   }
-  rep.files = write_sweep_summary(spec, o.out_dir, o.figures, rep.summary);
+  rep.files = write_sweep_summary(spec, o.out_dir, o.figures, o.report, rep.summary);
   rep.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
 }

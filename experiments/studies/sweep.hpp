@@ -12,7 +12,8 @@
 ///
 /// Contracts:
 ///  - **Reproducible.** Case i's parameters and its noise seed are a function of the master
-///    seed and i only (a counter-based generator, not a stream), so records are identical
+///    seed and i only (a counter-based generator, not a stream; one stream per parameter, keyed
+///    by the hash of its name, so adding a parameter changes no other draw), so records are identical
 ///    for any number of ranks and any order of execution. A record holds no rank, host or
 ///    time: wall and solve times go to timings.jsonl, beside it.
 ///  - **Nothing lost.** Each record is appended to D/records.jsonl with one write() and
@@ -37,6 +38,7 @@
 
 #include "magmas/io/system_file.hpp"
 #include "studies/lqr_vs_mpc.hpp"
+#include "studies/report.hpp"
 #include "studies/statistics.hpp"
 
 namespace magmas::studies {
@@ -196,6 +198,9 @@ std::string sweep_summary_markdown(const SweepSpec& spec, const SweepSummary& s)
 struct SweepRunOptions {
   std::string out_dir = "results/sweep";
   bool figures = true;  ///< boxplot.png (gnuplot)
+  /// report.html (study_reports.hpp, sweep_report_spec): its inputs section (the spec and
+  /// system texts are added); report.enabled = false: no report.
+  ReportInputs report;
   /// Called with "done/total ..." lines on the writing process; null: silent.
   std::function<void(const std::string&)> progress;
 };
@@ -214,10 +219,14 @@ struct SweepReport {
 /// summary.md and (figures) boxplot.png in out_dir.
 SweepReport run_sweep(const SweepSpec& spec, const SweepRunOptions& options);
 
-/// Writes the summary files of the records in store.dir() (the last step of run_sweep and
-/// of the MPI driver); returns the files written.
+/// Writes the summary files of the records in `dir` (the last step of run_sweep and of the MPI
+/// driver): summary.json, summary.md, with `figures` boxplot.png, and unless
+/// report.enabled is false report.html, for which the hardest case of the first controller
+/// (its largest RMS w(L) in the first scenario) is run again by every controller that ran
+/// it, with logs (report_case<i>_<controller>.csv), to be animated side by side. Returns
+/// the files written.
 std::vector<std::string> write_sweep_summary(const SweepSpec& spec, const std::string& dir, bool figures,
-                                             SweepSummary& summary);
+                                             const ReportInputs& report, SweepSummary& summary);
 
 /// A progress line: "done/total tasks (F failed), elapsed, ETA".
 std::string sweep_progress_line(long done, long total, long failed, double elapsed_s);

@@ -252,7 +252,7 @@ std::optional<SweepReport> run_sweep_mpi(const std::string& spec_path, const Swe
   rep.dropped_torn = store->dropped_torn();
   long failures = 0;
   rep.ran = serve(*spec, todo, mpi, *store, o, failures);
-  rep.files = write_sweep_summary(*spec, o.out_dir, o.figures, rep.summary);
+  rep.files = write_sweep_summary(*spec, o.out_dir, o.figures, o.report, rep.summary);
   rep.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
 }
