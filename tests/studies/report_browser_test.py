@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Opens each kind of report.html (studies/report.hpp) in headless Chromium and checks it.
 
-For `magmas paper`, `magmas plan` and `magmas bench lqr-vs-mpc` (short runs), this test
+For `magmas paper`, `magmas plan`, `magmas bench lqr-vs-mpc` and `magmas sweep` (short runs), this test
   1. runs the verb, which writes OUT/<kind>/report.html;
   2. checks the file is self-contained: no src= or href= to http:// or https://, a
      <script> with the data, under the size bound (5 MB);
@@ -284,6 +284,9 @@ def main():
                   "--compare"], [0.5, 2.0], 0),
         "bench": ([a.magmas, "bench", "lqr-vs-mpc", "--config", config, "--scenarios", "pulse", "--controllers",
                    "lqr,mpc", "--duration", "4", "--no-figures"], [1.0, 3.0], 0),
+        # The sweep's report animates its hardest case (a perturbed plant: same arm, so the
+        # config's link lengths still place the joints).
+        "sweep": ([a.magmas, "sweep", "--spec", "experiments/sweeps/tiny.yaml", "--no-figures"], [1.0, 3.0], 0),
     }
     profile = tempfile.mkdtemp(prefix="magmas-chromium-")
     try:
