@@ -6,6 +6,7 @@ PACKAGES=(libeigen3-dev coinor-libipopt-dev libceres-dev libnlopt-cxx-dev libfft
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libboost-math-dev pkgconf cmake g++ gnuplot-nox ccache
   libopenmpi-dev openmpi-bin
+  libslicot-dev
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib)
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-#include <boost/math/tools/roots.hpp>
 #include <cmath>
 #include <random>
 #include <string>
@@ -15,6 +14,7 @@
 #include "magmas/control/magmas_controllers.hpp"
 #include "magmas/control/riccati.hpp"
 #include "magmas/model/magmas_model.hpp"
+#include "support/control_battery.hpp"
 
 namespace mc = magmas::control;
 using Eigen::MatrixXd;
@@ -22,27 +22,8 @@ using Eigen::VectorXd;
 
 namespace {
 
-magmas::SystemConfig paper_with(int modes, double ei_scale = 1.0) {
-  auto c = magmas::paper_system();
-  c.load.modes = modes;
-  c.load.damping_ratio.assign(static_cast<std::size_t>(modes), 0.0);
-  c.load.EI *= ei_scale;
-  return c;
-}
-
-// A node of mode `mode` (0-based) at the robot's own position (the beam rebuilt with the
-// robot's mass there), bracketed in [a, b] m.
-double node_at_robot(const magmas::SystemConfig& base, int mode, double a, double b) {
-  auto f = [&](double x) {
-    auto c = base;
-    c.aerial_robots[0].position = x;
-    return mc::beam_of(c).shape(mode, x);
-  };
-  EXPECT_LT(f(a) * f(b), 0.0) << "no sign change of phi_" << mode + 1 << " in [" << a << ", " << b << "]";
-  boost::uintmax_t iters = 200;
-  const auto r = boost::math::tools::toms748_solve(f, a, b, boost::math::tools::eps_tolerance<double>(52), iters);
-  return 0.5 * (r.first + r.second);
-}
+using magmas::test::node_at_robot;
+using magmas::test::paper_with;
 
 // Rank of the Krylov matrix of a small, well-scaled system by SVD (the textbook definition).
 int krylov_rank(const MatrixXd& A, const MatrixXd& B) {

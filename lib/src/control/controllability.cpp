@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "magmas/control/linear_system.hpp"
+#include "magmas/control/slicot.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
 
@@ -142,6 +143,9 @@ ControllabilityReport analyse_controllability(const ModalBeam& beam, const std::
   rep.uncontrollable_dimension =
       uncontrollable_dimension(Fe, dyn.G, Bref.norm(), options.rank_tolerance, &rep.rank_threshold);
   rep.rank = n - rep.uncontrollable_dimension;
+  const slicot::StaircaseForm stair = slicot::ab01nd(Fe, dyn.G, options.staircase_tolerance);
+  if (!stair.outcome.ok()) throw NumericalError("analyse_controllability: " + stair.outcome.message);
+  rep.staircase_rank = stair.ncont;
   rep.controllable = rep.rank == n;
   const VectorXd sv = Eigen::JacobiSVD<MatrixXd>(rep.controllability_matrix).singularValues();
   rep.singular_values = sv;

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "riccati_detail.hpp"
+#include "magmas/control/slicot.hpp"
 #include "magmas/core/error.hpp"
 
 namespace magmas::control {
@@ -150,7 +151,16 @@ LqrResult lqr_in_given_coordinates(const MatrixXd& A, const MatrixXd& B, const M
   MatrixXd H(2 * n, 2 * n);
   H << A, -B * Rllt.solve(B.transpose()), -Q, -A.transpose();
 
-  if (options.care_method == CareMethod::kSignFunction) {
+  if (options.care_method == CareMethod::kSchur) {
+    const slicot::RiccatiSolution s = slicot::sb02od(false, A, B, Q, R);
+    r.iterations = 1;
+    if (!s.outcome.ok()) {
+      r.status = RiccatiStatus::kNoStabilisingSolution;
+      r.message = s.outcome.message;
+      return r;
+    }
+    r.P = s.X;
+  } else if (options.care_method == CareMethod::kSignFunction) {
     // Newton iteration Z <- (c Z + (c Z)^-1) / 2 with c = |det Z|^(-1/2n); stop when the
     // relative step is below 1e-9, then two unscaled steps (quadratic convergence).
     MatrixXd Z = H;
@@ -256,6 +266,19 @@ LqrResult dlqr_in_given_coordinates(const MatrixXd& A, const MatrixXd& B, const 
   if (!is_stabilisable(A, B, true, options.pbh_tolerance, &why)) {
     r.status = RiccatiStatus::kNotStabilisable;
     r.message = "(A, B) is not stabilisable: " + why;
+    return r;
+  }
+  if (options.dare_method == DareMethod::kSchur) {
+    const slicot::RiccatiSolution s = slicot::sb02od(true, A, B, Q, R);
+    r.iterations = 1;
+    if (!s.outcome.ok()) {
+      r.status = RiccatiStatus::kNoStabilisingSolution;
+      r.message = s.outcome.message;
+      return r;
+    }
+    r.P = s.X;
+    r.K = (R + B.transpose() * r.P * B).ldlt().solve(B.transpose() * r.P * A);
+    finish(r, A, B, Q, R, true);
     return r;
   }
   const auto n = A.rows();

@@ -101,6 +101,9 @@ struct ControllabilityOptions {
   double rank_tolerance = 1e-9;       ///< PBH threshold relative to ||Bref||, see the file comment
   double condition_tolerance = 1e-8;  ///< threshold of Theorem 1's condition values
   double gramian_tolerance = 1e-12;   ///< relative to lambda_max(W_ref), see the file comment
+  /// Relative rank tolerance of the SLICOT staircase (AB01ND, TOL) in energy coordinates; <= 0:
+  /// SLICOT's default (2m)^2 eps. See staircase_rank.
+  double staircase_tolerance = 0.0;
   Eigen::VectorXd damping_ratio;      ///< empty: undamped (the paper); else one per mode
 };
 
@@ -113,6 +116,10 @@ struct ControllabilityReport {
   double rank_threshold = 0.0;             ///< the PBH threshold on |w^H G| used, rank_tolerance * ||Bref||
   int uncontrollable_dimension = 0;        ///< dimension of the uncontrollable subspace (PBH)
   int rank = 0;                            ///< rank C = 2m - uncontrollable_dimension
+  /// rank C by SLICOT's orthogonal staircase form (AB01ND) of (Fe, G) in energy coordinates: the
+  /// order of the controllable part, decided by rank-revealing QRs (no eigenvalues, no Krylov
+  /// matrix). Reported beside `rank` and Theorem 1's conditions; see the file comment.
+  int staircase_rank = 0;
   bool controllable = false;               ///< rank == 2m
   double condition_number = 0.0;           ///< of the unscaled C; +inf if singular
   Eigen::VectorXd det_Cs;                  ///< per robot, det(C_s) by LU

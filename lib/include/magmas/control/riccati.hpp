@@ -49,10 +49,12 @@ enum class RiccatiStatus {
 
 const char* to_string(RiccatiStatus s);
 
-enum class CareMethod { kSignFunction, kHamiltonianEigenvectors };
+enum class CareMethod { kSchur, kSignFunction, kHamiltonianEigenvectors };
+enum class DareMethod { kSchur, kDoubling };
 
 struct RiccatiOptions {
-  CareMethod care_method = CareMethod::kSignFunction;
+  CareMethod care_method = CareMethod::kSchur;
+  DareMethod dare_method = DareMethod::kSchur;
   /// Newton-Kleinman refinement steps after the CARE method (0 = none). Each
   /// step is one Lyapunov solve; the refinement stops early once converged.
   int refinement_steps = 3;
