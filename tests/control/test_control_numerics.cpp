@@ -1,9 +1,11 @@
 // Control numerics on SLICOT (issue 22), measured on the battery of systems: m = 1..20 modes of
 // the paper's system, EI x 1 and x 100, and the robot on a node of mode 2. Per system: relative
-// residuals of the CARE of the LQR (19), of the DARE of the MPC terminal cost (ZOH at 100 Hz,
-// weights Q dt, R dt), of the Newton-Kleinman Lyapunov equation and of the finite-horizon
-// Gramian's Lyapunov identity; the rank (PBH, SLICOT staircase) against Theorem 1; times.
-// Prints the table of README "Control numerics" (MAGMAS_PRINT_TABLE=1 for the full table).
+// residuals of the CARE of the LQR (19) (SB02OD alone and with Newton-Kleinman refinement), of
+// the DARE of the MPC terminal cost (ZOH at 100 Hz, weights Q dt, R dt; hand-written doubling
+// and SB02OD), of the Newton-Kleinman Lyapunov equation (SB03MD) and of the finite-horizon
+// Gramian's Lyapunov identity (Van Loan, and what SB03MD makes of it); the rank (SLICOT
+// staircase, PBH) against Theorem 1; times. Prints the table of README "Control numerics".
+// The hand-written CARE and Lyapunov solvers this replaced are measured in commit bd1841e.
 // Independent values: each equation's own residual, computed here from its definition;
 // Theorem 1's conditions per mode (closed form for one robot with distinct frequencies).
 #include <gtest/gtest.h>
@@ -60,17 +62,17 @@ struct Row {
   std::string name;
   int m = 0;
   std::string care_status;
-  double care_raw = NAN, care_sign = NAN, care_schur = NAN, t_care_sign = NAN, t_care_schur = NAN, dK_care = NAN;
+  double care_raw = NAN, care = NAN, t_care = NAN, dK_refine = NAN;
   double dare_sda = NAN, dare_schur = NAN, t_dare_sda = NAN, t_dare_schur = NAN, dK_dare = NAN;
-  double lyap_bs = NAN, lyap_sb03 = NAN, t_lyap_bs = NAN, t_lyap_sb03 = NAN;
-  double gram_vanloan = NAN;
-  std::string gram_sb03;
-  int theorem_rank = 0, pbh_rank = 0, staircase_rank = 0;
-  double t_pbh = NAN, t_staircase = NAN;
+  double lyap = NAN, t_lyap = NAN;
+  double gram_vanloan = NAN, gram_sb03_residual = NAN, gram_sb03_distance = NAN;
+  int theorem_rank = 0, staircase_rank = 0, pbh_rank = 0;
+  double t_staircase = NAN, t_pbh = NAN;
 };
 
 // Theorem 1 for one robot, per mode: mode i is controllable iff phi_i(x_r) cos theta != 0 (the
-// frequencies of a beam are distinct); each controllable mode brings two states.
+// frequencies of a beam are distinct); each controllable mode brings two states. Relative to
+// the mode's peak on a 2001-point grid and `tol`, as the design condition (controllability.hpp).
 int theorem_rank(const magmas::SystemConfig& cfg, const mc::ControllabilityReport& rep, double tol) {
   const magmas::ModalBeam beam = mc::beam_of(cfg);
   const int m = beam.modes();
@@ -79,7 +81,8 @@ int theorem_rank(const magmas::SystemConfig& cfg, const mc::ControllabilityRepor
     beam.shape_row(cfg.load.length * s / 2000.0, row);
     peak = peak.cwiseMax(row.cwiseAbs());
   }
-  if (!rep.control.satisfied || !rep.physical.satisfied) return -1;
+  if (!rep.control.satisfied) return 0;
+  if (!rep.physical.satisfied) return -1;  // not decided by the per-mode rule
   int r = 0;
   for (int i = 0; i < m; ++i) r += std::abs(beam.shape(i, cfg.aerial_robots[0].position)) / peak(i) > tol ? 2 : 0;
   return r;
@@ -91,78 +94,69 @@ Row measure(const std::string& name, const magmas::SystemConfig& cfg) {
   row.m = cfg.load.modes;
   const auto model = magmas::MagmasModel::build(cfg);
   const mc::VibrationLqrProblem p = mc::vibration_lqr_problem(model, mc::ControlGains{});
-  const int n = static_cast<int>(p.F.rows());
 
-  // CARE (19).
-  mc::RiccatiOptions sign, schur;
-  sign.care_method = mc::CareMethod::kSignFunction;
-  schur.care_method = mc::CareMethod::kSchur;
-  const auto rs = mc::lqr(p.F, p.G, p.Q, p.R, sign);
-  const auto rc = mc::lqr(p.F, p.G, p.Q, p.R, schur);
-  mc::RiccatiOptions raw = schur;
+  // CARE (19): SB02OD, and SB02OD + Newton-Kleinman refinement (the default).
+  mc::RiccatiOptions raw;
   raw.refinement_steps = 0;
   const auto rr = mc::lqr(p.F, p.G, p.Q, p.R, raw);
-  if (rr.ok()) row.care_raw = rr.residual;
+  const auto rc = mc::lqr(p.F, p.G, p.Q, p.R);
   row.care_status = mc::to_string(rc.status);
-  if (rs.ok()) row.care_sign = rs.residual;
-  if (rc.ok()) row.care_schur = rc.residual;
-  if (rs.ok() && rc.ok()) row.dK_care = (rs.K - rc.K).norm() / rc.K.norm();
-  row.t_care_sign = time_us([&] { (void)mc::lqr(p.F, p.G, p.Q, p.R, sign); });
-  row.t_care_schur = time_us([&] { (void)mc::lqr(p.F, p.G, p.Q, p.R, schur); });
+  if (rr.ok()) row.care_raw = rr.residual;
+  if (rc.ok()) row.care = rc.residual;
+  if (rr.ok() && rc.ok()) row.dK_refine = (rr.K - rc.K).norm() / rc.K.norm();
+  row.t_care = time_us([&] { (void)mc::lqr(p.F, p.G, p.Q, p.R); });
 
   // DARE of the MPC terminal cost: ZOH at 100 Hz, Q dt, R dt (SampledVibrationLaw, kMpc).
   const double dt = 0.01;
   const mc::DiscreteSystem d = mc::zoh_discretise(p.F, p.G, dt);
-  mc::RiccatiOptions sda, dschur;
+  mc::RiccatiOptions sda, schur;
   sda.dare_method = mc::DareMethod::kDoubling;
-  dschur.dare_method = mc::DareMethod::kSchur;
+  schur.dare_method = mc::DareMethod::kSchur;
   const auto ds = mc::dlqr(d.Ad, d.Bd, p.Q * dt, p.R * dt, sda);
-  const auto dc = mc::dlqr(d.Ad, d.Bd, p.Q * dt, p.R * dt, dschur);
+  const auto dc = mc::dlqr(d.Ad, d.Bd, p.Q * dt, p.R * dt, schur);
   if (ds.ok()) row.dare_sda = ds.residual;
   if (dc.ok()) row.dare_schur = dc.residual;
   if (ds.ok() && dc.ok()) row.dK_dare = (ds.K - dc.K).norm() / dc.K.norm();
   row.t_dare_sda = time_us([&] { (void)mc::dlqr(d.Ad, d.Bd, p.Q * dt, p.R * dt, sda); });
-  row.t_dare_schur = time_us([&] { (void)mc::dlqr(d.Ad, d.Bd, p.Q * dt, p.R * dt, dschur); });
+  row.t_dare_schur = time_us([&] { (void)mc::dlqr(d.Ad, d.Bd, p.Q * dt, p.R * dt, schur); });
 
   // Lyapunov equation of a Newton-Kleinman step at the LQR gain: (A - BK)^T X + X (A - BK) + Q + K^T R K = 0.
   if (rc.ok()) {
     const MatrixXd Acl = p.F - p.G * rc.K, C = p.Q + rc.K.transpose() * p.R * rc.K;
-    row.lyap_bs = lyapunov_residual(Acl, C, mc::solve_continuous_lyapunov(Acl, C));
-    const auto s = mc::slicot::sb03md(false, Acl, -C);
-    if (s.outcome.ok()) row.lyap_sb03 = lyapunov_residual(Acl, C, s.X / s.scale);
-    row.t_lyap_bs = time_us([&] { (void)mc::solve_continuous_lyapunov(Acl, C); });
-    row.t_lyap_sb03 = time_us([&] { (void)mc::slicot::sb03md(false, Acl, -C); });
+    row.lyap = lyapunov_residual(Acl, C, mc::solve_continuous_lyapunov(Acl, C));
+    row.t_lyap = time_us([&] { (void)mc::solve_continuous_lyapunov(Acl, C); });
   }
 
-  // Controllability: PBH and staircase ranks against Theorem 1; the Gramian's Lyapunov identity
-  // F W + W F^T + G G^T - E G G^T E^T = 0, E = e^{F T}, for Van Loan's W and by SB03MD.
+  // Controllability: staircase rank (the report's) and PBH rank against Theorem 1; the Gramian's
+  // Lyapunov identity F W + W F^T + G G^T - E G G^T E^T = 0, E = e^{F T}, for Van Loan's W, and
+  // SB03MD's solution of that identity (not unique: F is undamped) against Van Loan's W.
   const auto rep = mc::analyse_controllability(cfg, {0.0});
   row.theorem_rank = theorem_rank(cfg, rep, mc::ControllabilityOptions{}.condition_tolerance);
-  row.pbh_rank = rep.rank;
-  row.staircase_rank = rep.staircase_rank;
-  {
-    const MatrixXd& F = rep.dynamics.F;
-    const MatrixXd& G = rep.dynamics.G;
-    const MatrixXd E = (F * rep.horizon).exp();
-    const MatrixXd GG = G * G.transpose(), EGGE = E * GG * E.transpose();
-    auto residual = [&](const MatrixXd& W) {
-      const MatrixXd FW = F * W;
-      return (FW + FW.transpose() + GG - EGGE).norm() / (2.0 * FW.norm() + GG.norm() + EGGE.norm());
-    };
-    row.gram_vanloan = residual(rep.gramian);
-    const auto s = mc::slicot::sb03md(false, F.transpose(), EGGE - GG);
-    row.gram_sb03 = s.outcome.ok() ? num(residual(s.X / s.scale)) + ", dW " +
-                                         num((s.X / s.scale - rep.gramian).norm() / rep.gramian.norm())
-                                   : mc::slicot::to_string(s.outcome.status);
-    const VectorXd Omega = rep.dynamics.Kbar.diagonal().cwiseSqrt();
-    VectorXd sc(F.rows());
-    sc << VectorXd::Ones(Omega.size()), Omega;
-    const MatrixXd Fe = sc.asDiagonal() * F * sc.cwiseInverse().asDiagonal();
-    const double bref = G.norm();
-    row.t_pbh = time_us([&] { (void)mc::pbh_test(Fe, G, 1e-9 * bref, 1e-9); });
-    row.t_staircase = time_us([&] { (void)mc::slicot::ab01nd(Fe, G, 1e-10); });
+  row.staircase_rank = rep.rank;
+  const MatrixXd& F = rep.dynamics.F;
+  const MatrixXd& G = rep.dynamics.G;
+  const MatrixXd E = (F * rep.horizon).exp();
+  const MatrixXd GG = G * G.transpose(), EGGE = E * GG * E.transpose();
+  auto residual = [&](const MatrixXd& W) {
+    const MatrixXd FW = F * W;
+    return (FW + FW.transpose() + GG - EGGE).norm() / (2.0 * FW.norm() + GG.norm() + EGGE.norm());
+  };
+  row.gram_vanloan = residual(rep.gramian);
+  const auto s = mc::slicot::sb03md(false, F.transpose(), EGGE - GG);
+  if (s.outcome.ok()) {
+    row.gram_sb03_residual = residual(s.X / s.scale);
+    row.gram_sb03_distance = (s.X / s.scale - rep.gramian).norm() / rep.gramian.norm();
   }
-  (void)n;
+  const VectorXd Omega = rep.dynamics.Kbar.diagonal().cwiseSqrt();
+  VectorXd sc(F.rows());
+  sc << VectorXd::Ones(Omega.size()), Omega;
+  const MatrixXd Fe = sc.asDiagonal() * F * sc.cwiseInverse().asDiagonal();
+  const double threshold = 1e-9 * G.norm();
+  int lost = 0;
+  for (const auto& e : mc::pbh_test(Fe, G, threshold, 1e-9)) lost += e.uncontrollable;
+  row.pbh_rank = static_cast<int>(F.rows()) - lost;
+  row.t_pbh = time_us([&] { (void)mc::pbh_test(Fe, G, threshold, 1e-9); });
+  row.t_staircase = time_us([&] { (void)mc::slicot::ab01nd(Fe, G, 1e-9); });
   return row;
 }
 
@@ -178,41 +172,73 @@ std::vector<Row> battery() {
 
 }  // namespace
 
-TEST(ControlNumerics, SlicotAgainstHandWrittenOnTheBattery) {
+TEST(ControlNumerics, SlicotOnTheBatteryResidualsRankAndTime) {
   const std::vector<Row> rows = battery();
-  std::printf("| system | m | CARE sign+NK | CARE SB02OD raw | CARE SB02OD+NK | t sign / SB02OD (us) | dK | DARE SDA | DARE SB02OD | "
-              "t SDA / SB02OD (us) | dK | Lyap BS | Lyap SB03MD | t BS / SB03MD (us) | Gramian Van Loan | "
-              "Gramian SB03MD | rank Thm 1 / PBH / staircase | t PBH / staircase (us) |\n");
+  std::printf("| system | m | CARE SB02OD | CARE SB02OD+NK | t CARE (us) | DARE SDA | DARE SB02OD | t SDA / SB02OD (us) | "
+              "dK DARE | Lyap. SB03MD | t Lyap. (us) | Gramian Van Loan | Gramian SB03MD: residual, dW | "
+              "rank Thm 1 / staircase / PBH | t staircase / PBH (us) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  double worst_care = 0, worst_sda = 0, worst_schur = 0, worst_lyap = 0, worst_dK = 0;
   for (const Row& r : rows) {
-    std::printf("| %s | %d | %s | %s | %s | %.0f / %.0f | %s | %s | %s | %.0f / %.0f | %s | %s | %s | %.0f / %.0f | %s | %s | "
-                "%d / %d / %d | %.0f / %.0f |\n",
-                r.name.c_str(), r.m, num(r.care_sign).c_str(), num(r.care_raw).c_str(), num(r.care_schur).c_str(), r.t_care_sign,
-                r.t_care_schur, num(r.dK_care).c_str(), num(r.dare_sda).c_str(), num(r.dare_schur).c_str(),
-                r.t_dare_sda, r.t_dare_schur, num(r.dK_dare).c_str(), num(r.lyap_bs).c_str(),
-                num(r.lyap_sb03).c_str(), r.t_lyap_bs, r.t_lyap_sb03, num(r.gram_vanloan).c_str(), r.gram_sb03.c_str(),
-                r.theorem_rank, r.pbh_rank, r.staircase_rank, r.t_pbh, r.t_staircase);
+    std::printf("| %s | %d | %s | %s | %.0f | %s | %s | %.0f / %.0f | %s | %s | %.0f | %s | %s, %s | %d / %d / %d | %.0f / %.0f |\n",
+                r.name.c_str(), r.m, num(r.care_raw).c_str(), num(r.care).c_str(), r.t_care, num(r.dare_sda).c_str(),
+                num(r.dare_schur).c_str(), r.t_dare_sda, r.t_dare_schur, num(r.dK_dare).c_str(), num(r.lyap).c_str(),
+                r.t_lyap, num(r.gram_vanloan).c_str(), num(r.gram_sb03_residual).c_str(),
+                num(r.gram_sb03_distance).c_str(), r.theorem_rank, r.staircase_rank, r.pbh_rank, r.t_staircase, r.t_pbh);
+    const std::string at = r.name + ", m = " + std::to_string(r.m);
+    // The rank: the staircase and PBH agree with Theorem 1 on every system.
+    EXPECT_EQ(r.staircase_rank, r.theorem_rank) << at;
+    EXPECT_EQ(r.pbh_rank, r.theorem_rank) << at;
+    const bool node = r.name.rfind("node", 0) == 0;
+    if (node) {
+      // An undamped uncontrollable mode: no stabilising CARE solution, reported as a status.
+      EXPECT_EQ(r.care_status, "not_stabilisable") << at;
+      continue;
+    }
+    // The equations' own residuals, recomputed by the library from their definitions.
+    EXPECT_LT(r.care_raw, 1e-10) << at;
+    EXPECT_LT(r.care, 1e-10) << at;
+    EXPECT_LE(r.care, 2.0 * r.care_raw) << at;  // refinement is guarded (in balanced coordinates)
+    EXPECT_LT(r.dare_sda, 1e-13) << at;
+    EXPECT_LT(r.dare_schur, 1e-12) << at;
+    EXPECT_LT(r.dK_dare, 1e-7) << at;  // two independent DARE methods, one gain
+    EXPECT_LT(r.lyap, 1e-6) << at;
+    EXPECT_LT(r.gram_vanloan, 1e-3) << at;
+    // SB03MD on the Gramian identity: a small residual but a different matrix (the identity is
+    // singular for undamped F), the measured reason the Gramian stays Van Loan's.
+    if (r.m >= 2) {
+      EXPECT_GT(r.gram_sb03_distance, 1e-3) << at;
+    }
+    worst_care = std::max(worst_care, r.care);
+    worst_sda = std::max(worst_sda, r.dare_sda);
+    worst_schur = std::max(worst_schur, r.dare_schur);
+    worst_lyap = std::max(worst_lyap, r.lyap);
+    worst_dK = std::max(worst_dK, r.dK_dare);
   }
+  std::printf("worst: CARE %s, DARE SDA %s, DARE SB02OD %s, dK DARE %s, Lyapunov %s\n", num(worst_care).c_str(),
+              num(worst_sda).c_str(), num(worst_schur).c_str(), num(worst_dK).c_str(), num(worst_lyap).c_str());
 }
 
-TEST(ControlNumerics, StaircaseToleranceScan) {
-  for (double tol : {0.0, 1e-14, 1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4}) {
+TEST(ControlNumerics, StaircaseRankAgreesWithTheorem1OverAWideToleranceWindow) {
+  for (double tol : {1e-14, 1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5}) {
     int agree = 0, total = 0;
     std::string bad;
-    auto check = [&](const std::string& name, const magmas::SystemConfig& cfg) {
-      mc::ControllabilityOptions o;
-      o.staircase_tolerance = tol;
-      const auto rep = mc::analyse_controllability(cfg, {0.0}, o);
-      const int t = theorem_rank(cfg, rep, o.condition_tolerance);
-      ++total;
-      if (t == rep.staircase_rank) ++agree;
-      else bad += " " + name + " m=" + std::to_string(cfg.load.modes) + "(" + std::to_string(rep.staircase_rank) + " vs " + std::to_string(t) + ")";
-    };
-    for (int m = 1; m <= 20; ++m) {
-      check("x1", magmas::test::paper_with(m));
-      check("x100", magmas::test::paper_with(m, 100.0));
-      check("x0.1", magmas::test::paper_with(m, 0.1));
-      if (m >= 2) check("node", magmas::test::robot_on_node(m));
+    for (int m = 1; m <= 20; ++m)
+      for (int variant = 0; variant < 4; ++variant) {
+        if (variant == 3 && m < 2) continue;
+        const double ei[] = {1.0, 100.0, 0.1, 1.0};
+        const auto cfg = variant == 3 ? magmas::test::robot_on_node(m) : magmas::test::paper_with(m, ei[variant]);
+        mc::ControllabilityOptions o;
+        o.rank_tolerance = tol;
+        const auto rep = mc::analyse_controllability(cfg, {0.0}, o);
+        const int t = theorem_rank(cfg, rep, o.condition_tolerance);
+        ++total;
+        if (t == rep.rank) ++agree;
+        else if (bad.size() < 200) bad += " (m " + std::to_string(m) + ", variant " + std::to_string(variant) + ")";
+      }
+    std::printf("rank_tolerance %g: %d of %d systems agree with Theorem 1%s\n", tol, agree, total, bad.c_str());
+    if (tol >= 1e-13 && tol <= 1e-6) {
+      EXPECT_EQ(agree, total) << "rank_tolerance " << tol << ":" << bad;
     }
-    std::printf("tol %g: %d / %d agree;%s\n", tol, agree, total, bad.substr(0, 300).c_str());
   }
 }

@@ -38,10 +38,9 @@ TEST(Lqr, DoubleIntegratorKnownGain) {
   MatrixXd A(2, 2), B(2, 1);
   A << 0, 1, 0, 0;
   B << 0, 1;
-  for (auto method : {mc::CareMethod::kSignFunction, mc::CareMethod::kHamiltonianEigenvectors}) {
+  for (int steps : {0, 3}) {  // SB02OD alone, and refined by Newton-Kleinman
     mc::RiccatiOptions o;
-    o.care_method = method;
-    o.refinement_steps = 0;
+    o.refinement_steps = steps;
     const auto r = mc::lqr(A, B, MatrixXd::Identity(2, 2), MatrixXd::Identity(1, 1), o);
     ASSERT_TRUE(r.ok()) << r.message;
     EXPECT_NEAR(r.K(0, 0), 1.0, 1e-12);
@@ -66,7 +65,7 @@ TEST(Lqr, ScalarClosedForm) {
   }
 }
 
-TEST(Lqr, RandomSystemsResidualAndThreeMethodsAgree) {
+TEST(Lqr, RandomSystemsResidualAndTwoMethodsAgree) {
   std::mt19937 g(20240611);
   for (int trial = 0; trial < 40; ++trial) {
     const int n = 2 + trial % 7, m = 1 + trial % 3;
@@ -85,12 +84,11 @@ TEST(Lqr, RandomSystemsResidualAndThreeMethodsAgree) {
     EXPECT_LT((P - P.transpose()).norm(), 1e-12 * P.norm());
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<MatrixXd>(P).eigenvalues()(0), 0.0);
 
-    mc::RiccatiOptions eig;
-    eig.care_method = mc::CareMethod::kHamiltonianEigenvectors;
-    eig.refinement_steps = 0;
-    const auto re = mc::lqr(A, B, Q, R, eig);
+    mc::RiccatiOptions raw;  // SB02OD without the refinement
+    raw.refinement_steps = 0;
+    const auto re = mc::lqr(A, B, Q, R, raw);
     ASSERT_TRUE(re.ok()) << trial << ": " << re.message;
-    EXPECT_LT((re.P - P).norm(), 1e-7 * P.norm()) << trial;
+    EXPECT_LT((re.P - P).norm(), 1e-9 * P.norm()) << trial;
 
     // Newton-Kleinman from the (stabilising) LQR gain of a different problem.
     const auto r0 = mc::lqr(A, B, MatrixXd::Identity(n, n), MatrixXd::Identity(m, m));
@@ -144,12 +142,15 @@ TEST(Lqr, MisuseThrows) {
 }
 
 TEST(Dlqr, AgreesWithRiccatiDifferenceIteration) {
+  for (auto method : {mc::DareMethod::kDoubling, mc::DareMethod::kSchur}) {
+  mc::RiccatiOptions o;
+  o.dare_method = method;
   std::mt19937 g(7);
   for (int trial = 0; trial < 30; ++trial) {
     const int n = 2 + trial % 6, m = 1 + trial % 2;
     const MatrixXd A = 0.8 * random_matrix(g, n, n), B = random_matrix(g, n, m);
     const MatrixXd Q = random_spd(g, n, 0.2), R = random_spd(g, m, 0.5);
-    const auto r = mc::dlqr(A, B, Q, R);
+    const auto r = mc::dlqr(A, B, Q, R, o);
     ASSERT_TRUE(r.ok()) << trial << ": " << r.message;
     EXPECT_LT(r.residual, 1e-12) << trial;
     // Value iteration P <- Q + A'PA - A'PB (R + B'PB)^-1 B'PA from P = 0 (converges for Q > 0).
@@ -167,19 +168,23 @@ TEST(Dlqr, AgreesWithRiccatiDifferenceIteration) {
     const MatrixXd K = (R + B.transpose() * P * B).inverse() * B.transpose() * P * A;
     EXPECT_LT((K - r.K).norm(), 1e-8 * std::max(1.0, K.norm()));
   }
+  }
 }
 
 TEST(Dlqr, ScalarClosedFormAndSingularA) {
   // x+ = a x + b u: p = q + a^2 p r / (r + b^2 p)  =>  b^2 p^2 + (r - a^2 r - q b^2) p - q r = 0.
-  for (double a : {0.0, 0.5, 1.0, 3.0}) {
-    const double b = 1.3, q = 0.7, rr = 2.0;
-    const double bq = rr - a * a * rr - q * b * b;
-    const double p = (-bq + std::sqrt(bq * bq + 4 * b * b * q * rr)) / (2 * b * b);
-    const auto r = mc::dlqr(MatrixXd::Constant(1, 1, a), MatrixXd::Constant(1, 1, b), MatrixXd::Constant(1, 1, q),
-                            MatrixXd::Constant(1, 1, rr));
-    ASSERT_TRUE(r.ok()) << r.message;
-    EXPECT_NEAR(r.P(0, 0), p, 1e-12 * p) << "a = " << a;
-  }
+  for (auto method : {mc::DareMethod::kDoubling, mc::DareMethod::kSchur})
+    for (double a : {0.0, 0.5, 1.0, 3.0}) {
+      mc::RiccatiOptions o;
+      o.dare_method = method;
+      const double b = 1.3, q = 0.7, rr = 2.0;
+      const double bq = rr - a * a * rr - q * b * b;
+      const double p = (-bq + std::sqrt(bq * bq + 4 * b * b * q * rr)) / (2 * b * b);
+      const auto r = mc::dlqr(MatrixXd::Constant(1, 1, a), MatrixXd::Constant(1, 1, b), MatrixXd::Constant(1, 1, q),
+                              MatrixXd::Constant(1, 1, rr), o);
+      ASSERT_TRUE(r.ok()) << r.message;
+      EXPECT_NEAR(r.P(0, 0), p, 1e-12 * p) << "a = " << a;
+    }
 }
 
 TEST(Lyapunov, MatchesKroneckerSolve) {

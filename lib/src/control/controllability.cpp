@@ -21,9 +21,6 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 constexpr int kPeakGrid = 2001;  // grid for max_x |phi_i(x)|, see the header
-// Eigenvalues of F closer than this (relative to the largest) are one repeated eigenvalue:
-// below the physical condition's default tolerance in omega^2 (1e-8), i.e. ~5e-9 in omega.
-constexpr double kClusterTolerance = 1e-9;
 
 // [G, F G, ..., F^(2m-1) G].
 MatrixXd krylov(const MatrixXd& F, const MatrixXd& G) {
@@ -53,14 +50,15 @@ MatrixXd energy_F(const MatrixXd& F, const VectorXd& Omega) {
   return s.asDiagonal() * F * s.cwiseInverse().asDiagonal();
 }
 
-// Dimension of the uncontrollable subspace by the PBH test in energy coordinates, an input
-// direction counted as absent below tolerance * ||Bref|| (see the header).
-int uncontrollable_dimension(const MatrixXd& Fe, const MatrixXd& G, double bref_norm, double tolerance,
-                             double* threshold) {
+// rank [G, Fe G, ...] by SLICOT's staircase (AB01ND) in energy coordinates, relative tolerance
+// `tolerance`; an input below tolerance * ||Bref|| as a whole counts as absent (AB01ND measures
+// the first block against ||G|| itself, which would make a vanishing input look full rank).
+int staircase_rank(const MatrixXd& Fe, const MatrixXd& G, double bref_norm, double tolerance, double* threshold) {
   *threshold = tolerance * bref_norm;
-  int lost = 0;
-  for (const PbhEigenvalue& e : pbh_test(Fe, G, *threshold, kClusterTolerance)) lost += e.uncontrollable;
-  return lost;
+  if (!(G.norm() > *threshold)) return 0;
+  const slicot::StaircaseForm stair = slicot::ab01nd(Fe, G, tolerance);
+  if (!stair.outcome.ok()) throw NumericalError("analyse_controllability: " + stair.outcome.message);
+  return stair.ncont;
 }
 
 }  // namespace
@@ -128,9 +126,9 @@ ControllabilityReport analyse_controllability(const ModalBeam& beam, const std::
   const double L = beam.properties().length;
   const VectorXd& omega = beam.omega();
 
-  // Controllability matrix (docs/paper-corrections.md C11) and its conditioning; its rank by the PBH test in
-  // energy coordinates (see the header: the Krylov matrix itself is useless for a rank from
-  // about 8 modes on).
+  // Controllability matrix (docs/paper-corrections.md C11) and its conditioning; its rank by SLICOT's
+  // staircase form in energy coordinates (see the header: the Krylov matrix itself is useless
+  // for a rank from about 8 modes on).
   rep.controllability_matrix = krylov(dyn.F, dyn.G);
   VectorXd peak = VectorXd::Zero(m), row(m);
   for (int s = 0; s < kPeakGrid; ++s) {
@@ -140,12 +138,8 @@ ControllabilityReport analyse_controllability(const ModalBeam& beam, const std::
   const MatrixXd Bref = Eigen::LLT<MatrixXd>(beam.modal_mass()).solve(peak);
   const VectorXd Omega = dyn.Kbar.diagonal().cwiseSqrt();
   const MatrixXd Fe = energy_F(dyn.F, Omega);
-  rep.uncontrollable_dimension =
-      uncontrollable_dimension(Fe, dyn.G, Bref.norm(), options.rank_tolerance, &rep.rank_threshold);
-  rep.rank = n - rep.uncontrollable_dimension;
-  const slicot::StaircaseForm stair = slicot::ab01nd(Fe, dyn.G, options.staircase_tolerance);
-  if (!stair.outcome.ok()) throw NumericalError("analyse_controllability: " + stair.outcome.message);
-  rep.staircase_rank = stair.ncont;
+  rep.rank = staircase_rank(Fe, dyn.G, Bref.norm(), options.rank_tolerance, &rep.rank_threshold);
+  rep.uncontrollable_dimension = n - rep.rank;
   rep.controllable = rep.rank == n;
   const VectorXd sv = Eigen::JacobiSVD<MatrixXd>(rep.controllability_matrix).singularValues();
   rep.singular_values = sv;

@@ -1,18 +1,19 @@
-// Lyapunov equation of magmas/control/riccati.hpp (Bartels-Stewart on the complex Schur form).
-// A unit of its own for build time (ComplexSchur<MatrixXcd>): see riccati_detail.hpp.
-#include <Eigen/Eigenvalues>
-#include <complex>
+// Lyapunov equation of magmas/control/riccati.hpp, by SLICOT SB03MD (slicot.hpp). The former
+// hand-written Bartels-Stewart solver on the complex Schur form was deleted: on the Newton-Kleinman
+// steps of the battery its relative residual reached 0.9 (EI x 100, m = 20) where SB03MD's is
+// <= 1.7e-8, in a quarter of the time (tests/control/test_control_numerics.cpp, commit bd1841e).
+#include <cmath>
 #include <limits>
 
 #include "riccati_detail.hpp"
 #include "magmas/control/riccati.hpp"
+#include "magmas/control/slicot.hpp"
 
 namespace magmas::control {
 
 using detail::dims;
 using detail::kEps;
 using detail::require;
-using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 
 MatrixXd solve_continuous_lyapunov(const MatrixXd& A, const MatrixXd& C) {
@@ -20,28 +21,21 @@ MatrixXd solve_continuous_lyapunov(const MatrixXd& A, const MatrixXd& C) {
   require(A.cols() == n && C.rows() == n && C.cols() == n, "solve_continuous_lyapunov",
           "A and C must be square of one size, found " + dims(A) + " and " + dims(C));
   require(A.allFinite() && C.allFinite(), "solve_continuous_lyapunov", "A and C must be finite");
-  // A = U T U^H (complex Schur), Y = U^H X U: T^H Y + Y T = -U^H C U, solved column by column,
-  // each column a lower-triangular system (T^H + t_jj I) y_j = rhs_j.
-  const Eigen::ComplexSchur<MatrixXcd> schur(A.cast<std::complex<double>>());
-  const MatrixXcd& T = schur.matrixT();
-  const MatrixXcd& U = schur.matrixU();
-  const MatrixXcd Ct = -(U.adjoint() * C.cast<std::complex<double>>() * U);
-  const MatrixXcd Th = T.adjoint();
+  // SB03MD solves A^T X + X A = scale * C'; here C' = -C.
+  const slicot::LyapunovSolution s = slicot::sb03md(false, A, -C);
+  if (s.outcome.status == slicot::Status::kSchurFailed || s.outcome.status == slicot::Status::kIllegalArgument)
+    throw NumericalError("solve_continuous_lyapunov: " + s.outcome.message);
+  // Uniqueness: lambda_i + lambda_j != 0 for all eigenvalue pairs of A. SB03MD reports a
+  // perturbed solve (INFO = N + 1) only when its 2x2 solves meet it; test the spectrum as well.
   const double scale = std::max(A.norm(), std::numeric_limits<double>::min());
-  MatrixXcd Y(n, n);
-  MatrixXcd L(n, n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    Eigen::VectorXcd rhs = Ct.col(j);
-    if (j > 0) rhs.noalias() -= Y.leftCols(j) * T.col(j).head(j);
-    L = Th;
-    L.diagonal().array() += T(j, j);
-    const double dmin = L.diagonal().cwiseAbs().minCoeff();
-    if (!(dmin > 1e3 * kEps * scale))
-      throw NumericalError("solve_continuous_lyapunov: A has eigenvalues lambda_i, lambda_j with lambda_i + "
-                           "conj(lambda_j) = " + format_number(dmin, 6) + " ~ 0 (e.g. on the imaginary axis): no unique solution");
-    Y.col(j) = L.triangularView<Eigen::Lower>().solve(rhs);
-  }
-  return (U * Y * U.adjoint()).real();
+  double dmin = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i; j < n; ++j) dmin = std::min(dmin, std::abs(s.eigenvalues(i) + s.eigenvalues(j)));
+  if (s.outcome.status == slicot::Status::kNearlySingular || !(dmin > 1e3 * kEps * scale))
+    throw NumericalError("solve_continuous_lyapunov: A has eigenvalues lambda_i, lambda_j with |lambda_i + lambda_j| = " +
+                         format_number(dmin, 6) + " ~ 0 (e.g. on the imaginary axis): no unique solution");
+  if (!(s.scale > 0.0)) throw NumericalError("solve_continuous_lyapunov: SB03MD returned scale 0 (overflow)");
+  return s.X / s.scale;
 }
 
 }  // namespace magmas::control

@@ -1,6 +1,7 @@
-// Riccati equations and LQR: see magmas/control/riccati.hpp for the methods and references.
-// The Lyapunov solver is in control_lyapunov.cpp, the PBH test in control_stabilisability.cpp
-// (split for build time: see riccati_detail.hpp).
+// Riccati equations and LQR: see magmas/control/riccati.hpp for the methods, references and the
+// measurement that chose them. The CARE is SLICOT's SB02OD (slicot.hpp), the DARE the doubling
+// algorithm below (SB02OD on request); the Lyapunov solver (SB03MD) is in lyapunov.cpp, the PBH
+// test in stabilisability.cpp.
 #include "magmas/control/riccati.hpp"
 
 #include <Eigen/Dense>
@@ -21,7 +22,6 @@ using Eigen::MatrixXd;
 using Eigen::VectorXcd;
 using Eigen::VectorXd;
 using detail::dims;
-using detail::kEps;
 using detail::require;
 
 // Dimension, finiteness, symmetry and definiteness preconditions of an LQR problem.
@@ -146,84 +146,16 @@ LqrResult lqr_in_given_coordinates(const MatrixXd& A, const MatrixXd& B, const M
     r.message = "(A, B) is not stabilisable: " + why;
     return r;
   }
-  const auto n = A.rows();
-  const Eigen::LLT<MatrixXd> Rllt(R);
-  MatrixXd H(2 * n, 2 * n);
-  H << A, -B * Rllt.solve(B.transpose()), -Q, -A.transpose();
-
-  if (options.care_method == CareMethod::kSchur) {
-    const slicot::RiccatiSolution s = slicot::sb02od(false, A, B, Q, R);
-    r.iterations = 1;
-    if (!s.outcome.ok()) {
-      r.status = RiccatiStatus::kNoStabilisingSolution;
-      r.message = s.outcome.message;
-      return r;
-    }
-    r.P = s.X;
-  } else if (options.care_method == CareMethod::kSignFunction) {
-    // Newton iteration Z <- (c Z + (c Z)^-1) / 2 with c = |det Z|^(-1/2n); stop when the
-    // relative step is below 1e-9, then two unscaled steps (quadratic convergence).
-    MatrixXd Z = H;
-    int extra = -1;
-    bool converged = false;
-    for (r.iterations = 0; r.iterations < options.max_iterations; ++r.iterations) {
-      const Eigen::PartialPivLU<MatrixXd> lu(Z);
-      const auto d = lu.matrixLU().diagonal().cwiseAbs();
-      if (!(d.minCoeff() > kEps * d.maxCoeff())) {
-        r.status = RiccatiStatus::kNoStabilisingSolution;
-        r.message = "the Hamiltonian matrix is (numerically) singular: eigenvalue at 0, no stabilising solution";
-        return r;
-      }
-      const double c = extra >= 0 ? 1.0 : std::exp(-d.array().log().sum() / static_cast<double>(2 * n));
-      MatrixXd Zn = 0.5 * (c * Z + lu.inverse() / c);
-      const double step = (Zn - Z).lpNorm<1>() / Zn.lpNorm<1>();
-      Z.swap(Zn);
-      if (extra >= 0 && ++extra >= 2) {
-        converged = true;
-        break;
-      }
-      if (extra < 0 && step <= 1e-9) extra = 0;
-    }
-    if (!converged) {
-      r.status = RiccatiStatus::kNoStabilisingSolution;
-      r.message = "the sign-function iteration did not converge in " + std::to_string(options.max_iterations) +
-                  " steps: the Hamiltonian has eigenvalues on or near the imaginary axis";
-      return r;
-    }
-    MatrixXd lhs(2 * n, n), rhs(2 * n, n);
-    lhs << Z.topRightCorner(n, n), Z.bottomRightCorner(n, n) + MatrixXd::Identity(n, n);
-    rhs << Z.topLeftCorner(n, n) + MatrixXd::Identity(n, n), Z.bottomLeftCorner(n, n);
-    r.P = sym(lhs.colPivHouseholderQr().solve(-rhs));
-  } else {
-    const Eigen::EigenSolver<MatrixXd> es(H);
-    if (es.info() != Eigen::Success) {
-      r.status = RiccatiStatus::kNotConverged;
-      r.message = "eigen-decomposition of the Hamiltonian failed";
-      return r;
-    }
-    MatrixXcd U(2 * n, n);
-    Eigen::Index k = 0;
-    for (Eigen::Index i = 0; i < 2 * n; ++i)
-      if (es.eigenvalues()(i).real() < 0.0) {
-        if (k < n) U.col(k) = es.eigenvectors().col(i);
-        ++k;
-      }
-    r.iterations = 1;
-    if (k != n) {
-      r.status = RiccatiStatus::kNoStabilisingSolution;
-      r.message = "the Hamiltonian has " + std::to_string(k) + " stable eigenvalues, expected " + std::to_string(n) +
-                  " (eigenvalues on the imaginary axis)";
-      return r;
-    }
-    const Eigen::FullPivLU<MatrixXcd> lu1(U.topRows(n).transpose());
-    if (!lu1.isInvertible() || lu1.rcond() < 1e3 * kEps) {
-      r.status = RiccatiStatus::kNoStabilisingSolution;
-      r.message = "the stable eigenvectors' upper block U1 is singular (rcond " + format_number(lu1.rcond(), 6) + ")";
-      return r;
-    }
-    // P = U2 U1^-1  <=>  U1^T P^T = U2^T.
-    r.P = sym(lu1.solve(U.bottomRows(n).transpose()).transpose().real());
+  // SB02OD: generalised Schur method on the extended pencil (see riccati.hpp for the measurement).
+  const slicot::RiccatiSolution s = slicot::sb02od(false, A, B, Q, R);
+  r.iterations = 1;
+  if (!s.outcome.ok()) {
+    r.status = RiccatiStatus::kNoStabilisingSolution;
+    r.message = s.outcome.message;
+    return r;
   }
+  r.P = s.X;
+  const Eigen::LLT<MatrixXd> Rllt(R);
   r.K = Rllt.solve(B.transpose() * r.P);
   refine_newton_kleinman(r, A, B, Q, R, options.refinement_steps, options.tolerance, true, nullptr);
   finish(r, A, B, Q, R, false);
@@ -268,7 +200,7 @@ LqrResult dlqr_in_given_coordinates(const MatrixXd& A, const MatrixXd& B, const 
     r.message = "(A, B) is not stabilisable: " + why;
     return r;
   }
-  if (options.dare_method == DareMethod::kSchur) {
+  if (options.dare_method == DareMethod::kSchur) {  // SLICOT SB02OD (discrete)
     const slicot::RiccatiSolution s = slicot::sb02od(true, A, B, Q, R);
     r.iterations = 1;
     if (!s.outcome.ok()) {

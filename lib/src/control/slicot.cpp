@@ -159,7 +159,12 @@ LyapunovSolution sb03md(bool discrete, const MatrixXd& A, const MatrixXd& C, boo
                                    : "SB03MD: A and -A^T have common or very close eigenvalues; perturbed values "
                                      "were used (no unique solution)";
   }
-  if (info == 0 || info == n + 1) out.X = 0.5 * (c + c.transpose());
+  if (info == 0 || info == n + 1) {
+    out.X = 0.5 * (c + c.transpose());
+    out.eigenvalues.resize(n);
+    for (int i = 0; i < n; ++i)
+      out.eigenvalues(i) = {wr[static_cast<std::size_t>(i)], wi[static_cast<std::size_t>(i)]};
+  }
   return out;
 }
 

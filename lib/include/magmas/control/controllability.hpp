@@ -25,17 +25,18 @@
 ///    reported but its rank is NOT computed from it: its columns grow as omega^j
 ///    (omega_max / omega_1 ~ (2m - 1)^2 for a beam), so from about 8 modes on an SVD
 ///    rank of C is meaningless in floating point.
-///  - rank C, by the PBH (Hautus) test (linear_system.hpp, pbh_test) in energy
-///    coordinates z = [delta_dot; Omega delta], Omega = diag(omega_i) = Kbar^(1/2), where
-///    each mode's block of F is [-2 zeta_i w_i, -w_i; w_i, 0] and its energy |z_i|^2 / 2.
-///    An eigenvalue lambda (or a cluster of numerically repeated ones, relative gap
-///    < 1e-9) loses each direction w of its left eigenspace with
-///    |w^H G| <= rank_tolerance * ||Bref||, Bref the best possible actuation (every mode
-///    at its peak |phi_i|, cos theta = 1), and rank C = 2m minus the directions lost (F
-///    is diagonalisable). For one undamped mode i this declares it uncontrollable when
-///    |Bbar_i| / ||Bref|| < ~1.4 rank_tolerance: scale-invariant (same answer for EI x 100
-///    and for 20 modes), consistent with Theorem 1's design condition (relative 1e-8), and
-///    a repeated frequency with fewer robots than its multiplicity is rank deficient.
+///  - rank C, by SLICOT's orthogonal controllability staircase form (AB01ND, slicot.hpp) of the
+///    system in energy coordinates z = [delta_dot; Omega delta], Omega = diag(omega_i) =
+///    Kbar^(1/2), where each mode's block of F is [-2 zeta_i w_i, -w_i; w_i, 0] and its energy
+///    |z_i|^2 / 2: rank-revealing QRs with relative tolerance rank_tolerance (the first block
+///    against ||G||, the following against ||Fe||), no eigenvalues and no Krylov matrix. An input
+///    with ||G|| <= rank_tolerance * ||Bref|| (Bref the best possible actuation: every mode at its
+///    peak |phi_i|, cos theta = 1) counts as absent (rank 0), as AB01ND alone would measure a
+///    vanishing input against itself. Measured on the battery (m = 1..20, EI x 0.1, 1, 100, a
+///    robot on a node; tests/control/test_control_numerics.cpp): the rank equals Theorem 1's
+///    prediction for every rank_tolerance in [1e-13, 1e-6] (the default 1e-9 is in the middle),
+///    equals the PBH rank (linear_system.hpp, pbh_test; the former method, kept for
+///    stabilisability), and is 30-270 times faster than PBH (0.1 ms against 28 ms at m = 20).
 ///  - Lemma 1 (single input, per robot r): C_s = [b, Kbar b, ..., Kbar^(m-1) b],
 ///    b = Bbar(:, r); det(C_s) by LU and by the Vandermonde closed form
 ///    prod_i b_i prod_{i<j} (a_j - a_i), a_i = Kbar_ii = omega_i^2 (docs/paper-corrections.md C12-C13).
@@ -98,12 +99,9 @@ struct TheoremCondition {
 
 struct ControllabilityOptions {
   double horizon = 0.0;               ///< Gramian horizon T, s; <= 0 means 3 periods of mode 1
-  double rank_tolerance = 1e-9;       ///< PBH threshold relative to ||Bref||, see the file comment
+  double rank_tolerance = 1e-9;       ///< staircase (AB01ND) relative rank tolerance, see the file comment
   double condition_tolerance = 1e-8;  ///< threshold of Theorem 1's condition values
   double gramian_tolerance = 1e-12;   ///< relative to lambda_max(W_ref), see the file comment
-  /// Relative rank tolerance of the SLICOT staircase (AB01ND, TOL) in energy coordinates; <= 0:
-  /// SLICOT's default (2m)^2 eps. See staircase_rank.
-  double staircase_tolerance = 0.0;
   Eigen::VectorXd damping_ratio;      ///< empty: undamped (the paper); else one per mode
 };
 
@@ -113,13 +111,9 @@ struct ControllabilityReport {
   DeflectionDynamics dynamics;
   Eigen::MatrixXd controllability_matrix;  ///< C, 2m x 2mk
   Eigen::VectorXd singular_values;         ///< of C, decreasing (not used for the rank)
-  double rank_threshold = 0.0;             ///< the PBH threshold on |w^H G| used, rank_tolerance * ||Bref||
-  int uncontrollable_dimension = 0;        ///< dimension of the uncontrollable subspace (PBH)
-  int rank = 0;                            ///< rank C = 2m - uncontrollable_dimension
-  /// rank C by SLICOT's orthogonal staircase form (AB01ND) of (Fe, G) in energy coordinates: the
-  /// order of the controllable part, decided by rank-revealing QRs (no eigenvalues, no Krylov
-  /// matrix). Reported beside `rank` and Theorem 1's conditions; see the file comment.
-  int staircase_rank = 0;
+  double rank_threshold = 0.0;             ///< ||G|| below which the input counts as absent, rank_tolerance * ||Bref||
+  int uncontrollable_dimension = 0;        ///< dimension of the uncontrollable subspace, 2m - rank
+  int rank = 0;                            ///< rank C, order of the staircase's controllable part (AB01ND)
   bool controllable = false;               ///< rank == 2m
   double condition_number = 0.0;           ///< of the unscaled C; +inf if singular
   Eigen::VectorXd det_Cs;                  ///< per robot, det(C_s) by LU

@@ -14,21 +14,24 @@
 ///     K = (R + B^T P B)^-1 B^T P A.
 /// P is the stabilising solution (A - B K Hurwitz, resp. Schur stable).
 ///
-/// Methods (all dense; for the small systems of this project, n <= ~60):
-///  - CARE, kSignFunction (default): matrix sign function of the Hamiltonian
-///    H = [A, -B R^-1 B^T; -Q, -A^T] by the Newton iteration with determinant
-///    scaling (Byers 1987; Kenney & Laub 1995), then P from the stable
-///    invariant subspace [W12; W22 + I] P = -[W11 + I; W21] (least squares,
-///    Gardiner & Laub 1986), then Newton-Kleinman refinement (Kleinman 1968).
-///    Robust to eigenvalue clustering; fails only when H has eigenvalues on
-///    the imaginary axis (no stabilising solution), which is reported.
-///  - CARE, kHamiltonianEigenvectors: the eigenvectors of H for its n stable
-///    eigenvalues, P = Re(U2 U1^-1) (MacFarlane 1963, Potter 1966). Exact
-///    for diagonalisable H; kept as an independent second method for tests.
+/// Methods (all dense; for the small systems of this project, n <= ~60). Chosen by the measurement
+/// on the battery of systems (m = 1..20 modes, EI x 1 and x 100, a robot on a node;
+/// tests/control/test_control_numerics.cpp prints the table; README "Control numerics"):
+///  - CARE: SLICOT SB02OD (slicot.hpp), the generalised Schur method on the extended pencil
+///    (Van Dooren 1981), then at most `refinement_steps` Newton-Kleinman steps (Kleinman 1968),
+///    each kept only if it lowers the residual. Measured relative residual <= 3.4e-12 on the
+///    battery (SB02OD alone <= 2.5e-11), equal to the former hand-written matrix-sign-function
+///    solver (<= 5.5e-12) at equal time, so the sign function and the Hamiltonian-eigenvector
+///    solver were deleted (commit bd1841e has them and the side-by-side table).
 ///  - CARE, newton_kleinman(): Newton's method from a given stabilising gain.
-///  - DARE: structure-preserving doubling algorithm (SDA; Chu, Fan, Lin & Wang
-///    2004), quadratically convergent and free of A^-1 (A may be singular).
-/// Sylvester/Lyapunov sub-problems: Bartels-Stewart on the complex Schur form.
+///  - DARE: HAND-WRITTEN, kept because measured better: the structure-preserving doubling
+///    algorithm (SDA; Chu, Fan, Lin & Wang 2004), quadratically convergent and free of A^-1.
+///    On the battery's MPC terminal cost (ZOH at 100 Hz) its relative residual is <= 1.6e-15
+///    against SB02OD's <= 2.4e-14, in 10-30 % less time; gains agree to <= 2.6e-9 (relative).
+///    DareMethod::kSchur selects SB02OD (the independent second method of the tests).
+/// Both Riccati solvers run in exactly (powers of two) symplectically balanced coordinates.
+/// Lyapunov sub-problems: SLICOT SB03MD (Bartels-Stewart on the real Schur form); measured
+/// residual <= 1.7e-8 where the former complex-Schur solver reached 0.9 (EI x 100, m = 20).
 ///
 /// Status, not exceptions, for numerical outcomes: a non-stabilisable (A, B)
 /// (PBH test), no stabilising solution, or no convergence is a status with a
@@ -49,16 +52,15 @@ enum class RiccatiStatus {
 
 const char* to_string(RiccatiStatus s);
 
-enum class CareMethod { kSchur, kSignFunction, kHamiltonianEigenvectors };
-enum class DareMethod { kSchur, kDoubling };
+/// The DARE method: kDoubling (SDA, hand-written, the default: measured better) or kSchur (SLICOT SB02OD).
+enum class DareMethod { kDoubling, kSchur };
 
 struct RiccatiOptions {
-  CareMethod care_method = CareMethod::kSchur;
-  DareMethod dare_method = DareMethod::kSchur;
-  /// Newton-Kleinman refinement steps after the CARE method (0 = none). Each
+  DareMethod dare_method = DareMethod::kDoubling;
+  /// Newton-Kleinman refinement steps after SB02OD (0 = none). Each
   /// step is one Lyapunov solve; the refinement stops early once converged.
   int refinement_steps = 3;
-  int max_iterations = 100;  ///< sign-function / SDA / Newton iterations
+  int max_iterations = 100;  ///< SDA / Newton-Kleinman iterations
   double tolerance = 1e-13;  ///< relative step size at which an iteration stops
   /// Relative tolerance of the PBH test: a mode lambda with Re >= 0 (|lambda| >= 1)
   /// is uncontrollable when sigma_min([A - lambda I, B]) <= pbh_tolerance * ||[A B]||.
@@ -76,7 +78,7 @@ struct LqrResult {
   /// Relative residual ||Riccati(P)||_F / (sum of the Frobenius norms of its terms),
   /// e.g. ||Res|| / (||Q|| + 2||A^T P|| + ||P B R^-1 B^T P||) for the CARE; success needs <= 1e-6.
   double residual = 0.0;
-  int iterations = 0;     ///< of the main method (sign function / SDA / Newton)
+  int iterations = 0;     ///< of the main method (1 for SB02OD; SDA / Newton iterations)
   bool ok() const { return status == RiccatiStatus::kSuccess; }
 };
 
@@ -90,7 +92,7 @@ LqrResult lqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::M
 LqrResult newton_kleinman(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                           const Eigen::MatrixXd& R, const Eigen::MatrixXd& K0, const RiccatiOptions& options = {});
 
-/// Discrete-time LQR (DARE) by the doubling algorithm. Same dimensions as lqr().
+/// Discrete-time LQR (DARE) by options.dare_method (default the doubling algorithm). Same dimensions as lqr().
 LqrResult dlqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                const Eigen::MatrixXd& R, const RiccatiOptions& options = {});
 
@@ -102,7 +104,7 @@ double care_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const E
 double dare_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
                      const Eigen::MatrixXd& R, const Eigen::MatrixXd& P, double* scale = nullptr);
 
-/// X solving the continuous Lyapunov equation A^T X + X A + C = 0 (n x n).
+/// X solving the continuous Lyapunov equation A^T X + X A + C = 0 (n x n), by SLICOT SB03MD.
 /// Throws NumericalError if A and -A^T share an eigenvalue (no unique solution),
 /// i.e. if lambda_i + conj(lambda_j) ~ 0 for some pair. C symmetric gives X symmetric.
 Eigen::MatrixXd solve_continuous_lyapunov(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C);

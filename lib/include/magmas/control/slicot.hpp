@@ -73,6 +73,7 @@ struct LyapunovSolution {
   double scale = 1.0;
   double sep = 0.0;    ///< only with estimate
   double ferr = 0.0;   ///< only with estimate: bound on ||X - X_true||_F / ||X_true||_F
+  Eigen::VectorXcd eigenvalues;  ///< of A (WR + i WI), dim n; set when X is
 };
 LyapunovSolution sb03md(bool discrete, const Eigen::MatrixXd& A, const Eigen::MatrixXd& C, bool estimate = false);
 
