@@ -54,7 +54,7 @@ json report_json(const control::ControllabilityReport& r, const SystemConfig& c,
   j["rank"] = r.rank;
   j["state_dimension"] = 2 * r.modes;
   j["controllable"] = r.controllable;
-  j["rank_method"] = "PBH test in energy coordinates";
+  j["rank_method"] = "SLICOT staircase (AB01ND) in energy coordinates";
   j["rank_threshold"] = r.rank_threshold;
   j["uncontrollable_dimension"] = r.uncontrollable_dimension;
   j["singular_values"] = vec_json(r.singular_values);
@@ -141,7 +141,7 @@ void run_controllability(const ControllabilityCliOptions& o) {
   std::printf("Controllability of the linearised deflection dynamics (16), %s\n", c.source.c_str());
   std::printf("modes m = %d, aerial robots k = %d, theta_ar^L = %g rad, robot 1 at x = %g m\n", rep.modes,
               rep.inputs, o.theta, c.aerial_robots[0].position);
-  std::printf("rank C = %d of %d (PBH test in energy coordinates) -> %s\n", rep.rank, 2 * rep.modes,
+  std::printf("rank C = %d of %d (SLICOT staircase in energy coordinates) -> %s\n", rep.rank, 2 * rep.modes,
               rep.controllable ? "controllable" : "NOT controllable");
   std::printf("condition number of C = %g\n", rep.condition_number);
   std::printf("det(C_s) = %.10g   Vandermonde closed form = %.10g\n", rep.det_Cs(0), rep.det_Cs_vandermonde(0));
