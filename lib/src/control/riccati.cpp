@@ -137,6 +137,21 @@ double dare_residual(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, co
 
 namespace {
 
+// P by SLICOT's SB02OD (generalised Schur method on the extended pencil; riccati.hpp has the
+// measurement). False, with the routine's INFO meaning as the message, when it finds no solution.
+bool solve_by_sb02od(LqrResult& r, bool discrete, const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
+                     const MatrixXd& R) {
+  const slicot::RiccatiSolution s = slicot::sb02od(discrete, A, B, Q, R);
+  r.iterations = 1;
+  if (!s.outcome.ok()) {
+    r.status = RiccatiStatus::kNoStabilisingSolution;
+    r.message = s.outcome.message;
+    return false;
+  }
+  r.P = s.X;
+  return true;
+}
+
 LqrResult lqr_in_given_coordinates(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q, const MatrixXd& R,
                                    const RiccatiOptions& options) {
   LqrResult r;
@@ -146,15 +161,7 @@ LqrResult lqr_in_given_coordinates(const MatrixXd& A, const MatrixXd& B, const M
     r.message = "(A, B) is not stabilisable: " + why;
     return r;
   }
-  // SB02OD: generalised Schur method on the extended pencil (see riccati.hpp for the measurement).
-  const slicot::RiccatiSolution s = slicot::sb02od(false, A, B, Q, R);
-  r.iterations = 1;
-  if (!s.outcome.ok()) {
-    r.status = RiccatiStatus::kNoStabilisingSolution;
-    r.message = s.outcome.message;
-    return r;
-  }
-  r.P = s.X;
+  if (!solve_by_sb02od(r, false, A, B, Q, R)) return r;
   const Eigen::LLT<MatrixXd> Rllt(R);
   r.K = Rllt.solve(B.transpose() * r.P);
   refine_newton_kleinman(r, A, B, Q, R, options.refinement_steps, options.tolerance, true, nullptr);
@@ -200,15 +207,8 @@ LqrResult dlqr_in_given_coordinates(const MatrixXd& A, const MatrixXd& B, const 
     r.message = "(A, B) is not stabilisable: " + why;
     return r;
   }
-  if (options.dare_method == DareMethod::kSchur) {  // SLICOT SB02OD (discrete)
-    const slicot::RiccatiSolution s = slicot::sb02od(true, A, B, Q, R);
-    r.iterations = 1;
-    if (!s.outcome.ok()) {
-      r.status = RiccatiStatus::kNoStabilisingSolution;
-      r.message = s.outcome.message;
-      return r;
-    }
-    r.P = s.X;
+  if (options.dare_method == DareMethod::kSchur) {
+    if (!solve_by_sb02od(r, true, A, B, Q, R)) return r;
     r.K = (R + B.transpose() * r.P * B).ldlt().solve(B.transpose() * r.P * A);
     finish(r, A, B, Q, R, true);
     return r;

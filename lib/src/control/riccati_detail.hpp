@@ -1,9 +1,9 @@
 #pragma once
 /// \file riccati_detail.hpp
 /// Private to lib/src: helpers shared by the translation units of magmas/control/riccati.hpp.
-/// The Riccati routines are split over three units (control_riccati.cpp: LQR, DARE, residuals;
-/// control_lyapunov.cpp: the complex-Schur Lyapunov solver; control_stabilisability.cpp: the
-/// PBH test with its complex SVD) so that the heavy Eigen decompositions compile in parallel;
+/// The Riccati routines are split over units (riccati.cpp: LQR, DARE, residuals; lyapunov.cpp:
+/// the Lyapunov solver over SLICOT's SB03MD; stabilisability.cpp: the PBH test with its complex
+/// SVD; slicot.cpp: the SLICOT layer) so that the heavy Eigen decompositions compile in parallel;
 /// each decomposition is instantiated in exactly one of them (eigenvalues() below is defined
 /// in control_riccati.cpp and reused, so that EigenSolver<MatrixXd> is compiled once).
 #include <Eigen/Core>
