@@ -1,7 +1,7 @@
 // Lyapunov equation of magmas/control/riccati.hpp, by SLICOT SB03MD (slicot.hpp). The former
 // hand-written Bartels-Stewart solver on the complex Schur form was deleted: on the Newton-Kleinman
 // steps of the battery its relative residual reached 0.9 (EI x 100, m = 20) where SB03MD's is
-// <= 1.7e-8, in a quarter of the time (tests/control/test_control_numerics.cpp, commit bd1841e).
+// <= 3.5e-8, in a quarter of the time (tests/control/test_control_numerics.cpp, commit bd1841e).
 #include <cmath>
 #include <limits>
 

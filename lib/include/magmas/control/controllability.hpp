@@ -36,7 +36,7 @@
 ///    robot on a node; tests/control/test_control_numerics.cpp): the rank equals Theorem 1's
 ///    prediction for every rank_tolerance in [1e-13, 1e-6] (the default 1e-9 is in the middle),
 ///    equals the PBH rank (linear_system.hpp, pbh_test; the former method, kept for
-///    stabilisability), and is 30-270 times faster than PBH (0.1 ms against 28 ms at m = 20).
+///    stabilisability), and is 30-270 times faster than PBH (0.07-0.1 ms against 14-28 ms at m = 20).
 ///  - Lemma 1 (single input, per robot r): C_s = [b, Kbar b, ..., Kbar^(m-1) b],
 ///    b = Bbar(:, r); det(C_s) by LU and by the Vandermonde closed form
 ///    prod_i b_i prod_{i<j} (a_j - a_i), a_i = Kbar_ii = omega_i^2 (docs/paper-corrections.md C12-C13).

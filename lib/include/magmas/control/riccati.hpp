@@ -19,7 +19,7 @@
 /// tests/control/test_control_numerics.cpp prints the table; README "Control numerics"):
 ///  - CARE: SLICOT SB02OD (slicot.hpp), the generalised Schur method on the extended pencil
 ///    (Van Dooren 1981), then at most `refinement_steps` Newton-Kleinman steps (Kleinman 1968),
-///    each kept only if it lowers the residual. Measured relative residual <= 3.4e-12 on the
+///    each kept only if it lowers the residual. Measured relative residual <= 3.9e-12 on the
 ///    battery (SB02OD alone <= 2.5e-11), equal to the former hand-written matrix-sign-function
 ///    solver (<= 5.5e-12) at equal time, so the sign function and the Hamiltonian-eigenvector
 ///    solver were deleted (commit bd1841e has them and the side-by-side table).
@@ -27,11 +27,11 @@
 ///  - DARE: HAND-WRITTEN, kept because measured better: the structure-preserving doubling
 ///    algorithm (SDA; Chu, Fan, Lin & Wang 2004), quadratically convergent and free of A^-1.
 ///    On the battery's MPC terminal cost (ZOH at 100 Hz) its relative residual is <= 1.6e-15
-///    against SB02OD's <= 2.4e-14, in 10-30 % less time; gains agree to <= 2.6e-9 (relative).
+///    against SB02OD's <= 2.4e-14, in 10-30 % less time; gains agree to <= 1.5e-9 (relative).
 ///    DareMethod::kSchur selects SB02OD (the independent second method of the tests).
 /// Both Riccati solvers run in exactly (powers of two) symplectically balanced coordinates.
 /// Lyapunov sub-problems: SLICOT SB03MD (Bartels-Stewart on the real Schur form); measured
-/// residual <= 1.7e-8 where the former complex-Schur solver reached 0.9 (EI x 100, m = 20).
+/// residual <= 3.5e-8 where the former complex-Schur solver reached 0.95 (EI x 100, m = 20).
 ///
 /// Status, not exceptions, for numerical outcomes: a non-stabilisable (A, B)
 /// (PBH test), no stabilising solution, or no convergence is a status with a
