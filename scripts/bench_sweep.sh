@@ -18,7 +18,7 @@ declare -A WALL
 for np in "${RANKS[@]}"; do
   start=$(date +%s.%N)
   mpirun -np "$np" --oversubscribe "$MAGMAS" sweep --spec "$ROOT/experiments/sweeps/bench40.yaml" \
-    --out "$TMP/np$np" --no-figures >/dev/null 2>&1
+    --out "$TMP/np$np" --no-figures --no-report >/dev/null 2>&1
   end=$(date +%s.%N)
   WALL[$np]=$(/usr/bin/python3 -c "print($end - $start)")
   printf 'ranks %d: %.2f s wall\n' "$np" "${WALL[$np]}"

@@ -129,6 +129,7 @@ long serve(const SweepSpec& spec, const std::vector<SweepTask>& todo, const MpiS
                                      std::chrono::duration<double>(now - t0).count()));
     }
   };
+  long backoff_us = 100;
   try {
     for (;;) {
       bool idle = true;
@@ -174,7 +175,14 @@ long serve(const SweepSpec& spec, const std::vector<SweepTask>& todo, const MpiS
         }
       }
       if (next == todo.size() && !local_busy && workers == 0 && in_flight == 0) break;
-      if (idle) std::this_thread::sleep_for(std::chrono::microseconds(500));
+      // Idle: back off from 0.1 to 5 ms (a task takes >= 50 ms; waking every 0.5 ms cost a
+      // rank sharing its core with the local worker ~15 % of a 1-rank run, measured).
+      if (idle) {
+        std::this_thread::sleep_for(std::chrono::microseconds(backoff_us));
+        backoff_us = std::min(2 * backoff_us, 5000L);
+      } else {
+        backoff_us = 100;
+      }
     }
   } catch (const std::exception& e) {
     // The store failed (disk full, ...): what is written stays; the job cannot go on.

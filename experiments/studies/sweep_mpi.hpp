@@ -7,7 +7,7 @@
 /// Dynamic scheduling: rank 0 holds the output folder (SweepStore) and hands out one task at
 /// a time to whichever rank asks; it also runs tasks itself, on a second thread, so a
 /// 2-rank job has two workers (the scheduling thread sleeps between messages rather than
-/// spinning: MPI_Iprobe every 0.5 ms). Only rank 0's main thread calls MPI
+/// spinning: MPI_Iprobe with a back-off from 0.1 to 5 ms while idle). Only rank 0's main thread calls MPI
 /// (MPI_THREAD_FUNNELED). Each rank reads the spec itself (a shared file system, as on any
 /// cluster); a task travels as three integers, a result as its two JSON lines.
 #include <optional>
