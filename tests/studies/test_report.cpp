@@ -3,10 +3,11 @@
 // a real browser: tests/studies/report_browser_test.py.)
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -77,14 +78,42 @@ const Study& study() {
   return s;
 }
 
+/// True if `html` has src= or href= (any case, spaces and a quote allowed) followed by http://,
+/// https:// or a protocol-relative //. (Scanned by hand: std::regex trips GCC 12's
+/// -Wmaybe-uninitialized in the sanitizer build.)
+bool refers_to_network(const std::string& html) {
+  std::string low(html.size(), ' ');
+  std::transform(html.begin(), html.end(), low.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  auto skip = [&](std::size_t p) {
+    while (p < low.size() && std::isspace(static_cast<unsigned char>(low[p]))) ++p;
+    return p;
+  };
+  for (const std::string attr : {"src", "href"})
+    for (std::size_t at = low.find(attr); at != std::string::npos; at = low.find(attr, at + 1)) {
+      std::size_t p = skip(at + attr.size());
+      if (p >= low.size() || low[p] != '=') continue;
+      p = skip(p + 1);
+      if (p < low.size() && (low[p] == '"' || low[p] == '\'')) p = skip(p + 1);
+      for (const char* prefix : {"//", "http://", "https://"})
+        if (low.compare(p, std::char_traits<char>::length(prefix), prefix) == 0) return true;
+    }
+  return false;
+}
+
+TEST(Report, NetworkReferencesAreFound) {
+  EXPECT_TRUE(refers_to_network("<script SRC = 'https://cdn.x/y.js'>"));
+  EXPECT_TRUE(refers_to_network("<a href=//x.org>"));
+  EXPECT_TRUE(refers_to_network("<img src=\"http://a\">"));
+  EXPECT_FALSE(refers_to_network("<a href=\"#t=1\"> src = data:image/png"));
+}
+
 TEST(Report, PaperStudyWritesASelfContainedFile) {
   const std::string& html = study().html;
   ASSERT_FALSE(html.empty());
   EXPECT_NE(std::find(study().result.files.begin(), study().result.files.end(), study().dir + "/report.html"),
             study().result.files.end());
   // Nothing from the network: no src/href to http(s) or protocol-relative URLs.
-  const std::regex remote(R"((src|href)\s*=\s*["']?\s*(https?:)?//)", std::regex::icase);
-  EXPECT_FALSE(std::regex_search(html, remote));
+  EXPECT_FALSE(refers_to_network(html));
   // The script and style are inline, and a "</script>" in a text cannot close the data element.
   EXPECT_NE(html.find("function frameAt"), std::string::npos);
   EXPECT_NE(html.find("<style>"), std::string::npos);
