@@ -60,6 +60,18 @@ void set_option(Ipopt::SmartPtr<Ipopt::IpoptApplication>& app, const std::string
     throw InputError("Ipopt option " + key + " = " + std::to_string(value) + " was rejected");
 }
 
+/// Ipopt's mumps_pivot_order (MUMPS ICNTL(7)) of an ordering name, -1 if unknown. METIS (5)
+/// is not offered: Debian's MUMPS is built without it.
+int mumps_ordering_code(const std::string& name) {
+  if (name == "amd") return 0;
+  if (name == "amf") return 2;
+  if (name == "scotch") return 3;
+  if (name == "pord") return 4;
+  if (name == "qamd") return 6;
+  if (name == "auto") return 7;
+  return -1;
+}
+
 }  // namespace
 
 ValidationError SolverOptions::validate() const {
@@ -67,6 +79,11 @@ ValidationError SolverOptions::validate() const {
     return "solver option nlp_scaling_method = '" + nlp_scaling_method + "', expected gradient-based or none";
   if (mu_strategy != "monotone" && mu_strategy != "adaptive")
     return "solver option mu_strategy = '" + mu_strategy + "', expected monotone or adaptive";
+  if (mumps_ordering_code(mumps_ordering) < 0)
+    return "solver option mumps_ordering = '" + mumps_ordering + "', expected amd, qamd, amf, pord, scotch or auto";
+  const int sc = mumps_scaling;
+  if (!(sc == -2 || sc == 0 || sc == 1 || sc == 3 || sc == 4 || sc == 7 || sc == 8 || sc == 77))
+    return "solver option mumps_scaling = " + std::to_string(sc) + ", expected one of -2, 0, 1, 3, 4, 7, 8, 77";
   if (max_iterations < 0)
     return "solver option max_iterations = " + std::to_string(max_iterations) + ", expected >= 0";
   return std::nullopt;
@@ -100,6 +117,13 @@ CollocationResult solve_collocation(const CollocationProblem& problem, const Poi
   // the CPU time at N = 200 (measured: 2.9 -> 1.8 s, user + sys, shipped task);
   // neutral at N <= 100. Ipopt enlarges it by itself if MUMPS runs short.
   set_option(app, "mumps_mem_percent", 100);
+  // The KKT matrix is banded in time (the variables are stored point by point, every
+  // defect and path row touches one or three neighbouring points). AMD keeps its fill
+  // at 0.64 M entries (shipped task, N = 400; MUMPS's own choice, AMF: 0.82 M) and,
+  // without MUMPS's automatic scaling, one refinement step suffices: the search
+  // direction costs 2.3x less (README, "Plan", Speed).
+  set_option(app, "mumps_pivot_order", mumps_ordering_code(options.mumps_ordering));
+  set_option(app, "mumps_scaling", options.mumps_scaling);
   set_option(app, "hessian_approximation", std::string(options.exact_hessian ? "exact" : "limited-memory"));
   set_option(app, "tol", options.tolerance);
   set_option(app, "constr_viol_tol", options.constraint_tolerance);

@@ -1,5 +1,5 @@
 // Benchmark of the MAGMaS planner (Release): the shipped task
-// experiments/tasks/rest_to_rest.yaml at N = 25, 50, 100, 200 intervals with
+// experiments/tasks/rest_to_rest.yaml at N = 25, 50, 100, 200 (and 400, exact) intervals with
 //   exact   : exact AD Jacobian and exact AD Hessian of the Lagrangian (default),
 //   lbfgs   : exact AD Jacobian, Ipopt's limited-memory Hessian,
 //   fd      : central finite differences of the point function for both
@@ -30,7 +30,9 @@ namespace {
 
 using namespace magmas;
 
-enum Mode { kExact = 0, kLbfgs = 1, kFd = 2 };
+// kExactMumpsAuto: exact, with the linear solver settings before issue 19 (MUMPS's own
+// ordering choice, AMF here, and its automatic scaling), for the before/after rows.
+enum Mode { kExact = 0, kLbfgs = 1, kFd = 2, kExactMumpsAuto = 3 };
 
 void BM_RestToRest(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
@@ -40,6 +42,10 @@ void BM_RestToRest(benchmark::State& state) {
   ocp::PlanTask task = io::load_task(std::string(MAGMAS_SOURCE_DIR) + "/experiments/tasks/rest_to_rest.yaml", cfg);
   task.grid.intervals = N;
   task.solver.exact_hessian = mode != kLbfgs;
+  if (mode == kExactMumpsAuto) {
+    task.solver.mumps_ordering = "auto";
+    task.solver.mumps_scaling = 77;
+  }
   // Limited memory does not converge on this task: at N = 100 with a cap of 3000
   // it stopped after 1906 iterations (41 s) with Restoration_Failed. The cap of
   // 500 keeps the benchmark short; its `success` counter reports the outcome.
@@ -56,11 +62,17 @@ void BM_RestToRest(benchmark::State& state) {
   state.counters["iterations"] = r.iterations;
   state.counters["ms_per_iteration"] = 1e3 * r.solve_time_s / std::max(1, r.iterations);
   state.counters["success"] = r.success ? 1 : 0;
-  state.SetLabel(mode == kExact ? "exact" : mode == kLbfgs ? "limited-memory" : "finite-difference");
+  state.SetLabel(mode == kExact            ? "exact"
+                 : mode == kLbfgs          ? "limited-memory"
+                 : mode == kFd             ? "finite-difference"
+                                           : "exact, MUMPS auto ordering + scaling (before issue 19)");
 }
 
 BENCHMARK(BM_RestToRest)
     ->ArgsProduct({{25, 50, 100, 200}, {kExact, kLbfgs, kFd}})
+    ->Args({400, kExact})
+    ->Args({100, kExactMumpsAuto})
+    ->Args({400, kExactMumpsAuto})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

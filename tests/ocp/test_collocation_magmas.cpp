@@ -1,11 +1,12 @@
 // The MAGMaS planning layer (magmas_plan.hpp): the point function against lib's
 // forward dynamics (a second path: the B u thrust columns), the static
 // equilibrium as a rest point, the NLP derivatives against finite differences,
-// the replay error shrinking with N, task-file errors, infeasible tasks, and the
-// shipped task.
+// the replay error shrinking with N, task-file errors, infeasible tasks, the
+// shipped task, and the linear-solver settings against Ipopt's defaults.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -15,6 +16,8 @@
 #include "magmas/model/dynamics.hpp"
 #include "magmas/ocp/collocation_nlp_structure.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
+#include "magmas/ocp/plan_transcription.hpp"
+#include "../support/model_factory.hpp"
 #include "test_collocation_support.hpp"
 
 namespace magmas::ocp {
@@ -213,6 +216,51 @@ TEST(MagmasPlan, ShippedTaskSolvesRestToRest) {
   ASSERT_TRUE(again.solution.success) << again.solution.status;
   EXPECT_LT(again.solution.iterations, r.solution.iterations);
   EXPECT_NEAR(again.solution.objective, s.objective, 1e-6 * (1 + std::abs(s.objective)));
+}
+
+/// Solves `task` on `model` with the default linear-solver settings (AMD, no MUMPS scaling)
+/// and with those before issue 19 (MUMPS's automatic ordering and scaling): the same local
+/// optimum to the solver's tolerance (objective, states and controls at every point).
+void expect_same_plan_as_mumps_auto(const MagmasModel& model, const PlanTask& task) {
+  const TranscribedTask tt = transcribe(model, task);
+  SolverOptions old_opt = task.solver;
+  old_opt.mumps_ordering = "auto";
+  old_opt.mumps_scaling = 77;
+  const CollocationResult a = solve_collocation(tt.problem, *tt.point_function, tt.guess, task.solver);
+  const CollocationResult b = solve_collocation(tt.problem, *tt.point_function, tt.guess, old_opt);
+  ASSERT_TRUE(a.success) << a.status;
+  ASSERT_TRUE(b.success) << b.status;
+  EXPECT_NEAR(a.objective, b.objective, 1e-7 * (1.0 + std::abs(b.objective)));
+  EXPECT_LT((a.states - b.states).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((a.controls - b.controls).cwiseAbs().maxCoeff(), 1e-4 * (1.0 + b.controls.cwiseAbs().maxCoeff()));
+  std::printf("[ mumps    ] AMD, no scaling: %d iterations, %.3f s; auto: %d iterations, %.3f s\n", a.iterations,
+              a.solve_time_s, b.iterations, b.solve_time_s);
+}
+
+TEST(MagmasPlan, LinearSolverSettingsLeaveThePlanUnchanged) {
+  const SystemConfig cfg = paper();
+  PlanTask task = load_task(kTask, cfg);
+  task.grid.intervals = 20;
+  expect_same_plan_as_mumps_auto(MagmasModel::build(cfg), task);
+  // A second system: 4 links, 3 modes, 2 robots (the battery's, tests/ocp/test_plan_battery.cpp).
+  const SystemConfig big = testing::factory_system(4, 3, 2);
+  const PlanTask t2 = parse_task(
+      "intervals: 8\nhorizon: {final_time: 3.0}\ninitial: {tip: [3.0, 0.2, 0.0]}\n"
+      "target: {tip: [3.0, 0.7, 0.0], tip_deflection: 0.0}\nbounds: {joint_velocity: 3.0, torque: 200.0}\n",
+      big, "n4_m3_k2");
+  expect_same_plan_as_mumps_auto(MagmasModel::build(big), t2);
+}
+
+TEST(MagmasPlan, LinearSolverOptionsAreValidated) {
+  SolverOptions o;
+  EXPECT_FALSE(o.validate().has_value());
+  o.mumps_ordering = "metis";  // not in Debian's MUMPS
+  ASSERT_TRUE(o.validate().has_value());
+  EXPECT_NE(o.validate()->find("mumps_ordering = 'metis'"), std::string::npos) << *o.validate();
+  o.mumps_ordering = "auto";
+  o.mumps_scaling = 5;
+  ASSERT_TRUE(o.validate().has_value());
+  EXPECT_NE(o.validate()->find("mumps_scaling = 5"), std::string::npos) << *o.validate();
 }
 
 TEST(MagmasPlan, InfeasibleTasksGiveAClearDiagnosis) {

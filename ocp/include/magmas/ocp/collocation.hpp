@@ -32,6 +32,16 @@ struct SolverOptions {
   /// "monotone" (default, fastest on the MAGMaS tasks) or "adaptive".
   std::string mu_strategy = "monotone";
   bool warm_start = false;     ///< use the multipliers of the initial guess (warm_start_init_point)
+  /// MUMPS's fill-reducing ordering of the KKT matrix (Ipopt's mumps_pivot_order): "amd"
+  /// (default), "qamd", "amf", "pord", "scotch" or "auto" (MUMPS chooses; it picks AMF here).
+  /// On the shipped plan task at N = 400 AMD has 0.64 M factor entries and 21 Mflop a
+  /// factorisation against AMF's 0.82 M and 37 Mflop (README, "Plan", Speed).
+  std::string mumps_ordering = "amd";
+  /// MUMPS's scaling of the KKT matrix (Ipopt's mumps_scaling, MUMPS ICNTL(8)): 0 none
+  /// (default), 77 automatic (Ipopt's default), or -2, 1, 3, 4, 7, 8 as in the MUMPS manual. MUMPS's
+  /// automatic scaling costs this NLP's solves their accuracy: Ipopt's iterative
+  /// refinement then needs 4.5 solves a factorisation instead of 1.6 (README, "Plan", Speed).
+  int mumps_scaling = 0;
   /// Empty when every field holds, else the message naming the option, its value and
   /// what is expected (solve_collocation throws it as InputError).
   [[nodiscard]] ValidationError validate() const;
