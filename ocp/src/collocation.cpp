@@ -117,11 +117,11 @@ CollocationResult solve_collocation(const CollocationProblem& problem, const Poi
   // the CPU time at N = 200 (measured: 2.9 -> 1.8 s, user + sys, shipped task);
   // neutral at N <= 100. Ipopt enlarges it by itself if MUMPS runs short.
   set_option(app, "mumps_mem_percent", 100);
-  // The KKT matrix is banded in time (the variables are stored point by point, every
-  // defect and path row touches one or three neighbouring points). AMD keeps its fill
+  // The KKT matrix is banded in time (the variables are stored point by point, a defect
+  // row touches two or three neighbouring points, a path row one). AMD keeps its fill
   // at 0.64 M entries (shipped task, N = 400; MUMPS's own choice, AMF: 0.82 M) and,
   // without MUMPS's automatic scaling, one refinement step suffices: the search
-  // direction costs 2.3x less (README, "Plan", Speed).
+  // direction costs 1.6x less at N = 400, the whole solve 1.3-1.5x (README, "Plan", Speed).
   set_option(app, "mumps_pivot_order", mumps_ordering_code(options.mumps_ordering));
   set_option(app, "mumps_scaling", options.mumps_scaling);
   set_option(app, "hessian_approximation", std::string(options.exact_hessian ? "exact" : "limited-memory"));

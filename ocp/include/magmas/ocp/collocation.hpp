@@ -40,7 +40,7 @@ struct SolverOptions {
   /// MUMPS's scaling of the KKT matrix (Ipopt's mumps_scaling, MUMPS ICNTL(8)): 0 none
   /// (default), 77 automatic (Ipopt's default), or -2, 1, 3, 4, 7, 8 as in the MUMPS manual. MUMPS's
   /// automatic scaling costs this NLP's solves their accuracy: Ipopt's iterative
-  /// refinement then needs 4.5 solves a factorisation instead of 1.6 (README, "Plan", Speed).
+  /// refinement then needs 3.6 solves a factorisation instead of 1.6 at N = 400 (README, "Plan", Speed).
   int mumps_scaling = 0;
   /// Empty when every field holds, else the message naming the option, its value and
   /// what is expected (solve_collocation throws it as InputError).
