@@ -80,10 +80,12 @@ ValidationError SolverOptions::validate() const {
   if (mu_strategy != "monotone" && mu_strategy != "adaptive")
     return "solver option mu_strategy = '" + mu_strategy + "', expected monotone or adaptive";
   if (mumps_ordering_code(mumps_ordering) < 0)
-    return "solver option mumps_ordering = '" + mumps_ordering + "', expected amd, qamd, amf, pord, scotch or auto";
+    return std::string("solver option mumps_ordering = '") + mumps_ordering +
+           "', expected amd, qamd, amf, pord, scotch or auto";
   const int sc = mumps_scaling;
   if (!(sc == -2 || sc == 0 || sc == 1 || sc == 3 || sc == 4 || sc == 7 || sc == 8 || sc == 77))
-    return "solver option mumps_scaling = " + std::to_string(sc) + ", expected one of -2, 0, 1, 3, 4, 7, 8, 77";
+    return std::string("solver option mumps_scaling = ") + std::to_string(sc) +
+           ", expected one of -2, 0, 1, 3, 4, 7, 8, 77";
   if (max_iterations < 0)
     return "solver option max_iterations = " + std::to_string(max_iterations) + ", expected >= 0";
   return std::nullopt;
