@@ -1,6 +1,8 @@
 // Cost of the MAGMaS model algorithms for the paper's system (n = 3, m = 2,
-// k = 1): one forward dynamics (target <= 1 us, stretch 0.5 us), M, C, g
-// separately, and a Jacobian of the forward dynamics by Eigen::AutoDiffScalar.
+// k = 1): one forward dynamics (target <= 0.2 us), M, C, g separately, and a
+// Jacobian of the forward dynamics by Eigen::AutoDiffScalar; the forward dynamics
+// with m = 2..30 modes by the structured solve and by the old dense Cholesky
+// (forward_dynamics_dense; targets m = 10: <= 0.5 us, m = 30: <= 1 us).
 // Run in Release: ./bench_dynamics --benchmark_min_time=0.2
 #include <benchmark/benchmark.h>
 
@@ -35,6 +37,45 @@ void BM_ForwardDynamics(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ForwardDynamics);
+
+// The paper's arm and robot with m modes (damping 1 %), state of the fixture padded with
+// small modal coordinates: the structured solve against the old dense Cholesky of M.
+magmas::MagmasModel model_with_modes(int m) {
+  magmas::SystemConfig c = magmas::paper_system();
+  c.load.modes = m;
+  c.load.damping_ratio.assign(static_cast<std::size_t>(m), 0.01);
+  return magmas::MagmasModel::build(c);
+}
+
+template <bool kDense>
+void forward_dynamics_modes(benchmark::State& state) {
+  const magmas::MagmasModel model = model_with_modes(static_cast<int>(state.range(0)));
+  magmas::MagmasData<double> d(model);
+  const int nq = model.nq();
+  Eigen::VectorXd q(nq), qd(nq);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (int i = 0; i < nq; ++i) {
+    q(i) = (i < model.n() ? 0.5 : 0.01) * uni(rng);
+    qd(i) = (i < model.n() ? 0.5 : 0.1) * uni(rng);
+  }
+  const Eigen::VectorXd u = Eigen::VectorXd::Constant(model.nu(), 1.5), th = Eigen::VectorXd::Constant(model.k(), 1.6),
+                        f = Eigen::VectorXd::Zero(nq);
+  for (auto _ : state) {
+    if constexpr (kDense)
+      magmas::forward_dynamics_dense<double>(model, d, q, qd, u, th, f);
+    else
+      magmas::forward_dynamics<double>(model, d, q, qd, u, th, f);
+    benchmark::DoNotOptimize(d.qddot.data());
+    q(0) += 1e-12;
+  }
+  state.counters["P_diagonal"] = model.modal_block().diagonal ? 1.0 : 0.0;
+  state.counters["P_offdiag"] = model.modal_block().max_offdiagonal;
+}
+void BM_ForwardDynamicsModes(benchmark::State& s) { forward_dynamics_modes<false>(s); }
+void BM_ForwardDynamicsModesDense(benchmark::State& s) { forward_dynamics_modes<true>(s); }
+BENCHMARK(BM_ForwardDynamicsModes)->Arg(2)->Arg(10)->Arg(20)->Arg(30);
+BENCHMARK(BM_ForwardDynamicsModesDense)->Arg(2)->Arg(10)->Arg(20)->Arg(30);
 
 void BM_MassMatrix(benchmark::State& state) {
   Fixture f;

@@ -380,6 +380,139 @@ TEST_P(ModelBattery, AutoDiffJacobianOfForwardDynamicsMatchesFiniteDifferences) 
   EXPECT_LT((Jad - Jfd).norm(), 1e-5 * (1.0 + Jfd.norm())) << "\nAD=\n" << Jad << "\nFD=\n" << Jfd;
 }
 
+// ---------------------------------------------------------------------------
+// The structured (Schur-complement) forward dynamics against the old dense path
+// ---------------------------------------------------------------------------
+
+// A battery wider than battery_configs(): links 1..5, modes 1..30, robots 0..3, soft and
+// stiff loads (EI x 1 .. x 1000), fixed seeds.
+std::vector<NamedConfig> structured_battery() {
+  std::vector<NamedConfig> out;
+  const SystemConfig paper = paper_system();
+  const int links[] = {1, 2, 3, 4, 5}, modes[] = {1, 2, 5, 10, 20, 30}, robots[] = {0, 1, 2, 3};
+  const double stiffness[] = {1.0, 30.0, 1000.0};
+  int i = 0;
+  for (int n : links)
+    for (int m : modes) {
+      const int k = robots[i % 4];
+      const double ei = stiffness[(i / 2) % 3];
+      ++i;
+      SystemConfig c = test::with_modes(paper, m, 0.01 * (i % 3));
+      c.links.resize(static_cast<std::size_t>(n), paper.links.back());
+      for (int j = 0; j < n; ++j) {
+        c.links[static_cast<std::size_t>(j)].length = 0.6 / n + 0.1 * j;
+        c.links[static_cast<std::size_t>(j)].com = 0.4 * c.links[static_cast<std::size_t>(j)].length;
+        c.links[static_cast<std::size_t>(j)].mass = 1.0 + 0.5 * j;
+      }
+      c.load.EI *= ei;
+      c.load.clamp_angle = 0.1 * (i % 5) - 0.2;
+      c.aerial_robots.clear();
+      for (int r = 0; r < k; ++r) c.aerial_robots.push_back(test::robot(0.5 + 0.3 * r, c.load.length * (0.3 + 0.3 * r)));
+      out.push_back({"n" + std::to_string(n) + "_m" + std::to_string(m) + "_k" + std::to_string(k) + "_EIx" +
+                         std::to_string(static_cast<int>(ei)),
+                     c});
+    }
+  return out;
+}
+
+TEST(StructuredForwardDynamics, MatchesDenseCholeskyOnBattery) {
+  std::mt19937 rng(41);
+  int diagonal_blocks = 0, systems = 0;
+  for (const auto& nc : structured_battery()) {
+    const MagmasModel model = MagmasModel::build(nc.config);
+    ++systems;
+    // The identity assumption measured on the model's actual P: diagonal path only when
+    // every off-diagonal entry is below the tolerance, and the measured value is P's.
+    const MatrixXd& P = model.moments().phi_phi;
+    const double off = (P - MatrixXd(P.diagonal().asDiagonal())).cwiseAbs().maxCoeff();
+    EXPECT_DOUBLE_EQ(model.modal_block().max_offdiagonal, model.m() > 1 ? off : 0.0) << nc.name;
+    EXPECT_EQ(model.modal_block().diagonal, off <= ModalBlock::kDiagonalTolerance * P.diagonal().minCoeff()) << nc.name;
+    EXPECT_LT((P - MatrixXd::Identity(model.m(), model.m())).cwiseAbs().maxCoeff(), 1e-8) << nc.name;
+    if (model.modal_block().diagonal) ++diagonal_blocks;
+    MagmasData<double> ds(model), dd(model);
+    for (int trial = 0; trial < 4; ++trial) {
+      const auto s = test::random_state(rng, model.n(), model.m());
+      const VectorXd u = test::random_vector(rng, model.nu(), 5.0), th = test::random_vector(rng, model.k(), 2.0),
+                     f = test::random_vector(rng, model.nq(), 1.0);
+      forward_dynamics(model, ds, s.q, s.qd, u, th, f);
+      forward_dynamics_dense(model, dd, s.q, s.qd, u, th, f);
+      const double scale = 1.0 + dd.qddot.cwiseAbs().maxCoeff();
+      EXPECT_LT((ds.qddot - dd.qddot).cwiseAbs().maxCoeff(), 1e-12 * scale) << nc.name << " trial " << trial;
+      // And against an independent dense solve of M qddot = rhs (Eigen's LLT of compute_mass_matrix).
+      MagmasData<double> dm(model);
+      compute_mass_matrix(model, dm, s.q);
+      const VectorXd ref = dm.mass_matrix.llt().solve(dd.rhs);
+      EXPECT_LT((ds.qddot - ref).cwiseAbs().maxCoeff(), 1e-12 * scale) << nc.name << " trial " << trial;
+    }
+  }
+  EXPECT_EQ(systems, 30);
+  RecordProperty("diagonal_modal_blocks", diagonal_blocks);
+}
+
+// The dense branch of the structured solve (a modal block that is not diagonal) and the
+// modified blocks Pt = P + diag(extra) of the semi-implicit integrator: against Eigen's
+// LLT of M with its modal block replaced.
+TEST(StructuredForwardDynamics, DenseAndModifiedModalBlocksMatchLlt) {
+  std::mt19937 rng(42);
+  for (const auto& nc : structured_battery()) {
+    const MagmasModel model = MagmasModel::build(nc.config);
+    const int n = model.n(), m = model.m(), nq = model.nq();
+    for (int variant = 0; variant < 2; ++variant) {
+      MassMoments mo = model.moments();
+      const VectorXd extra = (test::random_vector(rng, m, 1.0).array() + 1.0).matrix() * (variant == 0 ? 0.0 : 50.0);
+      if (variant == 0 && m > 1) {  // a symmetric off-diagonal perturbation, still SPD
+        const MatrixXd E = 0.02 * test::random_vector(rng, m * m, 1.0).reshaped(m, m);
+        mo.phi_phi += E + E.transpose();
+      }
+      const ModalBlock block = ModalBlock::build(mo, extra);
+      if (variant == 0 && m > 1) EXPECT_FALSE(block.diagonal) << nc.name;
+      MagmasData<double> d(model);
+      const auto s = test::random_state(rng, n, m);
+      forward_kinematics(model, d, s.q, s.qd);
+      compute_mass_matrix(model, d, s.q);
+      MatrixXd Mt = d.mass_matrix;
+      Mt.bottomRightCorner(m, m) = mo.phi_phi;
+      Mt.bottomRightCorner(m, m).diagonal() += extra;
+      d.rhs = test::random_vector(rng, nq, 10.0);
+      VectorXd qdd(nq);
+      ASSERT_TRUE(kin::structured_solve_from_kinematics(model, d, block, qdd)) << nc.name;
+      const VectorXd ref = Mt.llt().solve(d.rhs);
+      EXPECT_LT((qdd - ref).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + ref.cwiseAbs().maxCoeff())) << nc.name << " " << variant;
+    }
+  }
+}
+
+TEST(StructuredForwardDynamics, AutoDiffScalarMatchesDensePathWithDerivatives) {
+  using AD = Eigen::AutoDiffScalar<VectorXd>;
+  using VectorXad = Eigen::Matrix<AD, Eigen::Dynamic, 1>;
+  std::mt19937 rng(43);
+  const auto battery = structured_battery();
+  for (std::size_t c = 0; c < battery.size(); c += 7) {
+    const MagmasModel model = MagmasModel::build(battery[c].config);
+    const int nq = model.nq(), nu = model.nu(), k = model.k(), nx = 2 * nq + nu + k;
+    const auto s = test::random_state(rng, model.n(), model.m());
+    const VectorXd u = test::random_vector(rng, nu, 5.0), th = test::random_vector(rng, k, 2.0);
+    VectorXad q(nq), qd(nq), ua(nu), tha(k), f(nq);
+    for (int i = 0; i < nq; ++i) {
+      q(i) = AD(s.q(i), nx, i);
+      qd(i) = AD(s.qd(i), nx, nq + i);
+      f(i) = AD(0.0);
+    }
+    for (int i = 0; i < nu; ++i) ua(i) = AD(u(i), nx, 2 * nq + i);
+    for (int i = 0; i < k; ++i) tha(i) = AD(th(i), nx, 2 * nq + nu + i);
+    MagmasData<AD> ds(model), dd(model);
+    forward_dynamics(model, ds, q, qd, ua, tha, f);
+    forward_dynamics_dense(model, dd, q, qd, ua, tha, f);
+    for (int r = 0; r < nq; ++r) {
+      const double scale = 1.0 + std::abs(dd.qddot(r).value());
+      EXPECT_NEAR(ds.qddot(r).value(), dd.qddot(r).value(), 1e-12 * scale) << battery[c].name;
+      const VectorXd gs = ds.qddot(r).derivatives(), gd = dd.qddot(r).derivatives();
+      ASSERT_EQ(gs.size(), gd.size());
+      EXPECT_LT((gs - gd).cwiseAbs().maxCoeff(), 1e-10 * (1.0 + gd.cwiseAbs().maxCoeff())) << battery[c].name << " row " << r;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Configs, ModelBattery, ::testing::ValuesIn(test::battery_configs()),
                          [](const ::testing::TestParamInfo<NamedConfig>& i) { return i.param.name; });
 

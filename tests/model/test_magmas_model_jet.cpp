@@ -48,6 +48,14 @@ TEST(JetDynamics, JacobianMatchesAutoDiffScalar) {
       EXPECT_NEAR(dj.qddot(r).v(c), da.qddot(r).derivatives()(c), 1e-9 * (1 + std::abs(da.qddot(r).derivatives()(c))))
           << "row " << r << " column " << c;
   }
+  // The structured solve (forward_dynamics) against the old dense Cholesky, values and derivatives.
+  MagmasData<Jet> dj_dense(model);
+  forward_dynamics_dense(model, dj_dense, qj, qdj, uj, tj, Eigen::Matrix<Jet, Eigen::Dynamic, 1>::Zero(nq).eval());
+  for (int r = 0; r < nq; ++r) {
+    EXPECT_NEAR(dj.qddot(r).a, dj_dense.qddot(r).a, 1e-12 * (1 + std::abs(dj_dense.qddot(r).a)));
+    for (int c = 0; c < kNx; ++c)
+      EXPECT_NEAR(dj.qddot(r).v(c), dj_dense.qddot(r).v(c), 1e-11 * (1 + std::abs(dj_dense.qddot(r).v(c))));
+  }
   // Energies through Jet too.
   const Jet T = kinetic_energy(model, dj, qj, qdj);
   EXPECT_NEAR(T.a, kinetic_energy(model, dd, x.head(nq), x.segment(nq, nq)), 1e-12);

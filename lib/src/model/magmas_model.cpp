@@ -3,7 +3,11 @@
 #include "magmas/model/magmas_model.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <string>
+
+#include "magmas/core/error.hpp"
 
 namespace magmas {
 
@@ -72,7 +76,47 @@ MagmasModel MagmasModel::build(const SystemConfig& config, ModalMethod method) {
     md.beam_.shape_row(md.load_length_, md.dphi_tip_, 1);
     for (int j = 0; j < md.k_; ++j) md.beam_.shape_row(md.robot_x_(j), md.phi_robot_.col(j), 0);
   }
+  md.modal_block_ = ModalBlock::build(md.beam_.moments());
   return md;
+}
+
+ModalBlock ModalBlock::build(const MassMoments& moments, const Eigen::VectorXd& extra) {
+  ModalBlock b;
+  b.m = static_cast<int>(moments.phi.size());
+  const int m = b.m;
+  if (extra.size() != 0 && extra.size() != m)
+    throw NumericalError("ModalBlock::build: 'extra' has size " + std::to_string(extra.size()) + ", expected " +
+                         std::to_string(m) + " or 0");
+  Eigen::MatrixXd Pt = moments.phi_phi;
+  if (extra.size() == m) Pt.diagonal() += extra;
+  b.diag = Pt.diagonal();
+  double min_diag = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < m; ++i) {
+    if (!(b.diag(i) > 0.0 && std::isfinite(b.diag(i))))
+      throw NumericalError("ModalBlock::build: diagonal entry " + std::to_string(i) + " = " + std::to_string(b.diag(i)) +
+                           " of the modal mass block, expected > 0");
+    min_diag = std::min(min_diag, b.diag(i));
+    for (int j = 0; j < m; ++j)
+      if (j != i) b.max_offdiagonal = std::max(b.max_offdiagonal, std::abs(Pt(i, j)));
+  }
+  b.diagonal = b.max_offdiagonal <= kDiagonalTolerance * min_diag;
+  b.diag_inv = b.diag.cwiseInverse();
+  if (b.diagonal) {
+    b.inv_a = b.diag_inv.cwiseProduct(moments.phi);
+    b.inv_b = b.diag_inv.cwiseProduct(moments.x_phi);
+  } else {
+    const Eigen::LLT<Eigen::MatrixXd> llt(Pt);
+    if (llt.info() != Eigen::Success)
+      throw NumericalError("ModalBlock::build: the modal mass block is not positive definite");
+    b.inverse = llt.solve(Eigen::MatrixXd::Identity(m, m));
+    b.inverse = (0.5 * (b.inverse + b.inverse.transpose())).eval();
+    b.inv_a = b.inverse * moments.phi;
+    b.inv_b = b.inverse * moments.x_phi;
+  }
+  b.gaa = moments.phi.dot(b.inv_a);
+  b.gab = moments.phi.dot(b.inv_b);
+  b.gbb = moments.x_phi.dot(b.inv_b);
+  return b;
 }
 
 Eigen::MatrixXd MagmasModel::stiffness_matrix() const {

@@ -82,6 +82,15 @@ const char* to_string(SimulationStatus s) {
   return "unknown";
 }
 
+const char* to_string(IntegratorKind k) {
+  switch (k) {
+    case IntegratorKind::kRk4: return "rk4";
+    case IntegratorKind::kAdaptive: return "adaptive";
+    case IntegratorKind::kSemiImplicit: return "semi-implicit";
+  }
+  return "unknown";
+}
+
 long SaturationStats::total_ticks() const {
   long s = 0;
   for (long v : torque_ticks) s += v;
@@ -160,6 +169,15 @@ struct Simulator::Impl {
   SimState view;
   std::vector<char> tau_sat, thrust_sat;
   long evaluations = 0;
+  // Semi-implicit integrator (simulator.hpp): the modal blocks P + h/2 D + h^2/4 K of the
+  // step sizes in use (a few: dt, dt/2 and the shortened steps before break points), and work.
+  struct CachedBlock {
+    double h = 0.0;
+    ModalBlock block;
+  };
+  std::vector<CachedBlock> blocks;
+  std::size_t next_block = 0;
+  Eigen::VectorXd q0, v0, vbar, modal_extra;
 
   Impl(const MagmasModel& mdl, SimulationOptions o)
       : model(mdl),
@@ -182,7 +200,99 @@ struct Simulator::Impl {
         applied(Command::zero(mdl)),
         view(SimState::zero(mdl)),
         tau_sat(mdl.n(), 0),
-        thrust_sat(mdl.k(), 0) {}
+        thrust_sat(mdl.k(), 0),
+        q0(mdl.nq()),
+        v0(mdl.nq()),
+        vbar(mdl.nq()),
+        modal_extra(mdl.m()) {}
+
+  // The ModalBlock of step h (cached; a step within 1e-10 h of a cached one reuses it).
+  const ModalBlock& block_for(double h) {
+    for (const auto& c : blocks)
+      if (std::abs(c.h - h) <= 1e-10 * h) return c.block;
+    for (int i = 0; i < m; ++i) modal_extra(i) = 0.5 * h * model.damping_diag()(i) + 0.25 * h * h * model.stiffness_diag()(i);
+    constexpr std::size_t kCached = 6;
+    if (blocks.size() < kCached) {
+      blocks.push_back({h, ModalBlock::build(model.moments(), modal_extra)});
+      return blocks.back().block;
+    }
+    CachedBlock& c = blocks[next_block];
+    next_block = (next_block + 1) % kCached;
+    c.h = h;
+    c.block = ModalBlock::build(model.moments(), modal_extra);
+    return c.block;
+  }
+
+  // Soft force f (dynamics.hpp, kin::soft_force_from_kinematics) at (q, qd, th) into data.rhs,
+  // the arm block of M into data.mass_matrix, the pulses' tau_ext into tau_ext.
+  template <typename Q, typename Qd, typename Th>
+  void soft_force(const Q& q, const Qd& qd, const Th& th) {
+    ++evaluations;
+    forward_kinematics<double>(model, data, q, qd);
+    tau_ext.setZero();
+    if (any_pulse_active)
+      for (std::size_t p = 0; p < opt.pulses.size(); ++p)
+        if (pulse_active[p]) {
+          const ForcePulse& pu = opt.pulses[p];
+          kin::add_load_point_force_from_kinematics(model, data, pu.position, pu.force.x(), pu.force.y(), tau_ext);
+        }
+    kin::arm_mass_block_from_kinematics(model, data);
+    kin::soft_force_from_kinematics<double>(model, data, u_applied, th, tau_ext);
+  }
+
+  // data.qddot = Mt(h)^-1 [data.rhs - K (delta0 + h/2 deltadot0) - D deltadot0] (q0, v0 the step's start).
+  void implicit_solve(double h) {
+    for (int i = 0; i < m; ++i)
+      data.rhs(n + i) -= model.stiffness_diag()(i) * (q0(n + i) + 0.5 * h * v0(n + i)) + model.damping_diag()(i) * v0(n + i);
+    if (!kin::structured_solve_from_kinematics(model, data, block_for(h), data.qddot))
+      throw NumericalError("semi-implicit step: the modified mass matrix is not positive definite");
+  }
+
+  // One semi-implicit step of size h from x (simulator.hpp, "Semi-implicit integrator").
+  void semi_implicit_step(double h) {
+    q0 = x.segment(0, nq);
+    v0 = x.segment(nq, nq);
+    auto q = x.segment(0, nq);
+    auto v = x.segment(nq, nq);
+    auto th = x.segment(2 * nq, k);
+    // Predictor: half step, soft force at the start.
+    const double hh = 0.5 * h;
+    soft_force(q, v, th);
+    implicit_solve(hh);
+    v = v0 + hh * data.qddot;
+    q = q0 + (0.5 * hh) * (v0 + v);
+    th += hh * attitude_rate;
+    // Full step, soft force at the midpoint.
+    soft_force(q, v, th);
+    implicit_solve(h);
+    v = v0 + h * data.qddot;
+    q = q0 + (0.5 * h) * (v0 + v);
+    th += hh * attitude_rate;
+    vbar = 0.5 * (v0 + v);
+    double power = tau_ext.dot(vbar);
+    for (int c = 0; c < n + k; ++c) {
+      const double uc = u_applied[c];
+      if (uc != 0.0) power += uc * data.input_matrix.col(c).dot(vbar);
+    }
+    double diss = 0.0;
+    for (int i = 0; i < m; ++i) diss += model.damping_diag()(i) * vbar(n + i) * vbar(n + i);
+    x(nx - 2) += h * power;
+    x(nx - 1) += h * diss;
+  }
+
+  // Steps of h from t0 to exactly t1, as Rk4::integrate. Returns the number of steps.
+  long semi_implicit_integrate(double t0, double t1, double h) {
+    long steps = 0;
+    double t = t0;
+    while (t < t1) {
+      const bool last = t + h * (1.0 + 1e-9) >= t1;
+      const double hs = last ? t1 - t : h;
+      semi_implicit_step(hs);
+      t = last ? t1 : t + hs;
+      ++steps;
+    }
+    return steps;
+  }
 
   // x' = f(t, x); see the file comment of simulator.hpp for the work terms.
   void rhs(double, const Eigen::VectorXd& xs, Eigen::VectorXd& xd) {
@@ -367,7 +477,10 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller,
 
   // RK4 against the highest frequency (simulator.hpp, "RK4 and stiff loads").
   double h = opt.dt;
-  if (opt.integrator == IntegratorKind::kRk4) {
+  if (opt.integrator == IntegratorKind::kSemiImplicit) {
+    res.omega_max = highest_frequency(s.model, initial.q);
+    res.step = h;
+  } else if (opt.integrator == IntegratorKind::kRk4) {
     res.omega_max = highest_frequency(s.model, initial.q);
     const double needed = res.omega_max > 0.0 ? opt.max_step_omega / res.omega_max : opt.dt;
     if (opt.dt > needed) {
@@ -396,7 +509,10 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller,
        << (opt.integrator == IntegratorKind::kRk4
                ? "rk4, step " + format_number(h) + " s (dt " + format_number(opt.dt) + " s, " + std::to_string(res.substeps) +
                      " steps per dt), omega_max " + format_number(res.omega_max) + " rad/s"
-               : std::string("adaptive Dormand-Prince 5(4)"))
+               : opt.integrator == IntegratorKind::kSemiImplicit
+                   ? "semi-implicit (trapezoidal modal stiffness, explicit midpoint), step " + format_number(h) +
+                         " s, omega_max " + format_number(res.omega_max) + " rad/s"
+                   : std::string("adaptive Dormand-Prince 5(4)"))
        << "\n";
     summary_pos = os.tellp();
     os << std::string(kSummaryWidth, ' ') << "\n";  // the run's summary, written when it ends
@@ -471,7 +587,10 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller,
     s.x_prev = s.x;
     auto f = [&s](double tt, const Eigen::VectorXd& xs, Eigen::VectorXd& xd) { s.rhs(tt, xs, xd); };
     try {
-      if (opt.integrator == IntegratorKind::kRk4) {
+      if (opt.integrator == IntegratorKind::kSemiImplicit) {
+        res.steps += s.semi_implicit_integrate(t, te, h);
+        res.max_step_taken = std::max(res.max_step_taken, std::min(h, te - t));
+      } else if (opt.integrator == IntegratorKind::kRk4) {
         res.steps += s.rk4.integrate(f, t, te, s.x, h);
         res.max_step_taken = std::max(res.max_step_taken, std::min(h, te - t));
       } else {
@@ -526,7 +645,7 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller,
     res.message = "energy-balance residual " + format_number(res.energy_residual) + " J is " +
                   format_number(res.relative_energy_residual()) + " of the energy scale " + format_number(res.energy_scale) +
                   " J (tolerance " + format_number(opt.energy_tolerance) + "): the trajectory may be inaccurate; " +
-                  (opt.integrator == IntegratorKind::kRk4
+                  (opt.integrator != IntegratorKind::kAdaptive
                        ? "try a shorter dt (now " + format_number(h) + " s) or the adaptive integrator"
                        : std::string("try a tighter tolerance"));
   }

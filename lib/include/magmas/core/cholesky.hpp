@@ -51,4 +51,49 @@ bool cholesky_solve_in_place(const MatA& A, MatU&& U, const VecB& b, VecX&& x) {
   return true;
 }
 
+/// Solves A x = b for symmetric positive definite A by A = L D L^T (L unit lower
+/// triangular): the same contract as cholesky_solve_in_place (the upper triangle of A is
+/// read, A untouched), with F(i, j) = L(j, i) for i < j and F(j, j) = 1 / D(j) stored in the
+/// upper triangle of `F`. No square root and one division a pivot, so the dependency chain
+/// of long-latency operations is half the Cholesky's (the forward dynamics' n x n Schur
+/// complement, n = 1..5). Returns false if a pivot is not positive (or not finite).
+/// kN > 0: the dimension known at compile time (must equal A.rows()), so the loops unroll.
+template <int kN = -1, typename MatA, typename MatF, typename VecB, typename VecX>
+bool ldlt_solve_in_place(const MatA& A, MatF&& F, const VecB& b, VecX&& x) {
+  using Scalar = typename std::remove_reference_t<MatF>::Scalar;
+  const Eigen::Index N = kN > 0 ? kN : A.rows(), ldf = F.outerStride();
+  Scalar* f = F.data();
+  // Column j: w_p = L(j, p) D(p) for p < j is kept in x(p) (scratch before the solve).
+  for (Eigen::Index j = 0; j < N; ++j) {
+    Scalar* fj = f + j * ldf;
+    for (Eigen::Index i = 0; i < j; ++i) {  // w_i = A(i, j) - sum_{p<i} L(i, p) w_p
+      const Scalar* fi = f + i * ldf;
+      Scalar s = A(i, j);
+      for (Eigen::Index p = 0; p < i; ++p) s = s - fi[p] * x(p);
+      x(i) = s;
+    }
+    Scalar d = A(j, j);
+    for (Eigen::Index i = 0; i < j; ++i) {
+      const Scalar l = x(i) * f[i * ldf + i];  // L(j, i) = w_i / D(i)
+      d = d - l * x(i);
+      fj[i] = l;
+    }
+    if (!(value_of(d) > 0.0)) return false;
+    fj[j] = Scalar(1.0) / d;
+  }
+  for (Eigen::Index i = 0; i < N; ++i) {  // L y = b
+    const Scalar* fi = f + i * ldf;
+    Scalar s = b(i);
+    for (Eigen::Index p = 0; p < i; ++p) s = s - fi[p] * x(p);
+    x(i) = s;
+  }
+  for (Eigen::Index i = 0; i < N; ++i) x(i) = x(i) * f[i * ldf + i];  // D z = y
+  for (Eigen::Index i = N - 1; i >= 0; --i) {  // L^T x = z, by columns
+    const Scalar* fi = f + i * ldf;
+    const Scalar xi = x(i);
+    for (Eigen::Index p = 0; p < i; ++p) x(p) = x(p) - fi[p] * xi;
+  }
+  return true;
+}
+
 }  // namespace magmas

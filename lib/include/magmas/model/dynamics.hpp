@@ -68,10 +68,30 @@ void check_argument(const Vec& v, Eigen::Index size, const char* function, const
   if (v.size() != size)
     throw NumericalError(std::string(function) + ": argument '" + argument + "' has size " +
                          std::to_string(v.size()) + ", expected " + std::to_string(size));
+  // Fast accept: sum (v_i * 0) is 0 exactly when every v_i is finite (inf * 0 and NaN * 0 are NaN).
+  double zero = 0.0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) zero += value_of(v(i)) * 0.0;
+  if (zero == 0.0) return;
   for (Eigen::Index i = 0; i < v.size(); ++i)
     if (!is_finite_value(v(i)))
       throw NumericalError(std::string(function) + ": argument '" + argument + "[" + std::to_string(i) +
                            "]' = " + std::to_string(value_of(v(i))) + " is not finite");
+}
+
+/// out = P v(offset : offset + m), P the modal block: m products when P is diagonal
+/// (ModalBlock::diagonal), else by columns (P is symmetric; contiguous for the compiler).
+template <typename Scalar, typename Vec, typename Out>
+void modal_block_times(const ModalBlock& block, const MagmasData<Scalar>& data, const Vec& v, int offset, Out& out) {
+  const int m = block.m;
+  if (block.diagonal) {
+    for (int i = 0; i < m; ++i) out(i) = Scalar(block.diag(i)) * v(offset + i);
+    return;
+  }
+  for (int i = 0; i < m; ++i) out(i) = Scalar(0.0);
+  for (int j = 0; j < m; ++j) {
+    const Scalar vj = v(offset + j);
+    for (int i = 0; i < m; ++i) out(i) = out(i) + data.P(i, j) * vj;
+  }
 }
 
 inline void check_load_point(const MagmasModel& model, double x, const char* function) {
@@ -84,12 +104,12 @@ inline void check_load_point(const MagmasModel& model, double x, const char* fun
 
 /// Kinematics from q (dim n+m, rad / modal units): fills data.theta_bar,
 /// joint_position, com_position, theta_bar_l, cos_l, sin_l, a_delta, d_load, Pdelta.
-template <typename Scalar>
+template <typename Scalar, int kN = -1>
 void forward_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, const ConstVectorRef<Scalar>& q) {
   using std::cos;
   using std::sin;
   detail::check_argument(q, model.nq(), "forward_kinematics", "q");
-  const int n = model.n(), m = model.m();
+  const int n = kN > 0 ? kN : model.n(), m = model.m();
   Scalar acc(0.0);
   data.joint_position(0, 0) = Scalar(0.0);
   data.joint_position(1, 0) = Scalar(0.0);
@@ -106,16 +126,14 @@ void forward_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, cons
     data.joint_position(1, i + 1) = data.joint_position(1, i) + ll * s;
   }
   data.theta_bar_l = acc + Scalar(model.clamp_angle());
-  data.cos_l = cos(data.theta_bar_l);
-  data.sin_l = sin(data.theta_bar_l);
+  // [cos; sin](theta_bar_e + theta_l) by the addition theorem (one sincos less).
+  const Scalar cc(data.cos_clamp), sc(data.sin_clamp);
+  data.cos_l = data.cos_bar(n - 1) * cc - data.sin_bar(n - 1) * sc;
+  data.sin_l = data.sin_bar(n - 1) * cc + data.cos_bar(n - 1) * sc;
   Scalar ad(0.0);
   for (int i = 0; i < m; ++i) ad = ad + data.a(i) * q(n + i);
   data.a_delta = ad;
-  for (int i = 0; i < m; ++i) {
-    Scalar s(0.0);
-    for (int j = 0; j < m; ++j) s = s + data.P(i, j) * q(n + j);
-    data.Pdelta(i) = s;
-  }
+  detail::modal_block_times(model.modal_block(), data, q, n, data.Pdelta);
   Scalar dpd(0.0);
   for (int i = 0; i < m; ++i) {
     data.delta(i) = q(n + i);
@@ -132,14 +150,14 @@ void forward_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, cons
 
 /// Kinematics from q and qdot (dim n+m each): forward_kinematics(q) and
 /// data.omega, joint_velocity, com_velocity, u_load, a_deltadot, Pdeltadot.
-template <typename Scalar>
+template <typename Scalar, int kN = -1>
 void forward_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, const ConstVectorRef<Scalar>& q,
                         const ConstVectorRef<Scalar>& qdot) {
-  forward_kinematics(model, data, q);
+  forward_kinematics<Scalar, kN>(model, data, q);
   detail::check_argument(qdot, model.nq(), "forward_kinematics", "qdot");
   using std::cos;
   using std::sin;
-  const int n = model.n(), m = model.m();
+  const int n = kN > 0 ? kN : model.n(), m = model.m();
   Scalar w(0.0);
   data.joint_velocity(0, 0) = Scalar(0.0);
   data.joint_velocity(1, 0) = Scalar(0.0);
@@ -158,11 +176,7 @@ void forward_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, cons
   Scalar ad(0.0);
   for (int i = 0; i < m; ++i) ad = ad + data.a(i) * qdot(n + i);
   data.a_deltadot = ad;
-  for (int i = 0; i < m; ++i) {
-    Scalar s(0.0);
-    for (int j = 0; j < m; ++j) s = s + data.P(i, j) * qdot(n + j);
-    data.Pdeltadot(i) = s;
-  }
+  detail::modal_block_times(model.modal_block(), data, qdot, n, data.Pdeltadot);
   Scalar dpdd(0.0), ddpdd(0.0);
   for (int i = 0; i < m; ++i) {
     data.deltadot(i) = qdot(n + i);
@@ -181,11 +195,12 @@ void forward_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, cons
 
 namespace kin {
 
-/// M(q) into data.mass_matrix ((n+m) x (n+m), kg / kg m / kg m^2 per unit);
-/// requires forward_kinematics(q).
-template <typename Scalar>
-void mass_matrix_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data) {
-  const int n = model.n(), m = model.m();
+/// The arm block M_{th th} (n x n) into the upper triangle of the top-left
+/// corner of data.mass_matrix (the lower triangle and the other blocks are not
+/// written); requires forward_kinematics(q).
+template <typename Scalar, int kN = -1>
+void arm_mass_block_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data) {
+  const int n = kN > 0 ? kN : model.n();
   const MassMoments& mo = model.moments();
   const Scalar M0(mo.mass), F1(mo.first), F2(mo.second);
   auto& M = data.mass_matrix;
@@ -204,8 +219,18 @@ void mass_matrix_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& d
       s = s + M0 * (djx * dkx + djy * dky) + (djx + dkx) * F1 + (djy + dky) * data.a_delta + F2 + data.dPd;
       M(j, kk) = s;
     }
-    for (int i = 0; i < m; ++i) M(j, n + i) = data.d_load(0, j) * data.a(i) + data.b(i);
   }
+}
+
+/// M(q) into data.mass_matrix ((n+m) x (n+m), kg / kg m / kg m^2 per unit);
+/// requires forward_kinematics(q).
+template <typename Scalar>
+void mass_matrix_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data) {
+  const int n = model.n(), m = model.m();
+  auto& M = data.mass_matrix;
+  arm_mass_block_from_kinematics(model, data);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < m; ++i) M(j, n + i) = data.d_load(0, j) * data.a(i) + data.b(i);
   for (int i = 0; i < m; ++i)
     for (int l = 0; l < m; ++l) M(n + i, n + l) = data.P(i, l);
   for (int j = 0; j < n + m; ++j)
@@ -259,9 +284,9 @@ void coriolis_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data
 /// coriolis_from_kinematics, tested); requires forward_kinematics(q, qdot).
 /// Sums of C(j, kk) thetadot_kk over kk are regrouped by link i:
 /// sum_kk thetadot_kk (vc_i - vj_kk) = omega_i vc_i - V_i, V_i = sum_{kk<=i} thetadot_kk vj_kk.
-template <typename Scalar>
+template <typename Scalar, int kN = -1>
 void coriolis_vector_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data) {
-  const int n = model.n(), m = model.m();
+  const int n = kN > 0 ? kN : model.n(), m = model.m();
   const MassMoments& mo = model.moments();
   const Scalar M0(mo.mass), F1(mo.first);
   const auto& pj = data.joint_position;
@@ -302,9 +327,9 @@ void coriolis_vector_from_kinematics(const MagmasModel& model, MagmasData<Scalar
 
 /// g(q) = dU_g/dq into data.gravity (dim n+m, N m / N per modal unit);
 /// requires forward_kinematics(q).
-template <typename Scalar>
+template <typename Scalar, int kN = -1>
 void gravity_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data) {
-  const int n = model.n(), m = model.m();
+  const int n = kN > 0 ? kN : model.n(), m = model.m();
   const MassMoments& mo = model.moments();
   const Scalar g(model.gravity()), M0(mo.mass), F1(mo.first);
   const auto& pj = data.joint_position;
@@ -338,12 +363,12 @@ void add_load_point_force_from_kinematics(const MagmasModel& model, MagmasData<S
 
 /// B(q, theta_ar) into data.input_matrix ((n+m) x (n+k)); requires
 /// forward_kinematics(q). theta_ar: absolute robot attitudes, rad, dim k.
-template <typename Scalar>
+template <typename Scalar, int kN = -1>
 void input_matrix_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data,
                                   const ConstVectorRef<Scalar>& theta_ar) {
   using std::cos;
   using std::sin;
-  const int n = model.n(), m = model.m(), k = model.k();
+  const int n = kN > 0 ? kN : model.n(), m = model.m(), k = model.k();
   auto& B = data.input_matrix;  // joint-torque columns: [I; 0], set once by MagmasData
   for (int j = 0; j < k; ++j) {
     // Thrust direction in the load frame: [-sin; cos](theta_ar - theta_bar_l).
@@ -404,9 +429,113 @@ void add_load_point_force(const MagmasModel& model, MagmasData<Scalar>& data, co
   kin::add_load_point_force_from_kinematics(model, data, x, fx, fy, tau);
 }
 
+namespace kin {
+
+/// The right-hand side without the modal stiffness and damping,
+/// data.rhs = B u + tau_ext - C qdot - g (dim n+m), leaving C qdot, g and B in
+/// data; requires forward_kinematics(q, qdot). Sizes are the caller's to check.
+template <typename Scalar, int kN = -1>
+void soft_force_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, const ConstVectorRef<Scalar>& u,
+                                const ConstVectorRef<Scalar>& theta_ar, const ConstVectorRef<Scalar>& tau_ext) {
+  kin::coriolis_vector_from_kinematics<Scalar, kN>(model, data);
+  kin::gravity_from_kinematics<Scalar, kN>(model, data);
+  kin::input_matrix_from_kinematics<Scalar, kN>(model, data, theta_ar);
+  const int n = kN > 0 ? kN : model.n(), nq = n + model.m(), nu = n + model.k();
+  for (int r = 0; r < nq; ++r) {
+    Scalar s = tau_ext(r) - data.coriolis(r) - data.gravity(r);
+    if (r < n) s = s + u(r);  // B = [[I; 0], thrust columns]
+    for (int c = n; c < nu; ++c) s = s + data.input_matrix(r, c) * u(c);
+    data.rhs(r) = s;
+  }
+}
+
+/// Structured solve: qddot = Mt^-1 data.rhs into `qddot` (dim n+m), where Mt is
+/// M(q) with its modal block replaced by block's Pt (Pt = P: the mass matrix
+/// itself, model.modal_block()); requires forward_kinematics(q) and
+/// arm_mass_block_from_kinematics. Returns false if the Schur complement is not
+/// positive definite (M is not). Cost O(n^3/6 + n m) (+ m^2 for a dense Pt),
+/// against O((n+m)^3/6) for the dense Cholesky of M.
+///
+/// Derivation (dimensions in brackets). M = [A [n x n], Bm [n x m]; Bm^T, Pt [m x m]],
+/// A = M_{th th}, and from mass_matrix_from_kinematics M_{th_j de_i} = d_jx a_i + b_i, so
+///     Bm = W E^T,  W = [dx, 1_n] [n x 2],  E = [a, b] [m x 2],  dx_j = d_load(0, j):
+/// the arm-modal coupling has rank <= 2 whatever m. Pt is constant (P = int Phi^T Phi dmu,
+/// robots included; ~I but not assumed: ModalBlock measures it). With rhs = [r1 [n]; r2 [m]]
+/// and qddot = [x [n]; y [m]], the modal rows give y = Pt^-1 (r2 - Bm^T x); putting it into
+/// the arm rows:
+///     S x = r1 - Bm Pt^-1 r2,   S = A - Bm Pt^-1 Bm^T = A - W G W^T,  G = E^T Pt^-1 E [2 x 2]
+///     i.e. S_jk = A_jk - (g_aa dx_j dx_k + g_ab (dx_j + dx_k) + g_bb),
+///          s_j  = r1_j - dx_j a^T z - b^T z,   z = Pt^-1 r2 [m],
+///     y = z - Pt^-1 a (dx^T x) - Pt^-1 b (1^T x).
+/// S is the Schur complement of the SPD block Pt in the SPD M, hence SPD (Cholesky, n x n).
+/// G, Pt^-1 a, Pt^-1 b (and Pt^-1 when Pt is not diagonal) are constants of the model.
+template <typename Scalar, int kN = -1, typename Out>
+bool structured_solve_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, const ModalBlock& block,
+                                      Out&& qddot) {
+  const int n = kN > 0 ? kN : model.n(), m = model.m();
+  auto& z = data.modal_work;
+  if (block.diagonal) {
+    for (int i = 0; i < m; ++i) z(i) = Scalar(block.diag_inv(i)) * data.rhs(n + i);
+  } else {
+    for (int i = 0; i < m; ++i) z(i) = Scalar(0.0);
+    for (int j = 0; j < m; ++j) {
+      const Scalar rj = data.rhs(n + j);
+      for (int i = 0; i < m; ++i) z(i) = z(i) + Scalar(block.inverse(i, j)) * rj;
+    }
+  }
+  Scalar az(0.0), bz(0.0);
+  for (int i = 0; i < m; ++i) {
+    az = az + data.a(i) * z(i);
+    bz = bz + data.b(i) * z(i);
+  }
+  const Scalar gaa(block.gaa), gab(block.gab), gbb(block.gbb);
+  for (int j = 0; j < n; ++j) {
+    const Scalar dxj = data.d_load(0, j);
+    const Scalar cj = gaa * dxj + gab, ej = gab * dxj + gbb;  // row j of W G
+    for (int kk = j; kk < n; ++kk) data.schur(j, kk) = data.mass_matrix(j, kk) - (cj * data.d_load(0, kk) + ej);
+    data.schur_rhs(j) = data.rhs(j) - dxj * az - bz;
+  }
+  if (!ldlt_solve_in_place<kN>(data.schur, data.schur_factor, data.schur_rhs, qddot.head(n))) return false;
+  Scalar dxx(0.0), sx(0.0);
+  for (int j = 0; j < n; ++j) {
+    dxx = dxx + data.d_load(0, j) * qddot(j);
+    sx = sx + qddot(j);
+  }
+  for (int i = 0; i < m; ++i) qddot(n + i) = z(i) - Scalar(block.inv_a(i)) * dxx - Scalar(block.inv_b(i)) * sx;
+  return true;
+}
+
+}  // namespace kin
+
+namespace detail {
+
+/// forward_dynamics with the arm dimension n fixed at compile time (kN > 0) or not (-1).
+template <typename Scalar, int kN>
+void forward_dynamics_n(const MagmasModel& model, MagmasData<Scalar>& data, const ConstVectorRef<Scalar>& q,
+                        const ConstVectorRef<Scalar>& qdot, const ConstVectorRef<Scalar>& u,
+                        const ConstVectorRef<Scalar>& theta_ar, const ConstVectorRef<Scalar>& tau_ext) {
+  forward_kinematics<Scalar, kN>(model, data, q, qdot);
+  detail::check_argument(u, model.nu(), "forward_dynamics", "u");
+  detail::check_argument(theta_ar, model.k(), "forward_dynamics", "theta_ar");
+  detail::check_argument(tau_ext, model.nq(), "forward_dynamics", "tau_ext");
+  kin::arm_mass_block_from_kinematics<Scalar, kN>(model, data);
+  kin::soft_force_from_kinematics<Scalar, kN>(model, data, u, theta_ar, tau_ext);
+  const int n = kN > 0 ? kN : model.n(), m = model.m();
+  for (int i = 0; i < m; ++i)
+    data.rhs(n + i) = data.rhs(n + i) - Scalar(model.stiffness_diag()(i)) * q(n + i) -
+                      Scalar(model.damping_diag()(i)) * qdot(n + i);
+  if (!kin::structured_solve_from_kinematics<Scalar, kN>(model, data, model.modal_block(), data.qddot))
+    throw NumericalError("forward_dynamics: the mass matrix M(q) is not positive definite");
+}
+
+}  // namespace detail
+
 /// Forward dynamics: qddot = M^-1 (B u + tau_ext - C qdot - g - K q - D qdot)
-/// into data.qddot (dim n+m). Also leaves M, C qdot, g, B in data (not the
-/// matrix C: compute_coriolis builds it).
+/// into data.qddot (dim n+m), by the structured (Schur-complement) solve of
+/// kin::structured_solve_from_kinematics. Also leaves C qdot, g, B in data, and
+/// the arm block of M in the upper triangle of data.mass_matrix's top-left n x n
+/// corner (not M itself: compute_mass_matrix builds it; not the matrix C:
+/// compute_coriolis builds it).
 /// q, qdot: dim n+m; u = [tau (N m, n); lambda (N, k)]; theta_ar: dim k, rad;
 /// tau_ext: generalised external force, dim n+m (see add_load_point_force).
 /// Throws NumericalError if M is not positive definite (impossible for a
@@ -415,29 +544,38 @@ template <typename Scalar>
 void forward_dynamics(const MagmasModel& model, MagmasData<Scalar>& data, const ConstVectorRef<Scalar>& q,
                       const ConstVectorRef<Scalar>& qdot, const ConstVectorRef<Scalar>& u,
                       const ConstVectorRef<Scalar>& theta_ar, const ConstVectorRef<Scalar>& tau_ext) {
-  forward_kinematics(model, data, q, qdot);
-  detail::check_argument(u, model.nu(), "forward_dynamics", "u");
-  detail::check_argument(theta_ar, model.k(), "forward_dynamics", "theta_ar");
-  detail::check_argument(tau_ext, model.nq(), "forward_dynamics", "tau_ext");
-  kin::mass_matrix_from_kinematics(model, data);
-  kin::coriolis_vector_from_kinematics(model, data);
-  kin::gravity_from_kinematics(model, data);
-  kin::input_matrix_from_kinematics(model, data, theta_ar);
-  const int n = model.n(), m = model.m(), nq = model.nq(), nu = model.nu();
-  for (int r = 0; r < nq; ++r) {
-    Scalar s = tau_ext(r) - data.coriolis(r) - data.gravity(r);
-    if (r < n) s = s + u(r);  // B = [[I; 0], thrust columns]
-    for (int c = n; c < nu; ++c) s = s + data.input_matrix(r, c) * u(c);
-    data.rhs(r) = s;
+  // Fixed-size paths (loops the compiler unrolls) for double and the usual arms; AD
+  // scalars take the generic one (one instantiation each: their cost is in their arithmetic).
+  if constexpr (std::is_same_v<Scalar, double>) {
+    switch (model.n()) {
+      case 2: return detail::forward_dynamics_n<Scalar, 2>(model, data, q, qdot, u, theta_ar, tau_ext);
+      case 3: return detail::forward_dynamics_n<Scalar, 3>(model, data, q, qdot, u, theta_ar, tau_ext);
+      case 4: return detail::forward_dynamics_n<Scalar, 4>(model, data, q, qdot, u, theta_ar, tau_ext);
+      default: break;
+    }
   }
+  detail::forward_dynamics_n<Scalar, -1>(model, data, q, qdot, u, theta_ar, tau_ext);
+}
+
+/// The previous path of forward_dynamics, kept as the reference the structured
+/// solve is tested against: the same right-hand side, M built in full and solved by a
+/// dense unblocked Cholesky of dimension n+m. Leaves M in data.mass_matrix.
+template <typename Scalar>
+void forward_dynamics_dense(const MagmasModel& model, MagmasData<Scalar>& data, const ConstVectorRef<Scalar>& q,
+                            const ConstVectorRef<Scalar>& qdot, const ConstVectorRef<Scalar>& u,
+                            const ConstVectorRef<Scalar>& theta_ar, const ConstVectorRef<Scalar>& tau_ext) {
+  forward_kinematics(model, data, q, qdot);
+  detail::check_argument(u, model.nu(), "forward_dynamics_dense", "u");
+  detail::check_argument(theta_ar, model.k(), "forward_dynamics_dense", "theta_ar");
+  detail::check_argument(tau_ext, model.nq(), "forward_dynamics_dense", "tau_ext");
+  kin::mass_matrix_from_kinematics(model, data);
+  kin::soft_force_from_kinematics(model, data, u, theta_ar, tau_ext);
+  const int n = model.n(), m = model.m();
   for (int i = 0; i < m; ++i)
     data.rhs(n + i) = data.rhs(n + i) - Scalar(model.stiffness_diag()(i)) * q(n + i) -
                       Scalar(model.damping_diag()(i)) * qdot(n + i);
-  // M qddot = rhs by an unblocked in-place Cholesky: for (n+m) <= ~10 it is
-  // several times cheaper than Eigen::LLT's blocked dynamic-size path, and it
-  // works for every Scalar (Jet, AutoDiffScalar) through sqrt.
   if (!cholesky_solve_in_place(data.mass_matrix, data.mass_factor, data.rhs, data.qddot))
-    throw NumericalError("forward_dynamics: the mass matrix M(q) is not positive definite");
+    throw NumericalError("forward_dynamics_dense: the mass matrix M(q) is not positive definite");
 }
 
 /// forward_dynamics without external force.

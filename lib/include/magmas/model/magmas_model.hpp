@@ -40,12 +40,41 @@
 /// kinetic energy of the robots drops out (passive joint at their CoM, docs/paper-corrections.md C3).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <cmath>
 #include <vector>
 
 #include "magmas/beam/modal_beam.hpp"
 #include "magmas/model/system_config.hpp"
 
 namespace magmas {
+
+/// The constant modal block Pt = P + diag(extra) of the mass matrix M (extra = 0) or of a
+/// modified mass matrix (a semi-implicit integrator adds h/2 D + h^2/4 K, simulator.hpp),
+/// with what the Schur-complement solve of M qddot = rhs needs (dynamics.hpp,
+/// "Structured solve"): Pt^-1, Pt^-1 a, Pt^-1 b and G = [a b]^T Pt^-1 [a b] (2 x 2).
+/// P = int Phi^T Phi dmu is the identity up to the quadrature's rounding (the modes are
+/// mass-normalised with the robots' masses included, docs/paper-corrections.md C5); build()
+/// does not assume it: it measures the off-diagonal part of Pt and takes the diagonal path
+/// only when every off-diagonal entry is below kDiagonalTolerance times the smallest
+/// diagonal one (then the solve differs from the dense one by less than that relative
+/// amount), else it keeps the dense inverse.
+struct ModalBlock {
+  /// Off-diagonal entries below this times min diag(Pt) are treated as zero: they are the
+  /// quadrature's rounding (measured 2e-15 at m = 2, 1e-13 at m = 30 for the paper's load).
+  static constexpr double kDiagonalTolerance = 1e-12;
+  int m = 0;
+  bool diagonal = true;       ///< Pt treated as diagonal (see above)
+  double max_offdiagonal = 0.0;  ///< measured max |Pt_ij|, i != j (0 for m <= 1)
+  Eigen::VectorXd diag;       ///< diag(Pt), dim m
+  Eigen::VectorXd diag_inv;   ///< 1 / diag(Pt), dim m (diagonal path)
+  Eigen::MatrixXd inverse;    ///< Pt^-1, m x m (dense path; empty on the diagonal path)
+  Eigen::VectorXd inv_a, inv_b;  ///< Pt^-1 a, Pt^-1 b, dim m
+  double gaa = 0.0, gab = 0.0, gbb = 0.0;  ///< a^T Pt^-1 a, a^T Pt^-1 b, b^T Pt^-1 b
+
+  /// From the moments (P, a, b) plus diag(extra) (dim m, or empty for none).
+  /// Throws NumericalError if Pt is not symmetric positive definite.
+  static ModalBlock build(const MassMoments& moments, const Eigen::VectorXd& extra = Eigen::VectorXd());
+};
 
 /// Constants of the MAGMaS model. Immutable after build(); cheap to share by
 /// const reference across threads (no hidden caches).
@@ -99,6 +128,9 @@ class MagmasModel {
   const Eigen::VectorXd& thrust_min() const { return thrust_min_; }   ///< lambda_min_j, N
   const Eigen::VectorXd& thrust_max() const { return thrust_max_; }   ///< lambda_max_j, N (> thrust_min_j)
 
+  /// The modal block P of M and the constants of the structured solve (ModalBlock).
+  const ModalBlock& modal_block() const { return modal_block_; }
+
   /// (n+m) x (n+m) stiffness matrix blkdiag(0, diag(omega^2)) (allocates; for reports).
   Eigen::MatrixXd stiffness_matrix() const;
   /// (n+m) x (n+m) damping matrix blkdiag(0, diag(2 zeta omega)) (allocates; for reports).
@@ -114,6 +146,7 @@ class MagmasModel {
   Eigen::VectorXd omega_, k_diag_, d_diag_, zeta_, phi_tip_, dphi_tip_;
   Eigen::VectorXd robot_x_, robot_mass_, thrust_min_, thrust_max_;
   Eigen::MatrixXd phi_robot_;
+  ModalBlock modal_block_;
 };
 
 /// Every buffer the algorithms of dynamics.hpp write, for one scalar type.
@@ -153,6 +186,12 @@ struct MagmasData {
     rhs.resize(nq);
     mass_factor.resize(nq, nq);
     mass_factor.setZero();
+    schur.resize(n, n);
+    schur.setZero();
+    schur_factor.resize(n, n);
+    schur_factor.setZero();
+    schur_rhs.resize(n);
+    modal_work.resize(m);
     a.resize(m);
     b.resize(m);
     P.resize(m, m);
@@ -160,6 +199,8 @@ struct MagmasData {
     Pdeltadot.resize(m);
     phi_x.resize(m);
     dphi_x.resize(m);
+    cos_clamp = std::cos(model.clamp_angle());
+    sin_clamp = std::sin(model.clamp_angle());
     // Model constants as Scalar, so that algorithms do not cast (allocate) per call.
     const MassMoments& mo = model.moments();
     for (int i = 0; i < m; ++i) {
@@ -214,9 +255,14 @@ struct MagmasData {
   VectorX qddot;            ///< forward_dynamics result, dim n+m
   VectorX rhs;              ///< forward_dynamics right-hand side (work)
   VectorX zero_force;       ///< zeros, dim n+m: tau_ext of forward_dynamics without external force
-  MatrixX mass_factor;      ///< upper Cholesky factor U of M = U^T U (forward_dynamics; lower part unused)
+  MatrixX mass_factor;      ///< upper Cholesky factor U of M = U^T U (forward_dynamics_dense; lower part unused)
+  MatrixX schur;            ///< Schur complement S of the modal block, n x n, upper triangle (forward_dynamics)
+  MatrixX schur_factor;     ///< upper Cholesky factor of S (forward_dynamics)
+  VectorX schur_rhs;        ///< right-hand side of S thetaddot = s, dim n (work)
+  VectorX modal_work;       ///< Pt^-1 (modal rows of the rhs), dim m (work)
 
   // --- constants as Scalar and work ---
+  double cos_clamp = 1.0, sin_clamp = 0.0;  ///< cos/sin of the clamp angle theta_l
   VectorX a, b;              ///< a = int phi dmu, b = int x phi dmu, dim m
   MatrixX P;                 ///< int phi phi^T dmu, m x m
   VectorX Pdelta, Pdeltadot; ///< P delta, P deltadot (work)

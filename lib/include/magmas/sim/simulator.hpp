@@ -57,6 +57,25 @@
 /// kRefuse throws InputError naming dt, omega_max and the step needed. Controller ticks,
 /// log rows and pulse edges are unchanged.
 ///
+/// Semi-implicit integrator (kSemiImplicit), for stiff loads: the modal stiffness K and
+/// damping D are linear with constant coefficients, so they are integrated by the
+/// trapezoidal rule (A-stable; it conserves the energy of an undamped linear oscillator
+/// exactly and dissipates exactly h vbar^T D vbar), and the rest (Coriolis, gravity,
+/// inputs, pulses: the soft force f) explicitly at a predicted midpoint. A step of size h
+/// from (q0, v0):
+///   predictor (half step h/2, same scheme with f at the start): (q_mid, v_mid);
+///   Mt = M(q_mid) + blkdiag(0, h/2 D + h^2/4 K)   (only the modal block changes: the
+///        structured solve of dynamics.hpp applies with the constant ModalBlock of h);
+///   v1 = v0 + h Mt^-1 [ f(q_mid, v_mid) - K (delta0 + h/2 deltadot0) - D deltadot0 ],
+///   q1 = q0 + h (v0 + v1) / 2,
+/// which is the trapezoidal rule on M(q_mid) v' = f - K q - D v with f frozen at the
+/// midpoint: second order, and the step follows the arm and the soft force rather than
+/// the highest mode (no omega_max substepping: a mode with h omega >> 1 is integrated
+/// stably with a phase error, its energy kept; the accuracy report below still decides
+/// whether the run is `success`). W_in and W_d advance with the midpoint input power at
+/// vbar = (v0 + v1) / 2 and h vbar^T D vbar. Two dynamics evaluations a step, against
+/// RK4's four.
+///
 /// Accuracy report: every run computes the energy-balance residual
 /// r = E(t_end) - E(t0) - (W_in - W_d) (J), zero for the exact solution, and its scale
 /// S = max over the logged times of (kinetic + elastic + |gravity - gravity(t0)| + |W_in| + W_d)
@@ -160,7 +179,13 @@ struct ForcePulse {
   double duration = 0.0;            ///< s, > 0
 };
 
-enum class IntegratorKind { kRk4, kAdaptive };
+/// kRk4: classical RK4 at dt (substepped against omega_max, see "RK4 and stiff loads").
+/// kAdaptive: Dormand-Prince 5(4). kSemiImplicit: the linearly implicit midpoint scheme of
+/// "Semi-implicit integrator" (2 dynamics evaluations a step, no substepping for stiff
+/// modes; second order). The default stays kRk4: at the same dt it is 4th order, and on a
+/// non-stiff system (dt * omega_max <= max_step_omega) it is the more accurate one.
+enum class IntegratorKind { kRk4, kAdaptive, kSemiImplicit };
+const char* to_string(IntegratorKind k);
 
 /// What an RK4 run does when dt is too long for the highest frequency (file comment).
 enum class StiffStepPolicy { kSubstep, kRefuse };
@@ -168,7 +193,7 @@ enum class StiffStepPolicy { kSubstep, kRefuse };
 struct SimulationOptions {
   double duration = 10.0;          ///< s, > 0; the run covers [t0, t0 + duration]
   IntegratorKind integrator = IntegratorKind::kRk4;
-  double dt = 1e-3;                ///< RK4 step, s, > 0 (shortened to land on break points)
+  double dt = 1e-3;                ///< RK4 / semi-implicit step, s, > 0 (shortened to land on break points)
   AdaptiveOptions adaptive;        ///< used with kAdaptive
   double control_rate = 1000.0;    ///< controller ticks per second, Hz, > 0
   double log_rate = 100.0;         ///< CSV rows per second, Hz, > 0 (used only with log_path)
@@ -225,9 +250,9 @@ struct SimulationResult {
   double work_damping = 0.0;     ///< J, energy dissipated by modal damping
   SaturationStats saturation;
   std::vector<double> pulse_time;  ///< per pulse, the simulated time it was applied, s
-  /// omega_max of the file comment at the initial state, rad/s (RK4 runs; 0 for adaptive).
+  /// omega_max of the file comment at the initial state, rad/s (RK4 and semi-implicit runs; 0 for adaptive).
   double omega_max = 0.0;
-  double step = 0.0;             ///< RK4 step used, s (dt, or dt / substeps); 0 for adaptive
+  double step = 0.0;             ///< RK4 or semi-implicit step used, s (dt, or dt / substeps); 0 for adaptive
   int substeps = 1;              ///< RK4 steps per dt (> 1: substepped for omega_max)
   double max_step_taken = 0.0;   ///< longest RK4 step taken, s (break points shorten steps); 0 for adaptive
   double energy_residual = 0.0;  ///< r = E(t_end) - E(t0) - (W_in - W_d), J
