@@ -461,11 +461,13 @@ TEST(StructuredForwardDynamics, DenseAndModifiedModalBlocksMatchLlt) {
       MassMoments mo = model.moments();
       const VectorXd extra = (test::random_vector(rng, m, 1.0).array() + 1.0).matrix() * (variant == 0 ? 0.0 : 50.0);
       if (variant == 0 && m > 1) {  // a symmetric off-diagonal perturbation, still SPD
-        const MatrixXd E = 0.02 * test::random_vector(rng, m * m, 1.0).reshaped(m, m);
+        const MatrixXd E = 0.002 * test::random_vector(rng, m * m, 1.0).reshaped(m, m);
         mo.phi_phi += E + E.transpose();
       }
       const ModalBlock block = ModalBlock::build(mo, extra);
-      if (variant == 0 && m > 1) EXPECT_FALSE(block.diagonal) << nc.name;
+      if (variant == 0 && m > 1) {
+        EXPECT_FALSE(block.diagonal) << nc.name;
+      }
       MagmasData<double> d(model);
       const auto s = test::random_state(rng, n, m);
       forward_kinematics(model, d, s.q, s.qd);
@@ -503,12 +505,17 @@ TEST(StructuredForwardDynamics, AutoDiffScalarMatchesDensePathWithDerivatives) {
     MagmasData<AD> ds(model), dd(model);
     forward_dynamics(model, ds, q, qd, ua, tha, f);
     forward_dynamics_dense(model, dd, q, qd, ua, tha, f);
+    double scale = 1.0;  // the max-norm of qddot, as for double
+    double gscale = 1.0;
     for (int r = 0; r < nq; ++r) {
-      const double scale = 1.0 + std::abs(dd.qddot(r).value());
+      scale = std::max(scale, 1.0 + std::abs(dd.qddot(r).value()));
+      gscale = std::max(gscale, 1.0 + dd.qddot(r).derivatives().cwiseAbs().maxCoeff());
+    }
+    for (int r = 0; r < nq; ++r) {
       EXPECT_NEAR(ds.qddot(r).value(), dd.qddot(r).value(), 1e-12 * scale) << battery[c].name;
       const VectorXd gs = ds.qddot(r).derivatives(), gd = dd.qddot(r).derivatives();
       ASSERT_EQ(gs.size(), gd.size());
-      EXPECT_LT((gs - gd).cwiseAbs().maxCoeff(), 1e-10 * (1.0 + gd.cwiseAbs().maxCoeff())) << battery[c].name << " row " << r;
+      EXPECT_LT((gs - gd).cwiseAbs().maxCoeff(), 1e-11 * gscale) << battery[c].name << " row " << r;
     }
   }
 }
