@@ -1,5 +1,6 @@
 // Speed of the simulator: the paper system's 20 s free
-// response with RK4 at 1 kHz (1 ms steps, controller at 1 kHz). Target <= 20 ms.
+// response with RK4 at 1 kHz (1 ms steps, controller at 1 kHz; target <= 20 ms) and with the
+// semi-implicit scheme; the 20-mode load's 20 s free response (target <= 50 ms).
 // Run in Release: build-*/tests/sim/bench_simulator.
 #include <benchmark/benchmark.h>
 
@@ -49,7 +50,46 @@ void BM_FreeResponse20s_Rk4_1kHz(benchmark::State& s) { run_free_response(s, Int
 void BM_FreeResponse20s_Rk4_1kHz_Log100Hz(benchmark::State& s) { run_free_response(s, IntegratorKind::kRk4, true); }
 void BM_FreeResponse20s_Adaptive(benchmark::State& s) { run_free_response(s, IntegratorKind::kAdaptive, false); }
 
+void BM_FreeResponse20s_SemiImplicit_1kHz(benchmark::State& s) { run_free_response(s, IntegratorKind::kSemiImplicit, false); }
+
+// The stiff case of issue 19: the paper's load with m = 20 modes (1 % damping), 20 s free
+// response from the swinging start; target <= 50 ms with an energy-balance residual <= 1e-4
+// of the energy (counter rel_energy_residual). RK4 substeps against omega_max (the old
+// behaviour at dt = 1 ms was a blow-up); the semi-implicit scheme steps at dt.
+void run_twenty_modes(benchmark::State& state, IntegratorKind kind, double dt) {
+  SystemConfig c = paper_system();
+  c.load.modes = 20;
+  c.load.damping_ratio.assign(20, 0.01);
+  const MagmasModel model = MagmasModel::build(c);
+  SimulationOptions o;
+  o.duration = 20.0;
+  o.dt = dt;
+  o.control_rate = 1.0 / dt;
+  o.integrator = kind;
+  Simulator sim(model, o);
+  ConstantInput zero(Command::zero(model));
+  SimState s0 = SimState::zero(model);
+  s0.q.head(3) << -1.2, 0.2, -0.1;
+  s0.q(3) = 0.01;
+  SimulationResult r;
+  for (auto _ : state) {
+    r = sim.run(s0, zero);
+    benchmark::DoNotOptimize(r.final_state.q.data());
+  }
+  if (!r.ok()) state.SkipWithError(r.message.c_str());
+  state.counters["steps"] = static_cast<double>(r.steps);
+  state.counters["rel_energy_residual"] = r.relative_energy_residual();
+  state.counters["omega_max"] = r.omega_max;
+}
+void BM_TwentyModes20s_Rk4_1ms(benchmark::State& s) { run_twenty_modes(s, IntegratorKind::kRk4, 1e-3); }
+void BM_TwentyModes20s_SemiImplicit_1ms(benchmark::State& s) { run_twenty_modes(s, IntegratorKind::kSemiImplicit, 1e-3); }
+void BM_TwentyModes20s_SemiImplicit_2ms(benchmark::State& s) { run_twenty_modes(s, IntegratorKind::kSemiImplicit, 2e-3); }
+
 BENCHMARK(BM_FreeResponse20s_Rk4_1kHz)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FreeResponse20s_SemiImplicit_1kHz)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TwentyModes20s_Rk4_1ms)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TwentyModes20s_SemiImplicit_1ms)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TwentyModes20s_SemiImplicit_2ms)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FreeResponse20s_Rk4_1kHz_Log100Hz)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FreeResponse20s_Adaptive)->Unit(benchmark::kMillisecond);
 
