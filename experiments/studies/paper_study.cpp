@@ -51,10 +51,15 @@ class TraceObserver final : public sim::Observer {
   }
   void on_tick(double t, const sim::SimState& s, const sim::Command&, const sim::Command& applied) override {
     const auto& d = controller_.diagnostics();
-    const Eigen::Vector2d tip = load_point_position(model_, data_, s.q, model_.load_length());
+    // p_f(L) = p_e + R(theta_bar_l) [L; w(L)], w(L) = Phi(L) delta (as load_point_position, without
+    // evaluating the mode shapes again: Phi(L) is the model's phi_tip).
+    forward_kinematics<double>(model_, data_, s.q);
+    const double w_l = tip_deflection(model_, s.q), L = model_.load_length();
+    const Eigen::Vector2d tip(data_.joint_position(0, model_.n()) + data_.cos_l * L - data_.sin_l * w_l,
+                              data_.joint_position(1, model_.n()) + data_.sin_l * L + data_.cos_l * w_l);
     const Eigen::Vector3d tip_d = control::rigid_tip_from_end_effector(model_, d.xi_d);
     trace_.t.push_back(t);
-    trace_.w_tip.push_back(tip_deflection(model_, s.q));
+    trace_.w_tip.push_back(w_l);
     trace_.ee_pos_err.push_back(d.error.head<2>().norm());
     trace_.ee_ang_err.push_back(d.error.z());
     trace_.tip_err.push_back((tip - tip_d.head<2>()).norm());
@@ -199,7 +204,7 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
      << " N m^2, rhoA = " << c.load.rhoA << " kg/m, " << c.m() << " modes, " << c.k()
      << " aerial robot(s); the modes include the robot's mass (the loaded configuration of docs/paper-corrections.md C8).\n\n"
      << "Reference: xi_d = (" << o.gains.nominal_pose.transpose() << ") + (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t). "
-     << "Run length " << o.duration << " s, RK4 at dt = " << o.dt << " s, controllers at " << o.control_rate
+     << "Run length " << o.duration << " s, semi-implicit integrator at dt = " << o.dt << " s, controllers at " << o.control_rate
      << " Hz (zero-order hold).\n\n"
      << "Controllers (docs/paper-corrections.md C17): 1) proposed: workspace control (12) + LQR (19); 2) workspace control (12) + "
         "gravity-deflection feedforward (15) only; 3) PD control of [18] + feedforward (15). **All three use the "
@@ -375,6 +380,10 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
       sim::SimulationOptions so;
       so.duration = o.duration;
       so.dt = o.dt;
+      // The semi-implicit scheme: half RK4's dynamics evaluations, and on this closed loop
+      // within 2e-5 rad (joints) and 1e-3 of the peak (tip deflection) of RK4 at dt/10
+      // (tests/sim/test_simulator_accuracy.cpp); every run's energy balance still decides `success`.
+      so.integrator = sim::IntegratorKind::kSemiImplicit;
       so.control_rate = o.control_rate;
       so.log_rate = o.log_rate;
       RunMetrics m;
@@ -447,6 +456,7 @@ std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& o,
   j["config"] = config.source;
   j["duration_s"] = o.duration;
   j["dt_s"] = o.dt;
+  j["integrator"] = sim::to_string(sim::IntegratorKind::kSemiImplicit);
   j["control_rate_hz"] = o.control_rate;
   j["settling_definition"] =
       "last time |w_tip(scenario 2) - w_tip(scenario 1)| exceeds settling_band * its peak after the pulse, until the "

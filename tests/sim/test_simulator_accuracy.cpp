@@ -1,17 +1,24 @@
 // The simulator's honesty on stiff loads: RK4 substeps (or refuses) when dt is too long for the
 // highest frequency, and every run reports its energy-balance residual; a run whose residual
 // is large is kInaccurate, not kSuccess. Independent values: the adaptive Dormand-Prince
-// solution at a tight tolerance, the clamped modal frequency (heavy-arm limit).
+// solution at a tight tolerance, the clamped modal frequency (heavy-arm limit). The
+// semi-implicit integrator against the adaptive reference (stiff 20-mode load) and against RK4
+// at a short step (the paper's closed loop with a force pulse).
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <vector>
 #include <string>
 #include <unistd.h>
 
 #include "magmas/control/controllability.hpp"
+#include "magmas/control/magmas_controllers.hpp"
+#include "magmas/control/trajectory.hpp"
+#include "magmas/model/dynamics.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/sim/simulator.hpp"
@@ -159,4 +166,127 @@ TEST(SimulatorAccuracy, LogStartsWithTheRunSummary) {
   EXPECT_NEAR(std::stod(l3.substr(p)), r.energy_residual, 1e-9 + 1e-6 * std::abs(r.energy_residual));
   EXPECT_EQ(header.rfind("t,q1,", 0), 0u) << header;
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+
+// Records q and the tip deflection at every `every`-th controller tick.
+class Recorder final : public Observer {
+ public:
+  Recorder(const MagmasModel& model, int every) : model_(model), every_(every) {}
+  void on_tick(double, const SimState& s, const Command&, const Command&) override {
+    if (ticks_++ % every_ != 0) return;
+    q.push_back(s.q);
+    w_tip.push_back(tip_deflection(model_, s.q));
+  }
+  std::vector<Eigen::VectorXd> q;
+  std::vector<double> w_tip;
+
+ private:
+  const MagmasModel& model_;
+  int every_;
+  long ticks_ = 0;
+};
+
+SimState swinging_start(const MagmasModel& model) {
+  SimState s = SimState::zero(model);
+  s.q.head(3) << -1.2, 0.2, -0.1;
+  s.q(3) = 0.01;
+  return s;
+}
+
+}  // namespace
+
+TEST(SimulatorAccuracy, SemiImplicitStepsAStiffTwentyModeLoadAtOneMillisecond) {
+  // m = 20 (omega_max ~ 9.3e3 rad/s: RK4 at 1 ms would need 19 substeps): the semi-implicit
+  // scheme at dt = 1 ms against the adaptive solution (rtol 1e-10) over 1 s, sampled every
+  // 10 ms, and its energy balance over 20 s.
+  SystemConfig c = paper_with(20);
+  c.load.damping_ratio.assign(20, 0.01);
+  const MagmasModel model = MagmasModel::build(c);
+  const SimState s0 = swinging_start(model);
+  auto run = [&](SimulationOptions o, double duration, Recorder* rec) {
+    o.duration = duration;
+    o.control_rate = 1000.0;
+    Simulator sim(model, o);
+    ConstantInput zero(Command::zero(model));
+    return sim.run(s0, zero, rec);
+  };
+  SimulationOptions a;
+  a.integrator = IntegratorKind::kAdaptive;
+  a.adaptive.rtol = 1e-10;
+  a.adaptive.atol = 1e-12;
+  Recorder ref_rec(model, 10), semi_rec(model, 10);
+  const SimulationResult ref = run(a, 1.0, &ref_rec);
+  ASSERT_TRUE(ref.ok()) << ref.message;
+  SimulationOptions o;
+  o.integrator = IntegratorKind::kSemiImplicit;
+  const SimulationResult r = run(o, 1.0, &semi_rec);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.substeps, 1);
+  EXPECT_EQ(r.step, 1e-3);
+  EXPECT_EQ(r.evaluations, 2 * r.steps);
+  EXPECT_GT(r.omega_max * r.step, 9.0);  // far outside RK4's stability region
+  ASSERT_EQ(ref_rec.q.size(), semi_rec.q.size());
+  double dq = 0.0, dw = 0.0, wmax = 0.0;
+  for (std::size_t i = 0; i < ref_rec.q.size(); ++i) {
+    dq = std::max(dq, (semi_rec.q[i].head(3) - ref_rec.q[i].head(3)).cwiseAbs().maxCoeff());
+    dw = std::max(dw, std::abs(semi_rec.w_tip[i] - ref_rec.w_tip[i]));
+    wmax = std::max(wmax, std::abs(ref_rec.w_tip[i]));
+  }
+  RecordProperty("max_joint_angle_error_rad", std::to_string(dq));
+  RecordProperty("max_tip_deflection_error_m", std::to_string(dw));
+  std::cout << "20 modes: max joint error " << dq << " rad, max tip error " << dw << " m of " << wmax << " m\n";
+  EXPECT_LT(dq, 1e-4);         // rad (measured 1.4e-5)
+  EXPECT_LT(dw, 1e-3 * wmax);  // of the largest tip deflection (measured 7e-5)
+  const SimulationResult longrun = run(o, 20.0, nullptr);
+  EXPECT_TRUE(longrun.ok()) << longrun.message;
+  EXPECT_LT(longrun.relative_energy_residual(), 1e-4);
+}
+
+TEST(SimulatorAccuracy, SemiImplicitMatchesShortStepRk4OnThePaperClosedLoop) {
+  // The paper's system under the proposed controller (workspace control + LQR), with a tip
+  // force pulse: semi-implicit at dt = 1 ms against RK4 at 0.1 ms (its error there is far below
+  // the tolerance), joint angles and tip deflection every 10 ms over 4 s.
+  const MagmasModel model = MagmasModel::build(paper_system());
+  const control::ControlGains gains;
+  const control::EightShapedTrajectory eight(gains.nominal_pose);
+  SimState s0 = SimState::zero(model);
+  s0.q.head(3) = control::inverse_kinematics_3link(model, eight(0.0).pose, 1);
+  {
+    MagmasData<double> d(model);
+    forward_kinematics<double>(model, d, s0.q);
+    s0.theta_ar.setConstant(d.theta_bar_l);
+  }
+  auto run = [&](IntegratorKind kind, double dt, Recorder& rec) {
+    control::PaperMagmasController ctrl(model, gains, control::PaperController::kProposed,
+                                        [&](double t) { return eight(t); });
+    SimulationOptions o;
+    o.duration = 4.0;
+    o.integrator = kind;
+    o.dt = dt;
+    o.control_rate = 1000.0;
+    o.pulses.push_back({model.load_length(), Eigen::Vector2d(0.0, -20.0), 1.5, 0.05});
+    Simulator sim(model, o);
+    return sim.run(s0, ctrl, &rec);
+  };
+  Recorder ref_rec(model, 10), semi_rec(model, 10);
+  const SimulationResult ref = run(IntegratorKind::kRk4, 1e-4, ref_rec);
+  ASSERT_TRUE(ref.ok()) << ref.message;
+  const SimulationResult r = run(IntegratorKind::kSemiImplicit, 1e-3, semi_rec);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(ref_rec.q.size(), semi_rec.q.size());
+  double dq = 0.0, dw = 0.0, wmax = 0.0;
+  for (std::size_t i = 0; i < ref_rec.q.size(); ++i) {
+    dq = std::max(dq, (semi_rec.q[i].head(3) - ref_rec.q[i].head(3)).cwiseAbs().maxCoeff());
+    dw = std::max(dw, std::abs(semi_rec.w_tip[i] - ref_rec.w_tip[i]));
+    wmax = std::max(wmax, std::abs(ref_rec.w_tip[i]));
+  }
+  RecordProperty("max_joint_angle_error_rad", std::to_string(dq));
+  RecordProperty("max_tip_deflection_error_m", std::to_string(dw));
+  std::cout << "paper closed loop: max joint error " << dq << " rad, max tip error " << dw << " m of " << wmax
+            << " m; energy residual " << r.relative_energy_residual() << "\n";
+  EXPECT_LT(dq, 2e-5);         // rad (measured 3.3e-6)
+  EXPECT_LT(dw, 1e-3 * wmax);  // of the largest tip deflection (measured 3.1e-4)
+  EXPECT_LT(r.relative_energy_residual(), 1e-4);
 }

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "magmas/control/controllability.hpp"
@@ -105,7 +106,8 @@ PaperMagmasController::PaperMagmasController(const MagmasModel& model, const Con
   B_delta_.resize(m, k);
   // Sizes the factorisation (and sets its info: Eigen::LLT(Index) leaves it
   // uninitialised, which UBSan reports on a later copy).
-  Mdd_llt_.compute(Eigen::MatrixXd::Identity(m, m));
+  // M_dd = P = int Phi^T Phi dmu is constant (magmas/model/dynamics.hpp): factored once.
+  Mdd_llt_.compute(model.moments().phi_phi);
   h_t_.resize(n);
   h_d_.resize(m);
   b_t_.resize(n);
@@ -138,7 +140,7 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
   // Dynamics terms at the measured state (the paper assumes delta measured, Sec. V).
   forward_kinematics(model_, data_, s.q, s.qdot);
   kin::mass_matrix_from_kinematics(model_, data_);
-  kin::coriolis_from_kinematics(model_, data_);
+  kin::coriolis_vector_from_kinematics(model_, data_);  // C qdot only (the matrix is not used)
   kin::gravity_from_kinematics(model_, data_);
   kin::input_matrix_from_kinematics(model_, data_, s.theta_ar);
   const auto& M = data_.mass_matrix;
@@ -156,8 +158,15 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
   const Eigen::Vector3d Jdot_qdot(ax, ay, 0.0);
   // Conditioning: sigma_min(J) from the eigenvalues of the 3 x 3 J J^T (no allocation).
   const Eigen::Matrix3d JJt = J_.lazyProduct(J_.transpose());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> JJt_eig(JJt, Eigen::EigenvaluesOnly);
-  const double sigma_min = std::sqrt(std::max(0.0, JJt_eig.eigenvalues()(0)));
+  // Cheap certificate first: lambda_min >= 4 det / tr^2 (lambda_2 lambda_3 <= tr^2 / 4), so the
+  // eigenvalues are only computed near a singularity (same decision, same message).
+  const double tr = JJt.trace(), det = JJt.determinant();
+  const double kBoundMargin = 4.0;  // the bound must clear sigma_min^2 with margin for det's rounding
+  double sigma_min = std::numeric_limits<double>::infinity();
+  if (!(4.0 * det > kBoundMargin * kSingularJacobian * kSingularJacobian * tr * tr)) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> JJt_eig(JJt, Eigen::EigenvaluesOnly);
+    sigma_min = std::sqrt(std::max(0.0, JJt_eig.eigenvalues()(0)));
+  }
   if (!(sigma_min > kSingularJacobian)) {
     std::ostringstream os;
     os << "workspace control (12): J_xi is singular at t = " << t << " s (smallest singular value " << sigma_min
@@ -204,11 +213,10 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
   // --- Manipulator: reduced dynamics of the arm with the load's modal rows eliminated.
   b_t_.noalias() = data_.input_matrix.topRightCorner(n, k) * lambda_applied_;
   b_d_.noalias() = data_.input_matrix.bottomRightCorner(m, k) * lambda_applied_;
-  Mdd_llt_.compute(M.bottomRightCorner(m, m));
   Mdd_inv_Mdt_ = M.bottomLeftCorner(m, n);
   Mdd_llt_.solveInPlace(Mdd_inv_Mdt_);
   Mbar_ = M.topLeftCorner(n, n);
-  Mbar_.noalias() -= M.topRightCorner(n, m) * Mdd_inv_Mdt_;
+  Mbar_.noalias() -= M.topRightCorner(n, m).lazyProduct(Mdd_inv_Mdt_);  // tiny: no GEMM
   const Eigen::Vector3d pd_force = -(gains_.De.cwiseProduct(e_dot) + gains_.Ke.cwiseProduct(e));
 
   // Task acceleration xi_d'' - Jdot th' of (12); the PD of [18] drops Jdot th', the

@@ -225,10 +225,10 @@ struct Simulator::Impl {
 
   // Soft force f (dynamics.hpp, kin::soft_force_from_kinematics) at (q, qd, th) into data.rhs,
   // the arm block of M into data.mass_matrix, the pulses' tau_ext into tau_ext.
-  template <typename Q, typename Qd, typename Th>
+  template <int kN, typename Q, typename Qd, typename Th>
   void soft_force(const Q& q, const Qd& qd, const Th& th) {
     ++evaluations;
-    forward_kinematics<double>(model, data, q, qd);
+    forward_kinematics<double, kN>(model, data, q, qd);
     tau_ext.setZero();
     if (any_pulse_active)
       for (std::size_t p = 0; p < opt.pulses.size(); ++p)
@@ -236,19 +236,21 @@ struct Simulator::Impl {
           const ForcePulse& pu = opt.pulses[p];
           kin::add_load_point_force_from_kinematics(model, data, pu.position, pu.force.x(), pu.force.y(), tau_ext);
         }
-    kin::arm_mass_block_from_kinematics(model, data);
-    kin::soft_force_from_kinematics<double>(model, data, u_applied, th, tau_ext);
+    kin::arm_mass_block_from_kinematics<double, kN>(model, data);
+    kin::soft_force_from_kinematics<double, kN>(model, data, u_applied, th, tau_ext);
   }
 
   // data.qddot = Mt(h)^-1 [data.rhs - K (delta0 + h/2 deltadot0) - D deltadot0] (q0, v0 the step's start).
+  template <int kN>
   void implicit_solve(double h) {
     for (int i = 0; i < m; ++i)
       data.rhs(n + i) -= model.stiffness_diag()(i) * (q0(n + i) + 0.5 * h * v0(n + i)) + model.damping_diag()(i) * v0(n + i);
-    if (!kin::structured_solve_from_kinematics(model, data, block_for(h), data.qddot))
+    if (!kin::structured_solve_from_kinematics<double, kN>(model, data, block_for(h), data.qddot))
       throw NumericalError("semi-implicit step: the modified mass matrix is not positive definite");
   }
 
   // One semi-implicit step of size h from x (simulator.hpp, "Semi-implicit integrator").
+  template <int kN>
   void semi_implicit_step(double h) {
     q0 = x.segment(0, nq);
     v0 = x.segment(nq, nq);
@@ -257,14 +259,14 @@ struct Simulator::Impl {
     auto th = x.segment(2 * nq, k);
     // Predictor: half step, soft force at the start.
     const double hh = 0.5 * h;
-    soft_force(q, v, th);
-    implicit_solve(hh);
+    soft_force<kN>(q, v, th);
+    implicit_solve<kN>(hh);
     v = v0 + hh * data.qddot;
     q = q0 + (0.5 * hh) * (v0 + v);
     th += hh * attitude_rate;
     // Full step, soft force at the midpoint.
-    soft_force(q, v, th);
-    implicit_solve(h);
+    soft_force<kN>(q, v, th);
+    implicit_solve<kN>(h);
     v = v0 + h * data.qddot;
     q = q0 + (0.5 * h) * (v0 + v);
     th += hh * attitude_rate;
@@ -282,12 +284,19 @@ struct Simulator::Impl {
 
   // Steps of h from t0 to exactly t1, as Rk4::integrate. Returns the number of steps.
   long semi_implicit_integrate(double t0, double t1, double h) {
+    switch (n) {  // the fixed-size paths of forward_dynamics for the usual arms
+      case 3: return semi_implicit_integrate_n<3>(t0, t1, h);
+      default: return semi_implicit_integrate_n<-1>(t0, t1, h);
+    }
+  }
+  template <int kN>
+  long semi_implicit_integrate_n(double t0, double t1, double h) {
     long steps = 0;
     double t = t0;
     while (t < t1) {
       const bool last = t + h * (1.0 + 1e-9) >= t1;
       const double hs = last ? t1 - t : h;
-      semi_implicit_step(hs);
+      semi_implicit_step<kN>(hs);
       t = last ? t1 : t + hs;
       ++steps;
     }
