@@ -204,7 +204,7 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
      << " N m^2, rhoA = " << c.load.rhoA << " kg/m, " << c.m() << " modes, " << c.k()
      << " aerial robot(s); the modes include the robot's mass (the loaded configuration of docs/paper-corrections.md C8).\n\n"
      << "Reference: xi_d = (" << o.gains.nominal_pose.transpose() << ") + (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t). "
-     << "Run length " << o.duration << " s, semi-implicit integrator at dt = " << o.dt << " s, controllers at " << o.control_rate
+     << "Run length " << o.duration << " s, RK4 at dt = " << o.dt << " s, controllers at " << o.control_rate
      << " Hz (zero-order hold).\n\n"
      << "Controllers (docs/paper-corrections.md C17): 1) proposed: workspace control (12) + LQR (19); 2) workspace control (12) + "
         "gravity-deflection feedforward (15) only; 3) PD control of [18] + feedforward (15). **All three use the "
@@ -380,10 +380,11 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
       sim::SimulationOptions so;
       so.duration = o.duration;
       so.dt = o.dt;
-      // The semi-implicit scheme: half RK4's dynamics evaluations, and on this closed loop
-      // within 2e-5 rad (joints) and 1e-3 of the peak (tip deflection) of RK4 at dt/10
-      // (tests/sim/test_simulator_accuracy.cpp); every run's energy balance still decides `success`.
-      so.integrator = sim::IntegratorKind::kSemiImplicit;
+      // RK4 (the default), not the semi-implicit scheme: on this non-stiff system the latter
+      // is within 2e-5 rad (joints) and 1e-3 of the peak (tip deflection) of RK4 at dt/10
+      // (tests/sim/test_simulator_accuracy.cpp) at half the dynamics evaluations, but it moves
+      // the study's RMS metrics by up to 7e-4 relative (2nd against 4th order): not as accurate.
+      so.integrator = sim::IntegratorKind::kRk4;
       so.control_rate = o.control_rate;
       so.log_rate = o.log_rate;
       RunMetrics m;
@@ -456,7 +457,7 @@ std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& o,
   j["config"] = config.source;
   j["duration_s"] = o.duration;
   j["dt_s"] = o.dt;
-  j["integrator"] = sim::to_string(sim::IntegratorKind::kSemiImplicit);
+  j["integrator"] = sim::to_string(sim::IntegratorKind::kRk4);
   j["control_rate_hz"] = o.control_rate;
   j["settling_definition"] =
       "last time |w_tip(scenario 2) - w_tip(scenario 1)| exceeds settling_band * its peak after the pulse, until the "
