@@ -13,6 +13,7 @@
 #include <iostream>
 #include <vector>
 #include <string>
+#include <tuple>
 #include <unistd.h>
 
 #include "magmas/control/controllability.hpp"
@@ -188,6 +189,20 @@ class Recorder final : public Observer {
   long ticks_ = 0;
 };
 
+// Max over the samples of |joint angle difference| (rad), |tip deflection difference| (m),
+// and the largest |tip deflection| of the reference (m); recorded as test properties.
+std::tuple<double, double, double> differences(const Recorder& r, const Recorder& ref) {
+  double dq = 0.0, dw = 0.0, wmax = 0.0;
+  for (std::size_t i = 0; i < ref.q.size(); ++i) {
+    dq = std::max(dq, (r.q[i].head(3) - ref.q[i].head(3)).cwiseAbs().maxCoeff());
+    dw = std::max(dw, std::abs(r.w_tip[i] - ref.w_tip[i]));
+    wmax = std::max(wmax, std::abs(ref.w_tip[i]));
+  }
+  ::testing::Test::RecordProperty("max_joint_angle_error_rad", std::to_string(dq));
+  ::testing::Test::RecordProperty("max_tip_deflection_error_m", std::to_string(dw));
+  return {dq, dw, wmax};
+}
+
 SimState swinging_start(const MagmasModel& model) {
   SimState s = SimState::zero(model);
   s.q.head(3) << -1.2, 0.2, -0.1;
@@ -228,14 +243,7 @@ TEST(SimulatorAccuracy, SemiImplicitStepsAStiffTwentyModeLoadAtOneMillisecond) {
   EXPECT_EQ(r.evaluations, 2 * r.steps);
   EXPECT_GT(r.omega_max * r.step, 9.0);  // far outside RK4's stability region
   ASSERT_EQ(ref_rec.q.size(), semi_rec.q.size());
-  double dq = 0.0, dw = 0.0, wmax = 0.0;
-  for (std::size_t i = 0; i < ref_rec.q.size(); ++i) {
-    dq = std::max(dq, (semi_rec.q[i].head(3) - ref_rec.q[i].head(3)).cwiseAbs().maxCoeff());
-    dw = std::max(dw, std::abs(semi_rec.w_tip[i] - ref_rec.w_tip[i]));
-    wmax = std::max(wmax, std::abs(ref_rec.w_tip[i]));
-  }
-  RecordProperty("max_joint_angle_error_rad", std::to_string(dq));
-  RecordProperty("max_tip_deflection_error_m", std::to_string(dw));
+  const auto [dq, dw, wmax] = differences(semi_rec, ref_rec);
   std::cout << "20 modes: max joint error " << dq << " rad, max tip error " << dw << " m of " << wmax << " m\n";
   EXPECT_LT(dq, 1e-4);         // rad (measured 1.4e-5)
   EXPECT_LT(dw, 1e-3 * wmax);  // of the largest tip deflection (measured 7e-5)
@@ -276,14 +284,7 @@ TEST(SimulatorAccuracy, SemiImplicitMatchesShortStepRk4OnThePaperClosedLoop) {
   const SimulationResult r = run(IntegratorKind::kSemiImplicit, 1e-3, semi_rec);
   ASSERT_TRUE(r.ok()) << r.message;
   ASSERT_EQ(ref_rec.q.size(), semi_rec.q.size());
-  double dq = 0.0, dw = 0.0, wmax = 0.0;
-  for (std::size_t i = 0; i < ref_rec.q.size(); ++i) {
-    dq = std::max(dq, (semi_rec.q[i].head(3) - ref_rec.q[i].head(3)).cwiseAbs().maxCoeff());
-    dw = std::max(dw, std::abs(semi_rec.w_tip[i] - ref_rec.w_tip[i]));
-    wmax = std::max(wmax, std::abs(ref_rec.w_tip[i]));
-  }
-  RecordProperty("max_joint_angle_error_rad", std::to_string(dq));
-  RecordProperty("max_tip_deflection_error_m", std::to_string(dw));
+  const auto [dq, dw, wmax] = differences(semi_rec, ref_rec);
   std::cout << "paper closed loop: max joint error " << dq << " rad, max tip error " << dw << " m of " << wmax
             << " m; energy residual " << r.relative_energy_residual() << "\n";
   EXPECT_LT(dq, 2e-5);         // rad (measured 3.3e-6)

@@ -254,7 +254,7 @@ struct SimulationResult {
   double omega_max = 0.0;
   double step = 0.0;             ///< RK4 or semi-implicit step used, s (dt, or dt / substeps); 0 for adaptive
   int substeps = 1;              ///< RK4 steps per dt (> 1: substepped for omega_max)
-  double max_step_taken = 0.0;   ///< longest RK4 step taken, s (break points shorten steps); 0 for adaptive
+  double max_step_taken = 0.0;   ///< longest RK4 / semi-implicit step taken, s (break points shorten steps); 0 for adaptive
   double energy_residual = 0.0;  ///< r = E(t_end) - E(t0) - (W_in - W_d), J
   double energy_scale = 0.0;     ///< S of the file comment, J
   double relative_energy_residual() const { return energy_scale > 0.0 ? std::abs(energy_residual) / energy_scale : 0.0; }
