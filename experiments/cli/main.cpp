@@ -1,5 +1,6 @@
 // magmas — command-line tool of the MAGMaS toolkit. See README.md.
 #include <iostream>
+#include <string>
 
 #include "cli/common.hpp"
 #include "cli/verbs.hpp"
@@ -23,7 +24,20 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version (exit code 0) print their text; every other parse error (unknown or
+    // repeated flag, a value that is not a number or out of range, a missing required flag) is
+    // bad input: one line, exit code 2.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::string what = e.what();
+    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {  // `magmas nonsense`
+      std::string verbs;
+      for (const CLI::App* v : app.get_subcommands({})) verbs += (verbs.empty() ? "" : ", ") + v->get_name();
+      what = std::string("unknown verb '") + argv[1] + "', expected one of: " + verbs;
+    }
+    for (char& c : what)
+      if (c == '\n') c = ' ';
+    std::cerr << "magmas: error: " << what << std::endl;
+    return 2;
   } catch (const magmas::InputError& e) {
     std::cerr << "magmas: error: " << e.what() << std::endl;
     return 2;

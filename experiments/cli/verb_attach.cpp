@@ -41,25 +41,26 @@ void add_attach_verb(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "attach", "Attachment design: where k aerial robots should hold the load (NLopt, Theorem 1's design condition)");
   add_system_options(cmd, *input);
-  cmd->add_option("--robots", o->robots, "Number of aerial robots k")->required();
+  cmd->add_option("--robots", o->robots, "Number of aerial robots k")->required()->check(whole_number(1, 12));
   cmd->add_option("--masses", o->masses,
-                  "Robot masses M1,... in kg from the clamp outwards (one value: all); default: the config's robots");
-  cmd->add_option("--modes", o->modes, "Modes m of the measure (default: the config's load.modes)");
+                  "Robot masses M1,... in kg from the clamp outwards (one value: all); default: the config's robots")->check(non_empty_list());
+  cmd->add_option("--modes", o->modes, "Modes m of the measure (default: the config's load.modes)")->check(whole_number(1, 30));
   cmd->add_option("--x-min", o->x_min, "Lowest allowed position, m from the clamp")
-      ->capture_default_str();
-  cmd->add_option("--min-spacing", o->min_spacing, "Minimum distance between robots, m")->capture_default_str();
+      ->capture_default_str()->check(non_negative_number("m"));
+  cmd->add_option("--min-spacing", o->min_spacing, "Minimum distance between robots, m")->capture_default_str()->check(non_negative_number("m"));
   cmd->add_flag("--fix-tip", o->fix_tip, "Fix the last robot at the tip x = L");
   cmd->add_option("--measure", o->measure, "gain (worst mode's input gain) or gramian")->capture_default_str();
-  cmd->add_option("--horizon", o->horizon, "Gramian horizon T, s (--measure gramian; default 0: automatic)");
+  cmd->add_option("--horizon", o->horizon, "Gramian horizon T, s (--measure gramian; default: automatic)")->check(positive_number("s", 1e6));
   cmd->add_option("--global", o->search.global_algorithm, "Global algorithm: DIRECT_L, CRS2 or MLSL")
       ->capture_default_str();
   cmd->add_option("--local", o->search.local_algorithm, "Local polishing: COBYLA, BOBYQA or NONE")
       ->capture_default_str();
-  cmd->add_option("--evaluations", o->search.global_evaluations, "Global evaluation budget (0: 200 n^1.5)")
-      ->capture_default_str();
-  cmd->add_option("--profile-samples", o->profile_samples, "k = 1 figure: positions")->capture_default_str();
+  cmd->add_option("--evaluations", o->search.global_evaluations,
+                  "Global evaluation budget (default: 200 n^1.5 for n free positions)")
+      ->check(whole_number(1, 10000000));
+  cmd->add_option("--profile-samples", o->profile_samples, "k = 1 figure: positions")->capture_default_str()->check(whole_number(2, 100000));
   cmd->add_option("--map-samples", o->map_samples, "k = 2 figure: grid points per axis")
-      ->capture_default_str();
+      ->capture_default_str()->check(whole_number(2, 2000));
   cmd->add_flag("--json", *json_flag, "Print one JSON object instead of text");
   cmd->add_option("--out", o->out_dir,
                   "Directory for attach.json, system.yaml (the input system with the robots at the optimum: "

@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -12,6 +11,7 @@
 #include "cli/verbs.hpp"
 #include "magmas/io/system_file.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/model/magmas_model.hpp"
 #include "studies/lqr_vs_mpc.hpp"
 #include "studies/paper_study.hpp"
 
@@ -27,13 +27,9 @@ struct BenchFlags {
   bool json = false;
 };
 
+/// The names of a list flag (checked by non_empty_list()); not given: none (the study's default).
 std::vector<std::string> split_names(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
+  return text.empty() ? std::vector<std::string>{} : split_list(text);
 }
 
 /// Settling per pulse: seconds, "n.s." (not settled) or "n.a." (not applied: after the run's end).
@@ -71,6 +67,17 @@ void run_bench(studies::LqrVsMpcOptions so, const BenchFlags& f) {
   so.scenarios = split_names(f.scenarios);
   so.controllers = split_names(f.controllers);
   require_valid(so.validate());
+  {
+    // A lower bound: the simulation of every (scenario, controller) run and the arm's control
+    // (the MPCs' own solves come on top; nmpc takes minutes per run).
+    const double scenarios = so.scenarios.empty() ? static_cast<double>(studies::lqr_vs_mpc_scenarios().size())
+                                                  : static_cast<double>(so.scenarios.size());
+    const double controllers = so.controllers.empty() ? 4.0 : static_cast<double>(so.controllers.size());
+    WorkEstimate work = simulation_work(MagmasModel::build(config), {scenarios * controllers, so.duration, so.dt,
+                                                                      so.control_rate, 100.0, true, 0.5, 20.0, true});
+    work.flags = "--duration/--scenarios/--controllers";
+    require_within_limits("bench lqr-vs-mpc", work, f.input.force);
+  }
   so.progress = [](const std::string& m) { progress("bench lqr-vs-mpc", m); };
   const auto r = studies::run_lqr_vs_mpc(config, so);
   if (f.json) {
@@ -137,26 +144,28 @@ void add_bench_verb(CLI::App& app) {
       "(progress on stderr); nmpc, asked for by name, 10-35 min");
   add_system_options(cmd, f->input);
   cmd->add_option("--out", o->out_dir, "Output directory: results.json, summary.md, figures")->capture_default_str();
-  cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str();
-  cmd->add_option("--mpc-rate", o->mpc.rate, "Rate of MPC and discrete LQR, Hz")->capture_default_str();
-  cmd->add_option("--horizon", o->mpc.horizon, "MPC horizon, steps")->capture_default_str();
-  cmd->add_option("--nmpc-rate", o->nmpc.rate, "Rate of the nonlinear MPC, Hz")->capture_default_str();
-  cmd->add_option("--nmpc-horizon", o->nmpc.horizon, "Nonlinear MPC horizon, s")->capture_default_str();
+  cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str()->check(positive_number("s"));
+  cmd->add_option("--mpc-rate", o->mpc.rate, "Rate of MPC and discrete LQR, Hz")->capture_default_str()->check(positive_number("Hz", 1e5));
+  cmd->add_option("--horizon", o->mpc.horizon, "MPC horizon, steps")->capture_default_str()->check(whole_number(1, 10000));
+  cmd->add_option("--nmpc-rate", o->nmpc.rate, "Rate of the nonlinear MPC, Hz")->capture_default_str()->check(positive_number("Hz", 1e5));
+  cmd->add_option("--nmpc-horizon", o->nmpc.horizon, "Nonlinear MPC horizon, s")->capture_default_str()->check(positive_number("s", 1e3));
   cmd->add_option("--nmpc-intervals", o->nmpc.intervals, "Nonlinear MPC collocation intervals, Hermite-Simpson")
-      ->capture_default_str();
+      ->capture_default_str()->check(whole_number(1, 1000));
   cmd->add_option("--rti-rate", o->rti.rate, "Rate of the real-time iteration MPC, Hz (e.g. 100, 200, 500)")
-      ->capture_default_str();
-  cmd->add_option("--rti-horizon", o->rti.horizon, "Real-time iteration MPC horizon, s")->capture_default_str();
+      ->capture_default_str()->check(positive_number("Hz", 1e5));
+  cmd->add_option("--rti-horizon", o->rti.horizon, "Real-time iteration MPC horizon, s")->capture_default_str()->check(positive_number("s", 1e3));
   cmd->add_option("--rti-intervals", o->rti.intervals, "Real-time iteration MPC collocation intervals, trapezoidal")
-      ->capture_default_str();
+      ->capture_default_str()->check(whole_number(1, 1000));
   cmd->add_option("--bound-margin", o->bound_margin, "Half width of the binding thrust bounds around lambda_ff(0), N")
-      ->capture_default_str();
+      ->capture_default_str()->check(positive_number("N"));
   cmd->add_option("--rate-limit", o->rate_limit, "Thrust rate limit of the rate-limited scenario, N/s")
-      ->capture_default_str();
+      ->capture_default_str()->check(positive_number("N/s"));
   cmd->add_option("--tip-bound", o->tip_deflection_max, "Soft bound on |w(L)| of the tip-bound scenario, m")
-      ->capture_default_str();
-  cmd->add_option("--scenarios", f->scenarios, "Comma-separated subset of: " + names + " (default all)");
-  cmd->add_option("--controllers", f->controllers, "Comma-separated subset of: lqr, dlqr, mpc, rti, nmpc (default lqr,dlqr,mpc,rti)");
+      ->capture_default_str()->check(positive_number("m"));
+  cmd->add_option("--scenarios", f->scenarios, "Comma-separated subset of: " + names + " (default all)")
+      ->check(non_empty_list());
+  cmd->add_option("--controllers", f->controllers, "Comma-separated subset of: lqr, dlqr, mpc, rti, nmpc (default lqr,dlqr,mpc,rti)")
+      ->check(non_empty_list());
   cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw the PNG figures (no gnuplot needed)");
   cmd->add_flag("--logs", o->logs,
                 "Also write each run's simulator log, one row per control tick: log_<scenario>_<controller>.csv");

@@ -17,6 +17,7 @@
 #include "magmas/control/controllability.hpp"
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
 #include "magmas/io/system_file.hpp"
 
 namespace magmas::cli {
@@ -88,19 +89,29 @@ void run_controllability(const ControllabilityCliOptions& o) {
     c.aerial_robots[0].position = o.position;
     require_valid(c.validate());  // e.g. two robots at one position
   }
-  if (!std::isfinite(o.theta)) throw InputError("--theta-ar-rel: expected a finite angle in rad");
-  if (!(std::isfinite(o.analysis.horizon) && o.analysis.horizon >= 0.0))
-    throw InputError("--horizon: " + std::to_string(o.analysis.horizon) + ", expected T > 0 s (0: 3 periods of mode 1)");
   if (c.m() < 1) throw InputError(c.source + ": key `load.modes`: expected at least 1 mode for the analysis");
   const control::ControllabilityOptions& opt = o.analysis;
+  if (o.sweep) {
+    // Each grid point rebuilds the modal model and runs the analysis: timed here on one point.
+    const double points = static_cast<double>(o.sweep_positions) * o.sweep_angles;
+    const double point_s = time_call([&] { (void)control::analyse_controllability(c, {o.theta}, opt); });
+    WorkEstimate work;
+    work.flags = "--sweep-positions/--sweep-angles";
+    work.what = format_number(points, 3) + " grid points (" + std::to_string(o.sweep_positions) + " x " +
+                std::to_string(o.sweep_angles) + ")";
+    work.count = points;
+    work.seconds = points * point_s;
+    // 7 result matrices of doubles, the JSON copy (~25 bytes a number) and the CSV (~120 bytes a row).
+    work.memory_bytes = points * (7 * 8.0 + 7 * 25.0 * 2);
+    work.disk_bytes = o.out.empty() ? 0.0 : points * (120.0 + 7 * 25.0);
+    require_within_limits("controllability", work, o.input.force);
+  }
   const auto rep = control::analyse_controllability(c, {o.theta}, opt);
   json j = report_json(rep, c, o.theta);
   o.input.annotate(j);
 
   control::ControllabilitySweep sw;
   if (o.sweep) {
-    if (o.sweep_positions < 1 || o.sweep_angles < 1)
-      throw InputError("--sweep-positions/--sweep-angles: expected at least 1 point each");
     Eigen::VectorXd xs(o.sweep_positions), th(o.sweep_angles);
     for (int p = 0; p < o.sweep_positions; ++p) xs(p) = c.load.length * (p + 1) / o.sweep_positions;
     for (int t = 0; t < o.sweep_angles; ++t)
@@ -171,12 +182,17 @@ void add_controllability_verb(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("controllability",
                                      "Controllability of the linearised load vibration dynamics (16), Theorem 1");
   add_system_options(cmd, o->input);
-  cmd->add_option("--position", o->position, "Attachment position of aerial robot 1, m from the clamp");
-  cmd->add_option("--theta-ar-rel", o->theta, "Thrust angle relative to the load frame, rad (default 0)");
-  cmd->add_option("--horizon", o->analysis.horizon, "Gramian horizon T, s (default: 3 periods of mode 1)");
+  cmd->add_option("--position", o->position, "Attachment position of aerial robot 1, m from the clamp")
+      ->check(positive_number("m"));
+  cmd->add_option("--theta-ar-rel", o->theta, "Thrust angle relative to the load frame, rad (default 0)")
+      ->check(finite_number("rad"));
+  cmd->add_option("--horizon", o->analysis.horizon, "Gramian horizon T, s (default: 3 periods of mode 1)")
+      ->check(positive_number("s", 1e6));
   cmd->add_flag("--sweep", o->sweep, "Also sweep robot 1's position and thrust angle");
-  cmd->add_option("--sweep-positions", o->sweep_positions, "Sweep: number of positions in (0, L] (default 50)");
-  cmd->add_option("--sweep-angles", o->sweep_angles, "Sweep: number of angles in [-pi/2, pi/2] (default 37)");
+  cmd->add_option("--sweep-positions", o->sweep_positions, "Sweep: number of positions in (0, L] (default 50)")
+      ->check(whole_number(1, 2147483647));
+  cmd->add_option("--sweep-angles", o->sweep_angles, "Sweep: number of angles in [-pi/2, pi/2] (default 37)")
+      ->check(whole_number(1, 2147483647));
   cmd->add_flag("--json", o->json, "Print one JSON object instead of text");
   cmd->add_option("--out", o->out, "Directory for controllability.json (and controllability_sweep.csv)");
   cmd->callback([o]() { run_controllability(*o); });

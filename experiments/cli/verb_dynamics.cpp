@@ -126,10 +126,13 @@ void add_dynamics_verb(CLI::App& app) {
   auto o = std::make_shared<DynamicsOptions>();
   CLI::App* cmd = app.add_subcommand("dynamics", "Terms of the equation of motion (10) at one state: M, C, g, K, B, energies");
   add_system_options(cmd, o->input);
-  cmd->add_option("--q", o->q, "q = theta (rad, n) then delta (m modal coordinates): v1,v2,... (default 0)");
-  cmd->add_option("--qd", o->qd, "qdot (n + m values, default 0)");
-  cmd->add_option("--theta-ar", o->theta_ar, "Absolute robot attitudes, rad (k values; default: the load angle)");
-  cmd->add_option("--u", o->u, "Inputs: n joint torques (N m) then k thrusts (N); adds qddot to the output");
+  cmd->add_option("--q", o->q, "q = theta (rad, n) then delta (m modal coordinates): v1,v2,... (default 0)")
+      ->check(non_empty_list());
+  cmd->add_option("--qd", o->qd, "qdot (n + m values, default 0)")->check(non_empty_list());
+  cmd->add_option("--theta-ar", o->theta_ar, "Absolute robot attitudes, rad (k values; default: the load angle)")
+      ->check(non_empty_list());
+  cmd->add_option("--u", o->u, "Inputs: n joint torques (N m) then k thrusts (N); adds qddot to the output")
+      ->check(non_empty_list());
   cmd->add_flag("--json", o->json, "Print one JSON object instead of tables");
   cmd->callback([o]() { run_dynamics(*o); });
 }

@@ -1,4 +1,5 @@
 // `magmas modes`: the load's modal model (paper Sec. III-A, eqs. (2)-(8)).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -10,6 +11,7 @@
 #include "cli/verbs.hpp"
 #include "magmas/beam/modal_beam.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
 #include "magmas/io/system_file.hpp"
 
 namespace magmas::cli {
@@ -51,7 +53,19 @@ void run_modes(const ModesOptions& o) {
     if (o.EI <= 0 || o.rhoA <= 0 || o.length <= 0)
       throw InputError("without --config, give --EI V (N m^2), --rhoA V (kg/m) and --length V (m), all positive");
     beam = {o.length, o.EI, o.rhoA};
-    for (const auto& m : o.masses) masses.push_back(parse_mass(m));
+    for (const auto& m : o.masses) {
+      masses.push_back(parse_mass(m));
+      const PointMass& p = masses.back();
+      if (!(p.position > 0.0 && p.position <= o.length && p.mass > 0.0))
+        throw InputError("--mass " + m + ": expected a position in (0, --length = " + format_number(o.length) +
+                         "] m and a mass > 0 kg");
+      // Refused rather than merged, as the system file refuses two robots at one position: two
+      // masses at one point are one mass, and a merge would hide a typo.
+      for (std::size_t j = 0; j + 1 < masses.size(); ++j)
+        if (std::abs(masses[j].position - p.position) < 1e-9 * o.length)
+          throw InputError("--mass " + m + ": two point masses at one position (" + format_number(p.position) +
+                           " m): --mass " + o.masses[j] + " is there already (give their sum as one mass)");
+    }
     if (modes < 0) modes = 5;
     source = "flags";
   }
@@ -106,9 +120,9 @@ void add_modes_verb(CLI::App& app) {
   add_system_options(cmd, o->input, "System file (YAML); its load and aerial robots define the beam (default: experiments/configs/paper.yaml unless --EI/--rhoA/--length are given)");
   cmd->add_option("--modes", o->modes, "Number of modes (default: the config's load.modes, or 5)")
       ->check(CLI::Range(0, 30));
-  cmd->add_option("--EI", o->EI, "Bending stiffness, N m^2 (without --config)");
-  cmd->add_option("--rhoA", o->rhoA, "Linear density, kg/m (without --config)");
-  cmd->add_option("--length", o->length, "Length, m (without --config)");
+  cmd->add_option("--EI", o->EI, "Bending stiffness, N m^2 (without --config)")->check(positive_number("N m^2"));
+  cmd->add_option("--rhoA", o->rhoA, "Linear density, kg/m (without --config)")->check(positive_number("kg/m"));
+  cmd->add_option("--length", o->length, "Length, m (without --config)")->check(positive_number("m"));
   cmd->add_option("--mass", o->masses, "Point mass POSITION:MASS in m:kg (repeatable, without --config)");
   cmd->add_flag("--json", o->json, "Print one JSON object instead of a table");
   cmd->callback([o]() { run_modes(*o); });

@@ -22,6 +22,11 @@ void run_paper(studies::PaperStudyOptions so, const SystemInput& input, bool jso
   so.gains = file.gains;
   if (so.report.enabled) so.report = report_inputs(input);
   require_valid(so.validate());
+  // 2 scenarios x 3 controllers; a tick of (12) + (19) costs about 20 evaluations of the dynamics.
+  WorkEstimate work = simulation_work(MagmasModel::build(config),
+                                      {6.0, so.duration, so.dt, so.control_rate, so.log_rate, true, 0.5, 20.0, true});
+  work.flags = "--duration";
+  require_within_limits("paper", work, input.force);
   so.progress = [](const std::string& m) { progress("paper", m); };
   const auto r = studies::run_paper_study(config, so);
   if (json) {
@@ -67,7 +72,8 @@ void add_paper_verb(CLI::App& app) {
       "paper", "Reproduce the paper's simulation study (Sec. V, Fig. 5 and 6): 2 scenarios x 3 controllers");
   add_system_options(cmd, *input);
   cmd->add_option("--out", o->out_dir, "Output directory")->capture_default_str();
-  cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str();
+  cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str()
+      ->check(positive_number("s"));
   cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw the PNG figures (no gnuplot needed)");
   cmd->add_flag_callback("--no-report", [o]() { o->report.enabled = false; }, "Do not write report.html");
   cmd->add_flag("--json", *json_flag, "Print metrics.json to stdout instead of a table");

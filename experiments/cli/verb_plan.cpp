@@ -47,6 +47,9 @@ namespace magmas::cli {
 
 namespace {
 
+/// Wall time of the shipped task's solve (experiments/tasks/rest_to_rest.yaml, N = 50), s.
+constexpr double kPlanSeconds50 = 1.0;
+
 struct PlanOptions {
   SystemInput input;
   std::string task;
@@ -163,6 +166,26 @@ json solution_json(const PlanOptions& o, const std::string& config_path, const M
   return j;
 }
 
+/// The solve's work before it starts, from the shipped task measured (N = 50, Hermite-Simpson, n = 3,
+/// m = 2, k = 1, exact Hessian: PLAN_SECONDS_50 s): Ipopt's iterations grow about as sqrt(N) and each
+/// costs about N (the sparse KKT factorisation of the banded collocation) times the square of the
+/// variables per interval.
+WorkEstimate plan_work(const MagmasModel& model, const ocp::PlanTask& task) {
+  const double N = task.grid.intervals;
+  const double per_interval = (2.0 * model.nq() + model.nu()) *
+                              (task.grid.transcription == ocp::Transcription::kHermiteSimpson ? 2.0 : 1.0);
+  const double shipped = (2.0 * 5 + 4) * 2.0;
+  WorkEstimate e;
+  e.flags = "--intervals (or the task's `intervals`)";
+  e.what = "a collocation of " + std::to_string(task.grid.intervals) + " intervals (" +
+           format_number(N * per_interval, 3) + " variables)";
+  e.count = N;
+  e.seconds = kPlanSeconds50 * std::pow(N / 50.0, 1.5) * std::pow(per_interval / shipped, 2.0);
+  // The KKT matrix (a band of about 3 intervals' variables) and its factor, doubles.
+  e.memory_bytes = 2.0 * N * per_interval * 3.0 * per_interval * 8.0 * 4.0;
+  return e;
+}
+
 void run_plan(const PlanOptions& o) {
   const std::string config_path = o.input.config_path();
   const io::SystemFile file = o.input.read();
@@ -184,8 +207,9 @@ void run_plan(const PlanOptions& o) {
     else throw InputError("--hessian: expected exact or limited-memory, found '" + o.hessian + "'");
   }
   if (o.compare) require_valid(studies::plan_compare_support(model));  // before the solve
-  make_directories(o.out);
   (void)ocp::transcribe(model, task);  // task errors (reach, thrust, bounds) before the progress line
+  require_within_limits("plan", plan_work(model, task), o.input.force);
+  make_directories(o.out);
   progress("plan", "solving " + std::string(ocp::to_string(task.grid.transcription)) + ", N = " +
                        std::to_string(task.grid.intervals) + ", T = " + format_number(task.grid.final_time) + " s (Ipopt, " +
                        (task.solver.exact_hessian ? "exact" : "limited-memory") + " Hessian)");
@@ -257,7 +281,9 @@ void run_plan(const PlanOptions& o) {
     std::printf("wrote %s/solution.json, %s%s%s%s%s\n", o.out.c_str(), csv.c_str(), figure.empty() ? "" : ", ",
                 figure.c_str(), report.empty() ? "" : ", ", report.c_str());
   }
-  if (!s.success) throw std::runtime_error("no plan: " + r.diagnosis);
+  // The diagnosis says "no plan: <status>; ..." itself (ocp::plan).
+  if (!s.success)
+    throw std::runtime_error(r.diagnosis.rfind("no plan", 0) == 0 ? r.diagnosis : "no plan: " + r.diagnosis);
 }
 
 }  // namespace
@@ -269,7 +295,8 @@ void add_plan_verb(CLI::App& app) {
   add_system_options(cmd, o->input);
   cmd->add_option("--task", o->task, "Task file (YAML), e.g. experiments/tasks/rest_to_rest.yaml")->required();
   cmd->add_option("--out", o->out, "Output directory (default results/plan)");
-  cmd->add_option("--intervals", o->intervals, "Number of collocation intervals N (overrides the task)");
+  cmd->add_option("--intervals", o->intervals, "Number of collocation intervals N (overrides the task)")
+      ->check(whole_number(1, ocp::CollocationGrid::kMaxIntervals));
   cmd->add_option("--transcription", o->transcription, "hermite-simpson or trapezoidal (overrides the task)");
   cmd->add_option("--hessian", o->hessian, "exact or limited-memory (overrides the task)");
   cmd->add_flag("--no-figure", o->no_figure, "Do not draw plan.png (no gnuplot needed)");

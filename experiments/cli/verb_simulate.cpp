@@ -40,7 +40,7 @@ struct SimulateOptions {
   /// progress set from the other flags.
   sim::SimulationOptions sim;
   std::string integrator = "rk4";
-  double rate = 0.0;  ///< Hz; 0: one tick per dt (RK4) or 1 kHz (adaptive): the input is constant
+  double rate = 0.0;  ///< Hz; not given (0): one tick per dt (RK4) or 1 kHz (adaptive): the input is constant
   double rtol = 1e-9;
   std::string q0, qd0, tau, thrust;
   std::string out = "results/simulate";
@@ -88,9 +88,16 @@ void run_simulate(const SimulateOptions& o) {
   // A constant input needs no ticks of its own: by default they fall on the RK4 steps, so
   // that they do not shorten them (a 1 kHz default made --dt above 1 ms a silent no-op).
   so.control_rate = o.rate > 0.0 ? o.rate : (o.integrator == "rk4" ? 1.0 / so.dt : 1000.0);
+  // Flags become SimulationOptions fields; name the flag in the message.
+  if (const ValidationError e = so.validate(model))
+    throw InputError(std::string("--duration/--dt/--rate/--log-rate/--rtol: ") + *e);
+  const WorkEstimate work =
+      simulation_work(model, {1.0, so.duration, so.dt, so.control_rate, so.log_rate,
+                              so.integrator == sim::IntegratorKind::kRk4, so.max_step_omega, 0.0});
+  require_within_limits("simulate", work, o.input.force);  // before any file is written
   make_directories(o.out);
   so.log_path = o.out + "/simulation.csv";
-  if (so.duration >= 5.0) {
+  if (so.duration >= 5.0 || work.seconds > kProgressSeconds) {
     so.progress_interval = so.duration / 10.0;
     so.progress = [d = so.duration](double t) {
       char buf[64];
@@ -98,9 +105,6 @@ void run_simulate(const SimulateOptions& o) {
       progress("simulate", buf);
     };
   }
-  // Flags become SimulationOptions fields; name the flag in the message.
-  if (const ValidationError e = so.validate(model))
-    throw InputError(std::string("--duration/--dt/--rate/--log-rate/--rtol: ") + *e);
   sim::Simulator simulator(model, so);
   sim::ConstantInput controller(u);
   const sim::SimulationResult r = simulator.run(s0, controller);
@@ -198,18 +202,22 @@ void add_simulate_verb(CLI::App& app) {
   auto o = std::make_shared<SimulateOptions>();
   CLI::App* cmd = app.add_subcommand("simulate", "Free or constant-input response of the MAGMaS (eq. (10))");
   add_system_options(cmd, o->input);
-  cmd->add_option("--duration", o->sim.duration, "Simulated time, s")->capture_default_str();
-  cmd->add_option("--dt", o->sim.dt, "RK4 step, s")->capture_default_str();
+  cmd->add_option("--duration", o->sim.duration, "Simulated time, s")->capture_default_str()->check(positive_number("s"));
+  cmd->add_option("--dt", o->sim.dt, "RK4 step, s")->capture_default_str()->check(positive_number("s"));
   cmd->add_option("--integrator", o->integrator, "rk4 (fixed step) or adaptive (Dormand-Prince 5(4))");
   cmd->add_option("--rate", o->rate,
-                  "Input (zero-order hold) rate, Hz (default: one tick per --dt for rk4, 1000 for adaptive)");
-  cmd->add_option("--log-rate", o->sim.log_rate, "CSV rows per second, Hz")->capture_default_str();
+                  "Input (zero-order hold) rate, Hz (default: one tick per --dt for rk4, 1000 for adaptive)")
+      ->check(positive_number("Hz"));
+  cmd->add_option("--log-rate", o->sim.log_rate, "CSV rows per second, Hz")->capture_default_str()
+      ->check(positive_number("Hz"));
   cmd->add_option("--rtol", o->rtol, "Relative tolerance of the adaptive integrator (atol = rtol / 100)")
-      ->capture_default_str();
-  cmd->add_option("--q0", o->q0, "Initial q = theta (rad, n) then delta (m modal coordinates): v1,v2,...");
-  cmd->add_option("--qd0", o->qd0, "Initial qdot (n + m values)");
-  cmd->add_option("--tau", o->tau, "Constant joint torques, N m (n values; default 0)");
-  cmd->add_option("--thrust", o->thrust, "Constant thrusts, N (one per aerial robot; default 0)");
+      ->capture_default_str()->check(number_in({0.0, 0.1, true, false, ""}));
+  cmd->add_option("--q0", o->q0, "Initial q = theta (rad, n) then delta (m modal coordinates): v1,v2,...")
+      ->check(non_empty_list());
+  cmd->add_option("--qd0", o->qd0, "Initial qdot (n + m values)")->check(non_empty_list());
+  cmd->add_option("--tau", o->tau, "Constant joint torques, N m (n values; default 0)")->check(non_empty_list());
+  cmd->add_option("--thrust", o->thrust, "Constant thrusts, N (one per aerial robot; default 0)")
+      ->check(non_empty_list());
   cmd->add_option("--out", o->out, "Output directory for simulation.csv (default results/simulate)");
   cmd->add_flag("--json", o->json, "Print one JSON object instead of a table");
   cmd->callback([o]() { run_simulate(*o); });

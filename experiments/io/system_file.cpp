@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <sstream>
 #include <vector>
@@ -187,11 +188,26 @@ SystemFile read_system_file(const Node& root) {
   return file;
 }
 
-SystemFile parse_system_file(const std::string& text, const std::string& source) {
-  return read_system_file(Node::load_string(text, source));
+Node load_yaml_file(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, expected " + what);
+  return Node::load_file(path);
 }
 
-SystemFile load_system_file(const std::string& path) { return read_system_file(Node::load_file(path)); }
+void throw_yaml_error(const std::string& source, const YAML::Exception& e) {
+  const std::string place = e.mark.is_null() ? source
+                                             : line_place(source, e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1);
+  throw InputError(place + ": a list or a map is used as a key, or a value is of the wrong kind (" + e.msg +
+                   "): expected `name: value` with a plain name as the key");
+}
+
+SystemFile parse_system_file(const std::string& text, const std::string& source) {
+  return with_yaml_places(source, [&] { return read_system_file(Node::load_string(text, source)); });
+}
+
+SystemFile load_system_file(const std::string& path) {
+  return with_yaml_places(path, [&] { return read_system_file(load_yaml_file(path, "a system file (YAML)")); });
+}
 
 SystemConfig load_system(const std::string& path) { return load_system_file(path).system; }
 
@@ -211,7 +227,19 @@ SystemConfig load_system(const std::string& config_path, const std::string& load
 
 // ---- load files (load_file.hpp)
 
+static LoadFile read_load_file(const std::string& text, const std::string& source);
+
 LoadFile parse_load_file(const std::string& text, const std::string& source) {
+  return with_yaml_places(source, [&] { return read_load_file(text, source); });
+}
+
+LoadFile load_load_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, expected a load file (YAML)");
+  return parse_load_file(read_input_file(path, "the load file for reading"), path);
+}
+
+static LoadFile read_load_file(const std::string& text, const std::string& source) {
   const Node root = Node::load_string(text, source);
   root.reject_unknown({"load", "identification"});
   const LoadBlock b = read_load_block(root["load"], false);
@@ -228,10 +256,6 @@ LoadFile parse_load_file(const std::string& text, const std::string& source) {
   f.length_place = b.length_node.where();
   f.damping_place = b.damping.where();
   return f;
-}
-
-LoadFile load_load_file(const std::string& path) {
-  return parse_load_file(read_input_file(path, "the load file for reading"), path);
 }
 
 void apply_load_file(SystemConfig& c, const LoadFile& f) {

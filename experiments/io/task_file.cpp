@@ -6,6 +6,7 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "magmas/io/system_file.hpp"
 #include "magmas/io/yaml_reader.hpp"
 
 namespace magmas::io {
@@ -69,6 +70,9 @@ PlanTask read_task(const Node& root, const SystemConfig& sys) {
   }
   const Node ini = root["initial"];
   ini.reject_unknown({"tip", "joint_angles"});
+  if (ini.has("joint_angles") && ini.has("tip"))
+    ini["tip"].fail("both `initial.tip` and `initial.joint_angles` are given (" + ini["joint_angles"].where() +
+                    "): expected one of them, the arm's start given by its joint angles or by the tip position");
   if (ini.has("joint_angles")) {
     t.initial_joint_angles = per_item(ini["joint_angles"], n, "joint", false);
   } else {
@@ -178,13 +182,13 @@ PlanTask read_task(const Node& root, const SystemConfig& sys) {
 }  // namespace
 
 PlanTask load_task(const std::string& path, const SystemConfig& system) {
-  PlanTask t = read_task(Node::load_file(path), system);
+  PlanTask t = with_yaml_places(path, [&] { return read_task(load_yaml_file(path, "a task file (YAML)"), system); });
   t.source = path;
   return t;
 }
 
 PlanTask parse_task(const std::string& yaml, const SystemConfig& system, const std::string& source) {
-  PlanTask t = read_task(Node::load_string(yaml, source), system);
+  PlanTask t = with_yaml_places(source, [&] { return read_task(Node::load_string(yaml, source), system); });
   t.source = source;
   return t;
 }

@@ -97,8 +97,12 @@ std::vector<double> attachment_nodes(const BeamProperties& beam, double mass, in
     throw InputError("attachment_nodes: range [" + format_number(x_lo) + ", " + format_number(x_hi) + "] m, expected 0 < x_lo < x_hi <= L = " +
                      format_number(beam.length) + " m");
   if (samples < 2) throw InputError("attachment_nodes: samples = " + std::to_string(samples) + ", expected >= 2");
-  // phi_i at the robot, the beam carrying the robot there.
-  auto f = [&](double x) { return ModalBeam::build(beam, {{x, mass}}, modes).shape(i, x); };
+  // phi_i at the robot, the beam carrying the robot there, vanishes exactly where the bare
+  // beam's phi_i does (a mass at a node of a mode leaves that mode unchanged): one build of the
+  // bare beam's first i + 1 modes instead of one of all modes per sample (a 30-mode load: minutes).
+  (void)mass;
+  const ModalBeam bare = ModalBeam::build(beam, {}, i + 1);
+  auto f = [&](double x) { return bare.shape(i, x); };
   std::vector<double> nodes;
   double xa = x_lo, fa = f(xa);
   for (int s = 1; s < samples; ++s) {

@@ -19,11 +19,53 @@ ValidationError require_positive(const SystemConfig& c, const std::string& key, 
   return std::nullopt;
 }
 
+/// The ranges the models can handle (system_config.hpp, README "Configuration"), checked after
+/// the signs: every mass against the load's mass rhoA L, and the load's modal frequencies.
+ValidationError physical_ranges(const SystemConfig& c) {
+  const double load_mass = c.load.rhoA * c.load.length;
+  const auto ratio = [&](const std::string& key, double mass) -> ValidationError {
+    const double r = mass / load_mass;
+    if (std::isfinite(r) && r >= kMinMassRatio && r <= kMaxMassRatio) return std::nullopt;
+    return fail(c, key, format_number(mass) + " kg is " + format_number(r, 3) + " times the load's mass rhoA L = " +
+                            format_number(load_mass) + " kg: expected a ratio in [" + format_number(kMinMassRatio) +
+                            ", " + format_number(kMaxMassRatio) +
+                            "] (beyond it the mass matrix is singular to double precision and the modal roots "
+                            "cannot be bracketed)");
+  };
+  for (std::size_t i = 0; i < c.links.size(); ++i)
+    if (auto e = ratio("arm.links[" + std::to_string(i) + "].mass", c.links[i].mass)) return e;
+  for (std::size_t i = 0; i < c.aerial_robots.size(); ++i)
+    if (auto e = ratio("aerial_robots[" + std::to_string(i) + "].mass", c.aerial_robots[i].mass)) return e;
+  // The bare clamped-free beam's frequencies omega_i = (beta_i L)^2 sqrt(EI / (rhoA L^4)),
+  // beta_1 L = 1.8751, beta_i L ~ (i - 1/2) pi; the robots (within the mass ratios) move them
+  // by a bounded factor.
+  const double scale = std::sqrt(c.load.EI / c.load.rhoA) / (c.load.length * c.load.length);
+  const double lowest = 1.8751 * 1.8751 * scale;
+  const double z_top = c.load.modes <= 1 ? 1.8751 : (c.load.modes - 0.5) * 3.14159265358979;
+  const double highest = z_top * z_top * scale;
+  if (!(std::isfinite(lowest) && lowest >= kMinModalFrequency))
+    return fail(c, "load.EI", "EI = " + format_number(c.load.EI) + " N m^2 with rhoA = " + format_number(c.load.rhoA) +
+                                  " kg/m and length " + format_number(c.load.length) +
+                                  " m gives a first modal frequency of " + format_number(lowest, 3) +
+                                  " rad/s: expected >= " + format_number(kMinModalFrequency) +
+                                  " rad/s (a slower mode does not vibrate within any run; the load is a rigid "
+                                  "body there: use load.modes: 0)");
+  if (c.load.modes > 0 && !(std::isfinite(highest) && highest <= kMaxModalFrequency))
+    return fail(c, "load.EI", "EI = " + format_number(c.load.EI) + " N m^2 with rhoA = " + format_number(c.load.rhoA) +
+                                  " kg/m and length " + format_number(c.load.length) + " m gives mode " +
+                                  std::to_string(c.load.modes) + " at " + format_number(highest, 3) +
+                                  " rad/s: expected <= " + format_number(kMaxModalFrequency) +
+                                  " rad/s (RK4 would need more than 2000 substeps per 1 ms step, the adaptive "
+                                  "integrator steps below 1 us; use fewer load.modes)");
+  return std::nullopt;
+}
+
 }  // namespace
 
 ValidationError SystemConfig::validate() const {
-  if (!(std::isfinite(gravity) && gravity >= 0.0))
-    return fail(*this, "gravity", "expected a number >= 0 (m/s^2), found " + format_number(gravity));
+  if (!(std::isfinite(gravity) && gravity >= 0.0 && gravity <= kMaxGravity))
+    return fail(*this, "gravity", "expected a number in [0, " + format_number(kMaxGravity) + "] (m/s^2), found " +
+                                      format_number(gravity));
   if (links.empty()) return fail(*this, "arm.links", "expected at least one link");
   for (std::size_t i = 0; i < links.size(); ++i) {
     const std::string p = "arm.links[" + std::to_string(i) + "]";
@@ -73,7 +115,7 @@ ValidationError SystemConfig::validate() const {
              "two aerial robots at one position (" + format_number(r.position) + " m): aerial_robots[" +
                  std::to_string(j) + "] is there already");
   }
-  return std::nullopt;
+  return physical_ranges(*this);
 }
 
 SystemConfig paper_system() {

@@ -44,6 +44,19 @@ struct AerialRobotConfig {
   double thrust_max = 0.0;  ///< lambda_max, N (> thrust_min)
 };
 
+/// The physically meaningful ranges SystemConfig::validate() checks besides the signs (README
+/// "Configuration"): each link's and each robot's mass within [kMinMassRatio, kMaxMassRatio] times
+/// the load's mass rhoA L (beyond, the mass matrix is singular to double precision and the
+/// modal roots of a point mass cannot be bracketed); the load's bare modal frequencies, from
+/// the first (beta_1 L = 1.8751) to mode load.modes, within [kMinModalFrequency,
+/// kMaxModalFrequency] rad/s (a slower mode is a rigid body within any run; a faster one needs
+/// more than 2000 RK4 substeps per 1 ms step); gravity <= kMaxGravity.
+inline constexpr double kMinMassRatio = 1e-6;
+inline constexpr double kMaxMassRatio = 1e6;
+inline constexpr double kMinModalFrequency = 1e-3;  ///< rad/s
+inline constexpr double kMaxModalFrequency = 1e6;   ///< rad/s
+inline constexpr double kMaxGravity = 1e3;          ///< m/s^2 (100 g)
+
 struct SystemConfig {
   double gravity = 9.81;  ///< m/s^2, >= 0, acting along -y of the world frame
   std::vector<LinkConfig> links;           ///< base to end-effector, n >= 1

@@ -23,6 +23,23 @@ struct SystemFile {
 /// thrust_max 3 mass 9.81: thrust-to-weight 3), at position 0 (to be set).
 AerialRobotConfig default_robot(double mass);
 
+/// The YAML file `path` parsed (Node::load_file), for the readers of system and task files:
+/// a directory is refused as such ("PATH: is a directory, expected WHAT"), not read as an
+/// empty document.
+Node load_yaml_file(const std::string& path, const std::string& what);
+[[noreturn]] void throw_yaml_error(const std::string& source, const YAML::Exception& e);
+/// Runs `read()` (a reader of Nodes); a YAML conversion error that escapes it (a list or a map
+/// used as a key, which no accessor can name) becomes an InputError naming `source`, the line
+/// and the column.
+template <typename Read>
+auto with_yaml_places(const std::string& source, Read&& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const YAML::Exception& e) {
+    throw_yaml_error(source, e);
+  }
+}
+
 /// Reads and validates a system file. Throws magmas::InputError naming the file,
 /// line, key path, value and the expectation at the first problem.
 SystemFile load_system_file(const std::string& path);
