@@ -167,7 +167,8 @@ json solution_json(const PlanOptions& o, const std::string& config_path, const M
 }
 
 /// The solve's work before it starts, from the shipped task measured (N = 50, Hermite-Simpson, n = 3,
-/// m = 2, k = 1, exact Hessian: PLAN_SECONDS_50 s): Ipopt's iterations grow about as sqrt(N) and each
+/// m = 2, k = 1, exact Hessian: 0.55 s of CPU, 2.4 s wall on a loaded 2-core machine; taken as
+/// kPlanSeconds50): Ipopt's iterations grow about as sqrt(N) and each
 /// costs about N (the sparse KKT factorisation of the banded collocation) times the square of the
 /// variables per interval.
 WorkEstimate plan_work(const MagmasModel& model, const ocp::PlanTask& task) {

@@ -72,7 +72,7 @@ TEST(Cli, BenchRunsTheRealTimeIterationAtEveryRate) {
   }
   const CliRun bad = run("bench lqr-vs-mpc --config " + paper_yaml() + " --controllers rti --rti-rate 0 --out ''");
   EXPECT_EQ(bad.code, 2);
-  EXPECT_NE(bad.out.find("rti rate = 0"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("--rti-rate: '0'"), std::string::npos) << bad.out;
 }
 
 TEST(Cli, DynamicsJsonMatchesTheLibrary) {

@@ -3,6 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
+#include "magmas/beam/modal_beam.hpp"
+
 #include <string>
 
 #include "magmas/core/error.hpp"
@@ -93,6 +97,29 @@ TEST(Config, ControlBlockSetsTheGainsNotTheSystem) {
   EXPECT_EQ(f.gains.De, magmas::control::ControlGains{}.De);  // unset keys keep their defaults
   EXPECT_EQ(f.system.n(), 3);
   EXPECT_THAT(error_of(std::string(kPaper) + "control:\n  elbow: 2\n"), HasSubstr("elbow"));
+}
+
+TEST(Config, PhysicalRangesAreCheckedUpFrontWithTheReason) {
+  // Before: accepted, then "ModalBeam: root not bracketed" (exit 1) deep inside, or absurd results.
+  EXPECT_THAT(error_of(replace(kPaper, "rhoA: 0.205", "rhoA: 1e308")), HasSubstr("times the load's mass"));
+  EXPECT_THAT(error_of(replace(kPaper, "{mass: 1.0, position: 2.5}", "{mass: 1e-17, position: 2.5}")),
+              HasSubstr("aerial_robots[0].mass"));
+  EXPECT_THAT(error_of(replace(kPaper, "EI: 51.3", "EI: 1e308")), HasSubstr("rad/s"));
+  EXPECT_THAT(error_of(replace(kPaper, "EI: 51.3", "EI: 1e-12")), HasSubstr("first modal frequency"));
+  EXPECT_THAT(error_of(replace(kPaper, "gravity: 9.81", "gravity: 1e300")), HasSubstr("gravity"));
+  // The edges of the ranges build: a robot 1e-5 and 1e5 times the load's mass, at the tip and mid-span.
+  for (const char* robot : {"{mass: 5.125e-6, position: 2.5}", "{mass: 5.125e4, position: 1.3}"}) {
+    const auto c = parse_system(replace(kPaper, "{mass: 1.0, position: 2.5}", robot), "edge.yaml");
+    EXPECT_NO_THROW((void)magmas::ModalBeam::build({c.load.length, c.load.EI, c.load.rhoA},
+                                                   {{c.aerial_robots[0].position, c.aerial_robots[0].mass}}, 30))
+        << robot;
+  }
+}
+
+TEST(Config, AListAsAKeyOrADirectoryIsNamed) {
+  EXPECT_THAT(error_of(std::string(kPaper) + "[a, b]: 1\n"), HasSubstr("test.yaml:17:"));
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  EXPECT_THAT(magmas::test::input_error_of([&] { (void)load_system(dir); }, dir), HasSubstr("is a directory"));
 }
 
 TEST(Config, NotYaml) {

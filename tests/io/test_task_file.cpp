@@ -102,5 +102,22 @@ TEST(TaskFile, InitialTipWithOrWithoutAngle) {
   EXPECT_NE(m.find("[x, y] or [x, y, angle]"), std::string::npos) << m;
 }
 
+TEST(TaskFile, InitialTipAndJointAnglesTogetherAreRefusedNamingBoth) {
+  // Before: the joint angles silently won.
+  const SystemConfig cfg = testing::factory_system(2, 2, 1);
+  const std::string m = error_of(
+      "horizon: {final_time: 3}\ninitial: {tip: [3, 0.2], joint_angles: [0.1, 0.2]}\ntarget: {tip: [3, 0.7]}\n", cfg);
+  EXPECT_NE(m.find("initial.tip"), std::string::npos) << m;
+  EXPECT_NE(m.find("initial.joint_angles"), std::string::npos) << m;
+}
+
+TEST(TaskFile, AListAsAKeyNamesTheLine) {
+  // Before: YAML::BadConversion "bad conversion" (exit 1), no place.
+  const SystemConfig cfg = testing::factory_system(2, 2, 1);
+  const std::string m = error_of(std::string(kHead) + "[a, b]: 1\n", cfg);
+  EXPECT_NE(m.find("robots.yaml:4:"), std::string::npos) << m;
+  EXPECT_NE(m.find("used as a key"), std::string::npos) << m;
+}
+
 }  // namespace
 }  // namespace magmas::io
