@@ -119,7 +119,7 @@ TEST(Config, PhysicalRangesAreCheckedUpFrontWithTheReason) {
 TEST(Config, AListAsAKeyOrADirectoryIsNamed) {
   EXPECT_THAT(error_of(std::string(kPaper) + "[a, b]: 1\n"), HasSubstr("test.yaml:17:"));
   const std::string dir = std::filesystem::temp_directory_path().string();
-  EXPECT_THAT(magmas::test::input_error_of([&] { (void)load_system(dir); }, dir), HasSubstr("is a directory"));
+  EXPECT_THAT(magmas::test::input_error_of([&] { (void)magmas::io::load_system(dir); }, dir), HasSubstr("is a directory"));
 }
 
 TEST(Config, NotYaml) {
