@@ -1,7 +1,10 @@
 #include "magmas/io/yaml_reader.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "magmas/core/error.hpp"
@@ -28,6 +31,65 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 std::string join_path(const std::string& parent, const std::string& key) {
   return parent.empty() ? key : parent + "." + key;
 }
+
+/// Refuses a key given twice in one mapping (yaml-cpp keeps both and node[key] returns the
+/// first, so the second would be silently ignored). It works on the parser's events, where an
+/// alias is one event, not its expansion: linear in the text, whatever the anchors.
+class DuplicateKeyCheck : public YAML::EventHandler {
+ public:
+  explicit DuplicateKeyCheck(const std::string& source) : source_(source) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { node(mark, true, "~"); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { node(mark, false, ""); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string& value) override {
+    node(mark, true, value);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    frames_.push_back({false, node(mark, false, ""), {}, ""});
+  }
+  void OnSequenceEnd() override { frames_.pop_back(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    frames_.push_back({true, node(mark, false, ""), {}, ""});
+  }
+  void OnMapEnd() override { frames_.pop_back(); }
+
+ private:
+  struct Frame {
+    bool map;
+    std::string path;
+    std::map<std::string, int> key_lines;  // a map's scalar keys -> line (1-based)
+    std::string key;                       // a map: the key whose value comes next
+    bool expect_key = true;
+    std::size_t index = 0;  // a sequence: the next element's index
+  };
+
+  /// A node begins at `mark` (a scalar with `text` when `scalar`); returns its key path.
+  std::string node(const YAML::Mark& mark, bool scalar, const std::string& text) {
+    if (frames_.empty()) return "";
+    Frame& f = frames_.back();
+    if (!f.map) return f.path + "[" + std::to_string(f.index++) + "]";
+    if (!f.expect_key) {
+      f.expect_key = true;
+      return join_path(f.path, f.key);
+    }
+    f.expect_key = false;
+    f.key = scalar ? text : "?";
+    if (scalar) {
+      const int line = mark.line + 1;
+      const auto [it, fresh] = f.key_lines.emplace(text, line);
+      if (!fresh)
+        fail_at(key_place(source_, line, join_path(f.path, text)),
+                "given twice, at lines " + std::to_string(it->second) + " and " + std::to_string(line) +
+                    " (a mapping takes each key once: remove one)");
+    }
+    return "";
+  }
+
+  const std::string& source_;
+  std::vector<Frame> frames_;
+};
 
 }  // namespace
 
@@ -59,6 +121,16 @@ Node Node::load_string(const std::string& text, const std::string& source) {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  }
+  {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DuplicateKeyCheck check(source);
+    try {
+      parser.HandleNextDocument(check);
+    } catch (const YAML::Exception& e) {
+      throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+    }
   }
   if (!root.IsMap())
     throw InputError(source + ": expected a YAML mapping of keys at the top level, found " +

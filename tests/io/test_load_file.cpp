@@ -14,6 +14,8 @@
 #include "io/io_test_support.hpp"
 #include "magmas/io/load_file.hpp"
 #include "magmas/io/system_file.hpp"
+#include "magmas/io/task_file.hpp"
+#include "magmas/io/yaml_reader.hpp"
 
 using magmas::InputError;
 using ::testing::HasSubstr;
@@ -287,4 +289,42 @@ TEST(IoSystemWriter, ShippedConfigWrittenToAFileLoadsBack) {
   const auto b = magmas::io::load_system_file(path);
   expect_same(a, b);
   EXPECT_EQ(b.system.source, path);
+}
+
+// A key given twice in one mapping is refused with both lines (yaml-cpp keeps both and
+// node[key] returned the first: the second value was silently ignored). Same reader for
+// system files, task files and sweep specs (parse_sweep_spec is Node::load_string + read_spec).
+TEST(IoYamlReader, DuplicateKeyIsRefusedWithBothLines) {
+  using magmas::test::input_error_of;
+  const std::string system = std::string("# a system\n\ngravity: 9.81\n") +
+                             "arm: {links: [{mass: 4.0, length: 0.4}]}\n"
+                             "load: {length: 2.5, EI: 51.3, rhoA: 0.205, clamp_angle: 0.0, modes: 2}\n"
+                             "aerial_robots:\n  - {mass: 1.0, position: 2.5}\n\ngravity: 3.7\n";
+  EXPECT_EQ(input_error_of([&] { magmas::io::parse_system_file(system, "sys.yaml"); }, system),
+            "sys.yaml:9: key `gravity`: given twice, at lines 3 and 9 (a mapping takes each key once: remove one)");
+  // Nested, and in flow style: the key path names the mapping.
+  const std::string nested = magmas::test::replace_once(system, "modes: 2}", "modes: 2, EI: 60}");
+  EXPECT_THAT(input_error_of([&] { magmas::io::parse_system_file(nested, "sys.yaml"); }, nested),
+              HasSubstr("sys.yaml:5: key `load.EI`: given twice, at lines 5 and 5"));
+  // The same key in two mappings of a list is not a duplicate.
+  EXPECT_NO_THROW(magmas::io::Node::load_string("robots:\n  - {mass: 1}\n  - {mass: 2}\n"));
+  // A task file.
+  const auto paper = magmas::io::load_system(std::string(MAGMAS_SOURCE_DIR) + "/experiments/configs/paper.yaml");
+  const std::string task =
+      "intervals: 20\nhorizon: {final_time: 3}\ninitial: {tip: [3, 0.2, 0]}\ntarget: {tip: [3, 0.7]}\nintervals: 40\n";
+  EXPECT_THAT(input_error_of([&] { magmas::io::parse_task(task, paper, "task.yaml"); }, task),
+              HasSubstr("task.yaml:5: key `intervals`: given twice, at lines 1 and 5"));
+  // A sweep spec's text, through the reader parse_sweep_spec uses.
+  const std::string spec = "system: paper.yaml\ncases: 4\nparameters:\n  ei_scale: {values: [1]}\n"
+                           "  ei_scale: {values: [2]}\n";
+  EXPECT_THAT(input_error_of([&] { magmas::io::Node::load_string(spec, "spec.yaml"); }, spec),
+              HasSubstr("spec.yaml:5: key `parameters.ei_scale`: given twice, at lines 4 and 5"));
+  // Aliases are single events: a billion-laughs document is checked in linear time.
+  std::string laughs = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
+  for (char c = 'b'; c <= 'k'; ++c) {
+    laughs += std::string(1, c) + ": &" + c + " [";
+    for (int i = 0; i < 10; ++i) laughs += std::string(i ? ", " : "") + "*" + static_cast<char>(c - 1);
+    laughs += "]\n";
+  }
+  EXPECT_NO_THROW(magmas::io::Node::load_string(laughs));
 }

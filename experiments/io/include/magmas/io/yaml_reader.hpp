@@ -20,7 +20,8 @@ namespace magmas::io {
 
 class Node {
  public:
-  /// Parses a file; throws InputError if it cannot be read or is not YAML.
+  /// Parses a file; throws InputError if it cannot be read, is not YAML, or gives a key twice
+  /// in one mapping ("FILE:9: key `gravity`: given twice, at lines 3 and 9").
   static Node load_file(const std::string& path);
   /// Parses a string (`source` names it in messages).
   static Node load_string(const std::string& text, const std::string& source = "<string>");
