@@ -10,6 +10,7 @@
 #include "magmas/io/system_file.hpp"
 #include "magmas/core/error.hpp"
 #include "studies/attach_study.hpp"
+#include "studies/output_folder.hpp"
 
 namespace magmas::cli {
 
@@ -21,7 +22,10 @@ void run_attach(studies::AttachOptions o, const SystemInput& input, bool json) {
   require_valid(o.validate());
   o.load_file = input.load;
   o.progress = [](const std::string& m) { progress("attach", m); };
+  studies::OutputFolder folder(o.out_dir, "attach");  // all or nothing (studies/output_folder.hpp)
+  o.out_dir = folder.staging();
   studies::AttachResult r = studies::run_attach(file, o);
+  studies::publish_report(folder, r, o.out_dir);
   if (json) {
     r.report["total_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     input.annotate(r.report);

@@ -13,6 +13,7 @@
 #include "magmas/io/system_file.hpp"
 #include "magmas/core/error.hpp"
 #include "studies/lqr_vs_mpc.hpp"
+#include "studies/output_folder.hpp"
 #include "studies/paper_study.hpp"
 
 namespace magmas::cli {
@@ -72,7 +73,10 @@ void run_bench(studies::LqrVsMpcOptions so, const BenchFlags& f) {
   so.controllers = split_names(f.controllers);
   require_valid(so.validate());
   so.progress = [](const std::string& m) { progress("bench lqr-vs-mpc", m); };
-  const auto r = studies::run_lqr_vs_mpc(config, so);
+  studies::OutputFolder folder(so.out_dir, "bench lqr-vs-mpc");  // all or nothing (studies/output_folder.hpp)
+  so.out_dir = folder.staging();
+  auto r = studies::run_lqr_vs_mpc(config, so);
+  studies::publish_study(folder, r, so.out_dir);
   if (f.json) {
     json j = json::parse(studies::lqr_vs_mpc_json(config, so, r));
     f.input.annotate(j);

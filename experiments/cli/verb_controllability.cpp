@@ -18,6 +18,7 @@
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/io/system_file.hpp"
+#include "studies/output_folder.hpp"
 
 namespace magmas::cli {
 
@@ -93,6 +94,7 @@ void run_controllability(const ControllabilityCliOptions& o) {
     throw InputError("--horizon: " + std::to_string(o.analysis.horizon) + ", expected T > 0 s (0: 3 periods of mode 1)");
   if (c.m() < 1) throw InputError(c.source + ": key `load.modes`: expected at least 1 mode for the analysis");
   const control::ControllabilityOptions& opt = o.analysis;
+  studies::OutputFolder folder(o.out, "controllability");  // all or nothing (studies/output_folder.hpp)
   const auto rep = control::analyse_controllability(c, {o.theta}, opt);
   json j = report_json(rep, c, o.theta);
   o.input.annotate(j);
@@ -119,10 +121,9 @@ void run_controllability(const ControllabilityCliOptions& o) {
   }
 
   if (!o.out.empty()) {
-    make_directories(o.out);
-    write_file_atomic(o.out + "/controllability.json", j.dump(2) + "\n");
+    write_file_atomic(folder.staging() + "/controllability.json", j.dump(2) + "\n");
     if (o.sweep) {
-      AtomicFile f(o.out + "/controllability_sweep.csv");
+      AtomicFile f(folder.staging() + "/controllability_sweep.csv");
       f << "position_m,theta_ar_rel_rad,rank,gramian_min_eig,det_Cs,design_value,condition_number\n";
       f.stream().precision(12);
       for (Eigen::Index p = 0; p < sw.positions.size(); ++p)
@@ -132,6 +133,7 @@ void run_controllability(const ControllabilityCliOptions& o) {
             << (std::isfinite(sw.condition_number(p, t)) ? std::to_string(sw.condition_number(p, t)) : "inf") << '\n';
       f.commit();
     }
+    folder.publish();
   }
   if (o.json) {
     print_json(j);

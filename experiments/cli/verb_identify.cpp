@@ -12,6 +12,7 @@
 #include "cli/verbs.hpp"
 #include "magmas/core/error.hpp"
 #include "studies/identify_study.hpp"
+#include "studies/output_folder.hpp"
 
 namespace magmas::cli {
 
@@ -24,7 +25,10 @@ void run_identify(studies::IdentifyOptions o, bool json, const std::string& make
   }
   require_valid(o.validate());
   o.progress = [](const std::string& m) { progress("identify", m); };
-  const studies::IdentifyResult r = studies::run_identify(o);
+  studies::OutputFolder folder(o.out_dir, "identify");  // all or nothing (studies/output_folder.hpp)
+  o.out_dir = folder.staging();
+  studies::IdentifyResult r = studies::run_identify(o);
+  studies::publish_report(folder, r, o.out_dir);
   if (json)
     print_json(r.report);
   else

@@ -9,6 +9,7 @@
 #include "cli/verbs.hpp"
 #include "magmas/io/system_file.hpp"
 #include "magmas/core/error.hpp"
+#include "studies/output_folder.hpp"
 #include "studies/paper_study.hpp"
 
 namespace magmas::cli {
@@ -23,7 +24,10 @@ void run_paper(studies::PaperStudyOptions so, const SystemInput& input, bool jso
   if (so.report.enabled) so.report = report_inputs(input);
   require_valid(so.validate());
   so.progress = [](const std::string& m) { progress("paper", m); };
-  const auto r = studies::run_paper_study(config, so);
+  studies::OutputFolder folder(so.out_dir, "paper");  // all or nothing (studies/output_folder.hpp)
+  so.out_dir = folder.staging();
+  auto r = studies::run_paper_study(config, so);
+  studies::publish_study(folder, r, so.out_dir);
   if (json) {
     nlohmann::json j = nlohmann::json::parse(studies::metrics_json(config, so, r));
     input.annotate(j);

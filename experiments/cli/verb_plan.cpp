@@ -40,6 +40,7 @@
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 #include "studies/gnuplot.hpp"
+#include "studies/output_folder.hpp"
 #include "studies/plan_compare.hpp"
 #include "studies/study_reports.hpp"
 
@@ -184,7 +185,8 @@ void run_plan(const PlanOptions& o) {
     else throw InputError("--hessian: expected exact or limited-memory, found '" + o.hessian + "'");
   }
   if (o.compare) require_valid(studies::plan_compare_support(model));  // before the solve
-  make_directories(o.out);
+  studies::OutputFolder folder(o.out, "plan");  // all or nothing (studies/output_folder.hpp)
+  const std::string out = folder.staging();
   (void)ocp::transcribe(model, task);  // task errors (reach, thrust, bounds) before the progress line
   progress("plan", "solving " + std::string(ocp::to_string(task.grid.transcription)) + ", N = " +
                        std::to_string(task.grid.intervals) + ", T = " + format_number(task.grid.final_time) + " s (Ipopt, " +
@@ -197,27 +199,30 @@ void run_plan(const PlanOptions& o) {
   studies::PlanCompareOptions co;
   if (o.compare && s.success) {
     co.gains = file.gains;
-    co.out_dir = o.out + "/compare";
+    co.out_dir = out + "/compare";
     co.figures = !o.no_figure;
     co.progress = [](const std::string& line) { progress("plan", line); };
     cmp = studies::run_plan_compare(cfg, task, co, &r);
     j["compare"] = json::parse(studies::plan_compare_json(*cmp, co));
   }
-  write_file_atomic(o.out + "/solution.json", j.dump(2) + "\n");
-  const std::string csv = o.out + "/trajectory.csv";
+  write_file_atomic(out + "/solution.json", j.dump(2) + "\n");
+  std::string csv = out + "/trajectory.csv";
   write_trajectory_csv(csv, model, s);
   std::string figure;
   if (!o.no_figure) {
-    figure = o.out + "/plan.png";
+    figure = out + "/plan.png";
     draw_figure(figure, csv, model);
   }
   // report.html (studies/report.hpp): the plan animated, its figures and tables, the inputs.
-  const std::string report = o.no_report ? "" : o.out + "/report.html";
+  std::string report = o.no_report ? "" : out + "/report.html";
   if (!o.no_report) {
     studies::ReportSpec spec = studies::plan_report_spec(task, csv, j.dump(2), cmp, co);
     spec.inputs = report_inputs(o.input, {{"task file", o.task}});
     studies::write_report(report, model, spec);
   }
+  folder.publish();
+  for (std::string* p : {&csv, &figure, &report}) *p = folder.final_path(*p);
+  j = json::parse(folder.relocated(j.dump()));
   if (o.json) {
     print_json(j);
   } else {

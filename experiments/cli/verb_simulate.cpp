@@ -29,6 +29,7 @@
 #include "magmas/model/dynamics.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/sim/simulator.hpp"
+#include "studies/output_folder.hpp"
 
 namespace magmas::cli {
 
@@ -88,8 +89,8 @@ void run_simulate(const SimulateOptions& o) {
   // A constant input needs no ticks of its own: by default they fall on the RK4 steps, so
   // that they do not shorten them (a 1 kHz default made --dt above 1 ms a silent no-op).
   so.control_rate = o.rate > 0.0 ? o.rate : (o.integrator == "rk4" ? 1.0 / so.dt : 1000.0);
-  make_directories(o.out);
-  so.log_path = o.out + "/simulation.csv";
+  studies::OutputFolder folder(o.out, "simulate");  // all or nothing (studies/output_folder.hpp)
+  so.log_path = folder.staging() + "/simulation.csv";
   if (so.duration >= 5.0) {
     so.progress_interval = so.duration / 10.0;
     so.progress = [d = so.duration](double t) {
@@ -104,6 +105,8 @@ void run_simulate(const SimulateOptions& o) {
   sim::Simulator simulator(model, so);
   sim::ConstantInput controller(u);
   const sim::SimulationResult r = simulator.run(s0, controller);
+  folder.publish();
+  so.log_path = folder.final_path(so.log_path);
 
   // 4. Summary.
   const double drift = r.energy_residual;

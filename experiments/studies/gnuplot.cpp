@@ -2,8 +2,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <stdexcept>
 #include <string>
 
 #include "magmas/core/atomic_file.hpp"
@@ -12,6 +15,23 @@
 namespace magmas::studies {
 
 bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+std::string png_problem(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return "missing";
+  const std::streamoff size = in.tellg();
+  if (size <= 0) return "empty";
+  static const char kSignature[8] = {'\x89', 'P', 'N', 'G', '\r', '\n', '\x1a', '\n'};
+  static const char kIend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', '\xae', '\x42', '\x60', '\x82'};
+  char head[8] = {0}, tail[12] = {0};
+  in.seekg(0);
+  if (size < 8 || !in.read(head, 8) || !std::equal(head, head + 8, kSignature))
+    return "not a PNG (no PNG signature at the start)";
+  in.seekg(size - 12);
+  if (size < 8 + 12 || !in.read(tail, 12) || !std::equal(tail, tail + 12, kIend))
+    return "truncated (no IEND chunk at the end; " + std::to_string(size) + " bytes)";
+  return "";
+}
 
 void render_png(const std::string& png_path, const std::string& script) {
   if (!gnuplot_available())
@@ -33,6 +53,11 @@ void render_png(const std::string& png_path, const std::string& script) {
   if (rc != 0) {
     std::remove(tmp.c_str());
     throw InputError("gnuplot failed on " + gp + " (see " + png_path + ".log)");
+  }
+  if (const std::string problem = png_problem(tmp); !problem.empty()) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("gnuplot exited 0 but the figure " + png_path + " is " + problem +
+                             " (disk full?); not published (gnuplot's messages: " + png_path + ".log)");
   }
   std::remove((png_path + ".log").c_str());
   if (std::rename(tmp.c_str(), png_path.c_str()) != 0)

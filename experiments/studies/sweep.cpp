@@ -673,15 +673,9 @@ SweepOutput run_sweep_task(const SweepSpec& spec, const SweepTask& t, int rank) 
 
 SweepStore::SweepStore(const std::string& dir, const SweepSpec& spec) : dir_(dir) {
   make_directories(dir);
-  const std::string lock = dir + "/.lock";
-  lock_fd_ = ::open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
-  if (lock_fd_ < 0) throw InputError("cannot create " + lock + ": " + std::strerror(errno));
-  if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
-    ::close(lock_fd_);
-    lock_fd_ = -1;
-    throw InputError(dir + " is in use by another sweep running now (it holds " + lock +
-                     "): wait for it or use another --out");
-  }
+  lock_ = std::make_unique<FolderLock>(folder_lock_path(dir), dir);
+  if (is_published_folder(dir))
+    throw InputError(dir + " holds the output of another verb (" + dir + "/.magmas-output), not a sweep: use another --out");
   const std::string spec_file = dir + "/spec.json", records = dir + "/records.jsonl";
   if (std::filesystem::exists(spec_file)) {
     std::ifstream in(spec_file);
@@ -714,7 +708,7 @@ SweepStore::SweepStore(const std::string& dir, const SweepSpec& spec) : dir_(dir
 }
 
 SweepStore::~SweepStore() {
-  for (int fd : {records_fd_, timings_fd_, lock_fd_})
+  for (int fd : {records_fd_, timings_fd_})
     if (fd >= 0) ::close(fd);
 }
 

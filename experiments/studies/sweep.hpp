@@ -38,6 +38,7 @@
 
 #include "magmas/io/system_file.hpp"
 #include "studies/lqr_vs_mpc.hpp"
+#include "studies/output_folder.hpp"
 #include "studies/report.hpp"
 #include "studies/statistics.hpp"
 
@@ -118,7 +119,9 @@ using SweepKey = std::tuple<long, std::string, std::string>;
 /// The output folder of a sweep, on the process that writes (serial, or MPI rank 0).
 class SweepStore {
  public:
-  /// Creates D if missing, takes D/.lock, writes D/spec.json (the canonical spec) or checks
+  /// Creates D if missing, takes D.lock (the lock of every --out folder, output_folder.hpp;
+  /// unlike the other verbs a sweep appends to D in place: it resumes), refuses a folder that
+  /// another verb published (D/.magmas-output), writes D/spec.json (the canonical spec) or checks
   /// that the one there has this spec's hash, reads D/records.jsonl (checking every record's
   /// hash; a torn last line is cut off and counted in dropped_torn()). Throws InputError on
   /// another spec's folder, a locked folder, or a record that is not JSON (file:line).
@@ -135,7 +138,8 @@ class SweepStore {
 
  private:
   std::string dir_;
-  int lock_fd_ = -1, records_fd_ = -1, timings_fd_ = -1;
+  std::unique_ptr<FolderLock> lock_;
+  int records_fd_ = -1, timings_fd_ = -1;
   std::set<SweepKey> done_;
   int dropped_torn_ = 0;
 };

@@ -78,6 +78,7 @@ TEST(CliLoad, IdentifiedLoadYamlReadsBackAsTheFit) {
 TEST(CliLoad, FailedFitWritesNoLoadYaml) {
   const std::string out = temp_dir("identify_failed");
   write(out + "/load.yaml", kLoad);  // an earlier run's
+  write(out + "/.magmas-output", "magmas identify\n");  // published by it (studies/output_folder.hpp)
   const CliRun r = run("identify --length 2.5 --frequencies 1e-9,1e9 --tip-mass 1 --out " + out);
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_FALSE(std::filesystem::exists(out + "/load.yaml")) << r.out;
@@ -229,9 +230,10 @@ TEST(CliAttachSystem, ConfigRobotsKeepTheirThrustLimits) {
   config.replace(config.find("{mass: 1.0, position: 2.5}"), 26,
                  "{mass: 1.0, position: 2.5, thrust_min: 1, thrust_max: 12}");
   const std::string config_path = write(dir + "/config.yaml", config);
-  const CliRun r = run("attach --config " + config_path + " --robots 2 --evaluations 100 --no-figures --out " + dir);
+  const CliRun r = run("attach --config " + config_path + " --robots 2 --evaluations 100 --no-figures --out " + dir +
+                       "/out");  // not `dir`: it holds the config, and a run replaces its --out whole
   ASSERT_EQ(r.code, 0) << r.out;
-  const auto s = magmas::io::load_system_file(dir + "/system.yaml");
+  const auto s = magmas::io::load_system_file(dir + "/out/system.yaml");
   ASSERT_EQ(s.system.k(), 2);
   for (const auto& robot : s.system.aerial_robots) {
     EXPECT_EQ(robot.mass, 1.0);

@@ -101,11 +101,11 @@ bool wait_for_lines(const std::string& path, long lines, pid_t pid) {
   return false;
 }
 
-/// Waits (up to 60 s) until no process holds `dir`/.lock (every rank of a killed job is gone).
+/// Waits (up to 60 s) until no process holds `dir`.lock (every rank of a killed job is gone).
 bool wait_unlocked(const std::string& dir) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < end) {
-    const int fd = ::open((dir + "/.lock").c_str(), O_RDWR);
+    const int fd = ::open((dir + ".lock").c_str(), O_RDWR);
     if (fd < 0) return true;
     const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
     ::close(fd);

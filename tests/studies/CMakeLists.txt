@@ -1,7 +1,7 @@
 # The studies of experiments/studies (the paper's Sec. V, ...) as regression tests, and their options.
 magmas_add_test(test_paper_study SOURCES test_paper_study.cpp test_study_options.cpp LIBS magmas_studies magmas::core)
 # The studies on a battery of systems, through the library and the `magmas` tool.
-magmas_add_test(test_study_battery SOURCES test_study_battery.cpp test_study_sizes.cpp LIBS magmas_studies magmas::core
+magmas_add_test(test_study_battery SOURCES test_study_battery.cpp test_study_sizes.cpp test_output_folder.cpp LIBS magmas_studies magmas::core
                 nlohmann_json::nlohmann_json CLI)
 magmas_add_benchmark(bench_paper_study SOURCES bench_paper_study.cpp LIBS magmas_studies magmas::core)
 # report.html (studies/report.hpp): the writer, then the page in headless Chromium (a Python
