@@ -19,6 +19,7 @@
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
 #include "magmas/io/system_file.hpp"
+#include "studies/output_folder.hpp"
 
 namespace magmas::cli {
 
@@ -106,6 +107,7 @@ void run_controllability(const ControllabilityCliOptions& o) {
     work.disk_bytes = o.out.empty() ? 0.0 : points * (120.0 + 7 * 25.0);
     require_within_limits("controllability", work, o.input.force);
   }
+  studies::OutputFolder folder(o.out, "controllability");  // all or nothing (studies/output_folder.hpp)
   const auto rep = control::analyse_controllability(c, {o.theta}, opt);
   json j = report_json(rep, c, o.theta);
   o.input.annotate(j);
@@ -130,10 +132,9 @@ void run_controllability(const ControllabilityCliOptions& o) {
   }
 
   if (!o.out.empty()) {
-    make_directories(o.out);
-    write_file_atomic(o.out + "/controllability.json", j.dump(2) + "\n");
+    write_file_atomic(folder.staging() + "/controllability.json", j.dump(2) + "\n");
     if (o.sweep) {
-      AtomicFile f(o.out + "/controllability_sweep.csv");
+      AtomicFile f(folder.staging() + "/controllability_sweep.csv");
       f << "position_m,theta_ar_rel_rad,rank,gramian_min_eig,det_Cs,design_value,condition_number\n";
       f.stream().precision(12);
       for (Eigen::Index p = 0; p < sw.positions.size(); ++p)
@@ -143,6 +144,7 @@ void run_controllability(const ControllabilityCliOptions& o) {
             << (std::isfinite(sw.condition_number(p, t)) ? std::to_string(sw.condition_number(p, t)) : "inf") << '\n';
       f.commit();
     }
+    folder.publish();
   }
   if (o.json) {
     print_json(j);

@@ -22,6 +22,7 @@
 // naming the sizes); solution.json has peak_thrust_per_robot (N, one per robot). --compare
 // needs what the paper's controllers track (studies::plan_compare_support: n >= 3, m >= 1,
 // k >= 1) and is refused before the solve otherwise (exit 2, with the reason).
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -40,6 +41,7 @@
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 #include "studies/gnuplot.hpp"
+#include "studies/output_folder.hpp"
 #include "studies/plan_compare.hpp"
 #include "studies/study_reports.hpp"
 
@@ -210,10 +212,21 @@ void run_plan(const PlanOptions& o) {
   if (o.compare) require_valid(studies::plan_compare_support(model));  // before the solve
   (void)ocp::transcribe(model, task);  // task errors (reach, thrust, bounds) before the progress line
   require_within_limits("plan", plan_work(model, task), o.input.force);
-  make_directories(o.out);
+  studies::OutputFolder folder(o.out, "plan");  // all or nothing (studies/output_folder.hpp)
+  const std::string out = folder.staging();
   progress("plan", "solving " + std::string(ocp::to_string(task.grid.transcription)) + ", N = " +
                        std::to_string(task.grid.intervals) + ", T = " + format_number(task.grid.final_time) + " s (Ipopt, " +
                        (task.solver.exact_hessian ? "exact" : "limited-memory") + " Hessian)");
+  // Ipopt's iterations on stderr, one line every kProgressSeconds (a long solve is not silent).
+  task.solver.on_iteration = [start = std::chrono::steady_clock::now(), last = 0.0](
+                                 int iteration, double objective, double infeasibility) mutable {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (t - last < kProgressSeconds) return;
+    last = t;
+    progress("plan", std::string("iteration ") + std::to_string(iteration) + ", objective " + format_number(objective, 6) +
+                         ", constraint violation " + format_number(infeasibility, 2) + " (" +
+                         format_number(t, 3) + " s)");
+  };
   const ocp::PlanReport r = ocp::plan(model, task);
   const ocp::CollocationResult& s = r.solution;
   for (const ocp::PlanWarning& w : r.warnings) std::fprintf(stderr, "plan: warning (%s): %s\n", w.code.c_str(), w.message.c_str());
@@ -222,27 +235,30 @@ void run_plan(const PlanOptions& o) {
   studies::PlanCompareOptions co;
   if (o.compare && s.success) {
     co.gains = file.gains;
-    co.out_dir = o.out + "/compare";
+    co.out_dir = out + "/compare";
     co.figures = !o.no_figure;
     co.progress = [](const std::string& line) { progress("plan", line); };
     cmp = studies::run_plan_compare(cfg, task, co, &r);
     j["compare"] = json::parse(studies::plan_compare_json(*cmp, co));
   }
-  write_file_atomic(o.out + "/solution.json", j.dump(2) + "\n");
-  const std::string csv = o.out + "/trajectory.csv";
+  write_file_atomic(out + "/solution.json", j.dump(2) + "\n");
+  std::string csv = out + "/trajectory.csv";
   write_trajectory_csv(csv, model, s);
   std::string figure;
   if (!o.no_figure) {
-    figure = o.out + "/plan.png";
+    figure = out + "/plan.png";
     draw_figure(figure, csv, model);
   }
   // report.html (studies/report.hpp): the plan animated, its figures and tables, the inputs.
-  const std::string report = o.no_report ? "" : o.out + "/report.html";
+  std::string report = o.no_report ? "" : out + "/report.html";
   if (!o.no_report) {
     studies::ReportSpec spec = studies::plan_report_spec(task, csv, j.dump(2), cmp, co);
     spec.inputs = report_inputs(o.input, {{"task file", o.task}});
     studies::write_report(report, model, spec);
   }
+  folder.publish();
+  for (std::string* p : {&csv, &figure, &report}) *p = folder.final_path(*p);
+  j = json::parse(folder.relocated(j.dump()));
   if (o.json) {
     print_json(j);
   } else {

@@ -29,6 +29,7 @@
 #include "magmas/model/dynamics.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/sim/simulator.hpp"
+#include "studies/output_folder.hpp"
 
 namespace magmas::cli {
 
@@ -95,8 +96,8 @@ void run_simulate(const SimulateOptions& o) {
       simulation_work(model, {1.0, so.duration, so.dt, so.control_rate, so.log_rate,
                               so.integrator == sim::IntegratorKind::kRk4, so.max_step_omega, 0.0});
   require_within_limits("simulate", work, o.input.force);  // before any file is written
-  make_directories(o.out);
-  so.log_path = o.out + "/simulation.csv";
+  studies::OutputFolder folder(o.out, "simulate");  // all or nothing (studies/output_folder.hpp)
+  so.log_path = folder.staging() + "/simulation.csv";
   if (so.duration >= 5.0 || work.seconds > kProgressSeconds) {
     so.progress_interval = so.duration / 10.0;
     so.progress = [d = so.duration](double t) {
@@ -108,6 +109,8 @@ void run_simulate(const SimulateOptions& o) {
   sim::Simulator simulator(model, so);
   sim::ConstantInput controller(u);
   const sim::SimulationResult r = simulator.run(s0, controller);
+  folder.publish();
+  so.log_path = folder.final_path(so.log_path);
 
   // 4. Summary.
   const double drift = r.energy_residual;

@@ -150,6 +150,7 @@ CollocationResult solve_collocation(const CollocationProblem& problem, const Poi
     return r;
   }
   Ipopt::SmartPtr<CollocationTnlp> tnlp = new CollocationTnlp(s, w0, guess, warm);
+  tnlp->on_iteration_ = options.on_iteration;
   const auto t0 = std::chrono::steady_clock::now();
   st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

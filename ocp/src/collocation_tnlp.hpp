@@ -3,6 +3,7 @@
 // bounds, starting point (projected into the bounds; multipliers on a warm
 // start), evaluations guarded against model exceptions, and the final point.
 // Internal to solve_collocation (collocation.cpp). Not installed.
+#include <functional>
 #include <Eigen/Core>
 #include <algorithm>
 #include <exception>
@@ -79,9 +80,11 @@ class CollocationTnlp : public Ipopt::TNLP {
     }
     return guard([&] { s_.hessian_values(x, sigma, lambda, values); });
   }
-  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number, Number, Number,
-                             Number, Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number obj_value, Number inf_pr, Number, Number,
+                             Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iter;
+    if (on_iteration_) on_iteration_(static_cast<int>(iter), obj_value, inf_pr);
     return true;
   }
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* zl, const Number* zu, Index m,
@@ -99,6 +102,7 @@ class CollocationTnlp : public Ipopt::TNLP {
   double obj_ = 0.0;
   int iterations_ = 0;
   bool finalized_ = false;
+  std::function<void(int, double, double)> on_iteration_;  ///< SolverOptions::on_iteration
   std::string eval_error_;
 
  private:

@@ -10,6 +10,7 @@
 /// Options: exact Hessian (default) or Ipopt's limited-memory quasi-Newton.
 /// Ipopt: MUMPS only (the build's only working solver; never user-selectable).
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,10 @@ struct SolverOptions {
   /// automatic scaling costs this NLP's solves their accuracy: Ipopt's iterative
   /// refinement then needs 3.6 solves a factorisation instead of 1.6 at N = 400 (README, "Plan", Speed).
   int mumps_scaling = 0;
+  /// Called after each Ipopt iteration with its number, the objective and the primal
+  /// infeasibility (max constraint violation, problem units); empty: not called. For progress
+  /// lines of long solves (`magmas plan` prints one every few seconds on stderr). It must not throw.
+  std::function<void(int iteration, double objective, double infeasibility)> on_iteration;
   /// Empty when every field holds, else the message naming the option, its value and
   /// what is expected (solve_collocation throws it as InputError).
   [[nodiscard]] ValidationError validate() const;
