@@ -66,6 +66,15 @@ void add_identify_verb(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--min-frequency", o->min_frequency, "Lowest frequency searched in records, Hz (default: 3 bins)");
   cmd->add_option("--max-frequency", o->max_frequency, "Highest frequency searched, Hz (default: 0.8 Nyquist)");
+  cmd->add_option("--time-column", o->time_column,
+                  "Time column of the --data files: header name or 1-based index (default: the first column)");
+  cmd->add_option("--time-unit", o->time_unit, "Unit of the time column: s, ms, us, ns or seconds per unit")
+      ->capture_default_str();
+  cmd->add_option("--columns", o->columns,
+                  "Signal columns of the --data files, A,B,...: header names or 1-based indices (default: all but "
+                  "the time; constant and flag-like columns are skipped)");
+  cmd->add_option("--max-gap", o->max_gap,
+                  "Longest time step bridged by resampling, s; a longer one splits the record (default: 25 sample steps)");
   cmd->add_option("--out", o->out_dir,
                   "Write DIR/identify.json, DIR/spectrum.png and, when EI and rhoA are identified, DIR/load.yaml "
                   "(a load: block; --load DIR/load.yaml on any verb with --config uses it)");

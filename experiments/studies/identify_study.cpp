@@ -1,10 +1,12 @@
 #include "studies/identify_study.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -12,6 +14,7 @@
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "magmas/identification/free_decay.hpp"
 #include "magmas/identification/tap_test.hpp"
 #include "magmas/io/load_file.hpp"
 #include "magmas/io/record_file.hpp"
@@ -117,14 +120,47 @@ void write_load_yaml(const std::string& path, const IdentifyOptions& o, const Be
   io::write_load_file(path, f);
 }
 
-void write_spectrum_figure(const std::string& dir, const std::vector<IdentifyConfiguration>& configs) {
+void write_spectrum_figure(const std::string& dir, const std::vector<IdentifyInput>& inputs,
+                           const std::vector<IdentifyConfiguration>& configs) {
   std::vector<const IdentifyConfiguration*> recs;
   for (const auto& c : configs)
     if (c.is_record) recs.push_back(&c);
+  const std::size_t panels = recs.size() + inputs.size();
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1100," << 250 + 300 * recs.size() << " font 'Sans,11'\nset output '@OUT@'\n"
-     << "set multiplot layout " << recs.size() << ",1 title 'Spectra of the records (exponential window) and the detected modes'\n"
-     << "set grid\nset logscale y\nset xlabel 'f (Hz)'\nset ylabel 'power / noise floor'\nset key top right\n";
+  gp << "set terminal pngcairo size 1100," << 250 + 300 * panels << " font 'Sans,11'\nset output '@OUT@'\n"
+     << "set multiplot layout " << panels << ",1 title 'The records with their free decays (green), the spectra "
+     << "(exponential window) and the detected modes'\n"
+     << "set grid\nset key top right\n";
+  // The records over time: the first signal column (its envelope), the free decays analysed
+  // shaded green, the windows not used grey, the taps as red lines.
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const auto& in = inputs[i];
+    std::ostringstream trace;
+    trace << "# t (s)  min  max of '" << (in.columns.empty() ? "" : in.columns.front()) << "' / its largest magnitude\n";
+    for (Eigen::Index r = 0; r < in.trace.rows(); ++r) {
+      if (std::isnan(in.trace(r, 0))) {
+        trace << "\n";
+        continue;
+      }
+      trace << in.trace(r, 0) << ' ' << in.trace(r, 1) << ' ' << in.trace(r, 2) << '\n';
+    }
+    const std::string tp = dir + "/trace_" + std::to_string(i + 1) + ".dat";
+    write_file_atomic(tp, trace.str());
+    std::string title = in.source;
+    std::replace(title.begin(), title.end(), '"', '\'');
+    gp << "unset logscale y\nset xlabel 't (s)'\nset ylabel '" << (in.columns.empty() ? std::string("signal") : in.columns.front())
+       << " (normalised)' noenhanced\nset autoscale x\nset yrange [-1.1:1.1]\n";
+    int obj = 1;
+    for (const auto& w : in.windows)
+      gp << "set object " << obj++ << " rect from " << w.window.from_s << ",graph 0 to " << w.window.to_s << ",graph 1 fc rgb '"
+         << (w.configuration >= 0 ? "#2ca02c" : "#999999") << "' fs transparent solid 0.2 noborder behind\n";
+    for (double t : in.excitation_times_s)
+      gp << "set arrow " << obj++ << " from " << t << ",graph 0 to " << t << ",graph 1 nohead lc rgb '#d62728' dt 2\n";
+    gp << "set title \"" << title << ": free decays analysed (green), taps (red)\" noenhanced\n"
+       << "plot '" << tp << "' u 1:2:3 w filledcurves lc rgb '#1f77b4' t 'signal (min..max)'\n"
+       << "unset object\nunset arrow\nset yrange [*:*]\n";
+  }
+  gp << "set logscale y\nset xlabel 'f (Hz)'\nset ylabel 'power / noise floor'\n";
   for (std::size_t r = 0; r < recs.size(); ++r) {
     const auto& s = recs[r]->spectrum;
     const double f_hi = std::min(s.frequency_hz[s.frequency_hz.size() - 1], 1.5 * s.peaks.back().frequency_hz + 2.0);
@@ -193,6 +229,172 @@ std::string aliasing_hint(const FewerModesError& e, const IdentifyOptions& o, co
   return hint;
 }
 
+/// "a, b, 3" (--columns) -> items, blanks around them trimmed; an empty item is refused.
+std::vector<std::string> column_list(const std::string& text) {
+  std::vector<std::string> out;
+  if (text.empty()) return out;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = text.find(',', start);
+    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const auto b = item.find_first_not_of(" \t");
+    item = b == std::string::npos ? std::string() : item.substr(b, item.find_last_not_of(" \t") - b + 1);
+    if (item.empty())
+      throw InputError("--columns '" + text + "': item " + std::to_string(out.size() + 1) +
+                       " is empty, expected a header name or a 1-based column index");
+    out.push_back(item);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+/// The first channel of `seg`, divided by its largest magnitude, as (t, min, max) rows of at
+/// most ~2000 buckets, appended to in.trace (a NaN row separates segments).
+void append_trace(IdentifyInput& in, const VibrationRecord& seg) {
+  const int n = seg.samples();
+  if (n == 0 || seg.channels() == 0) return;
+  const auto x = seg.signals.col(0);
+  const double peak = x.cwiseAbs().maxCoeff();
+  const double scale = peak > 0.0 ? 1.0 / peak : 1.0;
+  const int bucket = std::max(1, (n + 1999) / 2000);
+  const int rows = (n + bucket - 1) / bucket;
+  const Eigen::Index at = in.trace.rows();
+  in.trace.conservativeResize(at + rows + (at > 0 ? 1 : 0), 3);
+  Eigen::Index r = at;
+  if (at > 0) in.trace.row(r++).setConstant(std::numeric_limits<double>::quiet_NaN());
+  for (int b = 0; b < rows; ++b, ++r) {
+    const int from = b * bucket, len = std::min(bucket, n - from);
+    in.trace(r, 0) = seg.start_time + (from + 0.5 * (len - 1)) * seg.sample_interval;
+    in.trace(r, 1) = x.segment(from, len).minCoeff() * scale;
+    in.trace(r, 2) = x.segment(from, len).maxCoeff() * scale;
+  }
+}
+
+std::string window_text(const FreeDecayWindow& w) {
+  return format_number(w.from_s, 6) + " .. " + format_number(w.to_s, 6) + " s";
+}
+
+/// A record input's segments -> its free decays -> one configuration each (appended to
+/// `configs`); what was done goes to in.windows and `notes`, windows that fail while
+/// others succeed to `warnings`. Throws the input's first error when no window is analysed.
+void analyse_input(IdentifyInput& in, std::vector<VibrationRecord> segments, int input_index, const SpectrumOptions& sopt,
+                   SpectrumWorkspace& ws, const IdentifyOptions& o, double tip_x, std::vector<IdentifyConfiguration>& configs,
+                   std::vector<std::string>& warnings, std::vector<std::string>& notes) {
+  std::exception_ptr first_error;
+  std::vector<PointMass> masses;
+  if (in.tip_mass > 0.0) masses = {{tip_x, in.tip_mass}};
+  const std::size_t before = configs.size();
+  auto remember = [&](const std::exception& e) {
+    if (!first_error) first_error = std::make_exception_ptr(InputError(e.what()));
+  };
+  for (std::size_t s = 0; s < segments.size(); ++s) {
+    VibrationRecord& seg = segments[s];
+    in.segments.emplace_back(seg.start_time, seg.start_time + (seg.samples() - 1) * seg.sample_interval);
+    append_trace(in, seg);
+    // The lowest mode, for the tap detection: a first analysis of the whole segment.
+    double lowest = 0.0;
+    std::string why;
+    {
+      SpectrumOptions quick = sopt;
+      quick.bootstrap_replicas = 0;
+      quick.detect_excitations = false;
+      quick.min_decay = 0.0;  // a mode re-excited by a later tap does not decay over the whole segment
+      SpectrumResult r;
+      try {
+        analyse_spectrum(seg, quick, ws, r);
+        lowest = r.peaks.front().frequency_hz;
+      } catch (const FewerModesError& e) {
+        if (!e.found_hz.empty()) lowest = e.found_hz.front();
+        why = e.what();
+        remember(InputError(std::string(e.what()) + aliasing_hint(e, o, masses)));
+      } catch (const InputError& e) {
+        why = e.what();
+        remember(e);
+      }
+    }
+    if (!(lowest > 0.0)) {
+      FreeDecayWindow w;
+      w.from_index = 0;
+      w.to_index = seg.samples();
+      w.from_s = seg.start_time;
+      w.to_s = seg.start_time + seg.samples() * seg.sample_interval;
+      w.excitation_s = std::numeric_limits<double>::quiet_NaN();
+      in.windows.push_back({static_cast<int>(s), w, -1, "no mode found: " + why});
+      continue;
+    }
+    const std::vector<FreeDecayWindow> windows = free_decay_windows(seg, lowest, sopt.min_cycles / lowest);
+    for (const FreeDecayWindow& w : windows) {
+      IdentifyWindow iw{static_cast<int>(s), w, -1, w.note};
+      if (!std::isnan(w.excitation_s)) in.excitation_times_s.push_back(w.excitation_s);
+      if (!w.used) {
+        in.windows.push_back(iw);
+        continue;
+      }
+      IdentifyConfiguration c;
+      c.is_record = true;
+      c.input = input_index;
+      c.tip_mass = in.tip_mass;
+      c.fit.masses = masses;
+      c.source = in.source;
+      const bool whole = w.from_index == 0 && w.to_index == seg.samples();
+      if (whole && windows.size() == 1)
+        c.record = std::move(seg);  // its only window: no copy
+      else
+        c.record = record_slice(seg, w.from_index, w.to_index);
+      SpectrumOptions so = sopt;
+      so.detect_excitations = false;  // the windows are the free decays
+      try {
+        analyse_spectrum(c.record, so, ws, c.spectrum);
+      } catch (const FewerModesError& e) {
+        iw.note = std::string("not analysed: ") + e.what();
+        remember(InputError(std::string(e.what()) + aliasing_hint(e, o, masses)));
+        in.windows.push_back(iw);
+        continue;
+      } catch (const InputError& e) {
+        iw.note = std::string("not analysed: ") + e.what();
+        remember(e);
+        in.windows.push_back(iw);
+        continue;
+      }
+      iw.configuration = static_cast<int>(configs.size());
+      configs.push_back(std::move(c));
+      in.windows.push_back(iw);
+    }
+  }
+  if (configs.size() == before) {
+    if (first_error) std::rethrow_exception(first_error);
+    std::string why;
+    for (const auto& w : in.windows) why += (why.empty() ? "" : "; ") + window_text(w.window) + ": " + w.note;
+    throw InputError(in.source + ": no free decay to analyse (" + why + ")");
+  }
+  // Several free decays (or a part of the record): each configuration names its window.
+  const bool label = in.windows.size() > 1 || in.segments.size() > 1 || configs.size() - before > 1;
+  std::string used, unused;
+  for (const auto& w : in.windows) {
+    if (w.configuration >= 0) {
+      auto& c = configs[static_cast<std::size_t>(w.configuration)];
+      if (label) c.source = in.source + " [" + window_text(w.window) + "]";
+      set_record_frequencies(c);
+      c.fit.label = c.source;
+      used += (used.empty() ? "" : ", ") + window_text(w.window);
+    } else {
+      unused += (unused.empty() ? "" : "; ") + window_text(w.window) + ": " + w.note;
+      if (w.note.rfind("not analysed", 0) == 0)
+        warnings.push_back(in.source + ": the free decay " + window_text(w.window) + " is " + w.note);
+    }
+  }
+  if (!in.excitation_times_s.empty() || in.windows.size() > 1) {
+    std::string taps;
+    for (double t : in.excitation_times_s) taps += (taps.empty() ? "" : ", ") + format_number(t, 6);
+    const std::string n = in.excitation_times_s.empty() ? "no" : std::to_string(in.excitation_times_s.size());
+    in.notes.push_back(in.source + ": " + n + " tap(s) found" + (taps.empty() ? "" : " (t = " + taps + " s)") + "; " +
+                       std::to_string(configs.size() - before) + " free decay(s) analysed, each a configuration: " + used +
+                       (unused.empty() ? "" : "; not used: " + unused));
+    notes.push_back(in.notes.back());
+  }
+}
+
 }  // namespace
 
 ValidationError IdentifyOptions::validate() const {
@@ -219,6 +421,8 @@ ValidationError IdentifyOptions::validate() const {
   if (o.beam_mass < 0.0 || o.rhoA < 0.0 || o.beam_mass_sigma < 0.0)
     return std::string("--beam-mass, --rhoA, --beam-mass-sigma: expected > 0 (kg, kg/m, kg)");
   if (o.modes < 1 || o.modes > 30) return "--modes: " + std::to_string(o.modes) + ", expected 1..30";
+  if (!(o.max_gap >= 0.0) || !std::isfinite(o.max_gap))
+    return "--max-gap: " + format_number(o.max_gap, 6) + ", expected >= 0 s (0: 25 sample steps)";
   if (o.bootstrap < 0 || o.bootstrap > 1000) return "--bootstrap: " + std::to_string(o.bootstrap) + ", expected 0..1000";
   if ((o.static_load != 0.0 || o.static_deflection != 0.0) && (o.static_load == 0.0 || o.static_deflection == 0.0))
     return "--static-load and --static-deflection go together (N and m, same sign), found " +
@@ -246,31 +450,88 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
     throw InputError(std::string("--modes/--min-frequency/--max-frequency: ") + e.what());
   }
   std::vector<IdentifyConfiguration> configs;
+  std::vector<IdentifyInput> inputs;
+  std::vector<std::string> input_warnings, notes;
   SpectrumWorkspace workspace;  // the records' FFT buffers, shared
-  for (std::size_t i = 0; i < count; ++i) {
-    IdentifyConfiguration c;
-    c.tip_mass = o.tip_mass.empty() ? 0.0 : o.tip_mass[i];
-    if (c.tip_mass > 0.0) c.fit.masses = {{tip_x, c.tip_mass}};
-    if (i < records) {
-      c.is_record = true;
-      c.source = i < o.records.size() ? o.records[i].source : o.data[i - o.records.size()];
-      if (count > 1 || records > 1)
-        say("[" + std::to_string(i + 1) + "/" + std::to_string(records) + "] spectrum of " + c.source);
-      c.record = i < o.records.size() ? o.records[i] : io::read_vibration_csv(c.source);
-      try {
-        analyse_spectrum(c.record, sopt, workspace, c.spectrum);
-      } catch (const FewerModesError& e) {
-        throw InputError(std::string(e.what()) + aliasing_hint(e, o, c.fit.masses));
-      }
-      set_record_frequencies(c);
+  io::RecordReadOptions ropt;
+  ropt.time_column = o.time_column;
+  ropt.time_scale = io::parse_time_unit("--time-unit", o.time_unit);
+  ropt.columns = column_list(o.columns);
+  ropt.max_gap = o.max_gap;
+  for (std::size_t i = 0; i < records; ++i) {
+    IdentifyInput in;
+    in.tip_mass = o.tip_mass.empty() ? 0.0 : o.tip_mass[i];
+    in.source = i < o.records.size() ? o.records[i].source : o.data[i - o.records.size()];
+    if (records > 1 || count > 1) say("[" + std::to_string(i + 1) + "/" + std::to_string(records) + "] spectrum of " + in.source);
+    std::vector<VibrationRecord> segments;
+    if (i < o.records.size()) {
+      segments.push_back(o.records[i]);
+      in.columns = o.records[i].channel_names;
+      in.rows = o.records[i].samples();
+      in.sample_interval = o.records[i].sample_interval;
     } else {
-      const std::string flag = "--frequencies #" + std::to_string(i - records + 1);
-      c.source = o.frequencies[i - records];
-      const auto f = parse_number_list(flag, c.source);
-      c.fit.frequencies_hz = Eigen::Map<const Eigen::VectorXd>(f.data(), static_cast<Eigen::Index>(f.size()));
-      c.fit.sigma_hz = Eigen::VectorXd::Constant(c.fit.frequencies_hz.size(), o.frequency_sigma);
-      c.source = "frequencies " + c.source;
+      io::VibrationLog log;
+      try {
+        log = io::read_vibration_log(in.source, ropt);
+      } catch (const InputError& e) {
+        throw InputError(std::string(e.what()) + (o.columns.empty() ? "" : " (--columns " + o.columns + ")"));
+      }
+      in.time_column = log.time_column;
+      in.time_scale = ropt.time_scale;
+      in.columns = log.columns;
+      in.skipped_columns = log.skipped_columns;
+      in.rows = log.rows;
+      in.sample_interval = log.sample_interval;
+      in.irregular_steps = log.irregular_steps;
+      in.missing_samples = log.missing_samples;
+      in.largest_bridged_step = log.largest_bridged_step;
+      for (const auto& note : log.notes) {
+        // Resampling and splitting change the data: warnings; skipped columns: a note.
+        const bool skipped = note.find(": skipped ") != std::string::npos;
+        (skipped ? notes : input_warnings).push_back(note);
+        in.notes.push_back(note);
+      }
+      segments = std::move(log.segments);
     }
+    const int channels = segments.front().channels();
+    if (channels > kMaxRecordChannels) {
+      int samples = 0;
+      for (const auto& seg : segments) samples += seg.samples();
+      const SpectrumCost cost = spectrum_cost(channels, samples, o.bootstrap);
+      throw InputError(in.source + ": " + std::to_string(channels) + " signal columns" +
+                       (in.skipped_columns.empty() ? "" : " (after skipping " + std::to_string(in.skipped_columns.size()) +
+                                                              " without vibration)") +
+                       ", at most " + std::to_string(kMaxRecordChannels) + " are analysed (these would take about " +
+                       format_number(cost.seconds, 2) + " s and " + format_number(cost.bytes / 1048576.0, 2) +
+                       " MiB); choose the columns that carry the vibration with --columns NAME,... (header names or "
+                       "1-based indices)");
+    }
+    analyse_input(in, std::move(segments), static_cast<int>(inputs.size()), sopt, workspace, o, tip_x, configs,
+                  input_warnings, notes);
+    inputs.push_back(std::move(in));
+  }
+  // A bridged gap distorts a mode whose quarter period it exceeds.
+  for (const auto& in : inputs) {
+    double f_top = 0.0;
+    for (const auto& c : configs)
+      if (c.is_record && &inputs[static_cast<std::size_t>(c.input)] == &in && !c.spectrum.peaks.empty())
+        f_top = std::max(f_top, c.spectrum.peaks.back().frequency_hz);
+    if (in.largest_bridged_step > 0.0 && f_top > 0.0 && in.largest_bridged_step > 0.25 / f_top)
+      input_warnings.push_back(in.source + ": the largest time step bridged, " + format_number(in.largest_bridged_step, 4) +
+                               " s, exceeds a quarter period of the highest mode found (" + format_number(f_top, 5) +
+                               " Hz): its interpolation distorts that mode; split the record there with --max-gap " +
+                               format_number(0.25 / f_top, 3) + " (s) or below");
+  }
+  for (std::size_t i = 0; i < o.frequencies.size(); ++i) {
+    IdentifyConfiguration c;
+    c.tip_mass = o.tip_mass.empty() ? 0.0 : o.tip_mass[records + i];
+    if (c.tip_mass > 0.0) c.fit.masses = {{tip_x, c.tip_mass}};
+    const std::string flag = "--frequencies #" + std::to_string(i + 1);
+    c.source = o.frequencies[i];
+    const auto f = parse_number_list(flag, c.source);
+    c.fit.frequencies_hz = Eigen::Map<const Eigen::VectorXd>(f.data(), static_cast<Eigen::Index>(f.size()));
+    c.fit.sigma_hz = Eigen::VectorXd::Constant(c.fit.frequencies_hz.size(), o.frequency_sigma);
+    c.source = "frequencies " + c.source;
     c.fit.label = c.source;
     configs.push_back(std::move(c));
   }
@@ -349,7 +610,7 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
   // stated sigmas are too small or the model is wrong (a wrong tip mass, a peak that is
   // not mode i): the covariance is then rescaled only when dof > 0, so say so.
   const int residual_count = r.dof + 2;
-  std::vector<std::string> warnings;
+  std::vector<std::string> warnings = input_warnings;
   for (const auto& c : configs)
     if (c.is_record) warnings.insert(warnings.end(), c.spectrum.warnings.begin(), c.spectrum.warnings.end());
   if (r.converged && r.chi2 > 25.0 * residual_count)
@@ -369,6 +630,36 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
   j["message"] = r.converged ? json(nullptr) : json("the fit failed: " + r.explanation);
   j["warning"] = warning.empty() ? json(nullptr) : json(warning);
   j["warnings"] = warnings;
+  j["notes"] = notes;
+  j["inputs"] = json::array();
+  for (const auto& in : inputs) {
+    json ji;
+    ji["source"] = in.source;
+    ji["tip_mass"] = in.tip_mass;
+    ji["time_column"] = in.time_column.empty() ? json(nullptr) : json(in.time_column);
+    ji["time_unit_s"] = in.time_scale;
+    ji["columns"] = in.columns;
+    ji["skipped_columns"] = in.skipped_columns;
+    ji["rows"] = in.rows;
+    ji["sample_interval_s"] = in.sample_interval;
+    ji["irregular_steps"] = in.irregular_steps;
+    ji["missing_samples"] = in.missing_samples;
+    ji["largest_bridged_step_s"] = in.largest_bridged_step;
+    ji["segments_s"] = json::array();
+    for (const auto& [a, b] : in.segments) ji["segments_s"].push_back({a, b});
+    ji["excitation_times_s"] = in.excitation_times_s;
+    ji["windows"] = json::array();
+    for (const auto& w : in.windows)
+      ji["windows"].push_back({{"segment", w.segment},
+                               {"from_s", w.window.from_s},
+                               {"to_s", w.window.to_s},
+                               {"after_excitation_s", std::isnan(w.window.excitation_s) ? json(nullptr) : json(w.window.excitation_s)},
+                               {"used", w.configuration >= 0},
+                               {"configuration", w.configuration >= 0 ? json(w.configuration) : json(nullptr)},
+                               {"note", w.note}});
+    ji["notes"] = in.notes;
+    j["inputs"].push_back(ji);
+  }
   j["records"] = json::array();
   for (std::size_t i = 0; i < configs.size(); ++i) {
     const auto& c = configs[i];
@@ -384,6 +675,8 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
       jc["residuals_hz"] = vector_json(r.residuals_hz[i]);
     }
     if (c.is_record) {
+      jc["input"] = c.input;
+      jc["analysed_to_s"] = c.spectrum.analysed_from_s + c.spectrum.analysed_samples * c.record.sample_interval;
       jc["analysed_from_s"] = c.spectrum.analysed_from_s;
       jc["analysed_samples"] = c.spectrum.analysed_samples;
       jc["excitation_times_s"] = c.spectrum.excitation_times_s;
@@ -414,7 +707,7 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
     const bool any_record = records > 0;
     if (any_record && o.figures) {
       if (studies::gnuplot_available()) {
-        write_spectrum_figure(o.out_dir, configs);
+        write_spectrum_figure(o.out_dir, inputs, configs);
         files.push_back(o.out_dir + "/spectrum.png");
       } else {
         say("spectrum.png not drawn: gnuplot is not installed (apt-get install gnuplot-nox; --no-figures to skip)");
@@ -426,6 +719,8 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
   }
 
   IdentifyResult result;
+  result.inputs = std::move(inputs);
+  result.notes = std::move(notes);
   result.configurations = std::move(configs);
   result.problem = std::move(prob);
   result.fit = std::move(r);
@@ -492,6 +787,7 @@ void print_identify_report(const IdentifyResult& result, const IdentifyOptions& 
     }
     std::printf("chi^2 = %s with %d degree(s) of freedom\n", format_number(r.chi2, 4).c_str(), r.dof);
   }
+  for (const auto& n : result.notes) std::printf("note: %s\n", n.c_str());
   for (const auto& w : warnings) std::printf("WARNING: %s\n", w.c_str());
   if (!files.empty()) {
     std::printf("\nwrote:");
@@ -502,8 +798,121 @@ void print_identify_report(const IdentifyResult& result, const IdentifyOptions& 
   std::fflush(stdout);
 }
 
+RobotLogExample robot_log_example() {
+  RobotLogExample e;
+  e.beam = {0.52, 200e9 * 0.02 * std::pow(1e-3, 3) / 12.0, 7850.0 * 0.02 * 1e-3};
+  return e;
+}
+
+namespace {
+
+/// The clamp moment (N m) of the example's strip after a unit-scaled tap at t = 0,
+/// sampled at 1 kHz for `duration` s (noise-free modal superposition, free_decay.hpp).
+Eigen::VectorXd clamp_moment(const RobotLogExample& e, double duration) {
+  FreeDecaySpec s;
+  s.beam = e.beam;
+  s.modes = 3;
+  s.damping_ratio = e.damping;
+  s.tap_position = 0.6 * e.beam.length;
+  s.tap_impulse = 1.0;
+  s.sensors = {{0.005, SensorKind::kCurvature}};
+  s.duration = duration;
+  s.sample_rate = 1000.0;
+  s.noise_relative = 0.0;
+  const VibrationRecord r = simulate_free_decay(s);
+  Eigen::VectorXd m = r.signals.col(0) * e.beam.EI;
+  return m / m.cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+void write_robot_log_example(const std::string& path, const std::string& clean_path) {
+  const RobotLogExample e = robot_log_example();
+  // Time line (ms from the counter's start): segment 1 [0, 9500), gap, segment 2 [21100, 25000).
+  std::vector<int> ms;
+  for (int t = 0; t < 9500; ++t) ms.push_back(t);
+  for (int t = 21100; t < 25000; ++t) ms.push_back(t);
+  const int total = 25000;
+  // The vibration (clamp moment, N m) on the full 1 kHz grid: one free decay per tap.
+  Eigen::VectorXd moment = Eigen::VectorXd::Zero(total);
+  for (std::size_t k = 0; k < e.taps_s.size(); ++k) {
+    const int at = static_cast<int>(std::lround(e.taps_s[k] * 1000.0));
+    const Eigen::VectorXd m = clamp_moment(e, (total - at) / 1000.0);
+    moment.segment(at, total - at) += e.tap_moment[k] * m.head(total - at);
+  }
+  std::mt19937_64 rng(e.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  // Dropped samples: 29 runs of 1-4 samples (steps of 2-5 ms) in the first segment.
+  std::vector<bool> keep(ms.size(), true);
+  std::uniform_int_distribution<int> where(50, 9400), run(1, 4);
+  for (int g = 0; g < 29; ++g) {
+    const int at = where(rng), len = run(rng);
+    for (int i = 0; i < len; ++i) keep[static_cast<std::size_t>(at + i)] = false;
+  }
+  const double q0[7] = {0.0, -0.7854, 0.0, -2.3562, 0.0, 1.5708, 0.7854};
+  const double gravity[7] = {0.0, -11.2, 0.35, 7.9, 0.05, 0.61, 0.0};
+  const double coupling[7] = {0.0, 0.9, 0.05, 0.7, 0.0, 1.0, 0.15};  // of the clamp moment into each joint torque
+  std::ostringstream out;
+  out << "# Simulated robot log (magmas identify --make-example DIR; experiments/studies/identify_study.cpp,\n"
+      << "# write_robot_log_example): a 0.52 m steel strip (20 x 1 mm: EI = " << format_number(e.beam.EI, 6)
+      << " N m^2, rhoA = " << format_number(e.beam.rhoA, 6) << " kg/m,\n"
+      << "# beam mass " << format_number(e.beam.rhoA * e.beam.length, 6) << " kg) clamped to a 7-joint arm's flange, tapped at t = ";
+  for (std::size_t k = 0; k < e.taps_s.size(); ++k) out << (k ? ", " : "") << e.taps_s[k];
+  out << " s;\n# 3 modes, damping ratios " << e.damping[0] << ", " << e.damping[1] << ", " << e.damping[2]
+      << "; logged at 1 kHz with a millisecond counter that skips (29 runs of 1-4 dropped samples)\n"
+      << "# and an 11.6 s dropout; the joint torques tau_J carry the clamp moment (noise 0.005 N m), seed " << e.seed << ".\n";
+  out << "time_ms";
+  for (int j = 1; j <= 7; ++j) out << ", q[" << j << "]";
+  for (int j = 1; j <= 7; ++j) out << ", dq[" << j << "]";
+  for (int j = 1; j <= 7; ++j) out << ", tau_J[" << j << "]";
+  for (int j = 1; j <= 7; ++j) out << ", tau_ext[" << j << "]";
+  for (int j = 1; j <= 6; ++j) out << ", F_ext[" << j << "]";
+  out << ", robot_mode, status, seq, temperature, tau_J[3]\n";
+  std::vector<std::array<double, 3>> clean;  // the hand-cleaned columns tau_J[2], [4], [6]
+  char buf[64];
+  auto put = [&](double v, int decimals) {
+    std::snprintf(buf, sizeof buf, ", %.*f", decimals, v);
+    out << buf;
+  };
+  int seq = 0;
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const int t = ms[i];
+    const double m = moment[t];
+    double tau[7];
+    for (int j = 0; j < 7; ++j) tau[j] = gravity[j] + coupling[j] * m + 0.005 * normal(rng);
+    if (t >= 1500 && t < 5500) clean.push_back({tau[1], tau[3], tau[5]});
+    if (!keep[i]) continue;
+    out << 1234567 + t;
+    for (int j = 0; j < 7; ++j) put(q0[j] + 2e-5 * normal(rng) + (j == 5 ? 1e-4 * m : 0.0), 6);
+    for (int j = 0; j < 7; ++j) put(2e-4 * normal(rng) + (j == 5 ? 2e-3 * m : 0.0), 5);
+    for (int j = 0; j < 7; ++j) put(tau[j], 4);
+    for (int j = 0; j < 7; ++j) put(tau[j] - gravity[j] + 0.02 * normal(rng), 4);
+    for (int j = 0; j < 6; ++j) put((j == 1 ? 3.0 * m : j == 3 ? m : 0.0) + 0.05 * normal(rng), 3);
+    const bool settling = std::any_of(e.taps_s.begin(), e.taps_s.end(), [&](double tap) {
+      return t >= tap * 1000.0 && t < tap * 1000.0 + 30.0;
+    });
+    out << ", 2, " << (settling ? 0 : 1) << ", " << seq++;
+    put(35.2 + 1e-4 * t / 1000.0 + 0.01 * normal(rng), 3);
+    put(tau[2] + 0.002 * normal(rng), 4);
+    out << '\n';
+  }
+  write_file_atomic(path, out.str());
+  if (!clean_path.empty()) {
+    std::ostringstream c;
+    c << "# The free decay after the first tap of robot_log.csv, cleaned by hand: uniform 1 kHz, no dropped\n"
+      << "# samples (their values as simulated), time in s, the three torques that carry the vibration\n"
+      << "time,tau_J[2],tau_J[4],tau_J[6]\n";
+    c.precision(10);
+    for (std::size_t i = 0; i < clean.size(); ++i)
+      c << (1.5 + 0.001 * static_cast<double>(i)) << ',' << clean[i][0] << ',' << clean[i][1] << ',' << clean[i][2] << '\n';
+    write_file_atomic(clean_path, c.str());
+  }
+}
+
 void write_identify_examples(const std::string& dir, const std::function<void(const std::string&)>& progress) {
   make_directories(dir);
+  write_robot_log_example(dir + "/robot_log.csv");
+  if (progress) progress("wrote " + dir + "/robot_log.csv");
   for (const auto& e : example_records()) {
     TapTestSpec s;
     s.beam = {kExampleLength, kExampleEI, kExampleRhoA};

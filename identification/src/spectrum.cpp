@@ -182,76 +182,86 @@ constexpr int kExtraDegree = 1;
 constexpr int kDegP = 3 + kExtraDegree, kDegQ = 3;
 constexpr int kPerChannel = 2 * (kDegP + 1) + 2 * (kDegQ + 1);  // real unknowns of P and Q per channel
 
-/// Step 6, equations: the real and imaginary parts of X W D - P(v) - u^N Q(v) = 0 on the
-/// padded bins lo .. hi of every channel of `spectra` (FFT length m of an n-sample
-/// record; `zw` the window's pole), as a theta = y with theta = [a1, a2, then per
-/// channel the real and imaginary parts of P's and Q's coefficients]. Writes `a`
-/// (2 (hi - lo + 1) C x 2 + kPerChannel C) and `y`.
-void rational_fit_equations(const Eigen::MatrixXcd& spectra, int lo, int hi, int n, int m, cd zw, Eigen::MatrixXd& a,
-                            Eigen::VectorXd& y) {
+/// Step 6: the least squares of X W D - P(v) - u^N Q(v) = 0 (real and imaginary parts)
+/// on the padded bins lo .. hi of every channel of `spectra` (FFT length m of an n-sample
+/// record; `zw` the window's pole), unknowns theta = [a1, a2, then per channel the real and
+/// imaginary parts of P's and Q's coefficients], solved by eliminating the per-channel
+/// unknowns (variable projection, exact): the columns of P and Q, L (2 nb x kPerChannel),
+/// are the same for every channel, so with the projector Pi = I - L L^+ onto their
+/// complement, (a1, a2) minimise sum_c |Pi (S_c a - y_c)|^2 (S_c the two columns of a1, a2,
+/// y_c = -X W), a 2 x 2 system M a = b: cost linear in the channels (a dense solve of all
+/// unknowns at once costs C^3). If L and M have full rank: the pole map of (a1, a2) into
+/// `pm` and their covariance, s^2 x pad x M^-1 (the (a1, a2) block of s^2 pad (A^T A)^-1),
+/// s^2 the residual variance over (equations - unknowns) and `pad` the oversampling of the
+/// padded bins, into `cov`; else both are left unchanged.
+void rational_fit(const Eigen::MatrixXcd& spectra, int lo, int hi, int n, int m, cd zw, double pad, double dt,
+                  double window_rate, PoleMap& pm, Eigen::Matrix2d& cov) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   const int channels = static_cast<int>(spectra.cols());
-  const int per_channel = kPerChannel;
-  const int unknowns = 2 + per_channel * channels;
   const int nb = hi - lo + 1;
   const cd u_lo = std::polar(1.0, -kTwoPi * lo / m), u_hi = std::polar(1.0, -kTwoPi * hi / m);
   const cd u0 = std::polar(1.0, -kTwoPi * 0.5 * (lo + hi) / m);
   const double hv = std::max(0.5 * std::abs(u_hi - u_lo), 1e-300);
-  a = Eigen::MatrixXd::Zero(2 * nb * channels, unknowns);
-  y.resize(2 * nb * channels);
-  int row = 0;
-  for (int c = 0; c < channels; ++c)
-    for (int k = lo; k <= hi; ++k, row += 2) {
-      const cd u = std::polar(1.0, -kTwoPi * k / m);
-      const cd un = std::polar(1.0, -kTwoPi * static_cast<double>((static_cast<long long>(k) * n) % m) / m);  // u^N, exact phase
-      const cd v = (u - u0) / hv;
-      const cd xw = spectra(k, c) * (1.0 - zw * u) * (1.0 - zw * u);
-      auto put = [&](int col, cd value) {
-        a(row, col) = value.real();
-        a(row + 1, col) = value.imag();
-      };
-      put(0, xw * u);
-      put(1, xw * u * u);
-      int col = 2 + per_channel * c;
-      cd vj = 1.0;
-      for (int j = 0; j <= kDegP; ++j, vj *= v) {
-        put(col++, -vj);
-        put(col++, -cd(0.0, 1.0) * vj);
-      }
-      vj = un;
-      for (int j = 0; j <= kDegQ; ++j, vj *= v) {
-        put(col++, -vj);
-        put(col++, -cd(0.0, 1.0) * vj);
-      }
-      y[row] = -xw.real();
-      y[row + 1] = -xw.imag();
+  Eigen::MatrixXd l(2 * nb, kPerChannel);
+  std::vector<cd> us(static_cast<std::size_t>(nb)), ws(static_cast<std::size_t>(nb));
+  for (int k = lo, row = 0; k <= hi; ++k, row += 2) {
+    const cd u = std::polar(1.0, -kTwoPi * k / m);
+    const cd un = std::polar(1.0, -kTwoPi * static_cast<double>((static_cast<long long>(k) * n) % m) / m);  // u^N, exact phase
+    const cd v = (u - u0) / hv;
+    us[static_cast<std::size_t>(k - lo)] = u;
+    ws[static_cast<std::size_t>(k - lo)] = (1.0 - zw * u) * (1.0 - zw * u);
+    int col = 0;
+    auto put = [&](cd value) {
+      l(row, col) = value.real();
+      l(row + 1, col) = value.imag();
+      ++col;
+    };
+    cd vj = 1.0;
+    for (int j = 0; j <= kDegP; ++j, vj *= v) {
+      put(-vj);
+      put(-cd(0.0, 1.0) * vj);
     }
-}
-
-/// Step 6, solution: least squares of a theta = y on unit-norm columns (column-pivoted
-/// QR). If `a` has full column rank: the pole map of (a1, a2) into `pm` and their
-/// covariance, s^2 x pad x (A^T A)^-1 with s^2 the residual variance and `pad` the
-/// oversampling of the padded bins, into `cov`; else both are left unchanged.
-void solve_rational_fit(const Eigen::MatrixXd& a, const Eigen::VectorXd& y, double pad, double dt, double window_rate,
-                        PoleMap& pm, Eigen::Matrix2d& cov) {
-  const int unknowns = static_cast<int>(a.cols());
-  const int equations = static_cast<int>(a.rows());
-  Eigen::VectorXd scale = a.colwise().norm().transpose();
-  for (int j = 0; j < unknowns; ++j)
-    if (!(scale[j] > 0.0)) scale[j] = 1.0;
-  const Eigen::MatrixXd as = a * scale.cwiseInverse().asDiagonal();
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(as);
-  if (qr.rank() == unknowns) {
-    const Eigen::VectorXd theta = scale.cwiseInverse().asDiagonal() * qr.solve(y);
-    const double dof = std::max(1, equations - unknowns);
-    const double s2 = (a * theta - y).squaredNorm() / dof;
-    const Eigen::MatrixXd rinv = qr.matrixR().topLeftCorner(unknowns, unknowns).triangularView<Eigen::Upper>().solve(
-        Eigen::MatrixXd::Identity(unknowns, unknowns));
-    const Eigen::MatrixXd cov_scaled = qr.colsPermutation() * (rinv * rinv.transpose()) * qr.colsPermutation().transpose();
-    cov = s2 * pad * (scale.head(2).cwiseInverse().asDiagonal() * cov_scaled.topLeftCorner(2, 2) *
-                      scale.head(2).cwiseInverse().asDiagonal());
-    pm = pole_map(theta[0], theta[1], dt, window_rate);
+    vj = un;
+    for (int j = 0; j <= kDegQ; ++j, vj *= v) {
+      put(-vj);
+      put(-cd(0.0, 1.0) * vj);
+    }
   }
+  const Eigen::VectorXd lscale = l.colwise().norm().transpose().cwiseMax(1e-300);
+  const Eigen::MatrixXd ls = l * lscale.cwiseInverse().asDiagonal();
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(ls);
+  if (qr.rank() < kPerChannel) return;
+  Eigen::Matrix2d mm = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d bb = Eigen::Vector2d::Zero();
+  double yy = 0.0;
+  Eigen::MatrixXd block(2 * nb, 3);  // [S_c, y_c]
+  for (int c = 0; c < channels; ++c) {
+    for (int k = lo, row = 0; k <= hi; ++k, row += 2) {
+      const std::size_t i = static_cast<std::size_t>(k - lo);
+      const cd xw = spectra(k, c) * ws[i];
+      const cd s1 = xw * us[i], s2 = xw * us[i] * us[i];
+      block(row, 0) = s1.real();
+      block(row + 1, 0) = s1.imag();
+      block(row, 1) = s2.real();
+      block(row + 1, 1) = s2.imag();
+      block(row, 2) = -xw.real();
+      block(row + 1, 2) = -xw.imag();
+    }
+    const Eigen::MatrixXd r = block - ls * qr.solve(block);  // Pi [S_c, y_c]
+    mm.noalias() += r.leftCols(2).transpose() * r.leftCols(2);
+    bb.noalias() += r.leftCols(2).transpose() * r.col(2);
+    yy += r.col(2).squaredNorm();
+  }
+  const double det = mm(0, 0) * mm(1, 1) - mm(0, 1) * mm(1, 0);
+  if (!(mm(0, 0) > 0.0 && mm(1, 1) > 0.0 && det > 1e-13 * mm(0, 0) * mm(1, 1))) return;
+  Eigen::Matrix2d minv;
+  minv << mm(1, 1) / det, -mm(0, 1) / det, -mm(1, 0) / det, mm(0, 0) / det;
+  const Eigen::Vector2d theta = minv * bb;
+  const int equations = 2 * nb * channels, unknowns = 2 + kPerChannel * channels;
+  const double dof = std::max(1, equations - unknowns);
+  const double s2 = std::max(0.0, yy - theta.dot(bb)) / dof;
+  cov = s2 * pad * minv;
+  pm = pole_map(theta[0], theta[1], dt, window_rate);
 }
 
 /// Step 7, fallback (the local model does not hold, e.g. two modes within the band):
@@ -295,12 +305,7 @@ ModalPeak fit_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, int n, in
   peak.peak_frequency_hz = b.k0 * padded_bin_hz;
   PoleMap pm;
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  if (2 * nb * channels > unknowns) {
-    Eigen::MatrixXd a;
-    Eigen::VectorXd y;
-    rational_fit_equations(spectra, lo, hi, n, m, zw, a, y);
-    solve_rational_fit(a, y, pad, dt, window_rate, pm, cov);
-  }
+  if (2 * nb * channels > unknowns && 2 * nb > kPerChannel) rational_fit(spectra, lo, hi, n, m, zw, pad, dt, window_rate, pm, cov);
   const double f_lo = lo * padded_bin_hz, f_hi = hi * padded_bin_hz;
   if (pm.ok && pm.omega_d / kTwoPi >= f_lo && pm.omega_d / kTwoPi <= f_hi && pm.zeta > -0.05 && pm.zeta < 1.0) {
     const Eigen::Matrix2d c2 = pm.jacobian * cov * pm.jacobian.transpose();
@@ -378,33 +383,57 @@ double residual_ss(const Eigen::MatrixXd& signals, double dt, const std::vector<
 
 /// One Gauss-Newton step on the unknowns [coef(:, 0); ...; coef(:, C-1); a_1, w_1, ...],
 /// from the derivatives d/da_i = -t (C Re z + S Im z), d/dw_i = t (S Re z - C Im z).
+/// The normal matrix is an arrow: the coefficients' block B = sum_k row_k row_k^T is the
+/// same for every channel, E_c couples channel c's coefficients with the poles, D the
+/// poles among themselves; the step is solved by the Schur complement
+/// (D - sum_c E_c^T B^-1 E_c) dp = r_p - sum_c E_c^T B^-1 r_c, dcoef_c = B^-1 (r_c - E_c dp):
+/// cost linear in the channels (the dense normal matrix costs C^3).
 /// Returns the step (not necessarily finite).
 Eigen::VectorXd gauss_newton_step(const Eigen::MatrixXd& signals, double dt, const std::vector<double>& decay,
                                   const std::vector<double>& omega, const Eigen::MatrixXd& coef) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
   const int p = static_cast<int>(decay.size()), cols = 2 + 2 * p;
   const int q = cols * channels + 2 * p;
-  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(q, q);
-  Eigen::VectorXd jtr = Eigen::VectorXd::Zero(q);
-  Eigen::VectorXd jrow(q);
+  Eigen::MatrixXd bmat = Eigen::MatrixXd::Zero(cols, cols), dmat = Eigen::MatrixXd::Zero(2 * p, 2 * p);
+  Eigen::MatrixXd e = Eigen::MatrixXd::Zero(cols, 2 * p * channels);  // [E_0, E_1, ...]
+  Eigen::MatrixXd rc = Eigen::MatrixXd::Zero(cols, channels);
+  Eigen::VectorXd rp = Eigen::VectorXd::Zero(2 * p), g(2 * p);
   visit_basis(n, dt, decay, omega, [&](int k, const Eigen::VectorXd& row) {
     const double t = k * dt;
+    bmat.selfadjointView<Eigen::Lower>().rankUpdate(row);
     for (int c = 0; c < channels; ++c) {
-      jrow.setZero();
-      jrow.segment(c * cols, cols) = row;
       for (int i = 0; i < p; ++i) {
         const double cc = coef(2 + 2 * i, c), sc = coef(3 + 2 * i, c);
         const double re = row[2 + 2 * i], im = row[3 + 2 * i];
-        jrow[cols * channels + 2 * i] = -t * (cc * re + sc * im);
-        jrow[cols * channels + 2 * i + 1] = t * (sc * re - cc * im);
+        g[2 * i] = -t * (cc * re + sc * im);
+        g[2 * i + 1] = t * (sc * re - cc * im);
       }
       const double r = signals(k, c) - row.dot(coef.col(c));
-      jtj.selfadjointView<Eigen::Lower>().rankUpdate(jrow);
-      jtr.noalias() += r * jrow;
+      e.middleCols(2 * p * c, 2 * p).noalias() += row * g.transpose();
+      dmat.selfadjointView<Eigen::Lower>().rankUpdate(g);
+      rc.col(c) += r * row;
+      rp += r * g;
     }
   });
-  jtj = jtj.selfadjointView<Eigen::Lower>();
-  return solve_scaled(jtj, jtr);
+  bmat = bmat.selfadjointView<Eigen::Lower>();
+  dmat = dmat.selfadjointView<Eigen::Lower>();
+  // B^-1 applied to [E_0 .. E_C-1, r_0 .. r_C-1] at once (scaled, pivoted QR).
+  Eigen::MatrixXd rhs(cols, 2 * p * channels + channels);
+  rhs << e, rc;
+  const Eigen::MatrixXd binv_rhs = solve_scaled(bmat, rhs);
+  Eigen::MatrixXd schur = dmat;
+  Eigen::VectorXd srhs = rp;
+  for (int c = 0; c < channels; ++c) {
+    const auto ec = e.middleCols(2 * p * c, 2 * p);
+    schur.noalias() -= ec.transpose() * binv_rhs.middleCols(2 * p * c, 2 * p);
+    srhs.noalias() -= ec.transpose() * binv_rhs.col(2 * p * channels + c);
+  }
+  Eigen::VectorXd delta(q);
+  const Eigen::VectorXd dp = p > 0 ? Eigen::VectorXd(solve_scaled(schur, srhs)) : Eigen::VectorXd();
+  for (int c = 0; c < channels; ++c)
+    delta.segment(c * cols, cols) = binv_rhs.col(2 * p * channels + c) - binv_rhs.middleCols(2 * p * c, 2 * p) * dp;
+  delta.tail(2 * p) = dp;
+  return delta;
 }
 
 /// Gauss-Newton on coef, decay and omega jointly (variable-projection quality: the poles
@@ -558,11 +587,14 @@ std::vector<Excitation> find_excitations(const VibrationRecord& record, double l
   const int series = 2 * channels;
   Eigen::MatrixXd prefix(n + 1, series);
   for (int c = 0; c < channels; ++c) {
-    const double mean = record.signals.col(c).mean();
+    // In units of the channel's largest magnitude: energies of 1e305 amplitudes stay finite.
+    const double peak = record.signals.col(c).cwiseAbs().maxCoeff();
+    const double scale = peak > 0.0 ? 1.0 / peak : 1.0;
+    const double mean = (record.signals.col(c) * scale).mean();
     prefix(0, 2 * c) = prefix(0, 2 * c + 1) = 0.0;
     for (int k = 0; k < n; ++k) {
-      prefix(k + 1, 2 * c) = prefix(k, 2 * c) + std::pow(record.signals(k, c) - mean, 2);
-      const double d = k > 0 ? record.signals(k, c) - record.signals(k - 1, c) : 0.0;
+      prefix(k + 1, 2 * c) = prefix(k, 2 * c) + std::pow(record.signals(k, c) * scale - mean, 2);
+      const double d = k > 0 ? (record.signals(k, c) - record.signals(k - 1, c)) * scale : 0.0;
       prefix(k + 1, 2 * c + 1) = prefix(k, 2 * c + 1) + d * d;
     }
   }
@@ -600,6 +632,120 @@ std::vector<Excitation> find_excitations(const VibrationRecord& record, double l
           std::min(lowest[static_cast<std::size_t>(c)], (prefix(start + w, c) - prefix(start, c)) / w);
   }
   return found;
+}
+
+SpectrumCost spectrum_cost(int channels, int samples, int bootstrap_replicas) {
+  const double cells = static_cast<double>(std::max(1, channels)) * std::max(1, samples);
+  return {2.5e-7 * cells * (1.0 + std::max(0, bootstrap_replicas)), 130.0 * cells};
+}
+
+VibrationRecord record_slice(const VibrationRecord& record, int from, int to) {
+  if (from < 0 || to > record.samples() || to <= from)
+    throw InputError(record.source + ": record_slice [" + std::to_string(from) + ", " + std::to_string(to) +
+                     ") outside the record's 0.." + std::to_string(record.samples()) + " samples");
+  VibrationRecord r;
+  r.source = record.source;
+  r.channel_names = record.channel_names;
+  r.sample_interval = record.sample_interval;
+  r.start_time = record.start_time + from * record.sample_interval;
+  r.signals = record.signals.middleRows(from, to - from);
+  return r;
+}
+
+std::vector<FreeDecayWindow> free_decay_windows(const VibrationRecord& record, double lowest_frequency_hz,
+                                                double min_duration_s, double jump_factor) {
+  const std::vector<Excitation> ex = find_excitations(record, lowest_frequency_hz, jump_factor);
+  const int n = record.samples();
+  const double dt = record.sample_interval;
+  const int w = std::max(64, static_cast<int>(std::ceil(2.0 / (lowest_frequency_hz * dt))));
+  const int hop = std::max(1, w / 4);
+  std::vector<FreeDecayWindow> windows;
+  auto add = [&](int from, int to, double excitation_s) {
+    FreeDecayWindow d;
+    d.from_index = from;
+    d.to_index = std::max(from, to);
+    d.from_s = record.start_time + from * dt;
+    d.to_s = record.start_time + d.to_index * dt;
+    d.excitation_s = excitation_s;
+    d.used = true;
+    const double length = (d.to_index - d.from_index) * dt;
+    if (d.to_index - d.from_index < 16 || length < min_duration_s) {
+      d.used = false;
+      d.note = "too short: " + format_number(length, 4) + " s, expected >= " + format_number(min_duration_s, 4) + " s";
+    }
+    windows.push_back(d);
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // A window ends two detector hops before the next tap's detection: the tap began in the
+  // last hop of the window that detected it (or, if weak, a hop earlier).
+  add(0, ex.empty() ? n : std::max(0, ex.front().decay_from_index - 2 * hop), nan);
+  // A tap within the first detector window (the record starts shortly before it): the
+  // short-time energy (hops of W/8) jumps from below 1/jump_factor of its maximum over the
+  // first 2 W samples to that maximum; the free decay starts at that hop.
+  {
+    FreeDecayWindow& first = windows.front();
+    const int h = std::max(8, w / 8), span = std::min(first.to_index, 2 * w);
+    std::vector<double> energy;
+    for (int a = 0; a + h <= span; a += h) {
+      double e = 0.0;
+      for (int c = 0; c < record.channels(); ++c) {
+        const double peak = record.signals.col(c).head(span).cwiseAbs().maxCoeff();
+        if (!(peak > 0.0)) continue;
+        const Eigen::VectorXd x = record.signals.col(c).head(span) / peak;
+        const double mean = x.mean();
+        e += (x.segment(a, h).array() - mean).square().mean();
+      }
+      energy.push_back(e);
+    }
+    if (!energy.empty()) {
+      const auto top = std::max_element(energy.begin(), energy.end());
+      const bool quiet_before = top != energy.begin() && std::all_of(energy.begin(), top, [&](double e) { return e * jump_factor < *top; });
+      if (quiet_before) {
+        first.from_index = static_cast<int>(top - energy.begin()) * h;
+        first.from_s = record.start_time + first.from_index * dt;
+        first.excitation_s = first.from_s;
+        const double length = (first.to_index - first.from_index) * dt;
+        if (first.to_index - first.from_index < 16 || length < min_duration_s) {
+          first.used = false;
+          first.note = "too short: " + format_number(length, 4) + " s, expected >= " + format_number(min_duration_s, 4) + " s";
+        }
+      }
+    }
+  }
+  if (!ex.empty() && std::isnan(windows.front().excitation_s)) {
+    // Does the part before the first tap decay? First window vs its lowest window.
+    FreeDecayWindow& first = windows.front();
+    double best = 0.0;
+    const int len = first.to_index;
+    if (first.used && len >= 2 * w) {
+      for (int c = 0; c < record.channels(); ++c) {
+        const double peak = record.signals.col(c).head(len).cwiseAbs().maxCoeff();
+        if (!(peak > 0.0)) continue;
+        const Eigen::VectorXd x = record.signals.col(c).head(len) / peak;
+        const double mean = x.mean();
+        auto energy = [&](int a) { return (x.segment(a, w).array() - mean).square().mean(); };
+        const double e0 = energy(0);
+        double lowest = e0;
+        for (int a = hop; a + w <= len; a += hop) lowest = std::min(lowest, energy(a));
+        if (lowest > 0.0) best = std::max(best, e0 / lowest);
+      }
+      if (!(best >= 2.0)) {
+        first.used = false;
+        first.note = "before the first excitation and not decaying (first / lowest window energy " + format_number(best, 3) +
+                     " < 2): a pre-trigger segment";
+      }
+    } else if (first.used) {
+      first.used = false;
+      first.note = "before the first excitation, too short to tell whether it decays";
+    }
+  }
+  if (!ex.empty()) {
+    for (std::size_t i = 0; i < ex.size(); ++i) {
+      const int to = i + 1 < ex.size() ? ex[i + 1].decay_from_index - 2 * hop : n;
+      add(ex[i].decay_from_index, to, ex[i].time_s);
+    }
+  }
+  return windows;
 }
 
 namespace {
@@ -1155,7 +1301,28 @@ void analyse_spectrum(const VibrationRecord& record, const SpectrumOptions& opti
   if (n < 16 || channels < 1 || !(dt > 0.0))
     throw InputError(src + ": record has " + std::to_string(n) + " samples and " + std::to_string(channels) +
                      " channels at dt = " + format_number(dt, 6) + " s, expected >= 16 samples, >= 1 channel, dt > 0");
+  if (channels > kMaxSpectrumChannels) {
+    const SpectrumCost cost = spectrum_cost(channels, n, options.bootstrap_replicas);
+    throw InputError(src + ": " + std::to_string(channels) + " channels, expected at most " +
+                     std::to_string(kMaxSpectrumChannels) + " (about " +
+                     format_number(cost.seconds, 2) + " s and " + format_number(cost.bytes / 1048576.0, 2) +
+                     " MiB here); analyse the channels that carry the vibration");
+  }
   if (!record.signals.allFinite()) throw InputError(src + ": the record holds a NaN or infinite sample");
+  // Amplitudes whose squares overflow (or underflow) a double (1e305: the channel's energy
+  // would be inf and the channel taken for constant): analyse a copy with each such channel
+  // divided by its largest magnitude. Every channel is normalised by its RMS (step 2), so
+  // the result is the same but for rounding.
+  {
+    const Eigen::VectorXd peak = record.signals.cwiseAbs().colwise().maxCoeff().transpose();
+    if (((peak.array() > 1e100) || (peak.array() > 0.0 && peak.array() < 1e-100)).any()) {
+      VibrationRecord scaled = record;
+      for (int c = 0; c < channels; ++c)
+        if (peak[c] > 1e100 || (peak[c] > 0.0 && peak[c] < 1e-100)) scaled.signals.col(c) /= peak[c];
+      analyse_spectrum(scaled, options, workspace, res);
+      return;
+    }
+  }
   res.warnings.clear();
   res.clipped_channels.clear();
   res.excitation_times_s.clear();

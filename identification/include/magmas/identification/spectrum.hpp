@@ -93,6 +93,23 @@
 
 namespace magmas::identification {
 
+/// The most channels analyse_spectrum takes (more are refused, InputError, with the estimate
+/// below, before any work). Its cost is linear in the channels (the local fits of step 6 and
+/// the bootstrap model's Gauss-Newton eliminate the per-channel unknowns, see there), but
+/// each channel costs an FFT per replica and its spectrum's memory: a record of 1000 samples
+/// x 60 channels takes 0.45 s and 21 MB (it took 186 s when the fits were dense, ~C^3).
+inline constexpr int kMaxSpectrumChannels = 64;
+
+/// The estimate behind that limit: time (s, one core) and memory (bytes) of analyse_spectrum
+/// on `samples` x `channels` with `bootstrap_replicas` replicas, from measurements on this
+/// project's 2-core machine (2.5e-7 s and 130 bytes per sample, channel and replica /
+/// sample and channel): an order of magnitude, not a promise.
+struct SpectrumCost {
+  double seconds = 0.0;
+  double bytes = 0.0;
+};
+SpectrumCost spectrum_cost(int channels, int samples, int bootstrap_replicas);
+
 struct SpectrumOptions {
   int modes = 2;                    ///< K, the number of modes to find (>= 1)
   double min_frequency = 0.0;       ///< Hz, band searched for peaks (0: from 3 bins)
@@ -170,6 +187,35 @@ struct Excitation {
 /// Empty if the record is shorter than 4 windows. Precondition: lowest_frequency_hz > 0.
 std::vector<Excitation> find_excitations(const VibrationRecord& record, double lowest_frequency_hz,
                                          double jump_factor = 4.0);
+
+/// One free decay of a record (see free_decay_windows): samples [from_index, to_index).
+struct FreeDecayWindow {
+  int from_index = 0, to_index = 0;
+  double from_s = 0.0, to_s = 0.0;  ///< record time of the first sample and of the end, s
+  /// The excitation that starts it (record time, s); NaN for the record's start.
+  double excitation_s = 0.0;
+  bool used = false;                ///< a free decay to analyse
+  std::string note;                 ///< why it is not used (empty when used)
+};
+
+/// The free decays of a record: find_excitations(record, lowest_frequency_hz, jump_factor)
+/// gives the taps; each decay runs from just after a tap (decay_from_index) to two hops of the
+/// detector (2 W/4 samples) before the end of the window that detected the next tap (its
+/// energy jump begins within the last hop, a weak tap's a hop earlier), or to the record's end. The part before the first tap is a free decay
+/// (the record started at or after a tap) only if there is no later tap, or if it decays:
+/// its first window's mean square (W samples, mean removed) is >= twice its lowest
+/// window's on some channel; otherwise it is a pre-trigger segment (not used, noted). A tap
+/// inside the first detector window (find_excitations cannot see it: no earlier window) is
+/// found by the short-time energy over hops of W/8 in the first 2 W samples: if every hop
+/// before the most energetic one has less than 1/jump_factor of its energy, the first
+/// window starts at that hop (its excitation_s). A
+/// window shorter than `min_duration_s` or 16 samples is not used (noted). Returns the
+/// windows in time order (at least one; possibly none used).
+std::vector<FreeDecayWindow> free_decay_windows(const VibrationRecord& record, double lowest_frequency_hz,
+                                                double min_duration_s, double jump_factor = 4.0);
+
+/// The samples [from, to) of a record as a record (same source, channels and step).
+VibrationRecord record_slice(const VibrationRecord& record, int from, int to);
 
 /// Fewer modes than asked were found (analyse_spectrum): the InputError carries what
 /// was found, so that a caller can tell why (aliasing, a band too narrow).
