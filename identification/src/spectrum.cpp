@@ -680,11 +680,12 @@ std::vector<FreeDecayWindow> free_decay_windows(const VibrationRecord& record, d
   // last hop of the window that detected it (or, if weak, a hop earlier).
   add(0, ex.empty() ? n : std::max(0, ex.front().decay_from_index - 2 * hop), nan);
   // A tap within the first detector window (the record starts shortly before it): the
-  // short-time energy (hops of W/8) jumps from below 1/jump_factor of its maximum over the
-  // first 2 W samples to that maximum; the free decay starts at that hop.
+  // short-time energy (hops of W/4, half a period of the lowest mode: a mode's own
+  // oscillation averages out) stays below 1/jump_factor of its maximum over the first 2 W
+  // samples until the tap; the free decay starts at the first hop that reaches it.
   {
     FreeDecayWindow& first = windows.front();
-    const int h = std::max(8, w / 8), span = std::min(first.to_index, 2 * w);
+    const int h = hop, span = std::min(first.to_index, 2 * w);
     std::vector<double> energy;
     for (int a = 0; a + h <= span; a += h) {
       double e = 0.0;
@@ -698,10 +699,10 @@ std::vector<FreeDecayWindow> free_decay_windows(const VibrationRecord& record, d
       energy.push_back(e);
     }
     if (!energy.empty()) {
-      const auto top = std::max_element(energy.begin(), energy.end());
-      const bool quiet_before = top != energy.begin() && std::all_of(energy.begin(), top, [&](double e) { return e * jump_factor < *top; });
-      if (quiet_before) {
-        first.from_index = static_cast<int>(top - energy.begin()) * h;
+      const double top = *std::max_element(energy.begin(), energy.end());
+      const auto onset = std::find_if(energy.begin(), energy.end(), [&](double e) { return e * jump_factor >= top; });
+      if (onset != energy.begin() && onset != energy.end()) {
+        first.from_index = static_cast<int>(onset - energy.begin()) * h;
         first.from_s = record.start_time + first.from_index * dt;
         first.excitation_s = first.from_s;
         const double length = (first.to_index - first.from_index) * dt;

@@ -250,3 +250,119 @@ TEST(RecordChecks, AWeakModeWithUncertainDampingIsAModeNotALine) {
     EXPECT_TRUE(s.lines_hz.empty()) << "seed " << seed;
   }
 }
+
+// ---- Free decays of a record with several taps (free_decay_windows).
+
+TEST(RecordChecks, EachTapStartsAFreeDecayWindowAndAPreTriggerIsNotUsed) {
+  // 6 s of sensor noise, then taps at 6 s and 22 s (1 kg at the tip: f1 = 0.472 Hz, a
+  // detection window of 2 / f1 = 4.2 s, hop 1.06 s; a decay needs 5 periods, 10.6 s).
+  const double fs = 200.0;
+  FreeDecaySpec a = tap(1.0, 4, 34.0, fs, 0.0, 5);  // to the record's end
+  const VibrationRecord first = simulate_free_decay(a);
+  VibrationRecord rec = first;
+  rec.source = "taps.csv";
+  rec.signals.setZero(static_cast<int>(40.0 * fs), first.channels());
+  rec.signals.middleRows(static_cast<int>(6.0 * fs), first.samples()) += first.signals;
+  a.duration = 18.0;
+  a.tap_position = 0.5 * kPaper.length;
+  const VibrationRecord second = simulate_free_decay(a);
+  rec.signals.middleRows(static_cast<int>(22.0 * fs), second.samples()) += second.signals;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  for (int c = 0; c < rec.channels(); ++c) {
+    const double rms = std::sqrt(first.signals.col(c).squaredNorm() / first.samples());
+    for (int k = 0; k < rec.samples(); ++k) rec.signals(k, c) += 0.01 * rms * normal(rng);
+  }
+  const auto w = free_decay_windows(rec, 0.47, 5.0 / 0.47);
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_FALSE(w[0].used);  // the noise before the first tap
+  EXPECT_FALSE(w[0].note.empty());
+  ASSERT_TRUE(w[1].used) << w[1].note;
+  ASSERT_TRUE(w[2].used) << w[2].note;
+  // Each decay starts after its tap, within one detector hop, and ends before the next tap.
+  const double hop = 0.25 * 2.0 / 0.47;
+  EXPECT_GT(w[1].from_s, 6.0);
+  EXPECT_LT(w[1].from_s, 6.0 + hop + 0.05);
+  EXPECT_LT(w[1].to_s, 22.0);
+  EXPECT_GT(w[2].from_s, 22.0);
+  EXPECT_LT(w[2].from_s, 22.0 + hop + 0.05);
+  EXPECT_DOUBLE_EQ(w[2].to_s, 40.0);
+  // Each window alone is a clean free decay: the modes within 3 sigma of the model.
+  const Eigen::VectorXd truth = model_frequencies_hz(kPaper, {{kPaper.length, 1.0}}, 2);
+  for (int k = 1; k <= 2; ++k) {
+    SpectrumOptions opt;
+    opt.modes = 2;
+    opt.detect_excitations = false;
+    const SpectrumResult s = analyse_spectrum(record_slice(rec, w[k].from_index, w[k].to_index), opt);
+    for (int i = 0; i < 2; ++i)
+      EXPECT_LT(std::abs(s.peaks[i].frequency_hz - truth[i]), 3 * s.peaks[i].frequency_sigma_hz) << k << " " << i;
+  }
+}
+
+TEST(RecordChecks, ATapInsideTheFirstDetectorWindowStartsTheDecay) {
+  // 1 s of noise (less than the 4.2 s detection window) before the tap at 1 s.
+  const double fs = 200.0;
+  const VibrationRecord d = simulate_free_decay(tap(1.0, 4, 25.0, fs, 0.0, 6));
+  VibrationRecord rec = d;
+  rec.signals.setZero(d.samples() + 200, d.channels());
+  rec.signals.bottomRows(d.samples()) = d.signals;
+  std::mt19937_64 rng(6);
+  std::normal_distribution<double> normal;
+  for (int c = 0; c < rec.channels(); ++c)
+    for (int k = 0; k < rec.samples(); ++k) rec.signals(k, c) += 0.01 * d.signals.col(c).cwiseAbs().maxCoeff() * normal(rng);
+  const auto w = free_decay_windows(rec, 0.47, 5.0 / 0.47);
+  ASSERT_EQ(w.size(), 1u);
+  ASSERT_TRUE(w[0].used);
+  EXPECT_GE(w[0].from_s, 1.0);  // at the first hop (W / 4 = 1.06 s) after the tap
+  EXPECT_LT(w[0].from_s, 1.0 + 0.25 * 2.0 / 0.47 + 0.01);
+  EXPECT_NEAR(w[0].excitation_s, w[0].from_s, 1e-12);
+}
+
+TEST(RecordChecks, HugeAmplitudesAreNotConstantAndGiveTheSameModes) {
+  // 1e305 x the record: its energy overflows a double; the analysis must see the same signal.
+  const VibrationRecord rec = simulate_free_decay(tap(1.0, 4, 25.0, 200.0, 0.02, 8), "huge.csv");
+  VibrationRecord huge = rec;
+  for (int c = 0; c < huge.channels(); ++c) huge.signals.col(c) *= 1e305 / rec.signals.col(c).cwiseAbs().maxCoeff();
+  VibrationRecord tiny = rec;
+  tiny.signals *= 1e-200;
+  const SpectrumResult a = spectrum(rec, 2), b = spectrum(huge, 2), c = spectrum(tiny, 2);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(b.peaks[i].frequency_hz, a.peaks[i].frequency_hz, 1e-8 * a.peaks[i].frequency_hz);  // rounding
+    EXPECT_NEAR(c.peaks[i].frequency_hz, a.peaks[i].frequency_hz, 1e-8 * a.peaks[i].frequency_hz);
+    EXPECT_NEAR(b.peaks[i].damping_ratio, a.peaks[i].damping_ratio, 1e-6);
+  }
+  const auto w = free_decay_windows(huge, 0.47, 5.0 / 0.47);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_TRUE(w[0].used);
+}
+
+TEST(RecordChecks, MoreChannelsThanTheLimitAreRefusedWithTheEstimate) {
+  const VibrationRecord rec = simulate_free_decay(tap(1.0, 2, 10.0, 100.0, 0.02, 9), "wide.csv");
+  VibrationRecord wide = rec;
+  wide.signals = rec.signals.replicate(1, kMaxSpectrumChannels / 2 + 1);
+  wide.channel_names.assign(static_cast<std::size_t>(wide.channels()), "x");
+  const std::string e = error_of(wide, 2);
+  EXPECT_THAT(e, HasSubstr("wide.csv: " + std::to_string(wide.channels()) + " channels, expected at most 64 (about "));
+  EXPECT_THAT(e, HasSubstr(" MiB here)"));
+}
+
+TEST(RecordChecks, CopiesOfAChannelGiveTheOneChannelResult) {
+  // The per-channel unknowns are eliminated (variable projection) in the local fits and the
+  // bootstrap model: C scaled copies of one channel (normalised by their RMS: identical
+  // spectra) have the same least-squares poles as the channel alone.
+  FreeDecaySpec s = tap(1.0, 4, 25.0, 200.0, 0.02, 10);
+  s.sensors = {{kPaper.length, SensorKind::kDeflection}};
+  const VibrationRecord one = simulate_free_decay(s, "one.csv");
+  VibrationRecord many = one;
+  many.signals = one.signals.replicate(1, 12);
+  for (int c = 0; c < 12; ++c) many.signals.col(c) *= 1.0 + c;
+  many.channel_names.assign(12, "x");
+  SpectrumOptions opt;
+  opt.modes = 2;
+  opt.bootstrap_replicas = 0;
+  const SpectrumResult a = analyse_spectrum(one, opt), b = analyse_spectrum(many, opt);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(b.peaks[i].frequency_hz, a.peaks[i].frequency_hz, 1e-8 * a.peaks[i].frequency_hz);  // rounding
+    EXPECT_NEAR(b.peaks[i].damping_ratio, a.peaks[i].damping_ratio, 1e-8);
+  }
+}

@@ -196,3 +196,28 @@ TEST(TapTest, ShippedExampleRecordsRecoverTheBeam) {
   EXPECT_NEAR(*r.EI, kPaper.EI, 1e-3 * kPaper.EI);
   EXPECT_NEAR(*r.rhoA, kPaper.rhoA, 1e-3 * kPaper.rhoA);
 }
+
+TEST(TapTest, ProjectedLocalFitsReproduceTheDenseSolveOnTheShippedRecords) {
+  // The local fits and the bootstrap model eliminate the per-channel unknowns (cost linear in
+  // the channels); the dense least squares they replace gave, on the shipped records (commit
+  // 51dfd2d, `magmas identify --json`): f_n, its bootstrap sigma, zeta of modes 1 and 2.
+  const std::string dir = std::string(MAGMAS_SOURCE_DIR) + "/experiments/data/";
+  struct Old {
+    const char* file;
+    double f[2], sigma[2], zeta[2];
+  };
+  const Old old[] = {{"tap_tip0.5kg.csv", {0.6335940468007328, 6.55538477626957}, {9.649662428190337e-06, 0.0014715933362196866},
+                      {0.005018302849878002, 0.019904982327253386}},
+                     {"tap_tip1kg.csv", {0.47173136749440586, 6.392470234660118}, {9.873254061612904e-06, 0.0016229133540247662},
+                      {0.010039244889055568, 0.030050315878717048}}};
+  for (const auto& o : old) {
+    SpectrumOptions opt;
+    opt.modes = 2;
+    const SpectrumResult s = analyse_spectrum(magmas::io::read_vibration_csv(dir + o.file), opt);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_NEAR(s.peaks[i].frequency_hz, o.f[i], 1e-9 * o.f[i]) << o.file << " mode " << i + 1;
+      EXPECT_NEAR(s.peaks[i].frequency_sigma_hz, o.sigma[i], 1e-4 * o.sigma[i]) << o.file << " mode " << i + 1;
+      EXPECT_NEAR(s.peaks[i].damping_ratio, o.zeta[i], 1e-7 * o.zeta[i]) << o.file << " mode " << i + 1;
+    }
+  }
+}

@@ -206,9 +206,9 @@ struct FreeDecayWindow {
 /// its first window's mean square (W samples, mean removed) is >= twice its lowest
 /// window's on some channel; otherwise it is a pre-trigger segment (not used, noted). A tap
 /// inside the first detector window (find_excitations cannot see it: no earlier window) is
-/// found by the short-time energy over hops of W/8 in the first 2 W samples: if every hop
-/// before the most energetic one has less than 1/jump_factor of its energy, the first
-/// window starts at that hop (its excitation_s). A
+/// found by the short-time energy over hops of W/4 in the first 2 W samples: if the first
+/// hops have less than 1/jump_factor of the largest hop energy, the first window starts at
+/// the first hop that has more (its excitation_s). A
 /// window shorter than `min_duration_s` or 16 samples is not used (noted). Returns the
 /// windows in time order (at least one; possibly none used).
 std::vector<FreeDecayWindow> free_decay_windows(const VibrationRecord& record, double lowest_frequency_hz,
