@@ -12,6 +12,7 @@
 #include "magmas/identification/free_decay.hpp"
 #include "magmas/identification/vibration_record.hpp"
 #include "magmas/io/record_file.hpp"
+#include "studies/identify_study.hpp"
 #include "support/cli_run.hpp"
 
 using magmas::test::run_cli;
@@ -152,11 +153,15 @@ TEST(IdentifyCli, SecondTapIsNamedInTheWarnings) {
   const auto r = run_cli("identify --length 2.5 --data " + path + " --tip-mass 1 --rhoA 0.205 --json", false);
   ASSERT_EQ(r.code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["status"], "warning");
-  EXPECT_NE(j["warning"].get<std::string>().find("later excitation at t = "), std::string::npos) << j["warning"];
-  ASSERT_EQ(j["records"][0]["excitation_times_s"].size(), 1u);
-  EXPECT_NEAR(j["records"][0]["excitation_times_s"][0].get<double>(), 9.0, 1.5);
+  // Each tap starts a free decay (a configuration); the part before the second tap is too
+  // short for 5 periods of mode 1 (10.6 s): one free decay, from just after 9 s, and a note.
+  ASSERT_EQ(j["inputs"][0]["excitation_times_s"].size(), 1u);
+  EXPECT_NEAR(j["inputs"][0]["excitation_times_s"][0].get<double>(), 9.0, 1.5);
+  ASSERT_EQ(j["records"].size(), 1u);
   EXPECT_GE(j["records"][0]["analysed_from_s"].get<double>(), 9.0);
+  ASSERT_EQ(j["inputs"][0]["windows"].size(), 2u);
+  EXPECT_FALSE(j["inputs"][0]["windows"][0]["used"].get<bool>());
+  EXPECT_NE(j["notes"][0].get<std::string>().find("1 tap(s) found (t = 9."), std::string::npos) << j["notes"];
   // EI within 3 sigma of the simulated 51.3 (rhoA known).
   EXPECT_LT(std::abs(j["EI"].get<double>() - 51.3), 3 * j["EI_sigma"].get<double>()) << j["EI"] << " " << j["EI_sigma"];
   std::filesystem::remove(path);
@@ -177,4 +182,106 @@ TEST(IdentifyCli, ModeAboveNyquistIsCalledAliasing) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("raise --max-frequency above 2.9"), std::string::npos) << r.out;
   std::filesystem::remove(path2);
+}
+
+// ---- A robot's log (experiments/data/robot_log.csv, studies::write_robot_log_example).
+
+TEST(IdentifyCli, RobotLogIdentifiesWithoutHandEditingAndAgreesWithTheCleanedData) {
+  const auto dir = std::filesystem::temp_directory_path() / "magmas_identify_log";
+  std::filesystem::create_directories(dir);
+  const std::string log = (dir / "robot_log.csv").string(), clean = (dir / "clean.csv").string();
+  magmas::studies::write_robot_log_example(log, clean);
+  {  // the shipped file is this generator's output
+    std::ifstream a(log), b(data("robot_log.csv"));
+    const std::string ta((std::istreambuf_iterator<char>(a)), {}), tb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_TRUE(ta == tb) << "experiments/data/robot_log.csv differs from write_robot_log_example: regenerate it";
+  }
+  const auto truth = magmas::studies::robot_log_example();
+  const std::string common = " --length 0.52 --beam-mass " + std::to_string(truth.beam.rhoA * truth.beam.length) + " --json";
+  const auto r = run_cli("identify --data " + log + " --time-unit ms --columns 'tau_J[2], tau_J[4], 21'" + common, false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  // The warnings of the reading: the dropped samples bridged, the long dropout splitting the log.
+  EXPECT_EQ(j["status"], "warning");
+  const std::string w = j["warning"].get<std::string>();
+  EXPECT_NE(w.find("29 irregular time step(s)"), std::string::npos) << w;
+  EXPECT_NE(w.find("the largest 0.005 s"), std::string::npos) << w;
+  EXPECT_NE(w.find("11.601 s"), std::string::npos) << w;
+  EXPECT_NE(w.find("split into 2 segments"), std::string::npos) << w;
+  // Three taps, three free decays (configurations), windows in the JSON.
+  const auto& in = j["inputs"][0];
+  EXPECT_EQ(in["time_column"], "time_ms");
+  ASSERT_EQ(in["columns"].size(), 3u);
+  EXPECT_EQ(in["columns"][2], "tau_J[6]");
+  ASSERT_EQ(j["records"].size(), 3u);
+  const double t0 = 1234.567;  // the counter's first stamp, s
+  for (std::size_t k = 0; k < 3; ++k) {
+    // From just after the tap (the third: the first short-time hop reaching the tap's energy).
+    EXPECT_GT(j["records"][k]["analysed_from_s"].get<double>(), t0 + truth.taps_s[k] - 0.05) << k;
+    EXPECT_LT(j["records"][k]["analysed_from_s"].get<double>(), t0 + truth.taps_s[k] + 1.0) << k;
+  }
+  // EI of the simulated strip within 2 sigma (a fixed seed: one draw; measured 0.0 sigma).
+  const double ei = j["EI"].get<double>(), sigma = j["EI_sigma"].get<double>();
+  EXPECT_LT(std::abs(ei - truth.beam.EI), 2.0 * sigma) << ei << " +- " << sigma << " vs " << truth.beam.EI;
+  EXPECT_LT(sigma, 2e-3 * truth.beam.EI);
+  // The same first free decay cleaned by hand (uniform, no dropped sample, three columns):
+  // its frequencies agree with the log's first window within the combined 1-sigma x 2.
+  const auto c = run_cli("identify --data " + clean + common, false);
+  ASSERT_EQ(c.code, 0) << c.out;
+  const auto jc = nlohmann::json::parse(c.out);
+  EXPECT_EQ(jc["status"], "ok") << jc["warning"];
+  for (int m = 0; m < 2; ++m) {
+    const double a = j["records"][0]["frequencies_hz"][m].get<double>(), b = jc["records"][0]["frequencies_hz"][m].get<double>();
+    const double sa = j["records"][0]["frequency_sigma_hz"][m].get<double>(), sb = jc["records"][0]["frequency_sigma_hz"][m].get<double>();
+    EXPECT_LT(std::abs(a - b), 2.0 * std::hypot(sa, sb)) << "mode " << m + 1 << ": " << a << " vs " << b;
+  }
+  // All columns (no --columns): the constant, flag and counter columns skipped with a note.
+  const auto all = run_cli("identify --data " + log + " --time-unit ms" + common, false);
+  ASSERT_EQ(all.code, 0) << all.out;
+  const auto ja = nlohmann::json::parse(all.out);
+  EXPECT_EQ(ja["inputs"][0]["skipped_columns"].size(), 3u);
+  EXPECT_NE(ja["notes"][0].get<std::string>().find("'status' flag-like"), std::string::npos) << ja["notes"];
+  EXPECT_LT(std::abs(ja["EI"].get<double>() - truth.beam.EI), 3.0 * ja["EI_sigma"].get<double>());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(IdentifyCli, LogReadingErrorsExitTwo) {
+  const std::string log = data("robot_log.csv");
+  auto r = run_cli("identify --length 0.52 --data " + log + " --time-unit ms --columns 'tau_J[3]'");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("column 'tau_J[3]': the header has this name in columns 18, 40; choose one by its index"),
+            std::string::npos) << r.out;
+  r = run_cli("identify --length 0.52 --data " + log + " --time-unit ms --columns 'tau_J[2],,tau_J[4]'");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--columns 'tau_J[2],,tau_J[4]': item 2 is empty"), std::string::npos) << r.out;
+  r = run_cli("identify --length 0.52 --data " + log + " --time-unit hours");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--time-unit 'hours'"), std::string::npos) << r.out;
+  r = run_cli("identify --length 0.52 --data " + log + " --time-column nope");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("time column 'nope': no such column"), std::string::npos) << r.out;
+}
+
+TEST(IdentifyCli, TooManyColumnsAreRefusedBeforeAnyWorkWithTheEstimate) {
+  // 300 signal columns x 100 rows: refused (exit 2) naming the count, the estimate and --columns.
+  const auto path = (std::filesystem::temp_directory_path() / "magmas_identify_wide.csv").string();
+  {
+    std::ofstream f(path);
+    f << "time";
+    for (int c = 0; c < 300; ++c) f << ",s" << c;
+    f << "\n";
+    for (int k = 0; k < 100; ++k) {
+      f << 0.01 * k;
+      for (int c = 0; c < 300; ++c) f << ',' << std::sin(0.3 * k + c) * std::exp(-0.01 * k);
+      f << "\n";
+    }
+  }
+  auto r = run_cli("identify --length 2.5 --data " + path);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("300 signal columns, at most 64 are analysed (these would take about "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--columns"), std::string::npos) << r.out;
+  // With --columns only the chosen ones are read: no refusal (the record's own checks apply).
+  r = run_cli("identify --length 2.5 --data " + path + " --columns s1,s2 --json", false);
+  EXPECT_EQ(r.out.find("signal columns, at most"), std::string::npos) << r.out;
+  std::filesystem::remove(path);
 }
