@@ -249,12 +249,12 @@ std::vector<std::string> column_list(const std::string& text) {
   return out;
 }
 
-/// The first channel of `seg`, divided by its largest magnitude, as (t, min, max) rows of at
+/// The first channel of `seg`, mean removed, divided by its largest magnitude, as (t, min, max) rows of at
 /// most ~2000 buckets, appended to in.trace (a NaN row separates segments).
 void append_trace(IdentifyInput& in, const VibrationRecord& seg) {
   const int n = seg.samples();
   if (n == 0 || seg.channels() == 0) return;
-  const auto x = seg.signals.col(0);
+  const Eigen::VectorXd x = seg.signals.col(0).array() - seg.signals.col(0).mean();  // offsets (gravity) removed
   const double peak = x.cwiseAbs().maxCoeff();
   const double scale = peak > 0.0 ? 1.0 / peak : 1.0;
   const int bucket = std::max(1, (n + 1999) / 2000);

@@ -107,7 +107,7 @@ struct IdentifyInput {
   std::vector<IdentifyWindow> windows;
   std::vector<std::string> notes;             ///< what was done, in words (not warnings)
   /// The first signal column over time, decimated for the figure: rows (t, min, max) of
-  /// the column divided by its largest magnitude.
+  /// the column, mean removed, divided by its largest magnitude (per segment).
   Eigen::MatrixXd trace;
 };
 
