@@ -5,6 +5,7 @@
 // example records of experiments/data/ (simulated tap tests of a known beam, see
 // experiments/data/README.md).
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -64,13 +65,17 @@ void add_identify_verb(CLI::App& app) {
   cmd->add_option("--bootstrap", o->bootstrap,
                   "Bootstrap replicas behind each record's frequency sigmas (0: the local fit's, too small)")
       ->capture_default_str();
+  cmd->add_option("--time-fit", o->time_fit,
+                  "Refine each free decay's frequencies by a time-domain fit of damped sinusoids: on|off")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"on", true}, {"off", false}}))
+      ->capture_default_str();
   cmd->add_option("--min-frequency", o->min_frequency, "Lowest frequency searched in records, Hz (default: 3 bins)");
   cmd->add_option("--max-frequency", o->max_frequency, "Highest frequency searched, Hz (default: 0.8 Nyquist)");
   cmd->add_option("--time-column", o->time_column,
                   "Time column of the --data files: header name or 1-based index (default: the first column)");
   cmd->add_option("--time-unit", o->time_unit, "Unit of the time column: s, ms, us, ns or seconds per unit")
       ->capture_default_str();
-  cmd->add_option("--columns", o->columns,
+  auto* columns = cmd->add_option("--columns", o->columns,
                   "Signal columns of the --data files, A,B,...: header names or 1-based indices (default: all but "
                   "the time; constant and flag-like columns are skipped)");
   cmd->add_option("--max-gap", o->max_gap,
@@ -82,7 +87,12 @@ void add_identify_verb(CLI::App& app) {
   cmd->add_flag("--json", *json_flag, "Print one JSON object instead of the report");
   cmd->add_option("--make-example", *make_example, "Write the example records of experiments/data/ into DIR")
       ->group("");  // hidden: documented in experiments/data/README.md
-  cmd->callback([o, json_flag, make_example]() { run_identify(*o, *json_flag, *make_example); });
+  cmd->callback([o, json_flag, make_example, columns]() {
+    if (columns->count() > 0 && o->columns.find_first_not_of(" \t") == std::string::npos)
+      throw InputError("--columns '" + o->columns +
+                       "': empty list, expected header names or 1-based indices A,B,... (omit --columns for all)");
+    run_identify(*o, *json_flag, *make_example);
+  });
 }
 
 }  // namespace magmas::cli

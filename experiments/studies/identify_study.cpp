@@ -52,17 +52,87 @@ json vector_json(const Eigen::VectorXd& v) {
   return j;
 }
 
-json peaks_json(const SpectrumResult& s) {
+/// The peaks of a record with, per peak, where its frequency came from ("time_fit" or
+/// "spectrum") and the spectrum's own value and sigma.
+json peaks_json(const IdentifyConfiguration& c) {
   json j = json::array();
-  for (const auto& p : s.peaks)
-    j.push_back({{"frequency_hz", p.frequency_hz},
-                 {"frequency_sigma_hz", p.frequency_sigma_hz},
-                 {"damped_frequency_hz", p.damped_frequency_hz},
-                 {"damping_ratio", p.damping_ratio},
-                 {"damping_sigma", p.damping_sigma},
-                 {"peak_to_floor", p.peak_to_floor},
-                 {"prominence", p.prominence}});
+  const bool timed = c.time_fit_run && c.time_fit.accepted;
+  for (std::size_t i = 0; i < c.spectrum.peaks.size(); ++i) {
+    const auto& p = c.spectrum.peaks[i];
+    json jp = {{"frequency_hz", p.frequency_hz},
+               {"frequency_sigma_hz", p.frequency_sigma_hz},
+               {"damped_frequency_hz", p.damped_frequency_hz},
+               {"damping_ratio", p.damping_ratio},
+               {"damping_sigma", p.damping_sigma},
+               {"peak_to_floor", p.peak_to_floor},
+               {"prominence", p.prominence},
+               {"method", timed ? "time_fit" : "spectrum"}};
+    if (i < c.spectrum_peaks.size()) {
+      jp["spectrum_frequency_hz"] = c.spectrum_peaks[i].frequency_hz;
+      jp["spectrum_frequency_sigma_hz"] = c.spectrum_peaks[i].frequency_sigma_hz;
+      jp["spectrum_damping_ratio"] = c.spectrum_peaks[i].damping_ratio;
+      jp["spectrum_damping_sigma"] = c.spectrum_peaks[i].damping_sigma;
+    }
+    j.push_back(jp);
+  }
   return j;
+}
+
+/// After analyse_spectrum on c.record (options `sopt`): the time-domain fit of the analysed free
+/// decay from the spectrum's peaks (decay_fit.hpp); where accepted its frequencies, damping and
+/// sigmas replace the spectrum's (kept in c.spectrum_peaks either way). The higher peaks the
+/// spectrum finds above the K modes (up to kTimeFitExtraModes, a quick analysis without
+/// bootstrap) join the fit as nuisance modes: a mode left out of the model is not white noise
+/// and pulls the others (by 2-3 sigma on the shipped records), the spectrum's local fits do not
+/// see it.
+constexpr int kTimeFitExtraModes = 3;
+void refine_by_time_fit(IdentifyConfiguration& c, const SpectrumOptions& sopt, bool on) {
+  c.spectrum_peaks = c.spectrum.peaks;
+  c.time_fit_run = on;
+  c.time_fit = DecayFitResult{};
+  if (!on || c.spectrum.peaks.empty()) return;
+  const int n = c.record.samples(), used = c.spectrum.analysed_samples;
+  const VibrationRecord decay = used > 0 && used < n ? record_slice(c.record, n - used, n) : VibrationRecord{};
+  const VibrationRecord& rec = used > 0 && used < n ? decay : c.record;
+  std::vector<ModalPeak> start = c.spectrum.peaks;
+  const double above = start.back().frequency_hz + 2.0 * c.spectrum.bin_width_hz;
+  {
+    SpectrumOptions more = sopt;
+    more.modes = static_cast<int>(start.size()) + kTimeFitExtraModes;
+    more.bootstrap_replicas = 0;
+    more.detect_excitations = false;
+    std::vector<double> extra_hz;
+    try {
+      for (const auto& p : analyse_spectrum(rec, more).peaks) extra_hz.push_back(p.frequency_hz);
+    } catch (const FewerModesError& e) {
+      extra_hz = e.found_hz;
+    } catch (const InputError&) {
+    }
+    for (double f : extra_hz)
+      if (f > above) {
+        ModalPeak p;
+        p.frequency_hz = f;
+        p.damping_ratio = 0.01;  // a start; the fit finds it
+        start.push_back(p);
+      }
+  }
+  try {
+    c.time_fit = fit_free_decay(rec, start);
+  } catch (const InputError& e) {
+    c.time_fit.message = std::string("time-domain fit not run: ") + e.what() + "; the spectrum's values kept";
+    return;
+  }
+  c.time_fit.modes.resize(std::min(c.time_fit.modes.size(), c.spectrum.peaks.size()));
+  if (!c.time_fit.accepted) return;
+  for (std::size_t i = 0; i < c.spectrum.peaks.size(); ++i) {
+    auto& p = c.spectrum.peaks[i];
+    const auto& m = c.time_fit.modes[i];
+    p.frequency_hz = m.frequency_hz;
+    p.frequency_sigma_hz = m.frequency_sigma_hz;
+    p.damped_frequency_hz = m.damped_frequency_hz;
+    p.damping_ratio = m.damping_ratio;
+    p.damping_sigma = m.damping_sigma;
+  }
 }
 
 json optional_json(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
@@ -346,6 +416,7 @@ void analyse_input(IdentifyInput& in, std::vector<VibrationRecord> segments, int
       so.detect_excitations = false;  // the windows are the free decays
       try {
         analyse_spectrum(c.record, so, ws, c.spectrum);
+        refine_by_time_fit(c, so, o.time_fit);
       } catch (const FewerModesError& e) {
         iw.note = std::string("not analysed: ") + e.what();
         remember(InputError(std::string(e.what()) + aliasing_hint(e, o, masses)));
@@ -577,6 +648,7 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
     SpectrumOptions again = sopt;
     again.predicted_modes_hz.assign(f.data(), f.data() + f.size());
     analyse_spectrum(c.record, again, workspace, c.spectrum);
+    refine_by_time_fit(c, again, o.time_fit);
     set_record_frequencies(c);
     reanalysed = true;
   }
@@ -689,7 +761,13 @@ IdentifyResult run_identify(const IdentifyOptions& o) {
       jc["sample_rate_hz"] = 1.0 / c.record.sample_interval;
       jc["channels"] = c.record.channel_names;
       jc["bin_width_hz"] = c.spectrum.bin_width_hz;
-      jc["peaks"] = peaks_json(c.spectrum);
+      jc["peaks"] = peaks_json(c);
+      jc["time_fit"] = c.time_fit_run ? json{{"accepted", c.time_fit.accepted},
+                                             {"message", c.time_fit.message},
+                                             {"initial_relative_rms", c.time_fit.initial_rms},
+                                             {"final_relative_rms", c.time_fit.final_rms},
+                                             {"iterations", c.time_fit.iterations}}
+                                      : json(nullptr);
     }
     j["records"].push_back(jc);
   }

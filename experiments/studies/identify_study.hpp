@@ -35,6 +35,7 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/identification/beam_fit.hpp"
+#include "magmas/identification/decay_fit.hpp"
 #include "magmas/identification/spectrum.hpp"
 #include "magmas/identification/vibration_record.hpp"
 
@@ -58,6 +59,9 @@ struct IdentifyOptions {
   double static_sigma = 0.0;             ///< m, its 1-sigma (0: 1 % of the deflection)
   int modes = 2;                         ///< modes to find in each record
   int bootstrap = 30;                    ///< bootstrap replicas behind each record's frequency sigmas
+  /// Refine each free decay's peaks by the time-domain fit of damped sinusoids (decay_fit.hpp);
+  /// a fit that is not accepted keeps the spectrum's values (said per record in identify.json).
+  bool time_fit = true;
   double min_frequency = 0.0;            ///< Hz, lowest searched (0: 3 bins)
   double max_frequency = 0.0;            ///< Hz, highest searched (0: 0.8 Nyquist)
   // How record files are read (magmas/io/record_file.hpp, read_vibration_log):
@@ -119,7 +123,10 @@ struct IdentifyConfiguration {
   int input = -1;                         ///< records: index into IdentifyResult::inputs
   double tip_mass = 0.0;
   identification::VibrationRecord record;
-  identification::SpectrumResult spectrum;
+  identification::SpectrumResult spectrum;  ///< its peaks: the time fit's values where accepted
+  std::vector<identification::ModalPeak> spectrum_peaks;  ///< the spectrum's own peaks (before the time fit)
+  bool time_fit_run = false;                    ///< the time fit was tried (time_fit on)
+  identification::DecayFitResult time_fit;      ///< its result
   identification::FitConfiguration fit;
 };
 

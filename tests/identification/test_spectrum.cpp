@@ -8,6 +8,7 @@
 #include <random>
 
 #include "magmas/core/error.hpp"
+#include "magmas/identification/decay_fit.hpp"
 #include "magmas/identification/spectrum.hpp"
 
 using magmas::InputError;
@@ -184,4 +185,94 @@ TEST(Spectrum, OptionsAreValidated) {
   opt = SpectrumOptions{};
   opt.modes = 0;
   EXPECT_THAT(error_of(rec, opt), HasSubstr("modes = 0"));
+}
+
+// ---- Time-domain refinement (decay_fit.hpp) ----
+
+TEST(DecayFit, NoiseFreeDampedSinusoidsExact) {
+  const std::vector<Mode> modes = {{3.1, 0.02, 1.0, 0.3}, {17.3, 0.01, 0.4, 1.1}};
+  const VibrationRecord rec = damped_record(modes, 4.0, 200.0, 0.0, 1, 2);
+  SpectrumOptions so;
+  so.bootstrap_replicas = 0;
+  const SpectrumResult s = analyse_spectrum(rec, so);
+  const DecayFitResult f = fit_free_decay(rec, s.peaks);
+  ASSERT_TRUE(f.accepted) << f.message;
+  ASSERT_EQ(f.modes.size(), 2U);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_NEAR(f.modes[i].frequency_hz / modes[i].fn - 1.0, 0.0, 1e-8) << i;
+    EXPECT_NEAR(f.modes[i].damping_ratio / modes[i].zeta - 1.0, 0.0, 1e-8) << i;
+    EXPECT_NEAR(f.modes[i].damped_frequency_hz, modes[i].fn * std::sqrt(1 - modes[i].zeta * modes[i].zeta),
+                1e-8 * modes[i].fn);
+  }
+  EXPECT_LT(f.final_rms, 1e-9);
+}
+
+/// Monte Carlo of `records` noisy records of `duration` s: RMS errors of f_n (relative) by the
+/// spectrum and the time fit, the z-scores' standard deviation of the time fit's f_n and zeta.
+struct DecayMonteCarlo {
+  double spectrum_rms = 0.0, time_rms = 0.0, z_std_f = 0.0, z_std_zeta = 0.0;
+  int accepted = 0;
+};
+
+DecayMonteCarlo decay_monte_carlo(double duration, int records, unsigned seed) {
+  const std::vector<Mode> modes = {{3.1, 0.02, 1.0, 0.3}, {17.3, 0.01, 0.4, 1.1}};
+  SpectrumOptions so;
+  so.bootstrap_replicas = 0;  // the estimate does not depend on it
+  double es = 0.0, et = 0.0, zf = 0.0, zz = 0.0;
+  int terms = 0;
+  DecayMonteCarlo out;
+  for (int r = 0; r < records; ++r) {
+    const VibrationRecord rec = damped_record(modes, duration, 200.0, 0.1, seed + static_cast<unsigned>(r), 2);
+    const SpectrumResult s = analyse_spectrum(rec, so);
+    const DecayFitResult f = fit_free_decay(rec, s.peaks);
+    out.accepted += f.accepted ? 1 : 0;
+    for (std::size_t i = 0; i < modes.size(); ++i) {
+      const double fs = f.accepted ? f.modes[i].frequency_hz : s.peaks[i].frequency_hz;
+      es += std::pow(s.peaks[i].frequency_hz / modes[i].fn - 1.0, 2);
+      et += std::pow(fs / modes[i].fn - 1.0, 2);
+      if (f.accepted) {
+        zf += std::pow((f.modes[i].frequency_hz - modes[i].fn) / f.modes[i].frequency_sigma_hz, 2);
+        zz += std::pow((f.modes[i].damping_ratio - modes[i].zeta) / f.modes[i].damping_sigma, 2);
+        ++terms;
+      }
+    }
+  }
+  const double m = static_cast<double>(records * static_cast<int>(modes.size()));
+  out.spectrum_rms = std::sqrt(es / m);
+  out.time_rms = std::sqrt(et / m);
+  out.z_std_f = std::sqrt(zf / std::max(terms, 1));
+  out.z_std_zeta = std::sqrt(zz / std::max(terms, 1));
+  return out;
+}
+
+TEST(DecayFit, ShortNoisyRecordsCalibratedAndMoreAccurateThanTheSpectrum) {
+  const DecayMonteCarlo mc = decay_monte_carlo(4.0, 200, 1000);
+  std::printf("4 s records, 10 %% noise: f_n relative RMS error spectrum %.3g, time fit %.3g; z std f %.3f zeta %.3f; "
+              "accepted %d / 200\n",
+              mc.spectrum_rms, mc.time_rms, mc.z_std_f, mc.z_std_zeta, mc.accepted);
+  EXPECT_GE(mc.accepted, 190);
+  EXPECT_LT(mc.time_rms, 0.8 * mc.spectrum_rms);  // strictly better on a short record
+  EXPECT_GT(mc.z_std_f, 0.8);
+  EXPECT_LT(mc.z_std_f, 1.25);
+  EXPECT_GT(mc.z_std_zeta, 0.8);
+  EXPECT_LT(mc.z_std_zeta, 1.25);
+}
+
+TEST(DecayFit, LongRecordsAtLeastAsAccurate) {
+  const DecayMonteCarlo mc = decay_monte_carlo(20.0, 25, 5000);
+  std::printf("20 s records, 10 %% noise: f_n relative RMS error spectrum %.3g, time fit %.3g; z std f %.3f zeta %.3f\n",
+              mc.spectrum_rms, mc.time_rms, mc.z_std_f, mc.z_std_zeta);
+  EXPECT_LE(mc.time_rms, mc.spectrum_rms);
+}
+
+TEST(DecayFit, BadStartKeepsTheSpectrumAndSaysWhy) {
+  const std::vector<Mode> modes = {{3.1, 0.02, 1.0, 0.3}};
+  const VibrationRecord rec = damped_record(modes, 4.0, 200.0, 0.05, 3, 1);
+  ModalPeak p;
+  p.frequency_hz = 9.0;  // far from the mode: the fit cannot reach it within 2 bins
+  p.damping_ratio = 0.02;
+  const DecayFitResult f = fit_free_decay(rec, {p});
+  EXPECT_FALSE(f.accepted);
+  EXPECT_THAT(f.message, HasSubstr("spectrum's values kept"));
+  EXPECT_THROW(fit_free_decay(rec, {}), InputError);
 }
