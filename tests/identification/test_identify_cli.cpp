@@ -224,6 +224,25 @@ TEST(IdentifyCli, RobotLogIdentifiesWithoutHandEditingAndAgreesWithTheCleanedDat
   const double ei = j["EI"].get<double>(), sigma = j["EI_sigma"].get<double>();
   EXPECT_LT(std::abs(ei - truth.beam.EI), 2.0 * sigma) << ei << " +- " << sigma << " vs " << truth.beam.EI;
   EXPECT_LT(sigma, 2e-3 * truth.beam.EI);
+  // Each free decay's frequencies refined by the time-domain fit (default on): the method per peak,
+  // the spectrum's own values kept beside it; with --time-fit off the spectrum's, EI within 2 sigma too.
+  for (const auto& rec : j["records"]) {
+    ASSERT_TRUE(rec["time_fit"].is_object()) << rec;
+    const std::string method = rec["time_fit"]["accepted"].get<bool>() ? "time_fit" : "spectrum";
+    for (const auto& p : rec["peaks"]) {
+      EXPECT_EQ(p["method"], method) << rec["time_fit"]["message"];
+      EXPECT_GT(p["frequency_sigma_hz"].get<double>(), 0.0);
+      EXPECT_TRUE(p.contains("spectrum_frequency_hz"));
+    }
+  }
+  EXPECT_EQ(j["records"][0]["peaks"][0]["method"], "time_fit") << j["records"][0]["time_fit"]["message"];
+  const auto off = run_cli("identify --data " + log + " --time-unit ms --columns 'tau_J[2], tau_J[4], 21' --time-fit off" +
+                           common, false);
+  ASSERT_EQ(off.code, 0) << off.out;
+  const auto jo = nlohmann::json::parse(off.out);
+  EXPECT_EQ(jo["records"][0]["peaks"][0]["method"], "spectrum");
+  EXPECT_TRUE(jo["records"][0]["time_fit"].is_null());
+  EXPECT_LT(std::abs(jo["EI"].get<double>() - truth.beam.EI), 2.0 * jo["EI_sigma"].get<double>());
   // The same first free decay cleaned by hand (uniform, no dropped sample, three columns):
   // its frequencies agree with the log's first window within the combined 1-sigma x 2.
   const auto c = run_cli("identify --data " + clean + common, false);
@@ -254,6 +273,12 @@ TEST(IdentifyCli, LogReadingErrorsExitTwo) {
   r = run_cli("identify --length 0.52 --data " + log + " --time-unit ms --columns 'tau_J[2],,tau_J[4]'");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--columns 'tau_J[2],,tau_J[4]': item 2 is empty"), std::string::npos) << r.out;
+  r = run_cli("identify --length 0.52 --data " + log + " --time-unit ms --columns ''");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--columns '': empty list"), std::string::npos) << r.out;
+  r = run_cli("identify --length 0.52 --data " + log + " --time-unit ms --time-fit maybe");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--time-fit"), std::string::npos) << r.out;
   r = run_cli("identify --length 0.52 --data " + log + " --time-unit hours");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--time-unit 'hours'"), std::string::npos) << r.out;
