@@ -39,7 +39,6 @@ void add_identify_verb(CLI::App& app) {
   auto o = std::make_shared<studies::IdentifyOptions>();
   auto json_flag = std::make_shared<bool>(false);
   auto make_example = std::make_shared<std::string>();
-  auto time_fit = std::make_shared<std::string>("on");
   CLI::App* cmd = app.add_subcommand(
       "identify",
       "EI and rhoA of the load from free-decay vibration records (FFT) or measured natural frequencies");
@@ -65,8 +64,9 @@ void add_identify_verb(CLI::App& app) {
   cmd->add_option("--bootstrap", o->bootstrap,
                   "Bootstrap replicas behind each record's frequency sigmas (0: the local fit's, too small)")
       ->capture_default_str();
-  cmd->add_option("--time-fit", *time_fit,
-                  "Refine each free decay's frequencies by a time-domain fit of damped sinusoids: on|off")
+  cmd->add_option("--time-fit", o->time_fit,
+                  "Refine each free decay's frequencies by a time-domain fit of damped sinusoids: auto (free "
+                  "decays under 10 s), on, off")
       ->capture_default_str();
   cmd->add_option("--min-frequency", o->min_frequency, "Lowest frequency searched in records, Hz (default: 3 bins)");
   cmd->add_option("--max-frequency", o->max_frequency, "Highest frequency searched, Hz (default: 0.8 Nyquist)");
@@ -86,10 +86,7 @@ void add_identify_verb(CLI::App& app) {
   cmd->add_flag("--json", *json_flag, "Print one JSON object instead of the report");
   cmd->add_option("--make-example", *make_example, "Write the example records of experiments/data/ into DIR")
       ->group("");  // hidden: documented in experiments/data/README.md
-  cmd->callback([o, json_flag, make_example, columns, time_fit]() {
-    if (*time_fit != "on" && *time_fit != "off")
-      throw InputError("--time-fit '" + *time_fit + "': expected on or off");
-    o->time_fit = *time_fit == "on";
+  cmd->callback([o, json_flag, make_example, columns]() {
     if (columns->count() > 0 && o->columns.find_first_not_of(" \t") == std::string::npos)
       throw InputError("--columns '" + o->columns +
                        "': empty list, expected header names or 1-based indices A,B,... (omit --columns for all)");

@@ -86,8 +86,11 @@ json peaks_json(const IdentifyConfiguration& c) {
 /// and pulls the others (by 2-3 sigma on the shipped records), the spectrum's local fits do not
 /// see it.
 constexpr int kTimeFitExtraModes = 3;
-void refine_by_time_fit(IdentifyConfiguration& c, const SpectrumOptions& sopt, bool on) {
+void refine_by_time_fit(IdentifyConfiguration& c, const SpectrumOptions& sopt, const std::string& mode) {
   c.spectrum_peaks = c.spectrum.peaks;
+  const double analysed_s =
+      (c.spectrum.analysed_samples > 0 ? c.spectrum.analysed_samples : c.record.samples()) * c.record.sample_interval;
+  const bool on = mode == "on" || (mode == "auto" && analysed_s < kTimeFitAutoBelowS);
   c.time_fit_run = on;
   c.time_fit = DecayFitResult{};
   if (!on || c.spectrum.peaks.empty()) return;
@@ -494,6 +497,8 @@ ValidationError IdentifyOptions::validate() const {
   if (o.modes < 1 || o.modes > 30) return "--modes: " + std::to_string(o.modes) + ", expected 1..30";
   if (!(o.max_gap >= 0.0) || !std::isfinite(o.max_gap))
     return "--max-gap: " + format_number(o.max_gap, 6) + ", expected >= 0 s (0: 25 sample steps)";
+  if (o.time_fit != "auto" && o.time_fit != "on" && o.time_fit != "off")
+    return "--time-fit '" + o.time_fit + "': expected auto, on or off";
   if (o.bootstrap < 0 || o.bootstrap > 1000) return "--bootstrap: " + std::to_string(o.bootstrap) + ", expected 0..1000";
   if ((o.static_load != 0.0 || o.static_deflection != 0.0) && (o.static_load == 0.0 || o.static_deflection == 0.0))
     return "--static-load and --static-deflection go together (N and m, same sign), found " +

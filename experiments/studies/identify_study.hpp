@@ -59,9 +59,10 @@ struct IdentifyOptions {
   double static_sigma = 0.0;             ///< m, its 1-sigma (0: 1 % of the deflection)
   int modes = 2;                         ///< modes to find in each record
   int bootstrap = 30;                    ///< bootstrap replicas behind each record's frequency sigmas
-  /// Refine each free decay's peaks by the time-domain fit of damped sinusoids (decay_fit.hpp);
-  /// a fit that is not accepted keeps the spectrum's values (said per record in identify.json).
-  bool time_fit = true;
+  /// Refine each free decay's peaks by the time-domain fit of damped sinusoids (decay_fit.hpp):
+  /// "auto" on free decays shorter than kTimeFitAutoBelowS, "on" on all, "off" on none; a fit
+  /// that is not accepted keeps the spectrum's values (said per record in identify.json).
+  std::string time_fit = "auto";
   double min_frequency = 0.0;            ///< Hz, lowest searched (0: 3 bins)
   double max_frequency = 0.0;            ///< Hz, highest searched (0: 0.8 Nyquist)
   // How record files are read (magmas/io/record_file.hpp, read_vibration_log):
@@ -79,6 +80,12 @@ struct IdentifyOptions {
   /// CLI's flags.
   [[nodiscard]] ValidationError validate() const;
 };
+
+/// With time_fit "auto", free decays shorter than this (s) get the time-domain fit. Why: there it
+/// helps most (the spectrum's resolution is 1 / T; 2.1x smaller error at 4 s in the tests), and on
+/// long records the spectrum's bootstrap sigma also covers a simulator's or rig's small departures
+/// from the free-decay model that the time fit's (white-noise) sigma does not.
+inline constexpr double kTimeFitAutoBelowS = 10.0;
 
 /// At most this many signal columns per record (after the inactive ones are skipped;
 /// spectrum.hpp, kMaxSpectrumChannels); more are refused before any work, naming the count,

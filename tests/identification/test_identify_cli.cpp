@@ -224,7 +224,8 @@ TEST(IdentifyCli, RobotLogIdentifiesWithoutHandEditingAndAgreesWithTheCleanedDat
   const double ei = j["EI"].get<double>(), sigma = j["EI_sigma"].get<double>();
   EXPECT_LT(std::abs(ei - truth.beam.EI), 2.0 * sigma) << ei << " +- " << sigma << " vs " << truth.beam.EI;
   EXPECT_LT(sigma, 2e-3 * truth.beam.EI);
-  // Each free decay's frequencies refined by the time-domain fit (default on): the method per peak,
+  // Each free decay's frequencies refined by the time-domain fit (default auto: these decays are
+  // under 10 s): the method per peak,
   // the spectrum's own values kept beside it; with --time-fit off the spectrum's, EI within 2 sigma too.
   for (const auto& rec : j["records"]) {
     ASSERT_TRUE(rec["time_fit"].is_object()) << rec;
