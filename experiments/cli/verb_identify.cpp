@@ -88,7 +88,7 @@ void add_identify_verb(CLI::App& app) {
       ->group("");  // hidden: documented in experiments/data/README.md
   cmd->callback([o, json_flag, make_example, columns]() {
     if (columns->count() > 0 && o->columns.find_first_not_of(" \t") == std::string::npos)
-      throw InputError("--columns '" + o->columns +
+      throw InputError(std::string("--columns '") + o->columns +
                        "': empty list, expected header names or 1-based indices A,B,... (omit --columns for all)");
     run_identify(*o, *json_flag, *make_example);
   });

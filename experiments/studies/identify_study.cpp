@@ -498,7 +498,7 @@ ValidationError IdentifyOptions::validate() const {
   if (!(o.max_gap >= 0.0) || !std::isfinite(o.max_gap))
     return "--max-gap: " + format_number(o.max_gap, 6) + ", expected >= 0 s (0: 25 sample steps)";
   if (o.time_fit != "auto" && o.time_fit != "on" && o.time_fit != "off")
-    return "--time-fit '" + o.time_fit + "': expected auto, on or off";
+    return std::string("--time-fit '") + o.time_fit + "': expected auto, on or off";
   if (o.bootstrap < 0 || o.bootstrap > 1000) return "--bootstrap: " + std::to_string(o.bootstrap) + ", expected 0..1000";
   if ((o.static_load != 0.0 || o.static_deflection != 0.0) && (o.static_load == 0.0 || o.static_deflection == 0.0))
     return "--static-load and --static-deflection go together (N and m, same sign), found " +

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "magmas/core/error.hpp"
+#include "magmas/core/format.hpp"
 
 namespace magmas::identification {
 namespace {
@@ -139,7 +140,7 @@ DecayFitResult fit_free_decay(const VibrationRecord& record, const std::vector<M
   ceres::Solver::Summary s1 = solve(y, dt, modes, weight, shared, lin, options.max_iterations);
   out.iterations = static_cast<int>(s1.iterations.size());
   if (!s1.IsSolutionUsable()) {
-    out.message = "time-domain fit failed (" + s1.BriefReport() + "); the spectrum's values kept";
+    out.message = std::string("time-domain fit failed (") + s1.BriefReport() + "); the spectrum's values kept";
     return out;
   }
   const Eigen::MatrixXd bfit = basis(shared.data(), modes, n, dt);
@@ -184,7 +185,7 @@ DecayFitResult fit_free_decay(const VibrationRecord& record, const std::vector<M
   out.final_rms = std::sqrt(rss / (static_cast<double>(n) * nc));
   const double scale = wrss / dof;  // ~1 after the weighting
   const Eigen::MatrixXd cov = scale * schur.ldlt().solve(Eigen::MatrixXd::Identity(2 * modes, 2 * modes));
-  out.message = "time-domain fit: " + s2.BriefReport();
+  out.message = std::string("time-domain fit: ") + s2.BriefReport();
   std::string why;
   if (!s2.IsSolutionUsable()) why = "the weighted solve failed";
   if (!(wrss <= wrss0 * (1.0 + 1e-9))) why = "its residual is larger than the spectrum's poles give";
@@ -206,15 +207,15 @@ DecayFitResult fit_free_decay(const VibrationRecord& record, const std::vector<M
     const double shift = std::abs(m.frequency_hz - p.frequency_hz);
     if (why.empty() && !(std::isfinite(m.frequency_hz) && std::isfinite(m.frequency_sigma_hz) && m.damping_ratio > 0.0 &&
                          m.damping_ratio < 1.0))
-      why = "mode " + std::to_string(i + 1) + " is not an underdamped decay (zeta " + std::to_string(m.damping_ratio) + ")";
+      why = std::string("mode ") + std::to_string(i + 1) + " is not an underdamped decay (zeta " + format_number(m.damping_ratio, 4) + ")";
     if (why.empty() && (shift > options.max_shift_bins * bin_hz ||
                         (p.frequency_sigma_hz > 0.0 && shift > 5.0 * std::hypot(p.frequency_sigma_hz, m.frequency_sigma_hz))))
-      why = "mode " + std::to_string(i + 1) + " moved " + std::to_string(shift) + " Hz from the spectrum's " +
-            std::to_string(p.frequency_hz) + " Hz (record bin " + std::to_string(bin_hz) + " Hz)";
+      why = std::string("mode ") + std::to_string(i + 1) + " moved " + format_number(shift, 4) + " Hz from the spectrum's " +
+            format_number(p.frequency_hz, 8) + " Hz (record bin " + format_number(bin_hz, 4) + " Hz)";
     out.modes.push_back(m);
   }
   out.accepted = why.empty();
-  if (!out.accepted) out.message += "; not used: " + why + "; the spectrum's values kept";
+  if (!out.accepted) out.message += std::string("; not used: ") + why + "; the spectrum's values kept";
   return out;
 }
 
