@@ -8,6 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "magmas/identification/free_decay.hpp"
 #include "magmas/identification/vibration_record.hpp"
@@ -267,25 +269,20 @@ TEST(IdentifyCli, RobotLogIdentifiesWithoutHandEditingAndAgreesWithTheCleanedDat
 
 TEST(IdentifyCli, LogReadingErrorsExitTwo) {
   const std::string log = data("robot_log.csv");
-  auto r = run_cli("identify --length 0.52 --data " + log + " --time-unit ms --columns 'tau_J[3]'");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("column 'tau_J[3]': the header has this name in columns 18, 40; choose one by its index"),
-            std::string::npos) << r.out;
-  r = run_cli("identify --length 0.52 --data " + log + " --time-unit ms --columns 'tau_J[2],,tau_J[4]'");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--columns 'tau_J[2],,tau_J[4]': item 2 is empty"), std::string::npos) << r.out;
-  r = run_cli("identify --length 0.52 --data " + log + " --time-unit ms --columns ''");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--columns '': empty list"), std::string::npos) << r.out;
-  r = run_cli("identify --length 0.52 --data " + log + " --time-unit ms --time-fit maybe");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--time-fit"), std::string::npos) << r.out;
-  r = run_cli("identify --length 0.52 --data " + log + " --time-unit hours");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("--time-unit 'hours'"), std::string::npos) << r.out;
-  r = run_cli("identify --length 0.52 --data " + log + " --time-column nope");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("time column 'nope': no such column"), std::string::npos) << r.out;
+  // (arguments after --data LOG, the message expected)
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {" --time-unit ms --columns 'tau_J[3]'",
+       "column 'tau_J[3]': the header has this name in columns 18, 40; choose one by its index"},
+      {" --time-unit ms --columns 'tau_J[2],,tau_J[4]'", "--columns 'tau_J[2],,tau_J[4]': item 2 is empty"},
+      {" --time-unit ms --columns ''", "--columns '': empty list"},
+      {" --time-unit ms --time-fit maybe", "--time-fit 'maybe': expected auto, on or off"},
+      {" --time-unit hours", "--time-unit 'hours'"},
+      {" --time-column nope", "time column 'nope': no such column"}};
+  for (const auto& [args, message] : cases) {
+    const auto r = run_cli("identify --length 0.52 --data " + log + args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.out;
+    EXPECT_NE(r.out.find(message), std::string::npos) << args << ": " << r.out;
+  }
 }
 
 TEST(IdentifyCli, TooManyColumnsAreRefusedBeforeAnyWorkWithTheEstimate) {
