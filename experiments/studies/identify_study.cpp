@@ -120,7 +120,9 @@ void refine_by_time_fit(IdentifyConfiguration& c, const SpectrumOptions& sopt, c
       }
   }
   try {
-    c.time_fit = fit_free_decay(rec, start);
+    DecayFitOptions fo;
+    if (c.spectrum.bootstrap_replicas == 0) fo.max_shift_sigmas = 0.0;  // the local fit's sigma: too small to judge by
+    c.time_fit = fit_free_decay(rec, start, fo);
   } catch (const InputError& e) {
     c.time_fit.message = std::string("time-domain fit not run: ") + e.what() + "; the spectrum's values kept";
     return;

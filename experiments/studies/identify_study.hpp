@@ -82,7 +82,7 @@ struct IdentifyOptions {
 };
 
 /// With time_fit "auto", free decays shorter than this (s) get the time-domain fit. Why: there it
-/// helps most (the spectrum's resolution is 1 / T; 2.1x smaller error at 4 s in the tests), and on
+/// helps most (the spectrum's resolution is 1 / T; 2.5x smaller error at 4 s in the tests), and on
 /// long records the spectrum's bootstrap sigma also covers a simulator's or rig's small departures
 /// from the free-decay model that the time fit's (white-noise) sigma does not.
 inline constexpr double kTimeFitAutoBelowS = 10.0;

@@ -209,7 +209,8 @@ DecayFitResult fit_free_decay(const VibrationRecord& record, const std::vector<M
                          m.damping_ratio < 1.0))
       why = std::string("mode ") + std::to_string(i + 1) + " is not an underdamped decay (zeta " + format_number(m.damping_ratio, 4) + ")";
     if (why.empty() && (shift > options.max_shift_bins * bin_hz ||
-                        (p.frequency_sigma_hz > 0.0 && shift > 5.0 * std::hypot(p.frequency_sigma_hz, m.frequency_sigma_hz))))
+                        (options.max_shift_sigmas > 0.0 && p.frequency_sigma_hz > 0.0 &&
+                         shift > options.max_shift_sigmas * std::hypot(p.frequency_sigma_hz, m.frequency_sigma_hz))))
       why = std::string("mode ") + std::to_string(i + 1) + " moved " + format_number(shift, 4) + " Hz from the spectrum's " +
             format_number(p.frequency_hz, 8) + " Hz (record bin " + format_number(bin_hz, 4) + " Hz)";
     out.modes.push_back(m);

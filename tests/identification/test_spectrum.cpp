@@ -224,7 +224,9 @@ DecayMonteCarlo decay_monte_carlo(double duration, int records, unsigned seed) {
   for (int r = 0; r < records; ++r) {
     const VibrationRecord rec = damped_record(modes, duration, 200.0, 0.1, seed + static_cast<unsigned>(r), 2);
     const SpectrumResult s = analyse_spectrum(rec, so);
-    const DecayFitResult f = fit_free_decay(rec, s.peaks);
+    DecayFitOptions fo;
+    fo.max_shift_sigmas = 0.0;  // no bootstrap: the spectrum's sigma is the local fit's, too small to judge by
+    const DecayFitResult f = fit_free_decay(rec, s.peaks, fo);
     out.accepted += f.accepted ? 1 : 0;
     for (std::size_t i = 0; i < modes.size(); ++i) {
       const double fs = f.accepted ? f.modes[i].frequency_hz : s.peaks[i].frequency_hz;
@@ -250,7 +252,7 @@ TEST(DecayFit, ShortNoisyRecordsCalibratedAndMoreAccurateThanTheSpectrum) {
   std::printf("4 s records, 10 %% noise: f_n relative RMS error spectrum %.3g, time fit %.3g; z std f %.3f zeta %.3f; "
               "accepted %d / 200\n",
               mc.spectrum_rms, mc.time_rms, mc.z_std_f, mc.z_std_zeta, mc.accepted);
-  EXPECT_GE(mc.accepted, 190);
+  EXPECT_GE(mc.accepted, 198);
   EXPECT_LT(mc.time_rms, 0.8 * mc.spectrum_rms);  // strictly better on a short record
   EXPECT_GT(mc.z_std_f, 0.8);
   EXPECT_LT(mc.z_std_f, 1.25);

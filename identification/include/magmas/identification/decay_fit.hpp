@@ -23,7 +23,7 @@
 ///
 /// Honest fallback: the fit's values are kept only if Ceres converged to a usable solution,
 /// every mode stays underdamped (0 < zeta < 1), no frequency moved from the spectrum's by more
-/// than `max_shift_bins` record bins (1 / (N dt)) or by more than 5 combined sigmas, and the
+/// than `max_shift_bins` record bins (1 / (N dt)) or by more than `max_shift_sigmas` combined sigmas, and the
 /// residual is not larger than the spectrum's poles give; otherwise `accepted` is false, the
 /// caller keeps the spectrum's values and `message` says why.
 /// Units: SI (s, Hz).
@@ -37,6 +37,9 @@ namespace magmas::identification {
 
 struct DecayFitOptions {
   double max_shift_bins = 2.0;  ///< largest accepted move of a frequency from the spectrum's, record bins (> 0)
+  /// Largest accepted move in combined sigmas (the start's frequency_sigma_hz and the fit's); 0: no
+  /// such test (use 0 when the start's sigmas are the spectrum's local-fit ones, far too small).
+  double max_shift_sigmas = 5.0;
   int max_iterations = 100;     ///< Ceres iterations per solve (>= 1)
 };
 
