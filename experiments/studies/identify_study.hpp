@@ -83,8 +83,8 @@ struct IdentifyOptions {
 
 /// With time_fit "auto", free decays shorter than this (s) get the time-domain fit. Why: there it
 /// helps most (the spectrum's resolution is 1 / T; 2.5x smaller error at 4 s in the tests), and on
-/// long records the spectrum's bootstrap sigma also covers a simulator's or rig's small departures
-/// from the free-decay model that the time fit's (white-noise) sigma does not.
+/// the shipped 25 s records its smaller (white-noise) sigma put EI and rhoA 1.6 and 2.0 sigma off
+/// (one draw; README, Identify): the spectrum's bootstrap sigma is kept where it is already small.
 inline constexpr double kTimeFitAutoBelowS = 10.0;
 
 /// At most this many signal columns per record (after the inactive ones are skipped;
