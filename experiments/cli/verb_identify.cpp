@@ -51,29 +51,43 @@ void add_identify_verb(CLI::App& app) {
                   "Measured natural frequencies F1,F2,... in Hz, modes 1, 2, ... (repeatable)");
   cmd->add_option("--tip-mass", o->tip_mass,
                   "Known tip mass, kg, one per configuration: records first (--data order), then --frequencies "
-                  "(default: all bare)");
-  cmd->add_option("--tip-position", o->tip_position, "Position of the tip masses, m from the clamp (default: --length)");
-  cmd->add_option("--length", o->length, "Load length L, m (required)");
-  cmd->add_option("--beam-mass", o->beam_mass, "Measured mass of the beam rhoA L, kg (separates EI from rhoA)");
-  cmd->add_option("--beam-mass-sigma", o->beam_mass_sigma, "1-sigma of --beam-mass (or of rhoA L), kg (default 0.1 %)");
-  cmd->add_option("--rhoA", o->rhoA, "Known linear density, kg/m (instead of --beam-mass)");
-  cmd->add_option("--static-load", o->static_load, "Known extra tip load P for a static test, N (with --static-deflection)");
+                  "(default: all bare)")
+      ->check(non_negative_number("kg"));
+  cmd->add_option("--tip-position", o->tip_position, "Position of the tip masses, m from the clamp (default: --length)")
+      ->check(positive_number("m"));
+  cmd->add_option("--length", o->length, "Load length L, m (required)")
+      ->check(positive_number("m"));
+  cmd->add_option("--beam-mass", o->beam_mass, "Measured mass of the beam rhoA L, kg (separates EI from rhoA)")
+      ->check(positive_number("kg"));
+  cmd->add_option("--beam-mass-sigma", o->beam_mass_sigma, "1-sigma of --beam-mass (or of rhoA L), kg (default 0.1 %)")
+      ->check(positive_number("kg"));
+  cmd->add_option("--rhoA", o->rhoA, "Known linear density, kg/m (instead of --beam-mass)")
+      ->check(positive_number("kg/m"));
+  cmd->add_option("--static-load", o->static_load, "Known extra tip load P for a static test, N (with --static-deflection)")
+      ->check(finite_number("N"));
   cmd->add_option("--static-deflection", o->static_deflection,
-                  "Tip deflection added by --static-load, m: P L^3 / (3 EI) fixes EI");
-  cmd->add_option("--static-sigma", o->static_sigma, "1-sigma of --static-deflection, m (default 1 %)");
+                  "Tip deflection added by --static-load, m: P L^3 / (3 EI) fixes EI")
+      ->check(finite_number("m"));
+  cmd->add_option("--static-sigma", o->static_sigma, "1-sigma of --static-deflection, m (default 1 %)")
+      ->check(positive_number("m"));
   cmd->add_option("--frequency-sigma", o->frequency_sigma, "1-sigma of --frequencies values, Hz")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive_number("Hz"));
   cmd->add_option("--modes", o->modes, "Modes to find in each record")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(whole_number(1, 30));
   cmd->add_option("--bootstrap", o->bootstrap,
                   "Bootstrap replicas behind each record's frequency sigmas (0: the local fit's, too small)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(whole_number(0, 100000));
   cmd->add_option("--time-fit", o->time_fit,
                   "Refine each free decay's frequencies by a time-domain fit of damped sinusoids: auto (free "
                   "decays under 10 s), on, off")
       ->capture_default_str();
-  cmd->add_option("--min-frequency", o->min_frequency, "Lowest frequency searched in records, Hz (default: 3 bins)");
-  cmd->add_option("--max-frequency", o->max_frequency, "Highest frequency searched, Hz (default: 0.8 Nyquist)");
+  cmd->add_option("--min-frequency", o->min_frequency, "Lowest frequency searched in records, Hz (default: 3 bins)")
+      ->check(positive_number("Hz"));
+  cmd->add_option("--max-frequency", o->max_frequency, "Highest frequency searched, Hz (default: 0.8 Nyquist)")
+      ->check(positive_number("Hz"));
   cmd->add_option("--time-column", o->time_column,
                   "Time column of the --data files: header name or 1-based index (default: the first column)");
   cmd->add_option("--time-unit", o->time_unit, "Unit of the time column: s, ms, us, ns or seconds per unit")
@@ -82,7 +96,8 @@ void add_identify_verb(CLI::App& app) {
                   "Signal columns of the --data files, A,B,...: header names or 1-based indices (default: all but "
                   "the time; constant and flag-like columns are skipped)");
   cmd->add_option("--max-gap", o->max_gap,
-                  "Longest time step bridged by resampling, s; a longer one splits the record (default: 25 sample steps)");
+                  "Longest time step bridged by resampling, s; a longer one splits the record (default: 25 sample steps)")
+      ->check(positive_number("s"));
   cmd->add_option("--out", o->out_dir,
                   "Write DIR/identify.json, DIR/spectrum.png and, when EI and rhoA are identified, DIR/load.yaml "
                   "(a load: block; --load DIR/load.yaml on any verb with --config uses it)");

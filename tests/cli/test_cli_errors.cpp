@@ -94,6 +94,12 @@ TEST(CliErrors, NanNegativeZeroAndEmptyNeverMeanDefault) {
   expect_refused("simulate" + c + " --q0 ''", {"--q0", "empty"});
   expect_refused("simulate" + c + " --tau 1,2,3,", {"--tau", "empty item"});
   expect_refused("modes --EI nan --rhoA 1 --length 1", {"--EI", "'nan'"});
+  // Before: identify's `0 means unknown` flags took nan and negative values as "not given".
+  expect_refused("identify --length 2.5 --frequencies 1.4,9 --rhoA nan", {"--rhoA", "'nan'"});
+  expect_refused("identify --length 2.5 --frequencies 1.4,9 --beam-mass nan", {"--beam-mass", "'nan'"});
+  expect_refused("identify --length 2.5 --frequencies 1.4,9 --tip-position -1", {"--tip-position", "'-1'"});
+  expect_refused("identify --length 2.5 --frequencies 1.4,9 --tip-mass -0.5", {"--tip-mass", "'-0.5'"});
+  expect_refused("identify --length 2.5 --frequencies 1.4,9 --modes 0", {"--modes", "'0'"});
   expect_refused("simulate --config ''", {"--config", "empty"});
   // Before: "--evaluations: 18446744073709551615..." style numbers; now the value as typed.
   expect_refused("attach" + c + " --robots 1 --evaluations -1", {"--evaluations", "'-1'", "1..10000000"});
