@@ -29,8 +29,8 @@ ValidationError physical_ranges(const SystemConfig& c) {
     return fail(c, key, format_number(mass) + " kg is " + format_number(r, 3) + " times the load's mass rhoA L = " +
                             format_number(load_mass) + " kg: expected a ratio in [" + format_number(kMinMassRatio) +
                             ", " + format_number(kMaxMassRatio) +
-                            "] (beyond it the mass matrix is singular to double precision and the modal roots "
-                            "cannot be bracketed)");
+                            "] (the mass matrix's condition number grows as the ratio: beyond it the "
+                            "accelerations keep fewer than 7 significant digits)");
   };
   for (std::size_t i = 0; i < c.links.size(); ++i)
     if (auto e = ratio("arm.links[" + std::to_string(i) + "].mass", c.links[i].mass)) return e;

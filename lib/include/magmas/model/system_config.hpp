@@ -46,13 +46,13 @@ struct AerialRobotConfig {
 
 /// The physically meaningful ranges SystemConfig::validate() checks besides the signs (README
 /// "Configuration"): each link's and each robot's mass within [kMinMassRatio, kMaxMassRatio] times
-/// the load's mass rhoA L (beyond, the mass matrix is singular to double precision and the
-/// modal roots of a point mass cannot be bracketed); the load's bare modal frequencies, from
+/// the load's mass rhoA L (the mass matrix's condition number grows as the ratio: beyond,
+/// the accelerations keep fewer than 7 significant digits of double precision); the load's bare modal frequencies, from
 /// the first (beta_1 L = 1.8751) to mode load.modes, within [kMinModalFrequency,
 /// kMaxModalFrequency] rad/s (a slower mode is a rigid body within any run; a faster one needs
 /// more than 2000 RK4 substeps per 1 ms step); gravity <= kMaxGravity.
-inline constexpr double kMinMassRatio = 1e-6;
-inline constexpr double kMaxMassRatio = 1e6;
+inline constexpr double kMinMassRatio = 1e-9;
+inline constexpr double kMaxMassRatio = 1e9;
 inline constexpr double kMinModalFrequency = 1e-3;  ///< rad/s
 inline constexpr double kMaxModalFrequency = 1e6;   ///< rad/s
 inline constexpr double kMaxGravity = 1e3;          ///< m/s^2 (100 g)
