@@ -5,6 +5,7 @@ set -euo pipefail
 PACKAGES=(libeigen3-dev coinor-libipopt-dev libceres-dev libnlopt-cxx-dev libfftw3-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   libboost-math-dev pkgconf cmake g++ gnuplot-nox ccache
+  clang libclang-rt-14-dev
   chromium
   libopenmpi-dev openmpi-bin
   libslicot-dev

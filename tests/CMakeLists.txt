@@ -54,7 +54,16 @@ function(magmas_add_test name)
     add_dependencies(${name} magmas)
     target_compile_definitions(${name} PRIVATE MAGMAS_CLI="$<TARGET_FILE:magmas>")
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(MAGMAS_SANITIZE)
+    # The sanitizer suite runs each test executable as one ctest test: a sanitized process
+    # takes ~0.3 s to start and exit (shadow memory, the leak check), which one process per
+    # GoogleTest case paid ~600 times (README, "Build time"). A failure still names its case
+    # in the output (--output-on-failure).
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES TIMEOUT 1800)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endfunction()
 
 # magmas_add_benchmark(NAME SOURCES a.cpp LIBS ...): not a test; run it in Release.
