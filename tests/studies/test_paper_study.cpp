@@ -6,9 +6,13 @@
 // suppression) has the largest RMS tip deflection once the load is excited.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "magmas/io/system_file.hpp"
 #include "studies/paper_study.hpp"
@@ -155,6 +159,60 @@ TEST(PaperStudy, ThreeLinkResultsAreThoseOfTheNonRedundantLaw) {
     EXPECT_NEAR(r.rms_ee_position_error, e.rms_ee, 1e-12 * e.rms_ee)
         << e.scenario << " " << magmas::control::short_name(e.c);
     EXPECT_EQ(r.peak_torque.size(), 3u);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// Every number of metrics.json (but the wall times) as the base commit e4bdbc4 computed it (before
+// the allocation-free controller step, the streaming observer and the fixed-size simulator path of
+// README "Benchmarks"), to 1e-9 relative (absolute 1e-12 for values that are 0, 1e-9 J for the
+// energy-balance residual, whose size is round-off): the faster path changes the order of a few
+// floating-point operations, never the physics, so its results agree to round-off (measured:
+// <= 1e-12 relative). A settling time of -1 is "not settled".
+TEST(PaperStudy, FastPathReproducesTheBaseResultsToRoundOff) {
+  struct Expected {
+    int scenario;
+    const char* controller;
+    std::vector<double> scalars;  // rms w, peak w, rms e_ee, rms e_theta, rms e_tip
+    std::vector<double> settling, pulse_peak, peak_thrust, min_thrust, peak_torque, thrust_sat, torque_sat;
+    double energy_residual;
+  };
+  const Expected expected[] = {
+      {1, "proposed", {0.001254019626320015, 0.0017421746898626817, 2.3098695318547932e-05, 1.0624567246450702e-05, 0.0012410435899527868}, {}, {}, {11.73817606632409}, {11.335673947577673}, {37.02456145294036, 35.53941272894722, 10.708084539340227}, {0.0}, {0.0, 0.0, 0.0}, -8.029132914089132e-13},
+      {1, "feedforward", {0.011327257796428606, 0.019545285577088303, 2.3094919715891603e-05, 1.0494018772940611e-05, 0.011313713415690898}, {}, {}, {11.695364304259998}, {11.462271462099245}, {37.23957754031601, 35.98396079011439, 10.999871104355863}, {0.0}, {0.0, 0.0, 0.0}, 1.1013412404281553e-13},
+      {1, "pd", {0.012226789043435262, 0.02897643108465773, 0.005472524126094269, 0.013839597278247778, 0.04236352339165442}, {}, {}, {11.696585446015233}, {11.418239537720057}, {37.342934569455544, 35.85386425474519, 11.132667700077803}, {0.0}, {0.0, 0.0, 0.0}, -1.779731917395111e-11},
+      {2, "proposed", {0.0026102661743737177, 0.018705295800643125, 0.00034519371871029596, 5.933693088024376e-05, 0.0026698076301954624}, {1.138, 1.1170000000000009}, {0.019957603830544807, 0.01646938575000341}, {14.204794220116872}, {0.0}, {38.489573156793426, 36.826062114783404, 11.423914515611784}, {0.041000000000002146}, {0.0, 0.0, 0.0}, -2.057127801435854e-10},
+      {2, "feedforward", {0.18570941199538488, 0.35887296749133635, 0.00035467688704866445, 0.0002888375276909583, 0.18573296440009973}, {-1.0, -1.0}, {0.23776630980817093, 0.34852582880210264}, {11.695364332708678}, {11.46059301579843}, {51.869895215704055, 51.91460903551517, 24.666954100956602}, {0.0}, {0.0, 0.0, 0.0}, -6.027583232537381e-08},
+      {2, "pd", {0.07402233982878641, 0.22316852146556596, 0.005609659762900571, 0.022012420941817032, 0.12342189244740258}, {-1.0, -1.0}, {0.1698169256682315, 0.20692270510333455}, {11.713845133487215}, {11.361784293382781}, {40.98251222733723, 41.1284532675836, 15.937218788342859}, {0.0}, {0.0, 0.0, 0.0}, -2.795914610942418e-10},
+  };
+  auto near = [](const std::vector<double>& got, const std::vector<double>& want, const std::string& what) {
+    ASSERT_EQ(got.size(), want.size()) << what;
+    for (std::size_t i = 0; i < want.size(); ++i)
+      EXPECT_NEAR(got[i], want[i], std::max(1e-9 * std::abs(want[i]), 1e-12)) << what << "[" << i << "]";
+  };
+  for (const Expected& e : expected) {
+    const magmas::studies::RunMetrics* run = nullptr;
+    for (const auto& r : study().runs)
+      if (r.scenario == e.scenario && std::string(magmas::control::short_name(r.controller)) == e.controller) run = &r;
+    ASSERT_NE(run, nullptr) << e.scenario << " " << e.controller;
+    const std::string name = "scenario " + std::to_string(e.scenario) + " " + e.controller + ": ";
+    EXPECT_EQ(run->status, "success") << name << run->message;
+    near({run->rms_tip_deflection, run->peak_tip_deflection, run->rms_ee_position_error, run->rms_ee_angle_error,
+          run->rms_tip_position_error},
+         e.scalars, name + "rms w, peak w, rms e_ee, rms e_theta, rms e_tip");
+    std::vector<double> settling;
+    for (const auto& t : run->settling_time) settling.push_back(t.value_or(-1.0));
+    near(settling, e.settling, name + "settling time");
+    near(run->pulse_peak_response, e.pulse_peak, name + "pulse peak response");
+    near(run->peak_thrust, e.peak_thrust, name + "peak thrust");
+    near(run->min_thrust, e.min_thrust, name + "min thrust");
+    near(run->peak_torque, e.peak_torque, name + "peak torque");
+    near(run->thrust_saturation_time, e.thrust_sat, name + "thrust saturation time");
+    near(run->torque_saturation_time, e.torque_sat, name + "torque saturation time");
+    EXPECT_NEAR(run->energy_residual, e.energy_residual, 1e-9) << name << "energy residual";
   }
 }
 
