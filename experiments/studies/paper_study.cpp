@@ -26,45 +26,79 @@ namespace {
 constexpr PaperController kControllers[] = {PaperController::kProposed, PaperController::kFeedforwardOnly,
                                             PaperController::kPdBaseline};
 
-/// Per-tick samples of one run; thrust[j] is robot j's applied thrust (N).
+/// Running sum of squares and max |x| of a per-tick signal: its RMS and peak as rms() and
+/// max_abs() of the stored samples compute them (same operations in the same order), without
+/// the samples.
+struct RunningStats {
+  double sum_sq = 0.0, peak_abs = 0.0;
+  std::size_t count = 0;
+  void add(double x) {
+    sum_sq += x * x;
+    peak_abs = std::max(peak_abs, std::abs(x));
+    ++count;
+  }
+  double rms() const { return count == 0 ? 0.0 : std::sqrt(sum_sq / static_cast<double>(count)); }
+};
+
+/// Per-tick record of one run: t and w_tip at every tick (the settling times, Fig. 6), the
+/// metrics' running statistics, the applied thrusts at every tick only when the thrust
+/// figure is drawn (keep_thrust), the Fig. 5 snapshots.
 struct Trace {
-  std::vector<double> t, w_tip, ee_pos_err, ee_ang_err, tip_err;
-  std::vector<std::vector<double>> tau;  ///< tau[i]: joint i's applied torque (N m), dim n
-  std::vector<std::vector<double>> thrust;
+  std::vector<double> t, w_tip;
+  RunningStats w_tip_stats, ee_pos_err, ee_ang_err, tip_err;
+  std::vector<RunningStats> tau;           ///< per joint: applied torque (N m), dim n
+  std::vector<double> thrust_min, thrust_max;  ///< per robot: applied thrust (N), dim k
+  bool keep_thrust = false;
+  std::vector<std::vector<double>> thrust;  ///< thrust[j]: robot j's applied thrust (N) per tick (keep_thrust)
   std::vector<double> snapshot_t;
   std::vector<Eigen::VectorXd> snapshot_q;
 };
 
 /// Records what the metrics need at every controller tick: the state, the
-/// controller's reference and error (its diagnostics), the applied inputs.
+/// controller's reference and error (its diagnostics), the applied inputs. The load's
+/// kinematics are the controller's (PaperMagmasController::kinematics(): it has just
+/// computed them at this tick's state), not computed again.
 class TraceObserver final : public sim::Observer {
  public:
   TraceObserver(const MagmasModel& model, const control::PaperMagmasController& controller, Trace& trace,
-                double duration, double rate, double snapshot_period)
-      : model_(model), controller_(controller), trace_(trace), data_(model), snapshot_period_(snapshot_period) {
+                double duration, double rate, double snapshot_period, bool keep_thrust)
+      : model_(model), controller_(controller), trace_(trace), snapshot_period_(snapshot_period) {
     const std::size_t n = static_cast<std::size_t>(duration * rate) + 8;
-    for (auto* v : {&trace.t, &trace.w_tip, &trace.ee_pos_err, &trace.ee_ang_err, &trace.tip_err}) v->reserve(n);
+    trace.t.reserve(n);
+    trace.w_tip.reserve(n);
     trace.tau.assign(static_cast<std::size_t>(model.n()), {});
-    for (auto& v : trace.tau) v.reserve(n);
-    trace.thrust.assign(static_cast<std::size_t>(model.k()), {});
-    for (auto& v : trace.thrust) v.reserve(n);
+    trace.thrust_min.assign(static_cast<std::size_t>(model.k()), 0.0);
+    trace.thrust_max.assign(static_cast<std::size_t>(model.k()), 0.0);
+    trace.keep_thrust = keep_thrust;
+    if (keep_thrust) {
+      trace.thrust.assign(static_cast<std::size_t>(model.k()), {});
+      for (auto& v : trace.thrust) v.reserve(n);
+    }
   }
   void on_tick(double t, const sim::SimState& s, const sim::Command&, const sim::Command& applied) override {
     const auto& d = controller_.diagnostics();
+    const MagmasData<double>& data = controller_.kinematics();  // forward_kinematics at s.q
     // p_f(L) = p_e + R(theta_bar_l) [L; w(L)], w(L) = Phi(L) delta (as load_point_position, without
     // evaluating the mode shapes again: Phi(L) is the model's phi_tip).
-    forward_kinematics<double>(model_, data_, s.q);
     const double w_l = tip_deflection(model_, s.q), L = model_.load_length();
-    const Eigen::Vector2d tip(data_.joint_position(0, model_.n()) + data_.cos_l * L - data_.sin_l * w_l,
-                              data_.joint_position(1, model_.n()) + data_.sin_l * L + data_.cos_l * w_l);
+    const Eigen::Vector2d tip(data.joint_position(0, model_.n()) + data.cos_l * L - data.sin_l * w_l,
+                              data.joint_position(1, model_.n()) + data.sin_l * L + data.cos_l * w_l);
     const Eigen::Vector3d tip_d = control::rigid_tip_from_end_effector(model_, d.xi_d);
+    const bool first = trace_.t.empty();
     trace_.t.push_back(t);
     trace_.w_tip.push_back(w_l);
-    trace_.ee_pos_err.push_back(d.error.head<2>().norm());
-    trace_.ee_ang_err.push_back(d.error.z());
-    trace_.tip_err.push_back((tip - tip_d.head<2>()).norm());
-    for (int j = 0; j < model_.k(); ++j) trace_.thrust[static_cast<std::size_t>(j)].push_back(applied.thrust(j));
-    for (int i = 0; i < model_.n(); ++i) trace_.tau[static_cast<std::size_t>(i)].push_back(applied.tau(i));
+    trace_.w_tip_stats.add(w_l);
+    trace_.ee_pos_err.add(d.error.head<2>().norm());
+    trace_.ee_ang_err.add(d.error.z());
+    trace_.tip_err.add((tip - tip_d.head<2>()).norm());
+    for (int j = 0; j < model_.k(); ++j) {
+      const std::size_t r = static_cast<std::size_t>(j);
+      const double lambda = applied.thrust(j);
+      trace_.thrust_min[r] = first ? lambda : std::min(trace_.thrust_min[r], lambda);
+      trace_.thrust_max[r] = first ? lambda : std::max(trace_.thrust_max[r], lambda);
+      if (trace_.keep_thrust) trace_.thrust[r].push_back(lambda);
+    }
+    for (int i = 0; i < model_.n(); ++i) trace_.tau[static_cast<std::size_t>(i)].add(applied.tau(i));
     if (t >= next_snapshot_ - 1e-9) {
       trace_.snapshot_t.push_back(t);
       trace_.snapshot_q.push_back(s.q);
@@ -76,7 +110,6 @@ class TraceObserver final : public sim::Observer {
   const MagmasModel& model_;
   const control::PaperMagmasController& controller_;
   Trace& trace_;
-  MagmasData<double> data_;
   double snapshot_period_, next_snapshot_ = 0.0;
 };
 
@@ -376,7 +409,8 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
         o.progress("[" + std::to_string(3 * s + c + 1) + "/6] scenario " + std::to_string(s + 1) + ", controller " +
                    control::to_string(which));
       control::PaperMagmasController ctrl(model, o.gains, which, reference);
-      TraceObserver observer(model, ctrl, traces[s][c], o.duration, o.control_rate, 12.566370614359172 / 8.0);
+      TraceObserver observer(model, ctrl, traces[s][c], o.duration, o.control_rate, 12.566370614359172 / 8.0,
+                             write && o.figures);
       sim::SimulationOptions so;
       so.duration = o.duration;
       so.dt = o.dt;
@@ -404,16 +438,14 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
       m.relative_energy_residual = sr.relative_energy_residual();
       m.simulator_note = sr.note;
       const Trace& tr = traces[s][c];
-      m.rms_tip_deflection = rms(tr.w_tip);
-      m.peak_tip_deflection = max_abs(tr.w_tip);
-      m.rms_ee_position_error = rms(tr.ee_pos_err);
-      m.rms_ee_angle_error = rms(tr.ee_ang_err);
-      m.rms_tip_position_error = rms(tr.tip_err);
-      for (const auto& lambda : tr.thrust) {
-        m.peak_thrust.push_back(lambda.empty() ? 0.0 : *std::max_element(lambda.begin(), lambda.end()));
-        m.min_thrust.push_back(lambda.empty() ? 0.0 : *std::min_element(lambda.begin(), lambda.end()));
-      }
-      for (const auto& tau : tr.tau) m.peak_torque.push_back(max_abs(tau));
+      m.rms_tip_deflection = tr.w_tip_stats.rms();
+      m.peak_tip_deflection = tr.w_tip_stats.peak_abs;
+      m.rms_ee_position_error = tr.ee_pos_err.rms();
+      m.rms_ee_angle_error = tr.ee_ang_err.rms();
+      m.rms_tip_position_error = tr.tip_err.rms();
+      m.peak_thrust = tr.thrust_max;
+      m.min_thrust = tr.thrust_min;
+      for (const auto& tau : tr.tau) m.peak_torque.push_back(tau.peak_abs);
       m.thrust_saturation_time = sr.saturation.thrust_time;
       m.torque_saturation_time = sr.saturation.torque_time;
       m.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();

@@ -101,13 +101,7 @@ PaperMagmasController::PaperMagmasController(const MagmasModel& model, const Con
   }
   lambda_min_ = model.thrust_min();
   lambda_max_ = model.thrust_max();
-  Mdd_inv_Mdt_.resize(m, n);
   Mbar_.resize(n, n);
-  B_delta_.resize(m, k);
-  // Sizes the factorisation (and sets its info: Eigen::LLT(Index) leaves it
-  // uninitialised, which UBSan reports on a later copy).
-  // M_dd = P = int Phi^T Phi dmu is constant (magmas/model/dynamics.hpp): factored once.
-  Mdd_llt_.compute(model.moments().phi_phi);
   h_t_.resize(n);
   h_d_.resize(m);
   b_t_.resize(n);
@@ -134,16 +128,26 @@ void PaperMagmasController::set_vibration_law(VibrationLaw law) {
 }
 
 void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Command& u) {
-  const int n = model_.n(), m = model_.m(), k = model_.k();
+  // The paper's arm (n = 3) on a path whose loops the compiler unrolls; any other n on the generic one.
+  if (model_.n() == 3) compute_n<3>(t, s, u);
+  else compute_n<-1>(t, s, u);
+}
+
+template <int kN>
+void PaperMagmasController::compute_n(double t, const sim::SimState& s, sim::Command& u) {
+  const int n = kN > 0 ? kN : model_.n(), m = model_.m(), k = model_.k();
   const PoseReference ref = reference_(t);
 
-  // Dynamics terms at the measured state (the paper assumes delta measured, Sec. V).
-  forward_kinematics(model_, data_, s.q, s.qdot);
-  kin::mass_matrix_from_kinematics(model_, data_);
-  kin::coriolis_vector_from_kinematics(model_, data_);  // C qdot only (the matrix is not used)
-  kin::gravity_from_kinematics(model_, data_);
-  kin::input_matrix_from_kinematics(model_, data_, s.theta_ar);
+  // Dynamics terms at the measured state (the paper assumes delta measured, Sec. V): the arm
+  // block of M (upper triangle), C qdot, g, B. The rest of M is structured
+  // (kin::structured_solve_from_kinematics): M_td = W E^T (rank 2), M_dd = P constant.
+  forward_kinematics<double, kN>(model_, data_, s.q, s.qdot);
+  kin::arm_mass_block_from_kinematics<double, kN>(model_, data_);
+  kin::coriolis_vector_from_kinematics<double, kN>(model_, data_);  // C qdot only (the matrix is not used)
+  kin::gravity_from_kinematics<double, kN>(model_, data_);
+  kin::input_matrix_from_kinematics<double, kN>(model_, data_, s.theta_ar);
   const auto& M = data_.mass_matrix;
+  const auto& B = data_.input_matrix;
   const Eigen::Vector3d xi(data_.joint_position(0, n), data_.joint_position(1, n), data_.theta_bar(n - 1));
   for (int j = 0; j < n; ++j) {
     J_(0, j) = -(data_.joint_position(1, n) - data_.joint_position(1, j));
@@ -157,7 +161,13 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
   }
   const Eigen::Vector3d Jdot_qdot(ax, ay, 0.0);
   // Conditioning: sigma_min(J) from the eigenvalues of the 3 x 3 J J^T (no allocation).
-  const Eigen::Matrix3d JJt = J_.lazyProduct(J_.transpose());
+  Eigen::Matrix3d JJt;
+  if constexpr (kN == 3) {
+    J3_ = J_;
+    JJt = J3_.lazyProduct(J3_.transpose());
+  } else {
+    JJt = J_.lazyProduct(J_.transpose());
+  }
   // Cheap certificate first: lambda_min >= 4 det / tr^2 (lambda_2 lambda_3 <= tr^2 / 4), so the
   // eigenvalues are only computed near a singularity (same decision, same message).
   const double tr = JJt.trace(), det = JJt.determinant();
@@ -174,23 +184,26 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
        << " rad): the arm is at a kinematic singularity";
     throw NumericalError(os.str());
   }
+  constexpr bool kFixed3 = kN == 3;
   const bool redundant = n > 3;
   Eigen::Vector3d xi_dot;
-  if (redundant) {
+  if (kFixed3 || !redundant) {
+    if constexpr (!kFixed3) J3_ = J_;
+    J_lu_.compute(J3_);
+    xi_dot = J3_ * s.qdot.template head<3>();
+  } else {
     JJt_llt_.compute(JJt);
     xi_dot.noalias() = J_ * s.qdot.head(n);
-  } else {
-    J3_ = J_;
-    J_lu_.compute(J3_);
-    xi_dot = J3_ * s.qdot.head<3>();
   }
   const Eigen::Vector3d e = xi - ref.pose, e_dot = xi_dot - ref.velocity;
 
   // --- Aerial robots: feedforward (15), LQR (19), attitude rate.
-  B_delta_ = data_.input_matrix.bottomRightCorner(m, k);
-  gravity_deflection_feedforward(model_, data_.gravity.tail(m), B_delta_, diag_.lambda_ff, diag_.delta_e);
-  x_tilde_.head(m) = s.qdot.tail(m);
-  x_tilde_.tail(m) = s.q.tail(m) - diag_.delta_e;
+  gravity_deflection_feedforward(model_, data_.gravity.tail(m), B.bottomRightCorner(m, k), diag_.lambda_ff,
+                                 diag_.delta_e);
+  for (int i = 0; i < m; ++i) {
+    x_tilde_(i) = s.qdot(n + i);
+    x_tilde_(m + i) = s.q(n + i) - diag_.delta_e(i);
+  }
   if (vibration_law_) {
     vibration_law_(t, x_tilde_, diag_.lambda_ff, lambda_min_, lambda_max_, lambda_);
     if (lambda_.size() != k || !lambda_.allFinite()) {
@@ -200,8 +213,12 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
       throw NumericalError(os.str());
     }
   } else {
-    lambda_.noalias() = -K_lqr_ * x_tilde_;
-    lambda_ += diag_.lambda_ff;
+    // lambda = lambda_ff - K_lqr x (plain loops: k x 2m is too small for Eigen's GEMV call).
+    for (int j = 0; j < k; ++j) {
+      double kx = 0.0;
+      for (int c = 0; c < 2 * m; ++c) kx += K_lqr_(j, c) * x_tilde_(c);
+      lambda_(j) = -kx + diag_.lambda_ff(j);
+    }
   }
   for (int j = 0; j < k; ++j) {
     lambda_applied_(j) = std::clamp(lambda_(j), lambda_min_(j), lambda_max_(j));
@@ -211,29 +228,63 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
   }
 
   // --- Manipulator: reduced dynamics of the arm with the load's modal rows eliminated.
-  b_t_.noalias() = data_.input_matrix.topRightCorner(n, k) * lambda_applied_;
-  b_d_.noalias() = data_.input_matrix.bottomRightCorner(m, k) * lambda_applied_;
-  Mdd_inv_Mdt_ = M.bottomLeftCorner(m, n);
-  Mdd_llt_.solveInPlace(Mdd_inv_Mdt_);
-  Mbar_ = M.topLeftCorner(n, n);
-  Mbar_.noalias() -= M.topRightCorner(n, m).lazyProduct(Mdd_inv_Mdt_);  // tiny: no GEMM
+  // b = B_thrust lambda_applied (the thrust columns of B; plain loops for the tiny k).
+  for (int r = 0; r < n + m; ++r) {
+    double v = 0.0;
+    for (int j = 0; j < k; ++j) v += B(r, n + j) * lambda_applied_(j);
+    if (r < n) b_t_(r) = v;
+    else b_d_(r - n) = v;
+  }
+  // M_bar = M_tt - M_td P^-1 M_dt = A - W G W^T: the Schur complement of
+  // kin::structured_solve_from_kinematics (G = E^T P^-1 E, 2 x 2, a model constant).
+  const ModalBlock& block = model_.modal_block();
+  for (int j = 0; j < n; ++j) {
+    const double dxj = data_.d_load(0, j);
+    const double cj = block.gaa * dxj + block.gab, ej = block.gab * dxj + block.gbb;  // row j of W G
+    for (int kk = j; kk < n; ++kk) {
+      Mbar_(j, kk) = M(j, kk) - (cj * data_.d_load(0, kk) + ej);
+      Mbar_(kk, j) = Mbar_(j, kk);
+    }
+  }
   const Eigen::Vector3d pd_force = -(gains_.De.cwiseProduct(e_dot) + gains_.Ke.cwiseProduct(e));
 
   // Task acceleration xi_d'' - Jdot th' of (12); the PD of [18] drops Jdot th', the
   // Coriolis and the elastic coupling (h_t and r_d = M_dd^-1 (h_d - b_d) below).
   Eigen::Vector3d task_acc = ref.acceleration;
   if (which_ == PaperController::kPdBaseline) {
-    h_t_ = data_.gravity.head(n) - b_t_;
-    r_d_ = data_.gravity.tail(m) - b_d_;
+    for (int j = 0; j < n; ++j) h_t_(j) = data_.gravity(j) - b_t_(j);
+    for (int i = 0; i < m; ++i) r_d_(i) = data_.gravity(n + i) - b_d_(i);
   } else {
     task_acc -= Jdot_qdot;
-    h_t_ = data_.coriolis.head(n) + data_.gravity.head(n) - b_t_;
+    for (int j = 0; j < n; ++j) h_t_(j) = data_.coriolis(j) + data_.gravity(j) - b_t_(j);
     for (int i = 0; i < m; ++i)
       r_d_(i) = data_.coriolis(n + i) + data_.gravity(n + i) + model_.stiffness_diag()(i) * s.q(n + i) +
                 model_.damping_diag()(i) * s.qdot(n + i) - b_d_(i);
   }
-  Mdd_llt_.solveInPlace(r_d_);
-  if (redundant) {
+  // z = M_dd^-1 r_d (M_dd = P: the model's modal block, diagonal in practice), then
+  // M_td z = W E^T z: row j is dx_j a^T z + b^T z.
+  auto& z = h_d_;
+  if (block.diagonal) {
+    for (int i = 0; i < m; ++i) z(i) = block.diag_inv(i) * r_d_(i);
+  } else {
+    for (int i = 0; i < m; ++i) {
+      double v = 0.0;
+      for (int l = 0; l < m; ++l) v += block.inverse(i, l) * r_d_(l);
+      z(i) = v;
+    }
+  }
+  double az = 0.0, bz = 0.0;
+  for (int i = 0; i < m; ++i) {
+    az += data_.a(i) * z(i);
+    bz += data_.b(i) * z(i);
+  }
+  if (kFixed3 || !redundant) {
+    // n = 3: M_bar J^-1 (task_acc) - J^T (D e' + K e) (the fixed-size path of the paper's arm).
+    const Eigen::Vector3d acc = J_lu_.solve(task_acc);
+    const Eigen::Vector3d Jt_pd = J3_.transpose() * pd_force;
+    for (int j = 0; j < 3; ++j)
+      tau_(j) = Mbar_(j, 0) * acc(0) + Mbar_(j, 1) * acc(1) + Mbar_(j, 2) * acc(2) + Jt_pd(j);
+  } else {
     // M_bar J^+ (task_acc) - J^T (D e' + K e) - M_bar N d_N th', J^+ = J^T (J J^T)^-1.
     acc_.noalias() = J_.transpose() * JJt_llt_.solve(task_acc);
     // N th' = th' - J^+ (J th') = th' - J^T (J J^T)^-1 xi'.
@@ -242,18 +293,18 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
     acc_ -= gains_.null_space_damping * null_rate_;
     tau_.noalias() = Mbar_ * acc_;
     tau_.noalias() += J_.transpose() * pd_force;
-  } else {
-    // n = 3: M_bar J^-1 (task_acc) - J^T (D e' + K e) (the fixed-size path of the paper's arm).
-    const Eigen::Vector3d acc = J_lu_.solve(task_acc);
-    tau_.noalias() = Mbar_ * acc;
-    tau_.noalias() += J3_.transpose() * pd_force;
   }
-  tau_ += h_t_;
-  tau_.noalias() -= M.topRightCorner(n, m) * r_d_;
+  for (int j = 0; j < n; ++j) {
+    tau_(j) += h_t_(j);
+    tau_(j) -= data_.d_load(0, j) * az + bz;
+  }
   u.tau = tau_;
   diag_.xi = xi;
   diag_.xi_d = ref.pose;
   diag_.error = e;
 }
+
+template void PaperMagmasController::compute_n<3>(double, const sim::SimState&, sim::Command&);
+template void PaperMagmasController::compute_n<-1>(double, const sim::SimState&, sim::Command&);
 
 }  // namespace magmas::control

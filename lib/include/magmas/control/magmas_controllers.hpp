@@ -131,6 +131,11 @@ class PaperMagmasController final : public sim::Controller {
   void compute(double t, const sim::SimState& state, sim::Command& u) override;
 
   const ControllerDiagnostics& diagnostics() const { return diag_; }
+  /// The model's terms at the state of the last compute() call: forward_kinematics(q, qdot)
+  /// (positions, velocities, cos_l, sin_l, ...), C qdot (coriolis), g (gravity), B(q, theta_ar)
+  /// (input_matrix) and the arm block of M (upper triangle of mass_matrix's top-left n x n; not
+  /// the rest of M). For an observer of the same tick, so that it need not compute them again.
+  const MagmasData<double>& kinematics() const { return data_; }
   const Eigen::MatrixXd& lqr_gain() const { return K_lqr_; }  ///< k x 2m
   PaperController which() const { return which_; }
   /// Replaces (19) by `law` (an empty function restores (19)). Only for
@@ -140,6 +145,9 @@ class PaperMagmasController final : public sim::Controller {
   const Eigen::VectorXd& thrust_max() const { return lambda_max_; }  ///< N, dim k
 
  private:
+  template <int kN>
+  void compute_n(double t, const sim::SimState& state, sim::Command& u);  ///< kN = n (3) or -1 (any n)
+
   const MagmasModel& model_;
   ControlGains gains_;
   PaperController which_;
@@ -154,8 +162,7 @@ class PaperMagmasController final : public sim::Controller {
   Eigen::PartialPivLU<Eigen::Matrix3d> J_lu_;
   Eigen::LLT<Eigen::Matrix3d> JJt_llt_;         ///< of J J^T (n > 3)
   Eigen::VectorXd acc_, null_rate_;             ///< n
-  Eigen::MatrixXd Mdd_inv_Mdt_, Mbar_, B_delta_;
-  Eigen::LLT<Eigen::MatrixXd> Mdd_llt_;
+  Eigen::MatrixXd Mbar_;                        ///< n x n, M_tt - M_td M_dd^-1 M_dt
   Eigen::VectorXd h_t_, h_d_, b_t_, b_d_, r_d_, lambda_, lambda_applied_, x_tilde_, tau_;
   ControllerDiagnostics diag_;
 };
