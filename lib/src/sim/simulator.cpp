@@ -305,20 +305,26 @@ struct Simulator::Impl {
 
   // x' = f(t, x); see the file comment of simulator.hpp for the work terms.
   void rhs(double, const Eigen::VectorXd& xs, Eigen::VectorXd& xd) {
-    ++evaluations;
+    switch (n) {  // the fixed-size paths of forward_dynamics for the usual arms
+      case 2: return rhs_n<2>(xs, xd);
+      case 3: return rhs_n<3>(xs, xd);
+      case 4: return rhs_n<4>(xs, xd);
+      default: return rhs_n<-1>(xs, xd);
+    }
+  }
+  // forward_dynamics (the same kin:: calls, so the same numbers) without the size and
+  // finiteness checks of u and tau_ext, which the simulator makes when it sets them.
+  template <int kN>
+  void rhs_n(const Eigen::VectorXd& xs, Eigen::VectorXd& xd) {
     const auto q = xs.segment(0, nq);
     const auto qd = xs.segment(nq, nq);
     const auto th = xs.segment(2 * nq, k);
-    tau_ext.setZero();
-    if (any_pulse_active) {
-      forward_kinematics<double>(model, data, q);
-      for (std::size_t p = 0; p < opt.pulses.size(); ++p)
-        if (pulse_active[p]) {
-          const ForcePulse& pu = opt.pulses[p];
-          kin::add_load_point_force_from_kinematics(model, data, pu.position, pu.force.x(), pu.force.y(), tau_ext);
-        }
-    }
-    forward_dynamics<double>(model, data, q, qd, u_applied, th, tau_ext);
+    magmas::detail::check_argument(th, k, "forward_dynamics", "theta_ar");
+    soft_force<kN>(q, qd, th);  // counts the evaluation
+    for (int i = 0; i < m; ++i)
+      data.rhs(n + i) = data.rhs(n + i) - model.stiffness_diag()(i) * q(n + i) - model.damping_diag()(i) * qd(n + i);
+    if (!kin::structured_solve_from_kinematics<double, kN>(model, data, model.modal_block(), data.qddot))
+      throw NumericalError("forward_dynamics: the mass matrix M(q) is not positive definite");
     xd.segment(0, nq) = qd;
     xd.segment(nq, nq) = data.qddot;
     xd.segment(2 * nq, k) = attitude_rate;
