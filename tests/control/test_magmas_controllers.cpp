@@ -216,3 +216,49 @@ TEST(PaperController, RejectsSystemsItCannotControl) {
 }
 
 }  // namespace
+
+namespace {
+
+/// The controller without its state_terms (sim::Controller's default): the simulator then
+/// computes RK4's first stage itself, the path before the terms were shared.
+class WithoutStateTerms final : public magmas::sim::Controller {
+ public:
+  explicit WithoutStateTerms(magmas::sim::Controller& c) : c_(c) {}
+  void compute(double t, const magmas::sim::SimState& s, magmas::sim::Command& u) override { c_.compute(t, s, u); }
+
+ private:
+  magmas::sim::Controller& c_;
+};
+
+TEST(PaperController, SharedStateTermsGiveTheSameTrajectoryBitForBit) {
+  // The simulator's first RK4 stage reuses the controller's kinematics, M, C qdot, g, B at the
+  // tick's state (Controller::state_terms): the same functions at the same state, so the same
+  // trajectory to the last bit, with and without a tip pulse; a different model object gets none.
+  const MagmasModel model = MagmasModel::build(magmas::paper_system());
+  const ControlGains gains;
+  const magmas::control::EightShapedTrajectory eight(gains.nominal_pose);
+  for (const PaperController which : {PaperController::kProposed, PaperController::kPdBaseline}) {
+    PaperMagmasController shared(model, gains, which, [&](double t) { return eight(t); });
+    PaperMagmasController own(model, gains, which, [&](double t) { return eight(t); });
+    EXPECT_EQ(shared.state_terms(model), nullptr);  // before the first compute()
+    const MagmasModel other = MagmasModel::build(magmas::paper_system());
+    WithoutStateTerms plain(own);
+    magmas::sim::SimState s0 = state_at(model, eight(0.0).pose, Eigen::VectorXd::Zero(model.m()));
+    s0.qdot.setConstant(0.02);
+    magmas::sim::SimulationOptions so;
+    so.duration = 2.0;
+    so.pulses.push_back({model.load_length(), Eigen::Vector2d(5.0, 15.0), 0.5, 0.05});
+    const auto a = magmas::sim::Simulator(model, so).run(s0, shared);
+    const auto b = magmas::sim::Simulator(model, so).run(s0, plain);
+    ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+    EXPECT_EQ(a.evaluations, b.evaluations);
+    EXPECT_TRUE(a.final_state.q == b.final_state.q) << (a.final_state.q - b.final_state.q).transpose();
+    EXPECT_TRUE(a.final_state.qdot == b.final_state.qdot);
+    EXPECT_TRUE(a.final_state.theta_ar == b.final_state.theta_ar);
+    EXPECT_EQ(a.work_in, b.work_in);
+    EXPECT_NE(shared.state_terms(model), nullptr);
+    EXPECT_EQ(shared.state_terms(other), nullptr);
+  }
+}
+
+}  // namespace

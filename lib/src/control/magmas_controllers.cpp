@@ -136,6 +136,7 @@ void PaperMagmasController::compute(double t, const sim::SimState& s, sim::Comma
 template <int kN>
 void PaperMagmasController::compute_n(double t, const sim::SimState& s, sim::Command& u) {
   const int n = kN > 0 ? kN : model_.n(), m = model_.m(), k = model_.k();
+  computed_ = false;
   const PoseReference ref = reference_(t);
 
   // Dynamics terms at the measured state (the paper assumes delta measured, Sec. V): the arm
@@ -299,6 +300,7 @@ void PaperMagmasController::compute_n(double t, const sim::SimState& s, sim::Com
     tau_(j) -= data_.d_load(0, j) * az + bz;
   }
   u.tau = tau_;
+  computed_ = true;
   diag_.xi = xi;
   diag_.xi_d = ref.pose;
   diag_.error = e;

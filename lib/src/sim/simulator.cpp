@@ -169,6 +169,7 @@ struct Simulator::Impl {
   SimState view;
   std::vector<char> tau_sat, thrust_sat;
   long evaluations = 0;
+  const MagmasData<double>* tick_terms = nullptr;  // the controller's terms at the last tick's state (RK4 only)
   // Semi-implicit integrator (simulator.hpp): the modal blocks P + h/2 D + h^2/4 K of the
   // step sizes in use (a few: dt, dt/2 and the shortened steps before break points), and work.
   struct CachedBlock {
@@ -223,12 +224,8 @@ struct Simulator::Impl {
     return c.block;
   }
 
-  // Soft force f (dynamics.hpp, kin::soft_force_from_kinematics) at (q, qd, th) into data.rhs,
-  // the arm block of M into data.mass_matrix, the pulses' tau_ext into tau_ext.
-  template <int kN, typename Q, typename Qd, typename Th>
-  void soft_force(const Q& q, const Qd& qd, const Th& th) {
-    ++evaluations;
-    forward_kinematics<double, kN>(model, data, q, qd);
+  // tau_ext = the active pulses' generalised force; requires forward_kinematics(q) in data.
+  void add_pulse_forces() {
     tau_ext.setZero();
     if (any_pulse_active)
       for (std::size_t p = 0; p < opt.pulses.size(); ++p)
@@ -236,6 +233,29 @@ struct Simulator::Impl {
           const ForcePulse& pu = opt.pulses[p];
           kin::add_load_point_force_from_kinematics(model, data, pu.position, pu.force.x(), pu.force.y(), tau_ext);
         }
+  }
+
+  // What the right-hand side reads of a controller's terms at the tick's state
+  // (Controller::state_terms): the kinematics the pulses and the structured solve use, the arm
+  // block of M, C qdot, g, B.
+  void use_state_terms(const MagmasData<double>& src) {
+    data.d_load = src.d_load;
+    data.delta = src.delta;
+    data.cos_l = src.cos_l;
+    data.sin_l = src.sin_l;
+    data.mass_matrix.topLeftCorner(n, n).triangularView<Eigen::Upper>() = src.mass_matrix.topLeftCorner(n, n);
+    data.coriolis = src.coriolis;
+    data.gravity = src.gravity;
+    data.input_matrix = src.input_matrix;
+  }
+
+  // Soft force f (dynamics.hpp, kin::soft_force_from_kinematics) at (q, qd, th) into data.rhs,
+  // the arm block of M into data.mass_matrix, the pulses' tau_ext into tau_ext.
+  template <int kN, typename Q, typename Qd, typename Th>
+  void soft_force(const Q& q, const Qd& qd, const Th& th) {
+    ++evaluations;
+    forward_kinematics<double, kN>(model, data, q, qd);
+    add_pulse_forces();
     kin::arm_mass_block_from_kinematics<double, kN>(model, data);
     kin::soft_force_from_kinematics<double, kN>(model, data, u_applied, th, tau_ext);
   }
@@ -319,8 +339,19 @@ struct Simulator::Impl {
     const auto q = xs.segment(0, nq);
     const auto qd = xs.segment(nq, nq);
     const auto th = xs.segment(2 * nq, k);
-    magmas::detail::check_argument(th, k, "forward_dynamics", "theta_ar");
-    soft_force<kN>(q, qd, th);  // counts the evaluation
+    // RK4's first stage after a tick is at the state the controller has just seen: its terms
+    // (Controller::state_terms), if it offers them, instead of computing them again.
+    const MagmasData<double>* shared = &xs == &x ? tick_terms : nullptr;
+    tick_terms = nullptr;  // only the first evaluation after the tick is at the tick's state
+    if (shared != nullptr) {
+      ++evaluations;
+      use_state_terms(*shared);
+      add_pulse_forces();
+      kin::assemble_soft_force<double, kN>(model, data, u_applied, tau_ext);
+    } else {
+      magmas::detail::check_argument(th, k, "forward_dynamics", "theta_ar");
+      soft_force<kN>(q, qd, th);  // counts the evaluation
+    }
     for (int i = 0; i < m; ++i)
       data.rhs(n + i) = data.rhs(n + i) - model.stiffness_diag()(i) * q(n + i) - model.damping_diag()(i) * qd(n + i);
     if (!kin::structured_solve_from_kinematics<double, kN>(model, data, model.modal_block(), data.qddot))
@@ -356,6 +387,7 @@ struct Simulator::Impl {
   void tick(double t, Controller& controller, SaturationStats& sat, Observer* observer) {
     fill_view(t);
     controller.compute(t, view, cmd);
+    tick_terms = opt.integrator == IntegratorKind::kRk4 ? controller.state_terms(model) : nullptr;
     require_size("Controller::compute: command tau", cmd.tau.size(), n, "one torque per joint");
     require_size("Controller::compute: command thrust", cmd.thrust.size(), k, "one thrust per aerial robot");
     require_size("Controller::compute: command attitude_rate", cmd.attitude_rate.size(), k,

@@ -136,6 +136,11 @@ class PaperMagmasController final : public sim::Controller {
   /// (input_matrix) and the arm block of M (upper triangle of mass_matrix's top-left n x n; not
   /// the rest of M). For an observer of the same tick, so that it need not compute them again.
   const MagmasData<double>& kinematics() const { return data_; }
+  /// kinematics() for the simulator's first RK4 stage (sim::Controller::state_terms), when
+  /// `model` is this controller's model and compute() has run.
+  const MagmasData<double>* state_terms(const MagmasModel& model) const override {
+    return &model == &model_ && computed_ ? &data_ : nullptr;
+  }
   const Eigen::MatrixXd& lqr_gain() const { return K_lqr_; }  ///< k x 2m
   PaperController which() const { return which_; }
   /// Replaces (19) by `law` (an empty function restores (19)). Only for
@@ -165,6 +170,7 @@ class PaperMagmasController final : public sim::Controller {
   Eigen::MatrixXd Mbar_;                        ///< n x n, M_tt - M_td M_dd^-1 M_dt
   Eigen::VectorXd h_t_, h_d_, b_t_, b_d_, r_d_, lambda_, lambda_applied_, x_tilde_, tau_;
   ControllerDiagnostics diag_;
+  bool computed_ = false;  ///< compute() has filled data_ (state_terms)
 };
 
 }  // namespace magmas::control

@@ -431,6 +431,20 @@ void add_load_point_force(const MagmasModel& model, MagmasData<Scalar>& data, co
 
 namespace kin {
 
+/// data.rhs = B u + tau_ext - C qdot - g from the C qdot, g and B already in data (the last
+/// step of soft_force_from_kinematics).
+template <typename Scalar, int kN = -1>
+void assemble_soft_force(const MagmasModel& model, MagmasData<Scalar>& data, const ConstVectorRef<Scalar>& u,
+                         const ConstVectorRef<Scalar>& tau_ext) {
+  const int n = kN > 0 ? kN : model.n(), nq = n + model.m(), nu = n + model.k();
+  for (int r = 0; r < nq; ++r) {
+    Scalar s = tau_ext(r) - data.coriolis(r) - data.gravity(r);
+    if (r < n) s = s + u(r);  // B = [[I; 0], thrust columns]
+    for (int c = n; c < nu; ++c) s = s + data.input_matrix(r, c) * u(c);
+    data.rhs(r) = s;
+  }
+}
+
 /// The right-hand side without the modal stiffness and damping,
 /// data.rhs = B u + tau_ext - C qdot - g (dim n+m), leaving C qdot, g and B in
 /// data; requires forward_kinematics(q, qdot). Sizes are the caller's to check.
@@ -440,13 +454,7 @@ void soft_force_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& da
   kin::coriolis_vector_from_kinematics<Scalar, kN>(model, data);
   kin::gravity_from_kinematics<Scalar, kN>(model, data);
   kin::input_matrix_from_kinematics<Scalar, kN>(model, data, theta_ar);
-  const int n = kN > 0 ? kN : model.n(), nq = n + model.m(), nu = n + model.k();
-  for (int r = 0; r < nq; ++r) {
-    Scalar s = tau_ext(r) - data.coriolis(r) - data.gravity(r);
-    if (r < n) s = s + u(r);  // B = [[I; 0], thrust columns]
-    for (int c = n; c < nu; ++c) s = s + data.input_matrix(r, c) * u(c);
-    data.rhs(r) = s;
-  }
+  kin::assemble_soft_force<Scalar, kN>(model, data, u, tau_ext);
 }
 
 /// Structured solve: qddot = Mt^-1 data.rhs into `qddot` (dim n+m), where Mt is

@@ -150,6 +150,16 @@ class Controller {
  public:
   virtual ~Controller() = default;
   virtual void compute(double t, const SimState& state, Command& u) = 0;
+  /// Optional: the model's terms the controller computed in its last compute() at exactly that
+  /// call's state, for the simulator's first right-hand side at the same state (RK4's first
+  /// stage), which then does not compute them again: forward_kinematics(q, qdot), the arm block
+  /// of M (upper triangle of mass_matrix's top-left n x n), C qdot (coriolis), g (gravity) and
+  /// B(q, theta_ar) (input_matrix), computed with the same kin:: functions (so the same numbers).
+  /// nullptr (the default): none, or `model` is not the controller's model.
+  virtual const MagmasData<double>* state_terms(const MagmasModel& model) const {
+    (void)model;
+    return nullptr;
+  }
 };
 
 /// Sees what the simulator applies, at every controller tick (file comment,
