@@ -521,6 +521,7 @@ SimulationResult Simulator::run(const SimState& initial, Controller& controller,
   s.cmd = Command::zero(s.model);
   s.dp.reset();
   s.evaluations = 0;
+  s.tick_terms = nullptr;  // a previous run's controller is not this one
 
   // RK4 against the highest frequency (simulator.hpp, "RK4 and stiff loads").
   double h = opt.dt;
