@@ -56,15 +56,19 @@ if(MAGMAS_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # libFuzzer targets of every reader (tests/fuzz/, README.md "Fuzzing"): clang only, never in CI.
-# Every target is instrumented for coverage and the sanitizers; tests/fuzz links the fuzzer.
+# A fuzz build is the sanitizer build (ASan+UBSan everywhere, the CI's clang set-up) whose reading
+# layer (magmas_io, magmas_studies and the targets) is also instrumented for libFuzzer's coverage
+# (tests/fuzz/CMakeLists.txt): the readers are what the fuzzer explores, and an existing sanitizer
+# build turns into a fuzz build by recompiling only those units.
 option(MAGMAS_FUZZ "Build the libFuzzer targets tests/fuzz/fuzz_* (needs CMAKE_CXX_COMPILER=clang++)" OFF)
 if(MAGMAS_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "MAGMAS_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ (apt-get install clang)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  if(NOT MAGMAS_SANITIZE)
+    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    add_link_options(-fsanitize=address,undefined)
+  endif()
 endif()
 
 include(GNUInstallDirs)

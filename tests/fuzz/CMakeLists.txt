@@ -2,7 +2,8 @@
 #  - fuzz_replay (always, a test): the committed corpus through the targets' functions, in the
 #    normal and the ASan+UBSan suite (GCC); one small executable for all targets.
 #  - with -DMAGMAS_FUZZ=ON and clang (never in CI): one libFuzzer executable per target,
-#    fuzz_<target>, instrumented with -fsanitize=fuzzer,address,undefined (top-level CMakeLists.txt).
+#    fuzz_<target>, linked with -fsanitize=fuzzer; the readers are coverage-instrumented and
+#    everything is under ASan+UBSan (top-level CMakeLists.txt).
 if(NOT MAGMAS_BUILD_TESTS)
   return()
 endif()
@@ -16,6 +17,10 @@ add_test(NAME fuzz.replay COMMAND fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus
 set_tests_properties(fuzz.replay PROPERTIES TIMEOUT 300)
 
 if(MAGMAS_FUZZ)
+  # Coverage instrumentation of the reading layer (top-level CMakeLists.txt, MAGMAS_FUZZ).
+  foreach(reader magmas_io magmas_studies magmas_fuzz_targets)
+    target_compile_options(${reader} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
   foreach(target system_file load_file task_file vibration_record sweep_spec)
     add_executable(fuzz_${target} fuzz_main.cpp)
     target_compile_definitions(fuzz_${target} PRIVATE MAGMAS_FUZZ_TARGET=${target})
