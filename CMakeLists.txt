@@ -57,7 +57,7 @@ if(MAGMAS_SANITIZE)
 endif()
 # libFuzzer targets of every reader (tests/fuzz/, README.md "Fuzzing"): clang only, never in CI.
 # A fuzz build is the sanitizer build (ASan+UBSan everywhere, the CI's clang set-up) whose reading
-# layer (magmas_io, magmas_studies and the targets) is also instrumented for libFuzzer's coverage
+# layer (magmas_io, the sweep spec's unit and the targets) is also instrumented for libFuzzer's coverage
 # (tests/fuzz/CMakeLists.txt): the readers are what the fuzzer explores, and an existing sanitizer
 # build turns into a fuzz build by recompiling only those units.
 option(MAGMAS_FUZZ "Build the libFuzzer targets tests/fuzz/fuzz_* (needs CMAKE_CXX_COMPILER=clang++)" OFF)

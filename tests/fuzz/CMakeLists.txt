@@ -18,9 +18,12 @@ set_tests_properties(fuzz.replay PROPERTIES TIMEOUT 300)
 
 if(MAGMAS_FUZZ)
   # Coverage instrumentation of the reading layer (top-level CMakeLists.txt, MAGMAS_FUZZ).
-  foreach(reader magmas_io magmas_studies magmas_fuzz_targets)
+  # (the sweep spec's reader is one unit of magmas_studies: only it, not the whole study layer)
+  foreach(reader magmas_io magmas_fuzz_targets)
     target_compile_options(${reader} PRIVATE -fsanitize=fuzzer-no-link)
   endforeach()
+  set_property(SOURCE ${PROJECT_SOURCE_DIR}/experiments/studies/sweep.cpp
+               DIRECTORY ${PROJECT_SOURCE_DIR}/experiments APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
   foreach(target system_file load_file task_file vibration_record sweep_spec)
     add_executable(fuzz_${target} fuzz_main.cpp)
     target_compile_definitions(fuzz_${target} PRIVATE MAGMAS_FUZZ_TARGET=${target})
