@@ -151,7 +151,9 @@ TEST(CliErrors, FilesAreReadStrictly) {
   expect_refused("dynamics --config " + paper_yaml() + " --load " + dir.string(), {"is a directory"});
   // Before: ModalBeam: root not bracketed (exit 1) or silently absurd.
   expect_refused("modes --config " + edited_paper(dir, "rhoA.yaml", "rhoA: 0.205", "rhoA: 1e308"),
-                 {"rhoA.yaml", "times the load's mass"});
+                 {"rhoA.yaml", "load.rhoA", "infinite load mass"});
+  expect_refused("modes --config " + edited_paper(dir, "rhoA300.yaml", "rhoA: 0.205", "rhoA: 1e300"),
+                 {"rhoA300.yaml", "times the load's mass"});
   expect_refused("modes --config " + edited_paper(dir, "ei.yaml", "EI: 51.3", "EI: 1e308"), {"load.EI", "rad/s"});
   expect_refused("modes --config " + edited_paper(dir, "robot.yaml", "mass: 1.0, position: 2.5", "mass: 1e-17, position: 2.5"),
                  {"aerial_robots[0].mass", "times the load's mass"});

@@ -16,6 +16,7 @@
 using magmas::InputError;
 using magmas::io::parse_system;
 using ::testing::HasSubstr;
+using ::testing::AllOf;
 
 namespace {
 
@@ -101,7 +102,10 @@ TEST(Config, ControlBlockSetsTheGainsNotTheSystem) {
 
 TEST(Config, PhysicalRangesAreCheckedUpFrontWithTheReason) {
   // Before: accepted, then "ModalBeam: root not bracketed" (exit 1) deep inside, or absurd results.
-  EXPECT_THAT(error_of(replace(kPaper, "rhoA: 0.205", "rhoA: 1e308")), HasSubstr("times the load's mass"));
+  EXPECT_THAT(error_of(replace(kPaper, "rhoA: 0.205", "rhoA: 1e300")), HasSubstr("times the load's mass"));
+  // rhoA L overflows: the key named is the load's, not the first link's mass ("0 times ... inf kg").
+  EXPECT_THAT(error_of(replace(kPaper, "rhoA: 0.205", "rhoA: 1e308")),
+              AllOf(HasSubstr("load.rhoA"), HasSubstr("infinite load mass")));
   EXPECT_THAT(error_of(replace(kPaper, "{mass: 1.0, position: 2.5}", "{mass: 1e-17, position: 2.5}")),
               HasSubstr("aerial_robots[0].mass"));
   EXPECT_THAT(error_of(replace(kPaper, "EI: 51.3", "EI: 1e308")), HasSubstr("rad/s"));

@@ -23,6 +23,10 @@ ValidationError require_positive(const SystemConfig& c, const std::string& key, 
 /// the signs: every mass against the load's mass rhoA L, and the load's modal frequencies.
 ValidationError physical_ranges(const SystemConfig& c) {
   const double load_mass = c.load.rhoA * c.load.length;
+  if (!std::isfinite(load_mass))  // rhoA and length are each finite, their product overflowed
+    return fail(c, "load.rhoA", "rhoA = " + format_number(c.load.rhoA) + " kg/m over length " +
+                                    format_number(c.load.length) +
+                                    " m gives an infinite load mass rhoA L: expected a finite mass");
   const auto ratio = [&](const std::string& key, double mass) -> ValidationError {
     const double r = mass / load_mass;
     if (std::isfinite(r) && r >= kMinMassRatio && r <= kMaxMassRatio) return std::nullopt;
