@@ -44,31 +44,68 @@ class FixedCapacitySweeps final : public AdjointSweeps {
     }
   }
 
+  // The reverse sweep touches only what reaches the weighted outputs: a tangent adjoint
+  // adot_[i] is written by the first consumer of node i that reaches (live_[i] = 0 before:
+  // it is then zero and never read, so no clearing of the whole store), nodes whose
+  // abar and adot are both zero are skipped, and the curvature term of a node with zero
+  // second partials (+, -, a constant factor) or zero abar is not formed. The sums are
+  // those of the dense sweep without its added zeros (issue 19: 1.6x less time here).
   void hessian(const AdjointRecording& rec, const int* outputs, const double* w, int nf, double* H) override {
     const std::vector<AdjointNode>& nodes = rec.tape().nodes;
     const int nn = static_cast<int>(nodes.size());
     abar_.assign(nn, 0.0);
+    live_.assign(nn, 0);
     grow(adot_, nn);
-    for (int i = 0; i < nn; ++i) adot_[i].setZero();
     for (int o = 0; o < nf; ++o)
       if (outputs[o] >= 0) abar_[outputs[o]] += w[o];
+    auto accumulate = [&](int k, const auto& value) {
+      if (live_[k]) {
+        adot_[k] += value;
+      } else {
+        adot_[k] = value;
+        live_[k] = 1;
+      }
+    };
     for (int i = nn - 1; i >= nz_; --i) {
       const double ab = abar_[i];
+      const bool has_dot = live_[i] != 0;
+      if (ab == 0.0 && !has_dot) continue;  // does not reach the weighted outputs
       const Vec& ad = adot_[i];
       const AdjointNode& e = nodes[i];
-      if (ab == 0.0 && ad.isZero(0.0)) continue;  // does not reach the weighted outputs
       if (e.b >= 0) {
         abar_[e.a] += e.da * ab;
         abar_[e.b] += e.db * ab;
-        adot_[e.a] += e.da * ad + ab * (e.daa * t_[e.a] + e.dab * t_[e.b]);
-        adot_[e.b] += e.db * ad + ab * (e.dab * t_[e.a] + e.dbb * t_[e.b]);
+        const bool curved = ab != 0.0 && (e.daa != 0.0 || e.dab != 0.0 || e.dbb != 0.0);
+        const Vec& ta = t_[e.a];
+        const Vec& tb = t_[e.b];
+        if (has_dot && curved) {
+          accumulate(e.a, e.da * ad + ab * (e.daa * ta + e.dab * tb));
+          accumulate(e.b, e.db * ad + ab * (e.dab * ta + e.dbb * tb));
+        } else if (has_dot) {
+          accumulate(e.a, e.da * ad);
+          accumulate(e.b, e.db * ad);
+        } else if (curved) {
+          accumulate(e.a, ab * (e.daa * ta + e.dab * tb));
+          accumulate(e.b, ab * (e.dab * ta + e.dbb * tb));
+        }
       } else {
         abar_[e.a] += e.da * ab;
-        adot_[e.a] += e.da * ad + (ab * e.daa) * t_[e.a];
+        const bool curved = ab != 0.0 && e.daa != 0.0;
+        if (has_dot && curved)
+          accumulate(e.a, e.da * ad + (ab * e.daa) * t_[e.a]);
+        else if (has_dot)
+          accumulate(e.a, e.da * ad);
+        else if (curved)
+          accumulate(e.a, (ab * e.daa) * t_[e.a]);
       }
     }
     Eigen::Map<Eigen::MatrixXd> Hm(H, nz_, nz_);
-    for (int i = 0; i < nz_; ++i) Hm.col(i) = adot_[i].head(nz_);
+    for (int i = 0; i < nz_; ++i) {
+      if (live_[i])
+        Hm.col(i) = adot_[i].head(nz_);
+      else
+        Hm.col(i).setZero();
+    }
   }
 
  private:
@@ -80,6 +117,7 @@ class FixedCapacitySweeps final : public AdjointSweeps {
   int nz_;
   Store t_, adot_;
   std::vector<double> abar_;
+  std::vector<char> live_;  // adot_[i] written in this sweep
 };
 
 }  // namespace

@@ -86,6 +86,51 @@ TEST(SecondOrderAdjoint, PrimitivesMatchClosedFormHessians) {
   }
 }
 
+/// F0 = a^2 b + 3 c (a product with itself), F1 = sin(c) d, F2 = 2 (a constant output),
+/// F3 = a + b - c (linear): outputs that share no node, so that a weight vector can leave
+/// whole branches of the tape, and inputs, out of the reverse sweep.
+struct BranchOps {
+  template <class S>
+  void operator()(const Eigen::Matrix<S, Eigen::Dynamic, 1>& z, Eigen::Matrix<S, Eigen::Dynamic, 1>& F) const {
+    using std::sin;
+    const S a = z(0), b = z(1), c = z(2), d = z(3);
+    F(0) = a * a * b + S(3.0) * c;
+    F(1) = sin(c) * d;
+    F(2) = S(2.0);
+    F(3) = a + b - c;
+  }
+};
+
+TEST(SecondOrderAdjoint, SweepsSkipWhatTheWeightsDoNotReach) {
+  // The reverse sweep skips nodes that do not reach a weighted output and never clears
+  // its store (issue 19): sweeps with different weights in a row must each give the
+  // closed form, with zero rows and columns for the inputs no weighted output depends on.
+  AdPointFunction<BranchOps> f(BranchOps{}, 1, 3, 4);
+  const Eigen::Vector4d z(0.7, -1.2, 0.4, 2.5);
+  const double a = z(0), b = z(1), c = z(2), d = z(3);
+  Eigen::Matrix4d H0 = Eigen::Matrix4d::Zero(), H1 = Eigen::Matrix4d::Zero();
+  H0(0, 0) = 2.0 * b;
+  H0(0, 1) = H0(1, 0) = 2.0 * a;
+  H1(2, 2) = -std::sin(c) * d;
+  H1(2, 3) = H1(3, 2) = std::cos(c);
+  const Eigen::Vector4d weights[] = {{1.0, 1.0, 0.0, 1.0}, {0.0, 2.0, 0.0, 0.0}, {1.5, 0.0, 5.0, -3.0},
+                                     {0.0, 0.0, 1.0, 1.0}, {-1.0, 0.5, 0.0, 0.0}};
+  for (int k = 0; k < 5; ++k) {
+    const Eigen::Vector4d& w = weights[k];
+    Eigen::Vector4d F;
+    Eigen::Matrix4d J, H;
+    H.setConstant(std::nan(""));
+    f.hessian(z.data(), w.data(), F.data(), J.data(), H.data());
+    const Eigen::Matrix4d expected = w(0) * H0 + w(1) * H1;
+    ASSERT_TRUE(H.allFinite()) << "weights " << k << ": an entry was not written\n" << H;
+    EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-14) << "weights " << k << "\n" << H << "\n" << expected;
+    EXPECT_EQ(F(2), 2.0);
+    EXPECT_EQ(J.row(2).cwiseAbs().sum(), 0.0);
+    EXPECT_EQ(J(3, 0), 1.0);
+    EXPECT_EQ(J(3, 2), -1.0);
+  }
+}
+
 TEST(SecondOrderAdjoint, ConstantOutputsAndNoActiveTape) {
   // A variable operation with no active tape is a programming error, reported.
   EXPECT_THROW(AdjointScalar::input(1.0), std::logic_error);

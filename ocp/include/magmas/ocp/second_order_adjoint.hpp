@@ -33,6 +33,7 @@
 /// operation on variables with no active tape, or with indices of an older
 /// recording, throws std::logic_error (a programming error, never user input).
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -73,16 +74,18 @@ class AdjointScalar {
   // --- recording primitives ------------------------------------------------
   static AdjointScalar unary(double y, const AdjointScalar& a, double d, double dd) {
     if (a.i_ < 0) return AdjointScalar(y);
-    check(a);
-    return make(y, AdjointNode{a.i_, -1, d, 0.0, dd, 0.0, 0.0});
+    AdjointTape* t = AdjointTape::active();
+    if (t == nullptr || a.i_ >= static_cast<int>(t->nodes.size())) another_recording();
+    return push(t, y, AdjointNode{a.i_, -1, d, 0.0, dd, 0.0, 0.0});
   }
   static AdjointScalar binary(double y, const AdjointScalar& a, const AdjointScalar& b, double da, double db,
                               double daa, double dab, double dbb) {
     if (a.i_ < 0) return unary(y, b, db, dbb);
     if (b.i_ < 0) return unary(y, a, da, daa);
-    check(a);
-    check(b);
-    return make(y, AdjointNode{a.i_, b.i_, da, db, daa, dab, dbb});
+    // One look-up of the tape for both checks and the new node (the recording's hot path).
+    AdjointTape* t = AdjointTape::active();
+    if (t == nullptr || std::max(a.i_, b.i_) >= static_cast<int>(t->nodes.size())) another_recording();
+    return push(t, y, AdjointNode{a.i_, b.i_, da, db, daa, dab, dbb});
   }
 
   AdjointScalar& operator+=(const AdjointScalar& o) { return *this = *this + o; }
@@ -145,15 +148,16 @@ class AdjointScalar {
   static AdjointScalar make(double y, const AdjointNode& node) {
     AdjointTape* t = AdjointTape::active();
     if (t == nullptr) throw std::logic_error("AdjointScalar: an operation on variables with no active tape");
+    return push(t, y, node);
+  }
+  static AdjointScalar push(AdjointTape* t, double y, const AdjointNode& node) {
     AdjointScalar r(y);
     r.i_ = static_cast<int>(t->nodes.size());
     t->nodes.push_back(node);
     return r;
   }
-  static void check(const AdjointScalar& a) {
-    const AdjointTape* t = AdjointTape::active();
-    if (t == nullptr || a.i_ >= static_cast<int>(t->nodes.size()))
-      throw std::logic_error("AdjointScalar: a variable of another recording");
+  [[noreturn]] static void another_recording() {
+    throw std::logic_error("AdjointScalar: a variable of another recording");
   }
   double v_ = 0.0;
   int i_ = -1;
