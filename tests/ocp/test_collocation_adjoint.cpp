@@ -131,6 +131,38 @@ TEST(SecondOrderAdjoint, SweepsSkipWhatTheWeightsDoNotReach) {
   }
 }
 
+/// F0 = sum_i (i + 1) z_i z_{i+1}, F1 = sin(z_0) z_{n-1}: for nz beyond the largest fixed
+/// tangent capacity (64), where the sweeps use rows of exactly nz entries.
+struct Chain {
+  template <class S>
+  void operator()(const Eigen::Matrix<S, Eigen::Dynamic, 1>& z, Eigen::Matrix<S, Eigen::Dynamic, 1>& F) const {
+    using std::sin;
+    const Eigen::Index n = z.size();
+    S s(0.0);
+    for (Eigen::Index i = 0; i + 1 < n; ++i) s = s + S(static_cast<double>(i + 1)) * z(i) * z(i + 1);
+    F(0) = s;
+    F(1) = sin(z(0)) * z(n - 1);
+  }
+};
+
+TEST(SecondOrderAdjoint, InputsBeyondTheLargestFixedCapacity) {
+  const int nz = 67;
+  AdPointFunction<Chain> f(Chain{}, 1, nz - 1, 2);
+  EXPECT_EQ(f.tangent_capacity(), nz);
+  Eigen::VectorXd z(nz), F(2);
+  for (int i = 0; i < nz; ++i) z(i) = std::cos(0.3 * i);
+  const Eigen::Vector2d w(0.5, -2.0);
+  Eigen::MatrixXd J(2, nz), H(nz, nz), expected = Eigen::MatrixXd::Zero(nz, nz);
+  for (int i = 0; i + 1 < nz; ++i) expected(i, i + 1) = expected(i + 1, i) = w(0) * (i + 1.0);
+  expected(0, 0) += -w(1) * std::sin(z(0)) * z(nz - 1);
+  expected(0, nz - 1) += w(1) * std::cos(z(0));
+  expected(nz - 1, 0) += w(1) * std::cos(z(0));
+  f.hessian(z.data(), w.data(), F.data(), J.data(), H.data());
+  EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_NEAR(J(1, nz - 1), std::sin(z(0)), 1e-15);
+  EXPECT_NEAR(J(0, 0), z(1), 1e-15);
+}
+
 TEST(SecondOrderAdjoint, ConstantOutputsAndNoActiveTape) {
   // A variable operation with no active tape is a programming error, reported.
   EXPECT_THROW(AdjointScalar::input(1.0), std::logic_error);

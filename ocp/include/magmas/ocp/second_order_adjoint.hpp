@@ -197,7 +197,7 @@ class AdjointRecording {
 /// Sweeps of a recording: forward tangents t_i = dv_i/dz (Jacobian rows) and the
 /// second-order adjoint (the Hessian of w^T F). Sizes are run-time: make(nz)
 /// returns sweeps whose tangent vectors have a compile-time capacity P >= nz
-/// (P in {4, 8, ..., 32, 40, 48, 56, 64}, then a heap vector beyond 64), the
+/// (P in {4, 8, ..., 32, 40, 48, 56, 64}, then rows of exactly nz beyond 64), the
 /// entries nz..P-1 staying zero. So the arithmetic is that of fixed-size
 /// vectors (unrolled, vectorised, no allocation once grown) at most
 /// P/nz <= 4/3 times the flops of the exact size for nz >= 12 (nz = 15: 16/15), while
