@@ -261,7 +261,7 @@ TEST(MagmasPlan, SweepKernelsLeaveThePlanUnchanged) {
   const SystemConfig cfg = paper();
   const MagmasModel model = MagmasModel::build(cfg);
   PlanTask task = load_task(kTask, cfg);
-  task.grid.intervals = 20;
+  task.grid.intervals = 25;
   TranscribedTask tt = transcribe(model, task);
   using Generic = AdPointFunction<detail::MagmasFunctor<double, AdjointScalar, ForwardAD2>>;
   auto* generic = dynamic_cast<Generic*>(tt.point_function.get());
@@ -287,6 +287,7 @@ TEST(MagmasPlan, SweepKernelsLeaveThePlanUnchanged) {
   const CollocationResult b = solve_collocation(tt.problem, dense, tt.guess, task.solver);
   ASSERT_TRUE(a.success) << a.status;
   ASSERT_TRUE(b.success) << b.status;
+  std::printf("[ sweeps   ] objective %.9g, violation %.3g, %d iterations\n", a.objective, a.constraint_violation, a.iterations);
   EXPECT_EQ(a.iterations, b.iterations);
   EXPECT_NEAR(a.objective, b.objective, 1e-9 * (1.0 + std::abs(b.objective)));
   EXPECT_LT(a.constraint_violation, 1e-8);
