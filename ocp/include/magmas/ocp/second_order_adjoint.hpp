@@ -76,7 +76,7 @@ class AdjointScalar {
     if (a.i_ < 0) return AdjointScalar(y);
     AdjointTape* t = AdjointTape::active();
     if (t == nullptr || a.i_ >= static_cast<int>(t->nodes.size())) another_recording();
-    return push(t, y, AdjointNode{a.i_, -1, d, 0.0, dd, 0.0, 0.0});
+    return push(t, y, a.i_, -1, d, 0.0, dd, 0.0, 0.0);
   }
   static AdjointScalar binary(double y, const AdjointScalar& a, const AdjointScalar& b, double da, double db,
                               double daa, double dab, double dbb) {
@@ -85,7 +85,7 @@ class AdjointScalar {
     // One look-up of the tape for both checks and the new node (the recording's hot path).
     AdjointTape* t = AdjointTape::active();
     if (t == nullptr || std::max(a.i_, b.i_) >= static_cast<int>(t->nodes.size())) another_recording();
-    return push(t, y, AdjointNode{a.i_, b.i_, da, db, daa, dab, dbb});
+    return push(t, y, a.i_, b.i_, da, db, daa, dab, dbb);
   }
 
   AdjointScalar& operator+=(const AdjointScalar& o) { return *this = *this + o; }
@@ -148,12 +148,15 @@ class AdjointScalar {
   static AdjointScalar make(double y, const AdjointNode& node) {
     AdjointTape* t = AdjointTape::active();
     if (t == nullptr) throw std::logic_error("AdjointScalar: an operation on variables with no active tape");
-    return push(t, y, node);
+    return push(t, y, node.a, node.b, node.da, node.db, node.daa, node.dab, node.dbb);
   }
-  static AdjointScalar push(AdjointTape* t, double y, const AdjointNode& node) {
+  // The node is built in place from its fields: copying a node assembled on the stack
+  // stalled on store forwarding (a tenth of the solve's time at N = 400, issue 19).
+  static AdjointScalar push(AdjointTape* t, double y, int a, int b, double da, double db, double daa, double dab,
+                            double dbb) {
     AdjointScalar r(y);
     r.i_ = static_cast<int>(t->nodes.size());
-    t->nodes.push_back(node);
+    t->nodes.emplace_back(a, b, da, db, daa, dab, dbb);
     return r;
   }
   [[noreturn]] static void another_recording() {
