@@ -86,6 +86,83 @@ TEST(SecondOrderAdjoint, PrimitivesMatchClosedFormHessians) {
   }
 }
 
+/// F0 = a^2 b + 3 c (a product with itself), F1 = sin(c) d, F2 = 2 (a constant output),
+/// F3 = a + b - c (linear): outputs that share no node, so that a weight vector can leave
+/// whole branches of the tape, and inputs, out of the reverse sweep.
+struct BranchOps {
+  template <class S>
+  void operator()(const Eigen::Matrix<S, Eigen::Dynamic, 1>& z, Eigen::Matrix<S, Eigen::Dynamic, 1>& F) const {
+    using std::sin;
+    const S a = z(0), b = z(1), c = z(2), d = z(3);
+    F(0) = a * a * b + S(3.0) * c;
+    F(1) = sin(c) * d;
+    F(2) = S(2.0);
+    F(3) = a + b - c;
+  }
+};
+
+TEST(SecondOrderAdjoint, SweepsSkipWhatTheWeightsDoNotReach) {
+  // The reverse sweep skips nodes that do not reach a weighted output and never clears
+  // its store (issue 19): sweeps with different weights in a row must each give the
+  // closed form, with zero rows and columns for the inputs no weighted output depends on.
+  AdPointFunction<BranchOps> f(BranchOps{}, 1, 3, 4);
+  const Eigen::Vector4d z(0.7, -1.2, 0.4, 2.5);
+  const double a = z(0), b = z(1), c = z(2), d = z(3);
+  Eigen::Matrix4d H0 = Eigen::Matrix4d::Zero(), H1 = Eigen::Matrix4d::Zero();
+  H0(0, 0) = 2.0 * b;
+  H0(0, 1) = H0(1, 0) = 2.0 * a;
+  H1(2, 2) = -std::sin(c) * d;
+  H1(2, 3) = H1(3, 2) = std::cos(c);
+  const Eigen::Vector4d weights[] = {{1.0, 1.0, 0.0, 1.0}, {0.0, 2.0, 0.0, 0.0}, {1.5, 0.0, 5.0, -3.0},
+                                     {0.0, 0.0, 1.0, 1.0}, {-1.0, 0.5, 0.0, 0.0}};
+  for (int k = 0; k < 5; ++k) {
+    const Eigen::Vector4d& w = weights[k];
+    Eigen::Vector4d F;
+    Eigen::Matrix4d J, H;
+    H.setConstant(std::nan(""));
+    f.hessian(z.data(), w.data(), F.data(), J.data(), H.data());
+    const Eigen::Matrix4d expected = w(0) * H0 + w(1) * H1;
+    ASSERT_TRUE(H.allFinite()) << "weights " << k << ": an entry was not written\n" << H;
+    EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-14) << "weights " << k << "\n" << H << "\n" << expected;
+    EXPECT_EQ(F(2), 2.0);
+    EXPECT_EQ(J.row(2).cwiseAbs().sum(), 0.0);
+    EXPECT_EQ(J(3, 0), 1.0);
+    EXPECT_EQ(J(3, 2), -1.0);
+  }
+}
+
+/// F0 = sum_i (i + 1) z_i z_{i+1}, F1 = sin(z_0) z_{n-1}: for nz beyond the largest fixed
+/// tangent capacity (64), where the sweeps use rows of exactly nz entries.
+struct Chain {
+  template <class S>
+  void operator()(const Eigen::Matrix<S, Eigen::Dynamic, 1>& z, Eigen::Matrix<S, Eigen::Dynamic, 1>& F) const {
+    using std::sin;
+    const Eigen::Index n = z.size();
+    S s(0.0);
+    for (Eigen::Index i = 0; i + 1 < n; ++i) s = s + S(static_cast<double>(i + 1)) * z(i) * z(i + 1);
+    F(0) = s;
+    F(1) = sin(z(0)) * z(n - 1);
+  }
+};
+
+TEST(SecondOrderAdjoint, InputsBeyondTheLargestFixedCapacity) {
+  const int nz = 67;
+  AdPointFunction<Chain> f(Chain{}, 1, nz - 1, 2);
+  EXPECT_EQ(f.tangent_capacity(), nz);
+  Eigen::VectorXd z(nz), F(2);
+  for (int i = 0; i < nz; ++i) z(i) = std::cos(0.3 * i);
+  const Eigen::Vector2d w(0.5, -2.0);
+  Eigen::MatrixXd J(2, nz), H(nz, nz), expected = Eigen::MatrixXd::Zero(nz, nz);
+  for (int i = 0; i + 1 < nz; ++i) expected(i, i + 1) = expected(i + 1, i) = w(0) * (i + 1.0);
+  expected(0, 0) += -w(1) * std::sin(z(0)) * z(nz - 1);
+  expected(0, nz - 1) += w(1) * std::cos(z(0));
+  expected(nz - 1, 0) += w(1) * std::cos(z(0));
+  f.hessian(z.data(), w.data(), F.data(), J.data(), H.data());
+  EXPECT_LT((H - expected).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_NEAR(J(1, nz - 1), std::sin(z(0)), 1e-15);
+  EXPECT_NEAR(J(0, 0), z(1), 1e-15);
+}
+
 TEST(SecondOrderAdjoint, ConstantOutputsAndNoActiveTape) {
   // A variable operation with no active tape is a programming error, reported.
   EXPECT_THROW(AdjointScalar::input(1.0), std::logic_error);
