@@ -25,14 +25,16 @@ namespace {
 using cd = std::complex<double>;
 constexpr double kPi = std::numbers::pi;
 
-/// RAII owner of an FFTW r2c plan and its aligned buffers. FFTW's planner is not
-/// thread-safe (its execution is): plan creation is serialised by a mutex.
+/// RAII owner of an FFTW r2c plan and its aligned buffer, transformed in place (one
+/// buffer of n/2 + 1 complex numbers: the input's n reals, then the output; half the
+/// memory of separate arrays). FFTW's planner is not thread-safe (its execution is):
+/// plan creation is serialised by a mutex.
 class RealFft {
  public:
   explicit RealFft(int n) : n_(n) {
-    in_ = fftw_alloc_real(static_cast<std::size_t>(n));
     out_ = fftw_alloc_complex(static_cast<std::size_t>(n / 2 + 1));
-    if (in_ == nullptr || out_ == nullptr) throw NumericalError("FFTW: cannot allocate " + std::to_string(n) + " points");
+    in_ = reinterpret_cast<double*>(out_);
+    if (out_ == nullptr) throw NumericalError("FFTW: cannot allocate " + std::to_string(n) + " points");
     static std::mutex planner_mutex;
     std::lock_guard<std::mutex> lock(planner_mutex);
     plan_ = fftw_plan_dft_r2c_1d(n, in_, out_, FFTW_ESTIMATE);
@@ -40,13 +42,12 @@ class RealFft {
   }
   ~RealFft() {
     if (plan_ != nullptr) fftw_destroy_plan(plan_);
-    fftw_free(in_);
     fftw_free(out_);
   }
   RealFft(const RealFft&) = delete;
   RealFft& operator=(const RealFft&) = delete;
   int size() const { return n_; }
-  double* input() { return in_; }
+  double* input() { return in_; }  // n reals, overwritten by execute(): refill before each call
   void execute() { fftw_execute(plan_); }
   cd output(int k) const { return {out_[k][0], out_[k][1]}; }
 
@@ -58,13 +59,13 @@ class RealFft {
 };
 
 /// RAII owner of an FFTW c2r plan (the inverse of RealFft, unnormalised: x_j =
-/// sum_k X_k e^{+2 pi i j k / n} over the full Hermitian spectrum).
+/// sum_k X_k e^{+2 pi i j k / n} over the full Hermitian spectrum), in place like RealFft.
 class InverseRealFft {
  public:
   explicit InverseRealFft(int n) : n_(n) {
     in_ = fftw_alloc_complex(static_cast<std::size_t>(n / 2 + 1));
-    out_ = fftw_alloc_real(static_cast<std::size_t>(n));
-    if (in_ == nullptr || out_ == nullptr) throw NumericalError("FFTW: cannot allocate " + std::to_string(n) + " points");
+    out_ = reinterpret_cast<double*>(in_);
+    if (in_ == nullptr) throw NumericalError("FFTW: cannot allocate " + std::to_string(n) + " points");
     static std::mutex planner_mutex;
     std::lock_guard<std::mutex> lock(planner_mutex);
     plan_ = fftw_plan_dft_c2r_1d(n, in_, out_, FFTW_ESTIMATE);
@@ -73,7 +74,6 @@ class InverseRealFft {
   ~InverseRealFft() {
     if (plan_ != nullptr) fftw_destroy_plan(plan_);
     fftw_free(in_);
-    fftw_free(out_);
   }
   InverseRealFft(const InverseRealFft&) = delete;
   InverseRealFft& operator=(const InverseRealFft&) = delete;
@@ -127,13 +127,14 @@ struct ValleyEntry {
 };
 
 /// Steps 1-4 for every channel of `signals` (n x C): detrend, normalise by the RMS,
-/// window, zero-pad to fft.size(), r2c FFT into `spectra` (bins x C). Returns the number
-/// of channels that are not constant after detrending (a constant one gets a zero spectrum).
-int channel_spectra(const Eigen::MatrixXd& signals, const Eigen::VectorXd& window, RealFft& fft,
-                    Eigen::MatrixXcd& spectra) {
+/// window exp(-window_rate k dt) (computed on the fly, never stored), zero-pad to
+/// fft.size(), r2c FFT; then sink(c, fft) reads the channel's bins (fft.output(k)). A
+/// channel that is constant after detrending carries no vibration: its spectrum is zero
+/// and the sink is not called. Returns the number of channels that are not constant.
+template <class Sink>
+int channel_spectra(const Eigen::MatrixXd& signals, double window_rate, double dt, RealFft& fft, Sink&& sink) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
-  const int m = fft.size(), bins = m / 2 + 1;
-  spectra.resize(bins, channels);
+  const int m = fft.size();
   const double nbar = 0.5 * (n - 1), snn = static_cast<double>(n) * (static_cast<double>(n) * n - 1.0) / 12.0;
   int live_channels = 0;
   for (int c = 0; c < channels; ++c) {
@@ -149,18 +150,23 @@ int channel_spectra(const Eigen::MatrixXd& signals, const Eigen::VectorXd& windo
       ss += in[i] * in[i];
     }
     const double rms = std::sqrt(ss / n);
-    if (!(rms > 0.0)) {
-      spectra.col(c).setZero();  // a constant channel carries no vibration
-      continue;
-    }
+    if (!(rms > 0.0)) continue;  // a constant channel carries no vibration
     ++live_channels;
-    for (int i = 0; i < n; ++i) in[i] *= window[i] / rms;
+    for (int i = 0; i < n; ++i) in[i] *= std::exp(-window_rate * i * dt) / rms;
     std::fill(in + n, in + m, 0.0);
     fft.execute();
-    for (int k = 0; k < bins; ++k) spectra(k, c) = fft.output(k);
+    sink(c, fft);
   }
   return live_channels;
 }
+
+/// The channels' complex spectra on the padded bins [first, first + bins.rows()) around
+/// one peak's fit band (what steps 6-7 read): the whole spectrum is never stored.
+struct BandSpectrum {
+  int first = 0;
+  Eigen::MatrixXcd bins;  // rows: bins first.., columns: channels
+  cd at(int k, int c) const { return bins(k - first, c); }
+};
 
 /// The padded bins of one peak's local fit (step 6), chosen on the record's spectrum
 /// and reused unchanged for the bootstrap replicas.
@@ -194,10 +200,10 @@ constexpr int kPerChannel = 2 * (kDegP + 1) + 2 * (kDegQ + 1);  // real unknowns
 /// `pm` and their covariance, s^2 x pad x M^-1 (the (a1, a2) block of s^2 pad (A^T A)^-1),
 /// s^2 the residual variance over (equations - unknowns) and `pad` the oversampling of the
 /// padded bins, into `cov`; else both are left unchanged.
-void rational_fit(const Eigen::MatrixXcd& spectra, int lo, int hi, int n, int m, cd zw, double pad, double dt,
+void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd zw, double pad, double dt,
                   double window_rate, PoleMap& pm, Eigen::Matrix2d& cov) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const int channels = static_cast<int>(spectra.cols());
+  const int channels = static_cast<int>(spectra.bins.cols());
   const int nb = hi - lo + 1;
   const cd u_lo = std::polar(1.0, -kTwoPi * lo / m), u_hi = std::polar(1.0, -kTwoPi * hi / m);
   const cd u0 = std::polar(1.0, -kTwoPi * 0.5 * (lo + hi) / m);
@@ -238,7 +244,7 @@ void rational_fit(const Eigen::MatrixXcd& spectra, int lo, int hi, int n, int m,
   for (int c = 0; c < channels; ++c) {
     for (int k = lo, row = 0; k <= hi; ++k, row += 2) {
       const std::size_t i = static_cast<std::size_t>(k - lo);
-      const cd xw = spectra(k, c) * ws[i];
+      const cd xw = spectra.at(k, c) * ws[i];
       const cd s1 = xw * us[i], s2 = xw * us[i] * us[i];
       block(row, 0) = s1.real();
       block(row + 1, 0) = s1.imag();
@@ -268,12 +274,11 @@ void rational_fit(const Eigen::MatrixXcd& spectra, int lo, int hi, int n, int m,
 /// parabola on log power around b.k0 for the frequency, half-power bandwidth for the
 /// damping, uncertainties of one padded bin and of the bandwidth's resolution. Sets
 /// every frequency, damping and sigma field of `peak`.
-void fallback_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, double padded_bin_hz, double window_rate,
+void fallback_peak(const BandSpectrum& spectra, const PeakBand& b, int bins, double padded_bin_hz, double window_rate,
                    ModalPeak& peak) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const int bins = static_cast<int>(spectra.rows());
   const int k0 = std::clamp(b.k0, 1, bins - 2);
-  auto power = [&](int k) { return std::max(spectra.row(k).cwiseAbs2().sum(), 1e-300); };
+  auto power = [&](int k) { return std::max(spectra.bins.row(k - spectra.first).cwiseAbs2().sum(), 1e-300); };
   const double l0 = std::log(power(k0 - 1)), l1 = std::log(power(k0)), l2 = std::log(power(k0 + 1));
   const double denom = l0 - 2 * l1 + l2;
   const double shift = denom < 0.0 ? std::clamp(0.5 * (l0 - l2) / denom, -0.5, 0.5) : 0.0;
@@ -293,9 +298,9 @@ void fallback_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, double pa
 /// frequency, damping and the local-fit sigmas (see the header), or the fallback when
 /// the fit is rank deficient or its pole lies outside the band or has a damping ratio
 /// outside (-0.05, 1).
-ModalPeak fit_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, int n, int m, double dt, double window_rate) {
+ModalPeak fit_peak(const BandSpectrum& spectra, const PeakBand& b, int n, int m, double dt, double window_rate) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const int channels = static_cast<int>(spectra.cols());
+  const int channels = static_cast<int>(spectra.bins.cols());
   const double padded_bin_hz = 1.0 / (m * dt);
   const double pad = static_cast<double>(m) / n;
   const int unknowns = 2 + kPerChannel * channels;
@@ -315,7 +320,7 @@ ModalPeak fit_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, int n, in
     peak.frequency_sigma_hz = std::sqrt(std::max(0.0, c2(0, 0))) / kTwoPi;
     peak.damping_sigma = std::sqrt(std::max(0.0, c2(1, 1)));
   } else {
-    fallback_peak(spectra, b, padded_bin_hz, window_rate, peak);
+    fallback_peak(spectra, b, m / 2 + 1, padded_bin_hz, window_rate, peak);
   }
   return peak;
 }
@@ -532,13 +537,12 @@ bool looks_clipped(const Eigen::Ref<const Eigen::VectorXd>& x, int& at_max, int&
 /// Every large buffer of analyse_spectrum (see SpectrumWorkspace in the header).
 struct SpectrumWorkspace::Impl {
   std::unique_ptr<RealFft> fft;  // re-planned when the FFT length changes
-  Eigen::MatrixXcd spectra;      // bins x channels
-  Eigen::MatrixXcd replica_spectra;
+  std::vector<BandSpectrum> spectra, replica_spectra;  // per refined peak, its fit band's bins
   Eigen::MatrixXd model, replica;  // the bootstrap's time-domain model and one replica, n x channels
   Eigen::MatrixXd residual_magnitude;  // |DFT| / n of the model's residual, n/2 + 1 x channels
   std::unique_ptr<RealFft> short_fft;  // unpadded, length n
   std::unique_ptr<InverseRealFft> short_inverse;
-  Eigen::VectorXd window, p, prefix;
+  Eigen::VectorXd p, prefix;
   std::vector<double> band;
   std::vector<int> left_valley, right_valley;
   std::vector<ValleyEntry> stack;
@@ -559,6 +563,7 @@ ValidationError SpectrumOptions::validate() const {
   if (max_frequency > 0.0 && max_frequency <= min_frequency) return bad("max_frequency", max_frequency, "> min_frequency");
   if (!(window_end > 0.0 && window_end <= 1.0)) return bad("window_end", window_end, "in (0, 1]");
   if (pad_factor < 1 || pad_factor > 64) return bad("pad_factor", pad_factor, "1..64");
+  if (max_padded_length < 16 || max_padded_length > (1 << 30)) return bad("max_padded_length", max_padded_length, "16..2^30");
   if (!(noise_floor_factor >= 1.0) || !std::isfinite(noise_floor_factor)) return bad("noise_floor_factor", noise_floor_factor, ">= 1");
   if (!(prominence_factor > 1.0) || !std::isfinite(prominence_factor)) return bad("prominence_factor", prominence_factor, "> 1");
   if (fit_half_width < 2 || fit_half_width > 1000) return bad("fit_half_width", fit_half_width, "2..1000");
@@ -583,21 +588,33 @@ std::vector<Excitation> find_excitations(const VibrationRecord& record, double l
   // Series 2c: channel c, mean removed; 2c + 1: its first difference, in which the
   // higher modes weigh (2 sin(pi f dt))^2 more than mode 1: a tap re-excites them long
   // after they have decayed, while mode 1, still ringing, may hide the tap in the
-  // channel itself. Prefix sums of the squares: window energies in O(1).
+  // channel itself. Prefix sums of the squares: window energies in O(1). Only the prefix
+  // sums at the windows' starts (j hop) and ends (j hop + w) are kept (n / hop rows, not n).
   const int series = 2 * channels;
-  Eigen::MatrixXd prefix(n + 1, series);
+  const int starts = (n - w) / hop + 1;  // windows [j hop, j hop + w), j < starts
+  Eigen::MatrixXd at_start(starts, series), at_end(starts, series);
   for (int c = 0; c < channels; ++c) {
     // In units of the channel's largest magnitude: energies of 1e305 amplitudes stay finite.
     const double peak = record.signals.col(c).cwiseAbs().maxCoeff();
     const double scale = peak > 0.0 ? 1.0 / peak : 1.0;
     const double mean = (record.signals.col(c) * scale).mean();
-    prefix(0, 2 * c) = prefix(0, 2 * c + 1) = 0.0;
-    for (int k = 0; k < n; ++k) {
-      prefix(k + 1, 2 * c) = prefix(k, 2 * c) + std::pow(record.signals(k, c) * scale - mean, 2);
+    double level = 0.0, diff = 0.0;  // the prefix sums up to (excluding) sample k
+    for (int k = 0; k <= n; ++k) {
+      if (k % hop == 0 && k / hop < starts) {
+        at_start(k / hop, 2 * c) = level;
+        at_start(k / hop, 2 * c + 1) = diff;
+      }
+      if (k >= w && (k - w) % hop == 0 && (k - w) / hop < starts) {
+        at_end((k - w) / hop, 2 * c) = level;
+        at_end((k - w) / hop, 2 * c + 1) = diff;
+      }
+      if (k == n) break;
+      level += std::pow(record.signals(k, c) * scale - mean, 2);
       const double d = k > 0 ? (record.signals(k, c) - record.signals(k - 1, c)) * scale : 0.0;
-      prefix(k + 1, 2 * c + 1) = prefix(k, 2 * c + 1) + d * d;
+      diff += d * d;
     }
   }
+  auto energy = [&](int start, int c) { return (at_end(start / hop, c) - at_start(start / hop, c)) / w; };
   std::vector<double> lowest(static_cast<std::size_t>(series), std::numeric_limits<double>::infinity());
   int segment_start = 0;
   for (int start = 0; start + w <= n; start += hop) {
@@ -605,7 +622,7 @@ std::vector<Excitation> find_excitations(const VibrationRecord& record, double l
     int best_c = -1;
     double best_ratio = 0.0;
     for (int c = 0; c < series; ++c) {
-      const double e = (prefix(start + w, c) - prefix(start, c)) / w;
+      const double e = energy(start, c);
       const double low = lowest[static_cast<std::size_t>(c)];
       if (std::isfinite(low) && e > jump_factor * low && e / std::max(low, 1e-300) > best_ratio) {
         best_ratio = e / std::max(low, 1e-300);
@@ -629,7 +646,7 @@ std::vector<Excitation> find_excitations(const VibrationRecord& record, double l
     }
     for (int c = 0; c < series; ++c)
       lowest[static_cast<std::size_t>(c)] =
-          std::min(lowest[static_cast<std::size_t>(c)], (prefix(start + w, c) - prefix(start, c)) / w);
+          std::min(lowest[static_cast<std::size_t>(c)], energy(start, c));
   }
   return found;
 }
@@ -780,6 +797,17 @@ struct Classification {
   int examined = 0;
 };
 
+/// The smallest n' >= n whose prime factors are 2, 3, 5 and 7 (FFTW's fast lengths; 7-smooth
+/// numbers lie within a few per cent of each other at these sizes).
+long long smooth_length(long long n) {
+  for (long long k = std::max(1LL, n);; ++k) {
+    long long r = k;
+    for (long long f : {2LL, 3LL, 5LL, 7LL})
+      while (r % f == 0) r /= f;
+    if (r == 1) return k;
+  }
+}
+
 /// Clears every output of `res` for an analysis of `record`, sets its window decay rate
 /// and bin widths, and returns the grid (band not yet set).
 DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& options, SpectrumResult& res) {
@@ -800,12 +828,13 @@ DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& o
   res.bootstrap_replicas = 0;
   const double duration = n * dt;
   const double window_rate = options.window_end < 1.0 ? std::log(1.0 / options.window_end) / duration : 0.0;
-  int m = 1;
-  while (m < options.pad_factor * n) m *= 2;
+  long long m = 1;
+  while (m < static_cast<long long>(options.pad_factor) * n) m *= 2;
+  if (m > options.max_padded_length) m = smooth_length(n);  // a long record: no padding (see the header)
   g.duration = duration;
   g.window_rate = window_rate;
-  g.m = m;
-  g.bins = m / 2 + 1;
+  g.m = static_cast<int>(m);
+  g.bins = g.m / 2 + 1;
   g.pad = static_cast<double>(m) / n;
   res.window_decay_rate = window_rate;
   res.bin_width_hz = 1.0 / duration;
@@ -813,25 +842,38 @@ DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& o
   return g;
 }
 
-/// Steps 1-4: the window exp(-window_rate t) into ws.window, every channel's complex
-/// spectrum (channel_spectra on the m-point ws.fft, re-planned when m changes) into
-/// ws.spectra, the padded frequency axis (Hz) and the power summed over the channels
-/// into `res`. Returns the number of channels that are not constant.
+/// Steps 1-4: channel_spectra on the m-point ws.fft (re-planned when m changes), the
+/// padded frequency axis (Hz) and the power summed over the channels into `res` (the
+/// channels' complex spectra are not kept: band_spectra recomputes the bins the fits
+/// need). Returns the number of channels that are not constant.
 int record_spectra(const Eigen::MatrixXd& signals, const DecayGrid& g, SpectrumWorkspace::Impl& ws, SpectrumResult& res) {
-  const int n = g.n, m = g.m, bins = g.bins;
-  const double dt = g.dt, window_rate = g.window_rate;
+  const int m = g.m, bins = g.bins;
   if (!ws.fft || ws.fft->size() != m) ws.fft = std::make_unique<RealFft>(m);
-  RealFft& fft = *ws.fft;
-  Eigen::VectorXd& window = ws.window;
-  window.resize(n);
-  for (int i = 0; i < n; ++i) window[i] = std::exp(-window_rate * i * dt);
-  const int live_channels = channel_spectra(signals, window, fft, ws.spectra);
-  const Eigen::MatrixXcd& spectra = ws.spectra;
   res.frequency_hz.resize(bins);
   for (int k = 0; k < bins; ++k) res.frequency_hz[k] = k * res.padded_bin_hz;
-  res.power.resize(bins);
-  res.power.noalias() = spectra.cwiseAbs2().rowwise().sum();
-  return live_channels;
+  res.power.setZero(bins);
+  return channel_spectra(signals, g.window_rate, g.dt, *ws.fft, [&](int, const RealFft& fft) {
+    for (int k = 0; k < bins; ++k) res.power[k] += std::norm(fft.output(k));
+  });
+}
+
+/// Steps 1-4 again on `signals` (the record or a replica), keeping only the bins of the
+/// first `count` bands (their fit band, the raw maximum, one bin either side) into `out`.
+void band_spectra(const Eigen::MatrixXd& signals, const DecayGrid& g, const std::vector<PeakBand>& bands, int count,
+                  SpectrumWorkspace::Impl& ws, std::vector<BandSpectrum>& out) {
+  const int channels = static_cast<int>(signals.cols());
+  out.resize(static_cast<std::size_t>(count));
+  for (int j = 0; j < count; ++j) {
+    const PeakBand& b = bands[static_cast<std::size_t>(j)];
+    BandSpectrum& s = out[static_cast<std::size_t>(j)];
+    s.first = std::max(0, std::min(b.lo, b.k0) - 1);
+    const int last = std::min(g.bins - 1, std::max(b.hi, b.k0) + 1);
+    s.bins.setZero(last - s.first + 1, channels);
+  }
+  channel_spectra(signals, g.window_rate, g.dt, *ws.fft, [&](int c, const RealFft& fft) {
+    for (BandSpectrum& s : out)
+      for (int r = 0; r < static_cast<int>(s.bins.rows()); ++r) s.bins(r, c) = fft.output(s.first + r);
+  });
 }
 
 /// Step 5, band: the Nyquist frequency, fmax (max_frequency capped at Nyquist, default
@@ -872,6 +914,11 @@ void detection_power(const Eigen::VectorXd& power, double pad, Eigen::VectorXd& 
   const int bins = static_cast<int>(power.size());
   p.resize(bins);
   const int w = std::max(1, static_cast<int>(std::lround(pad)));
+  if (w == 1) {  // an unpadded spectrum (a long record): the power itself
+    p = power;
+    prefix.resize(0);
+    return;
+  }
   const int h0 = w / 2;
   prefix.resize(bins + 1);
   prefix[0] = 0.0;
@@ -957,8 +1004,8 @@ void check_detection(const std::string& src, const Eigen::VectorXd& p, const std
 /// the half-power half width and the bins the rational fit needs, within the valleys)
 /// and the local fit (fit_peak) on `spectra`, with the peak's height over the noise floor
 /// and its prominence. Appends the bands to `bands` and the peaks to `peaks`.
-void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Eigen::MatrixXcd& spectra,
-                  const Eigen::VectorXd& p, const SpectrumOptions& options, const DecayGrid& g,
+void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Eigen::MatrixXd& signals,
+                  const Eigen::VectorXd& p, const SpectrumOptions& options, const DecayGrid& g, SpectrumWorkspace::Impl& ws,
                   const SpectrumResult& res, std::vector<PeakBand>& bands, std::vector<ModalPeak>& peaks) {
   const int n = g.n, channels = g.channels, m = g.m, bins = g.bins;
   const double dt = g.dt, window_rate = g.window_rate, pad = g.pad;
@@ -976,10 +1023,14 @@ void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Eig
     const int half = std::max({options.fit_half_width, 2 * std::max(b.hl, b.hr) + 1, (min_bins + 1) / 2});
     b.lo = std::max({b.k0 - half, cand.left_valley, 1});
     b.hi = std::min({b.k0 + half, cand.right_valley, bins - 1});
-    ModalPeak peak = fit_peak(spectra, b, n, m, dt, window_rate);
+    bands.push_back(b);
+  }
+  band_spectra(signals, g, bands, refined, ws, ws.spectra);
+  for (int j = 0; j < refined; ++j) {
+    const auto& cand = accepted[static_cast<std::size_t>(j)];
+    ModalPeak peak = fit_peak(ws.spectra[static_cast<std::size_t>(j)], bands[static_cast<std::size_t>(j)], n, m, dt, window_rate);
     peak.peak_to_floor = p[cand.k] / std::max(res.noise_floor, 1e-300);
     peak.prominence = cand.prominence;
-    bands.push_back(b);
     peaks.push_back(peak);
   }
 }
@@ -1091,9 +1142,10 @@ void bootstrap_sigmas(int count, const Eigen::MatrixXd& signals, const SpectrumO
   ws.replica.resize(n, channels);
   for (int rep = 0; rep < r; ++rep) {
     draw_replica(n, channels, rng, normal, ws);
-    channel_spectra(ws.replica, ws.window, *ws.fft, ws.replica_spectra);
+    band_spectra(ws.replica, g, bands, count, ws, ws.replica_spectra);
     for (int j = 0; j < count; ++j) {
-      const ModalPeak q = fit_peak(ws.replica_spectra, bands[static_cast<std::size_t>(j)], n, m, dt, window_rate);
+      const ModalPeak q = fit_peak(ws.replica_spectra[static_cast<std::size_t>(j)], bands[static_cast<std::size_t>(j)], n, m,
+                                   dt, window_rate);
       f(rep, j) = q.frequency_hz;
       z(rep, j) = q.damping_ratio;
     }
@@ -1257,7 +1309,7 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
   const int refined = std::min(static_cast<int>(accepted.size()), options.modes + kExtraPeaks);
   std::vector<PeakBand> bands;
   std::vector<ModalPeak> peaks;
-  refine_peaks(accepted, refined, ws.spectra, p, options, g, res, bands, peaks);
+  refine_peaks(accepted, refined, record.signals, p, options, g, ws, res, bands, peaks);
 
   // 9 (before 8, which uses its sigmas): the parametric bootstrap's model and noise level.
   std::vector<std::pair<double, double>> truth;

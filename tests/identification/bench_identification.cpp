@@ -6,7 +6,12 @@
 //   build/tests/identification/bench_identification --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <filesystem>
+
 #include "magmas/identification/beam_fit.hpp"
+#include "magmas/identification/free_decay.hpp"
+#include "magmas/io/record_file.hpp"
 #include "magmas/identification/tap_test.hpp"
 #include "magmas/identification/spectrum.hpp"
 
@@ -104,3 +109,40 @@ static void BM_FitOnly(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(fit_beam(prob));
 }
 BENCHMARK(BM_FitOnly)->Unit(benchmark::kMillisecond);
+
+
+// The long record of issue 19: 10 min at 10 kHz, 2 channels (6e6 samples), by modal
+// superposition (free_decay.hpp, the paper's load with the 1 kg robot at the tip). The
+// fixture writes it (7 significant digits, ~200 MB) to $MAGMAS_LONG_RECORD, default
+// /tmp/magmas_10min_10kHz.csv, if absent, for `/usr/bin/time -v magmas identify` on it;
+// the benchmark is the spectrum of the record read back (Arg: bootstrap replicas).
+static VibrationRecord long_record() {
+  const char* env = std::getenv("MAGMAS_LONG_RECORD");
+  const std::string path = env != nullptr ? env : "/tmp/magmas_10min_10kHz.csv";
+  if (!std::filesystem::exists(path)) {
+    FreeDecaySpec s;
+    s.beam = {2.5, 51.3, 0.205};
+    s.masses = {{2.5, 1.0}};
+    s.modes = 4;
+    s.damping_ratio = {0.01, 0.03, 0.04, 0.05};
+    s.tap_position = 1.75;
+    s.tap_impulse = 0.04;
+    s.sensors = {{2.5, SensorKind::kDeflection}, {0.25, SensorKind::kCurvature}};
+    s.duration = 600.0;
+    s.sample_rate = 10000.0;
+    s.noise_relative = 0.02;
+    s.seed = 3;
+    magmas::io::write_vibration_csv(simulate_free_decay(s, path), path, 7,
+                                    "10 min at 10 kHz, 2 channels (bench_identification, issue 19)");
+  }
+  return magmas::io::read_vibration_csv(path);
+}
+
+static void BM_Spectrum10min10kHz2ch(benchmark::State& state) {
+  const auto rec = long_record();
+  SpectrumOptions opt;
+  opt.modes = 2;
+  opt.bootstrap_replicas = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(analyse_spectrum(rec, opt));
+}
+BENCHMARK(BM_Spectrum10min10kHz2ch)->Arg(0)->Arg(30)->Iterations(1)->Unit(benchmark::kMillisecond);

@@ -116,6 +116,10 @@ struct SpectrumOptions {
   double max_frequency = 0.0;       ///< Hz (0: 0.8 x Nyquist)
   double window_end = 0.05;         ///< exponential window's value at the record's end, in (0, 1]
   int pad_factor = 4;               ///< zero-padding: FFT length >= pad_factor N (>= 1)
+  /// The longest padded FFT (points): a record whose padded length (the power of 2 >=
+  /// pad_factor N) exceeds it is not padded; its FFT length is the smallest 2-3-5-7-smooth
+  /// number >= N (see step 4), 16 .. 2^30.
+  int max_padded_length = 1 << 22;
   double noise_floor_factor = 30.0; ///< a peak must exceed this x the median power (>= 1)
   double prominence_factor = 4.0;   ///< a peak must exceed this x its higher valley (> 1)
   int fit_half_width = 4;           ///< minimum half width of the local fit, in padded bins (>= 2)
