@@ -92,33 +92,41 @@ class InverseRealFft {
   fftw_plan plan_ = nullptr;
 };
 
-/// Natural frequency (rad/s) and damping ratio of the pole pair of z^2 + a1 z + a2,
-/// with the window's decay rate removed, and the Jacobian d(omega_n, zeta)/d(a1, a2).
+/// Natural frequency (rad/s) and damping ratio of a pole pair, with the window's decay
+/// rate removed, and the Jacobian d(omega_n, zeta)/d(the denominator's two coefficients).
 struct PoleMap {
   bool ok = false;
   double omega_n = 0.0, zeta = 0.0, omega_d = 0.0;
   Eigen::Matrix2d jacobian = Eigen::Matrix2d::Zero();
 };
 
-PoleMap pole_map(double a1, double a2, double dt, double window_rate) {
+/// The pole map of the mode's denominator written in w = (1 - u) / kappa (the fit's, see
+/// rational_fit): D ~ e0 + e1 w + w^2, whose complex root w_r gives the pole z = 1 / (1 -
+/// kappa w_r), computed without cancellation (|z| and arg z from kappa w_r directly). The
+/// Jacobian d(omega_n, zeta)/d(e0, e1) by central differences.
+PoleMap pole_map_delta(double e0, double e1, double kappa, double dt, double window_rate) {
+  auto map = [&](double f0, double f1, PoleMap& m) {
+    const double disc = 4.0 * f0 - f1 * f1;
+    if (!(disc > 0.0) || !(kappa > 0.0)) return false;
+    const double wr = -0.5 * f1 * kappa, wi = 0.5 * std::sqrt(disc) * kappa;  // kappa w_r, Im > 0
+    // u_r = 1 - kappa w_r; z = 1 / u_r: ln|z| = -ln|u_r|, arg z = -arg u_r.
+    const double re = -0.5 * std::log1p(-2.0 * wr + wr * wr + wi * wi) / dt + window_rate;
+    const double im = std::atan2(wi, 1.0 - wr) / dt;
+    const double wn = std::hypot(re, im);
+    if (!(wn > 0.0) || !(im > 0.0) || !std::isfinite(wn)) return false;
+    m.omega_n = wn;
+    m.omega_d = im;
+    m.zeta = -re / wn;
+    return true;
+  };
   PoleMap m;
-  const double disc = 4.0 * a2 - a1 * a1;
-  if (!(a2 > 0.0) || !(disc > 0.0)) return m;
-  const double theta = std::atan2(0.5 * std::sqrt(disc), -0.5 * a1);  // arg z, in (0, pi)
-  const double sin_t = std::sin(theta);
-  const double re = std::log(a2) / (2.0 * dt) + window_rate;  // Re s (mode only)
-  const double im = theta / dt;                                // Im s = omega_d
-  const double wn = std::hypot(re, im);
-  if (!(wn > 0.0) || !(sin_t > 0.0)) return m;
-  const double dre_da1 = 0.0, dre_da2 = 1.0 / (2.0 * a2 * dt);
-  const double dim_da1 = 1.0 / (2.0 * std::sqrt(a2) * sin_t) / dt;
-  const double dim_da2 = -(a1 / 4.0) * std::pow(a2, -1.5) / sin_t / dt;
-  const double dwn_da1 = (re * dre_da1 + im * dim_da1) / wn, dwn_da2 = (re * dre_da2 + im * dim_da2) / wn;
+  if (!map(e0, e1, m)) return m;
+  const double h0 = 1e-6 * std::max(std::abs(e0), 1e-12), h1 = 1e-6 * std::max(std::abs(e1), 1e-6 * std::sqrt(std::abs(e0)));
+  PoleMap p0, m0, p1, m1;
+  if (!map(e0 + h0, e1, p0) || !map(e0 - h0, e1, m0) || !map(e0, e1 + h1, p1) || !map(e0, e1 - h1, m1)) return m;
+  m.jacobian << (p0.omega_n - m0.omega_n) / (2 * h0), (p1.omega_n - m1.omega_n) / (2 * h1), (p0.zeta - m0.zeta) / (2 * h0),
+      (p1.zeta - m1.zeta) / (2 * h1);
   m.ok = true;
-  m.omega_n = wn;
-  m.omega_d = im;
-  m.zeta = -re / wn;
-  m.jacobian << dwn_da1, dwn_da2, -(dre_da1 * wn - re * dwn_da1) / (wn * wn), -(dre_da2 * wn - re * dwn_da2) / (wn * wn);
   return m;
 }
 
@@ -208,13 +216,14 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
   const cd u_lo = std::polar(1.0, -kTwoPi * lo / m), u_hi = std::polar(1.0, -kTwoPi * hi / m);
   const cd u0 = std::polar(1.0, -kTwoPi * 0.5 * (lo + hi) / m);
   const double hv = std::max(0.5 * std::abs(u_hi - u_lo), 1e-300);
+  const double kappa = std::max(std::abs(1.0 - u0), 1e-300);
   Eigen::MatrixXd l(2 * nb, kPerChannel);
-  std::vector<cd> us(static_cast<std::size_t>(nb)), ws(static_cast<std::size_t>(nb));
+  std::vector<cd> us(static_cast<std::size_t>(nb)), ws(static_cast<std::size_t>(nb));  // w = (1 - u) / kappa, X's factor W
   for (int k = lo, row = 0; k <= hi; ++k, row += 2) {
     const cd u = std::polar(1.0, -kTwoPi * k / m);
     const cd un = std::polar(1.0, -kTwoPi * static_cast<double>((static_cast<long long>(k) * n) % m) / m);  // u^N, exact phase
     const cd v = (u - u0) / hv;
-    us[static_cast<std::size_t>(k - lo)] = u;
+    us[static_cast<std::size_t>(k - lo)] = (1.0 - u) / kappa;
     ws[static_cast<std::size_t>(k - lo)] = (1.0 - zw * u) * (1.0 - zw * u);
     int col = 0;
     auto put = [&](cd value) {
@@ -245,13 +254,13 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
     for (int k = lo, row = 0; k <= hi; ++k, row += 2) {
       const std::size_t i = static_cast<std::size_t>(k - lo);
       const cd xw = spectra.at(k, c) * ws[i];
-      const cd s1 = xw * us[i], s2 = xw * us[i] * us[i];
-      block(row, 0) = s1.real();
-      block(row + 1, 0) = s1.imag();
+      const cd s2 = xw * us[i], y = -s2 * us[i];
+      block(row, 0) = xw.real();
+      block(row + 1, 0) = xw.imag();
       block(row, 1) = s2.real();
       block(row + 1, 1) = s2.imag();
-      block(row, 2) = -xw.real();
-      block(row + 1, 2) = -xw.imag();
+      block(row, 2) = y.real();
+      block(row + 1, 2) = y.imag();
     }
     const Eigen::MatrixXd r = block - ls * qr.solve(block);  // Pi [S_c, y_c]
     mm.noalias() += r.leftCols(2).transpose() * r.leftCols(2);
@@ -267,7 +276,7 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
   const double dof = std::max(1, equations - unknowns);
   const double s2 = std::max(0.0, yy - theta.dot(bb)) / dof;
   cov = s2 * pad * minv;
-  pm = pole_map(theta[0], theta[1], dt, window_rate);
+  pm = pole_map_delta(theta[0], theta[1], kappa, dt, window_rate);
 }
 
 /// Step 7, fallback (the local model does not hold, e.g. two modes within the band):
