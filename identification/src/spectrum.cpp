@@ -23,6 +23,9 @@ namespace {
 
 
 using cd = std::complex<double>;
+/// The samples analysed (n x C): the record's, or their first rows (a long record cropped
+/// to a 2-3-5-7-smooth length, see start_analysis), without a copy.
+using Signals = Eigen::Ref<const Eigen::MatrixXd>;
 constexpr double kPi = std::numbers::pi;
 
 /// RAII owner of an FFTW r2c plan and its aligned buffer, transformed in place (one
@@ -140,7 +143,7 @@ struct ValleyEntry {
 /// channel that is constant after detrending carries no vibration: its spectrum is zero
 /// and the sink is not called. Returns the number of channels that are not constant.
 template <class Sink>
-int channel_spectra(const Eigen::MatrixXd& signals, double window_rate, double dt, RealFft& fft, Sink&& sink) {
+int channel_spectra(const Signals& signals, double window_rate, double dt, RealFft& fft, Sink&& sink) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
   const int m = fft.size();
   const double nbar = 0.5 * (n - 1), snn = static_cast<double>(n) * (static_cast<double>(n) * n - 1.0) / 12.0;
@@ -217,7 +220,9 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
   const cd u0 = std::polar(1.0, -kTwoPi * 0.5 * (lo + hi) / m);
   const double hv = std::max(0.5 * std::abs(u_hi - u_lo), 1e-300);
   const double kappa = std::max(std::abs(1.0 - u0), 1e-300);
-  Eigen::MatrixXd l(2 * nb, kPerChannel);
+  // m == n (an unpadded record): u^N = 1 on the bins, so u^N Q merges into P.
+  const int per_channel = m == n ? 2 * (kDegP + 1) : kPerChannel;
+  Eigen::MatrixXd l(2 * nb, per_channel);
   std::vector<cd> us(static_cast<std::size_t>(nb)), ws(static_cast<std::size_t>(nb));  // w = (1 - u) / kappa, X's factor W
   for (int k = lo, row = 0; k <= hi; ++k, row += 2) {
     const cd u = std::polar(1.0, -kTwoPi * k / m);
@@ -237,7 +242,7 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
       put(-cd(0.0, 1.0) * vj);
     }
     vj = un;
-    for (int j = 0; j <= kDegQ; ++j, vj *= v) {
+    for (int j = 0; j <= kDegQ && m != n; ++j, vj *= v) {
       put(-vj);
       put(-cd(0.0, 1.0) * vj);
     }
@@ -245,7 +250,7 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
   const Eigen::VectorXd lscale = l.colwise().norm().transpose().cwiseMax(1e-300);
   const Eigen::MatrixXd ls = l * lscale.cwiseInverse().asDiagonal();
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(ls);
-  if (qr.rank() < kPerChannel) return;
+  if (qr.rank() < per_channel) return;
   Eigen::Matrix2d mm = Eigen::Matrix2d::Zero();
   Eigen::Vector2d bb = Eigen::Vector2d::Zero();
   double yy = 0.0;
@@ -272,7 +277,7 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
   Eigen::Matrix2d minv;
   minv << mm(1, 1) / det, -mm(0, 1) / det, -mm(1, 0) / det, mm(0, 0) / det;
   const Eigen::Vector2d theta = minv * bb;
-  const int equations = 2 * nb * channels, unknowns = 2 + kPerChannel * channels;
+  const int equations = 2 * nb * channels, unknowns = 2 + per_channel * channels;
   const double dof = std::max(1, equations - unknowns);
   const double s2 = std::max(0.0, yy - theta.dot(bb)) / dof;
   cov = s2 * pad * minv;
@@ -373,7 +378,7 @@ Eigen::MatrixXd solve_scaled(const Eigen::MatrixXd& ata, const Eigen::MatrixXd& 
 
 /// The model's coefficients (2 + 2 peaks x C) for fixed poles: linear least squares
 /// on `signals` (n x C).
-Eigen::MatrixXd linear_coefficients(const Eigen::MatrixXd& signals, double dt, const std::vector<double>& decay,
+Eigen::MatrixXd linear_coefficients(const Signals& signals, double dt, const std::vector<double>& decay,
                                     const std::vector<double>& omega) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
   const int cols = 2 + 2 * static_cast<int>(decay.size());
@@ -387,7 +392,7 @@ Eigen::MatrixXd linear_coefficients(const Eigen::MatrixXd& signals, double dt, c
 }
 
 /// Sum over samples and channels of the squared residual of `signals` against the model.
-double residual_ss(const Eigen::MatrixXd& signals, double dt, const std::vector<double>& decay,
+double residual_ss(const Signals& signals, double dt, const std::vector<double>& decay,
                    const std::vector<double>& omega, const Eigen::MatrixXd& coef) {
   double ss = 0.0;
   visit_basis(static_cast<int>(signals.rows()), dt, decay, omega,
@@ -403,7 +408,7 @@ double residual_ss(const Eigen::MatrixXd& signals, double dt, const std::vector<
 /// (D - sum_c E_c^T B^-1 E_c) dp = r_p - sum_c E_c^T B^-1 r_c, dcoef_c = B^-1 (r_c - E_c dp):
 /// cost linear in the channels (the dense normal matrix costs C^3).
 /// Returns the step (not necessarily finite).
-Eigen::VectorXd gauss_newton_step(const Eigen::MatrixXd& signals, double dt, const std::vector<double>& decay,
+Eigen::VectorXd gauss_newton_step(const Signals& signals, double dt, const std::vector<double>& decay,
                                   const std::vector<double>& omega, const Eigen::MatrixXd& coef) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
   const int p = static_cast<int>(decay.size()), cols = 2 + 2 * p;
@@ -454,7 +459,7 @@ Eigen::VectorXd gauss_newton_step(const Eigen::MatrixXd& signals, double dt, con
 /// at the time-domain least-squares optimum), at most kGaussNewtonIterations steps; a
 /// step that is not finite or does not lower the residual is not taken and ends the
 /// iteration, as does a relative gain below 1e-10.
-void refine_poles(const Eigen::MatrixXd& signals, double dt, Eigen::MatrixXd& coef, std::vector<double>& decay,
+void refine_poles(const Signals& signals, double dt, Eigen::MatrixXd& coef, std::vector<double>& decay,
                   std::vector<double>& omega) {
   const int channels = static_cast<int>(signals.cols());
   const int p = static_cast<int>(decay.size()), cols = 2 + 2 * p;
@@ -490,7 +495,7 @@ void refine_poles(const Eigen::MatrixXd& signals, double dt, Eigen::MatrixXd& co
 /// bootstrap would count as noise. Returns the fitted signals (n x C) in `model` and the
 /// model's natural frequency (Hz) and damping ratio per peak in `truth` (the bootstrap's
 /// truth).
-void time_domain_model(const Eigen::MatrixXd& signals, double dt, const std::vector<ModalPeak>& peaks,
+void time_domain_model(const Signals& signals, double dt, const std::vector<ModalPeak>& peaks,
                        Eigen::MatrixXd& model, std::vector<std::pair<double, double>>& truth) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
   const int p = static_cast<int>(peaks.size());
@@ -517,11 +522,13 @@ void time_domain_model(const Eigen::MatrixXd& signals, double dt, const std::vec
 /// replicas' own sampling error of sigma (~1 / sqrt(2 R)) would be common to all records
 /// instead of averaging out over them (measured: a Monte Carlo over 60 records then covered
 /// 0.82 instead of 0.93); the same record with the same seed still gives the same result.
-std::uint64_t record_seed(const Eigen::MatrixXd& signals, std::uint64_t seed) {
+std::uint64_t record_seed(const Signals& signals, std::uint64_t seed) {
   std::uint64_t h = 1469598103934665603ull ^ seed;
-  const auto* bytes = reinterpret_cast<const unsigned char*>(signals.data());
-  const std::size_t size = static_cast<std::size_t>(signals.size()) * sizeof(double);
-  for (std::size_t i = 0; i < size; ++i) h = (h ^ bytes[i]) * 1099511628211ull;
+  for (Eigen::Index c = 0; c < signals.cols(); ++c) {  // column by column: a cropped record's are apart
+    const auto* bytes = reinterpret_cast<const unsigned char*>(signals.col(c).data());
+    const std::size_t size = static_cast<std::size_t>(signals.rows()) * sizeof(double);
+    for (std::size_t i = 0; i < size; ++i) h = (h ^ bytes[i]) * 1099511628211ull;
+  }
   // splitmix64 finaliser: neighbouring hashes give unrelated mt19937_64 states.
   h += 0x9e3779b97f4a7c15ull;
   h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
@@ -806,10 +813,10 @@ struct Classification {
   int examined = 0;
 };
 
-/// The smallest n' >= n whose prime factors are 2, 3, 5 and 7 (FFTW's fast lengths; 7-smooth
-/// numbers lie within a few per cent of each other at these sizes).
-long long smooth_length(long long n) {
-  for (long long k = std::max(1LL, n);; ++k) {
+/// The largest n' <= n whose prime factors are 2, 3, 5 and 7 (FFTW's fast lengths; above
+/// 10^5, 7-smooth numbers lie within 1 % of each other).
+long long smooth_length_below(long long n) {
+  for (long long k = std::max(1LL, n);; --k) {
     long long r = k;
     for (long long f : {2LL, 3LL, 5LL, 7LL})
       while (r % f == 0) r /= f;
@@ -824,6 +831,12 @@ DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& o
   g.n = record.samples();
   g.channels = record.channels();
   g.dt = record.sample_interval;
+  long long m = 1;
+  while (m < static_cast<long long>(options.pad_factor) * g.n) m *= 2;
+  if (m > options.max_padded_length) {  // a long record: cropped to a fast length, not padded (see the header)
+    g.n = static_cast<int>(smooth_length_below(g.n));
+    m = g.n;
+  }
   const int n = g.n;
   const double dt = g.dt;
   res.warnings.clear();
@@ -837,9 +850,6 @@ DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& o
   res.bootstrap_replicas = 0;
   const double duration = n * dt;
   const double window_rate = options.window_end < 1.0 ? std::log(1.0 / options.window_end) / duration : 0.0;
-  long long m = 1;
-  while (m < static_cast<long long>(options.pad_factor) * n) m *= 2;
-  if (m > options.max_padded_length) m = smooth_length(n);  // a long record: no padding (see the header)
   g.duration = duration;
   g.window_rate = window_rate;
   g.m = static_cast<int>(m);
@@ -855,7 +865,7 @@ DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& o
 /// padded frequency axis (Hz) and the power summed over the channels into `res` (the
 /// channels' complex spectra are not kept: band_spectra recomputes the bins the fits
 /// need). Returns the number of channels that are not constant.
-int record_spectra(const Eigen::MatrixXd& signals, const DecayGrid& g, SpectrumWorkspace::Impl& ws, SpectrumResult& res) {
+int record_spectra(const Signals& signals, const DecayGrid& g, SpectrumWorkspace::Impl& ws, SpectrumResult& res) {
   const int m = g.m, bins = g.bins;
   if (!ws.fft || ws.fft->size() != m) ws.fft = std::make_unique<RealFft>(m);
   res.frequency_hz.resize(bins);
@@ -868,7 +878,7 @@ int record_spectra(const Eigen::MatrixXd& signals, const DecayGrid& g, SpectrumW
 
 /// Steps 1-4 again on `signals` (the record or a replica), keeping only the bins of the
 /// first `count` bands (their fit band, the raw maximum, one bin either side) into `out`.
-void band_spectra(const Eigen::MatrixXd& signals, const DecayGrid& g, const std::vector<PeakBand>& bands, int count,
+void band_spectra(const Signals& signals, const DecayGrid& g, const std::vector<PeakBand>& bands, int count,
                   SpectrumWorkspace::Impl& ws, std::vector<BandSpectrum>& out) {
   const int channels = static_cast<int>(signals.cols());
   out.resize(static_cast<std::size_t>(count));
@@ -1013,7 +1023,7 @@ void check_detection(const std::string& src, const Eigen::VectorXd& p, const std
 /// the half-power half width and the bins the rational fit needs, within the valleys)
 /// and the local fit (fit_peak) on `spectra`, with the peak's height over the noise floor
 /// and its prominence. Appends the bands to `bands` and the peaks to `peaks`.
-void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Eigen::MatrixXd& signals,
+void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Signals& signals,
                   const Eigen::VectorXd& p, const SpectrumOptions& options, const DecayGrid& g, SpectrumWorkspace::Impl& ws,
                   const SpectrumResult& res, std::vector<PeakBand>& bands, std::vector<ModalPeak>& peaks) {
   const int n = g.n, channels = g.channels, m = g.m, bins = g.bins;
@@ -1054,7 +1064,7 @@ void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Eig
 /// bins (x 1.2011: median to RMS of a Rayleigh magnitude): the residual of a refined mode
 /// whose pole is off by its error is narrow (a few bins at the mode) and would otherwise
 /// be counted as noise exactly where it matters.
-void residual_level(const Eigen::MatrixXd& signals, SpectrumWorkspace::Impl& ws) {
+void residual_level(const Signals& signals, SpectrumWorkspace::Impl& ws) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
   Eigen::MatrixXd& magnitude = ws.residual_magnitude;
   const int half_bins = n / 2 + 1;
@@ -1138,7 +1148,7 @@ double replica_sigma(const Eigen::VectorXd& v, double model_value) {
 /// the bootstrap-t scaled replica_sigma about the model's values `truth`. Sets
 /// res.bootstrap_replicas. Needs ws.model (time_domain_model) and residual_level; does
 /// nothing without replicas or peaks.
-void bootstrap_sigmas(int count, const Eigen::MatrixXd& signals, const SpectrumOptions& options, const DecayGrid& g,
+void bootstrap_sigmas(int count, const Signals& signals, const SpectrumOptions& options, const DecayGrid& g,
                       const std::vector<PeakBand>& bands, const std::vector<std::pair<double, double>>& truth,
                       SpectrumWorkspace::Impl& ws, std::vector<ModalPeak>& peaks, SpectrumResult& res) {
   if (options.bootstrap_replicas <= 0 || count <= 0) return;
@@ -1294,9 +1304,10 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
   const std::string& src = record.source;
   lowest_hz = 0.0;
   DecayGrid g = start_analysis(record, options, res);
+  const Signals signals = record.signals.topRows(g.n);
 
   // 1-4: detrend, normalise, window, FFT; keep every channel's complex spectrum.
-  const int live_channels = record_spectra(record.signals, g, ws, res);
+  const int live_channels = record_spectra(signals, g, ws, res);
 
   // 5: band, noise floor, prominent peaks.
   band_limits(src, options, res, g);
@@ -1318,23 +1329,23 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
   const int refined = std::min(static_cast<int>(accepted.size()), options.modes + kExtraPeaks);
   std::vector<PeakBand> bands;
   std::vector<ModalPeak> peaks;
-  refine_peaks(accepted, refined, record.signals, p, options, g, ws, res, bands, peaks);
+  refine_peaks(accepted, refined, signals, p, options, g, ws, res, bands, peaks);
 
   // 9 (before 8, which uses its sigmas): the parametric bootstrap's model and noise level.
   std::vector<std::pair<double, double>> truth;
   if (options.bootstrap_replicas > 0 && refined > 0) {
-    time_domain_model(record.signals, g.dt, peaks, ws.model, truth);
-    residual_level(record.signals, ws);
+    time_domain_model(signals, g.dt, peaks, ws.model, truth);
+    residual_level(signals, ws);
   }
 
   // 8-9: the replicas of the peaks step 8 may need, which peaks are modes; if step 8
   // looked beyond the peaks bootstrapped: all of them, again.
   Classification cls;
   const int first = std::min(refined, options.modes + 2);
-  bootstrap_sigmas(first, record.signals, options, g, bands, truth, ws, peaks, res);
+  bootstrap_sigmas(first, signals, options, g, bands, truth, ws, peaks, res);
   classify_peaks(peaks, refined, options, g.duration, res, cls);
   if (cls.examined > first) {
-    bootstrap_sigmas(refined, record.signals, options, g, bands, truth, ws, peaks, res);
+    bootstrap_sigmas(refined, signals, options, g, bands, truth, ws, peaks, res);
     classify_peaks(peaks, refined, options, g.duration, res, cls);
   }
 
