@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <istream>
 #include <set>
@@ -54,6 +55,26 @@ bool is_number(const std::string& s) {
   return parse_number(s.data(), s.data() + s.size(), v);
 }
 
+/// The file line of every data line, for messages, stored as the runs of consecutive
+/// lines (comment or blank lines start a new run): a few entries, not one per sample.
+class DataLines {
+ public:
+  void push_back(int line) {
+    if (runs_.empty() || runs_.back().second + (count_ - runs_.back().first) != line) runs_.emplace_back(count_, line);
+    ++count_;
+  }
+  int operator[](std::size_t i) const {  // the line of data line i (0-based)
+    const int k = static_cast<int>(i);
+    auto it = std::upper_bound(runs_.begin(), runs_.end(), k, [](int v, const std::pair<int, int>& r) { return v < r.first; });
+    --it;
+    return it->second + (k - it->first);
+  }
+
+ private:
+  std::vector<std::pair<int, int>> runs_;  // (first data line index, its file line)
+  int count_ = 0;
+};
+
 /// The columns of a CSV read by either reader: the header, the time column and the
 /// selected signal columns, converted column by column (only those).
 struct Table {
@@ -63,7 +84,7 @@ struct Table {
   std::vector<int> signal_cols;              // header indices (0-based)
   std::vector<double> time;                  // as in the file (unscaled)
   std::vector<std::vector<double>> signals;  // per selected column
-  std::vector<int> data_lines;
+  DataLines data_lines;
 };
 
 /// A column by name or 1-based index (`what` names the option in messages).
@@ -95,14 +116,24 @@ int resolve_column(const std::vector<std::string>& header, const std::string& sp
 }
 
 /// Reads the header and the selected columns (all when `select_all`) from `in`.
+/// `bytes`: the size of the input (0: unknown), for the columns' capacity: from the first data
+/// line's length, 1.5 x the rows the rest can hold (reserved, not touched: the pages a long
+/// record never fills cost no memory; without it each doubling copies the column).
 Table read_table(std::istream& in, const std::string& source, const std::string& time_spec,
-                 const std::vector<std::string>& column_specs) {
+                 const std::vector<std::string>& column_specs, std::size_t bytes = 0) {
   Table t;
   std::string line;
   int line_no = 0;
+  std::size_t consumed = 0;
   std::vector<int> slot;  // header index -> -2: not read, -1: time, >= 0: signal slot
   while (std::getline(in, line)) {
     ++line_no;
+    consumed += line.size() + 1;
+    if (t.time.empty() && !t.header.empty() && bytes > consumed) {
+      const std::size_t rows = (bytes - consumed) / (line.size() + 1) * 3 / 2 + 16;
+      t.time.reserve(rows);
+      for (auto& col : t.signals) col.reserve(rows);
+    }
     const auto b = line.find_first_not_of(" \t\r");
     if (b == std::string::npos || line[b] == '#') continue;
     if (t.header.empty()) {
@@ -238,9 +269,9 @@ double median_step(const std::vector<double>& t) {
   return *mid;
 }
 
-VibrationLog read_log(std::istream& in, const std::string& source, const RecordReadOptions& o) {
+VibrationLog read_log(std::istream& in, const std::string& source, const RecordReadOptions& o, std::size_t bytes = 0) {
   if (const std::string bad = o.validate(); !bad.empty()) throw InputError(source + ": " + bad);
-  Table t = read_table(in, source, o.time_column, o.columns);
+  Table t = read_table(in, source, o.time_column, o.columns, bytes);
   const int n = static_cast<int>(t.time.size());
   if (n < 16) fail_at(source, std::to_string(n) + " samples, expected at least 16");
   check_increasing(t, source, o.time_scale);
@@ -385,10 +416,10 @@ double parse_time_unit(const std::string& flag, const std::string& value) {
 
 namespace {
 
-VibrationRecord read_strict(std::istream& in, const std::string& source, double max_step_jitter) {
+VibrationRecord read_strict(std::istream& in, const std::string& source, double max_step_jitter, std::size_t bytes = 0) {
   if (!(max_step_jitter > 0.0 && max_step_jitter < 0.5))
     throw InputError("max_step_jitter = " + std::to_string(max_step_jitter) + ", expected in (0, 0.5)");
-  Table t = read_table(in, source, "", {});
+  Table t = read_table(in, source, "", {}, bytes);
   const int n = static_cast<int>(t.time.size());
   if (n < 16) fail_at(source, std::to_string(n) + " samples, expected at least 16");
   check_increasing(t, source, 1.0);
@@ -415,26 +446,37 @@ VibrationRecord read_strict(std::istream& in, const std::string& source, double 
 
 }  // namespace
 
+namespace {
+
+/// The size of a file in bytes (0 if unknown).
+std::size_t file_bytes(const std::string& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  return ec ? 0 : static_cast<std::size_t>(size);
+}
+
+}  // namespace
+
 VibrationRecord parse_vibration_csv(const std::string& text, const std::string& source, double max_step_jitter) {
   std::istringstream in(text);
-  return read_strict(in, source, max_step_jitter);
+  return read_strict(in, source, max_step_jitter, text.size());
 }
 
 VibrationRecord read_vibration_csv(const std::string& path, double max_step_jitter) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the vibration record (missing or unreadable)");
-  return read_strict(in, path, max_step_jitter);
+  return read_strict(in, path, max_step_jitter, file_bytes(path));
 }
 
 VibrationLog parse_vibration_log(const std::string& text, const std::string& source, const RecordReadOptions& o) {
   std::istringstream in(text);
-  return read_log(in, source, o);
+  return read_log(in, source, o, text.size());
 }
 
 VibrationLog read_vibration_log(const std::string& path, const RecordReadOptions& o) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the vibration record (missing or unreadable)");
-  return read_log(in, path, o);
+  return read_log(in, path, o, file_bytes(path));
 }
 
 void write_vibration_csv(const VibrationRecord& record, const std::string& path, int significant_digits,

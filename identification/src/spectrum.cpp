@@ -933,11 +933,6 @@ void detection_power(const Eigen::VectorXd& power, double pad, Eigen::VectorXd& 
   const int bins = static_cast<int>(power.size());
   p.resize(bins);
   const int w = std::max(1, static_cast<int>(std::lround(pad)));
-  if (w == 1) {  // an unpadded spectrum (a long record): the power itself
-    p = power;
-    prefix.resize(0);
-    return;
-  }
   const int h0 = w / 2;
   prefix.resize(bins + 1);
   prefix[0] = 0.0;
@@ -1312,13 +1307,27 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
   // 5: band, noise floor, prominent peaks.
   band_limits(src, options, res, g);
   res.noise_floor = median_power(res.power, g.kmin, g.kmax, ws.band);
-  detection_power(res.power, g.pad, ws.prefix, ws.p);
-  const Eigen::VectorXd& p = ws.p;
+  // An unpadded (long) record: its detection power is the power itself (one bin per record
+  // bin), and the scratch arrays are released as soon as used (memory, not speed, binds).
+  const bool unpadded = g.m == g.n;
+  if (unpadded) {
+    std::vector<double>().swap(ws.band);
+    ws.p.resize(0);
+    ws.prefix.resize(0);
+  } else {
+    detection_power(res.power, g.pad, ws.prefix, ws.p);
+  }
+  const Eigen::VectorXd& p = unpadded ? res.power : ws.p;
   if (live_channels == 0 || !(p.segment(g.kmin, g.kmax - g.kmin + 1).maxCoeff() > 0.0))
     throw InputError(src + ": no peak above the noise floor: every channel is constant after detrending");
   find_valleys(p, g.kmin, g.kmax, ws.stack, ws.left_valley, ws.right_valley);
   const std::vector<Candidate> accepted =
       prominent_peaks(p, ws.left_valley, ws.right_valley, options, g.kmin, g.kmax, res);
+  if (unpadded) {
+    std::vector<int>().swap(ws.left_valley);
+    std::vector<int>().swap(ws.right_valley);
+    std::vector<ValleyEntry>().swap(ws.stack);
+  }
   if (!accepted.empty()) lowest_hz = accepted.front().k * res.padded_bin_hz;
   check_detection(src, p, accepted, options, g, res);
 
