@@ -12,6 +12,7 @@
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "magmas/identification/large_buffer.hpp"
 #include "magmas/io/input_file.hpp"
 
 namespace magmas::io {
@@ -132,7 +133,11 @@ Table read_table(std::istream& in, const std::string& source, const std::string&
     if (t.time.empty() && !t.header.empty() && bytes > consumed) {
       const std::size_t rows = (bytes - consumed) / (line.size() + 1) * 3 / 2 + 16;
       t.time.reserve(rows);
-      for (auto& col : t.signals) col.reserve(rows);
+      identification::advise_huge_pages(t.time.data(), rows * sizeof(double));
+      for (auto& col : t.signals) {
+        col.reserve(rows);
+        identification::advise_huge_pages(col.data(), rows * sizeof(double));
+      }
     }
     const auto b = line.find_first_not_of(" \t\r");
     if (b == std::string::npos || line[b] == '#') continue;
@@ -262,8 +267,10 @@ std::string inactive_reason(const std::vector<double>& v) {
 }
 
 double median_step(const std::vector<double>& t) {
-  std::vector<double> steps(t.size() - 1);
-  for (std::size_t i = 1; i < t.size(); ++i) steps[i - 1] = t[i] - t[i - 1];
+  std::vector<double> steps;
+  steps.reserve(t.size() - 1);
+  identification::advise_huge_pages(steps.data(), (t.size() - 1) * sizeof(double));
+  for (std::size_t i = 1; i < t.size(); ++i) steps.push_back(t[i] - t[i - 1]);
   auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
   std::nth_element(steps.begin(), mid, steps.end());
   return *mid;
@@ -349,6 +356,7 @@ VibrationLog read_log(std::istream& in, const std::string& source, const RecordR
     rec.channel_names = names;
     rec.start_time = t0;
     rec.signals.resize(grid, channels);
+    identification::advise_huge_pages(rec.signals.data(), static_cast<std::size_t>(rec.signals.size()) * sizeof(double));
     if (uniform) {
       rec.sample_interval = (t1 - t0) / (count - 1);
       for (int c = 0; c < channels; ++c)
@@ -439,6 +447,7 @@ VibrationRecord read_strict(std::istream& in, const std::string& source, double 
   rec.sample_interval = dt;
   rec.channel_names = signal_names(t);
   rec.signals.resize(n, static_cast<Eigen::Index>(t.signals.size()));
+  identification::advise_huge_pages(rec.signals.data(), static_cast<std::size_t>(rec.signals.size()) * sizeof(double));
   for (std::size_t c = 0; c < t.signals.size(); ++c)
     for (int i = 0; i < n; ++i) rec.signals(i, static_cast<Eigen::Index>(c)) = t.signals[c][static_cast<std::size_t>(i)];
   return rec;

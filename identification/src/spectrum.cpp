@@ -17,6 +17,7 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "magmas/identification/large_buffer.hpp"
 
 namespace magmas::identification {
 namespace {
@@ -38,6 +39,7 @@ class RealFft {
     out_ = fftw_alloc_complex(static_cast<std::size_t>(n / 2 + 1));
     in_ = reinterpret_cast<double*>(out_);
     if (out_ == nullptr) throw NumericalError("FFTW: cannot allocate " + std::to_string(n) + " points");
+    advise_huge_pages(out_, static_cast<std::size_t>(n / 2 + 1) * sizeof(fftw_complex));
     static std::mutex planner_mutex;
     std::lock_guard<std::mutex> lock(planner_mutex);
     plan_ = fftw_plan_dft_r2c_1d(n, in_, out_, FFTW_ESTIMATE);
@@ -69,6 +71,7 @@ class InverseRealFft {
     in_ = fftw_alloc_complex(static_cast<std::size_t>(n / 2 + 1));
     out_ = reinterpret_cast<double*>(in_);
     if (in_ == nullptr) throw NumericalError("FFTW: cannot allocate " + std::to_string(n) + " points");
+    advise_huge_pages(in_, static_cast<std::size_t>(n / 2 + 1) * sizeof(fftw_complex));
     static std::mutex planner_mutex;
     std::lock_guard<std::mutex> lock(planner_mutex);
     plan_ = fftw_plan_dft_c2r_1d(n, in_, out_, FFTW_ESTIMATE);
@@ -869,8 +872,11 @@ int record_spectra(const Signals& signals, const DecayGrid& g, SpectrumWorkspace
   const int m = g.m, bins = g.bins;
   if (!ws.fft || ws.fft->size() != m) ws.fft = std::make_unique<RealFft>(m);
   res.frequency_hz.resize(bins);
+  advise_huge_pages(res.frequency_hz.data(), static_cast<std::size_t>(bins) * sizeof(double));
   for (int k = 0; k < bins; ++k) res.frequency_hz[k] = k * res.padded_bin_hz;
-  res.power.setZero(bins);
+  res.power.resize(bins);
+  advise_huge_pages(res.power.data(), static_cast<std::size_t>(bins) * sizeof(double));
+  res.power.setZero();
   return channel_spectra(signals, g.window_rate, g.dt, *ws.fft, [&](int, const RealFft& fft) {
     for (int k = 0; k < bins; ++k) res.power[k] += std::norm(fft.output(k));
   });
