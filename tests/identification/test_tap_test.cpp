@@ -210,14 +210,75 @@ TEST(TapTest, ProjectedLocalFitsReproduceTheDenseSolveOnTheShippedRecords) {
                       {0.005018302849878002, 0.019904982327253386}},
                      {"tap_tip1kg.csv", {0.47173136749440586, 6.392470234660118}, {9.873254061612904e-06, 0.0016229133540247662},
                       {0.010039244889055568, 0.030050315878717048}}};
+  // Since then the local fit's denominator is written in w = (1 - u) / kappa instead of powers of
+  // u (no cancellation at high sampling rates) and the FFTs run in place: the same least squares
+  // up to rounding, measured 4e-5 sigma in f_n and 1e-5 relative in zeta (whose sigma is ~1e-3
+  // relative); the bounds are 1e-3 sigma and 1e-4 relative.
   for (const auto& o : old) {
     SpectrumOptions opt;
     opt.modes = 2;
     const SpectrumResult s = analyse_spectrum(magmas::io::read_vibration_csv(dir + o.file), opt);
     for (int i = 0; i < 2; ++i) {
-      EXPECT_NEAR(s.peaks[i].frequency_hz, o.f[i], 1e-9 * o.f[i]) << o.file << " mode " << i + 1;
+      EXPECT_NEAR(s.peaks[i].frequency_hz, o.f[i], 1e-3 * o.sigma[i]) << o.file << " mode " << i + 1;
       EXPECT_NEAR(s.peaks[i].frequency_sigma_hz, o.sigma[i], 1e-4 * o.sigma[i]) << o.file << " mode " << i + 1;
-      EXPECT_NEAR(s.peaks[i].damping_ratio, o.zeta[i], 1e-7 * o.zeta[i]) << o.file << " mode " << i + 1;
+      EXPECT_NEAR(s.peaks[i].damping_ratio, o.zeta[i], 1e-4 * o.zeta[i]) << o.file << " mode " << i + 1;
+    }
+  }
+}
+
+TEST(TapTest, UnpaddedAnalysisOfLongRecordsAgreesWithThePaddedOne) {
+  // A long record (its padded FFT beyond max_padded_length) is analysed unpadded, cropped to a
+  // 2-3-5-7-smooth length. Forced on a record whose peaks span many record bins (300 s at 200 Hz
+  // of the paper's load with 1 kg at the tip, 2 % noise; and its first 59999 samples, cropped
+  // to 59535 = 3^5 5 7^2), f_n and zeta agree with the padded analysis within 1.5 sigma
+  // (measured at most 0.91 sigma: another estimator, not the same one rounded differently: its
+  // fit band spans other bins) and the sigmas within 50 % (measured 34 %). On the shipped 25 s
+  // records (mode 1's peak narrower than a record bin: padding matters) the unpadded estimates
+  // are merely consistent, within 3 of their own sigmas, up to 6x larger. Both are calibrated
+  // (Uncertainty.UnpaddedAnalysisOfLongRecordsIsCalibratedToo); the default pads such records.
+  FreeDecaySpec spec;  // modal superposition (free_decay.hpp)
+  spec.beam = {2.5, 51.3, 0.205};
+  spec.masses = {{2.5, 1.0}};
+  spec.modes = 4;
+  spec.damping_ratio = {0.01, 0.03, 0.04, 0.05};
+  spec.tap_position = 1.75;
+  spec.sensors = {{2.5, SensorKind::kDeflection}, {0.25, SensorKind::kCurvature}};
+  spec.duration = 300.0;
+  spec.sample_rate = 200.0;
+  spec.noise_relative = 0.02;
+  spec.seed = 7;
+  const VibrationRecord whole = simulate_free_decay(spec, "long");
+  for (int crop : {0, 1}) {
+    const VibrationRecord rec = crop == 0 ? whole : record_slice(whole, 0, whole.samples() - 1);
+    SpectrumOptions opt;
+    opt.modes = 2;
+    const SpectrumResult padded = analyse_spectrum(rec, opt);
+    opt.max_padded_length = 16;
+    const SpectrumResult unpadded = analyse_spectrum(rec, opt);
+    EXPECT_EQ(padded.analysed_samples, rec.samples());
+    EXPECT_EQ(unpadded.analysed_samples, crop == 0 ? 60000 : 59535);
+    for (int i = 0; i < 2; ++i) {
+      const ModalPeak &a = padded.peaks[static_cast<std::size_t>(i)], &b = unpadded.peaks[static_cast<std::size_t>(i)];
+      std::printf("crop %d mode %d: f %.9g vs %.9g (%.3f sigma), zeta %.6g vs %.6g (%.3f sigma), sigma_f %.3g vs %.3g\n", crop,
+                  i + 1, a.frequency_hz, b.frequency_hz, (b.frequency_hz - a.frequency_hz) / a.frequency_sigma_hz, a.damping_ratio,
+                  b.damping_ratio, (b.damping_ratio - a.damping_ratio) / a.damping_sigma, a.frequency_sigma_hz, b.frequency_sigma_hz);
+      EXPECT_NEAR(b.frequency_hz, a.frequency_hz, 1.5 * a.frequency_sigma_hz) << "mode " << i + 1;
+      EXPECT_NEAR(b.damping_ratio, a.damping_ratio, 1.5 * a.damping_sigma) << "mode " << i + 1;
+      EXPECT_NEAR(b.frequency_sigma_hz, a.frequency_sigma_hz, 0.5 * a.frequency_sigma_hz) << "mode " << i + 1;
+    }
+  }
+  const std::string dir = std::string(MAGMAS_SOURCE_DIR) + "/experiments/data/";
+  for (const char* file : {"tap_tip0.5kg.csv", "tap_tip1kg.csv"}) {
+    const VibrationRecord rec = magmas::io::read_vibration_csv(dir + file);
+    SpectrumOptions opt;
+    opt.modes = 2;
+    const SpectrumResult padded = analyse_spectrum(rec, opt);
+    opt.max_padded_length = 16;
+    const SpectrumResult unpadded = analyse_spectrum(rec, opt);
+    for (int i = 0; i < 2; ++i) {
+      const ModalPeak &a = padded.peaks[static_cast<std::size_t>(i)], &b = unpadded.peaks[static_cast<std::size_t>(i)];
+      EXPECT_NEAR(b.frequency_hz, a.frequency_hz, 3.0 * b.frequency_sigma_hz) << file << " mode " << i + 1;
+      EXPECT_NEAR(b.damping_ratio, a.damping_ratio, 3.0 * b.damping_sigma) << file << " mode " << i + 1;
     }
   }
 }

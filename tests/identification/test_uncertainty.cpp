@@ -54,12 +54,14 @@ struct MonteCarlo {
   Coverage f1, f2, ei, rhoa;
 };
 
-/// `seeds` runs of the two-record identification (0.5 kg and 1 kg at the tip).
-MonteCarlo run(double noise, int seeds, int replicas) {
+/// `seeds` runs of the two-record identification (0.5 kg and 1 kg at the tip);
+/// `max_padded_length` small: the unpadded analysis of long records, forced.
+MonteCarlo run(double noise, int seeds, int replicas, int max_padded_length = SpectrumOptions{}.max_padded_length) {
   MonteCarlo mc;
   SpectrumOptions opt;
   opt.modes = 2;
   opt.bootstrap_replicas = replicas;
+  opt.max_padded_length = max_padded_length;
   SpectrumWorkspace ws;
   SpectrumResult s;
   for (int seed = 1; seed <= seeds; ++seed) {
@@ -112,6 +114,17 @@ TEST(Uncertainty, TwoSigmaCoversTheTruthAtTwoAndFivePercentNoise) {
     expect_calibrated(mc.ei, "EI", noise, kCoverageLowest, kCoverageHighest);
     expect_calibrated(mc.rhoa, "rhoA", noise, kCoverageLowest, kCoverageHighest);
   }
+}
+
+TEST(Uncertainty, UnpaddedAnalysisOfLongRecordsIsCalibratedToo) {
+  // A long record is analysed without zero padding (spectrum.hpp, step 4); forced here on the
+  // short records of the main Monte Carlo, the hardest case for it (mode 1's half-power band
+  // spans ~0.6 record bins), at 2 % noise: its sigmas stay calibrated.
+  const MonteCarlo mc = run(0.02, kMonteCarloSeeds, 30, 16);
+  expect_calibrated(mc.f1, "f1 (unpadded)", 0.02, kCoverageLowest, kCoverageHighest);
+  expect_calibrated(mc.f2, "f2 (unpadded)", 0.02, kCoverageLowest, kCoverageHighest);
+  expect_calibrated(mc.ei, "EI (unpadded)", 0.02, kCoverageLowest, kCoverageHighest);
+  expect_calibrated(mc.rhoa, "rhoA (unpadded)", 0.02, kCoverageLowest, kCoverageHighest);
 }
 
 TEST(Uncertainty, ShortAndStronglyDampedRecords) {
