@@ -16,7 +16,16 @@
 ///     exact and removable: it multiplies every pole z = exp(s dt) by exp(-dt / tau),
 ///     i.e. adds 1/tau to every decay rate, which step 6 subtracts again;
 ///  4. zero-pad to the next power of two >= pad_factor N (interpolates the spectrum;
-///     resolution stays 1/(N dt)); real FFT (FFTW, r2c);
+///     resolution stays 1/(N dt)); real FFT (FFTW, r2c, in place). A long record, whose
+///     padded length would exceed max_padded_length (2^22 points: beyond ~1e6 samples), is
+///     not padded: it is cropped to the largest 2-3-5-7-smooth length N' <= N (FFTW's fast
+///     lengths; N' >= 0.99 N above 10^5 samples, the window is then ~0.05 there anyway) and
+///     transformed at N' points. Why: a 10 min record at 10 kHz padded 4x is a 2^25-point FFT
+///     whose arrays take 2 GiB; unpadded, its peaks still span several record bins (a peak's
+///     half-power half width is zeta f T + ln(1/window_end)/(2 pi) bins), and the local fit
+///     of step 6 is exact on any grid (with M = N' its truncation term u^N Q merges into P).
+///     Only the power summed over the channels is kept for the whole band; each channel's
+///     complex bins are kept only around the peaks' fit bands (a second FFT per channel);
 ///  5. peaks: local maxima of the channel-summed power P(f), averaged over one record
 ///     bin (pad_factor padded bins: this fills the nulls between a rectangular window's
 ///     sinc sidelobes and the wiggles of zero padding), in [min_frequency,
@@ -36,7 +45,12 @@
 ///     v = (u - u_0)/h with complex coefficients, P one degree higher to absorb the
 ///     smooth tails of neighbouring modes). Least squares over the bins of the peak
 ///     (twice the half-power band, at least +-fit_half_width bins, within the valleys);
-///     the poles z solve z^2 + a1 z + a2 = 0 and s = ln(z)/dt + 1/tau. Exact for a
+///     the poles z solve z^2 + a1 z + a2 = 0 and s = ln(z)/dt + 1/tau. D is solved for
+///     in the form e0 + e1 w + w^2, w = (1 - u)/kappa, kappa = |1 - u_0| (the same real
+///     polynomial, normalised otherwise): in powers of u, D's coefficients cancel to
+///     |1 - z|^2 ~ (2 pi f dt)^2 (1e-8 for a 0.5 Hz mode at 10 kHz: 8 digits lost; a 10 min,
+///     10 kHz record's mode 1 came out 0.4759 +- 0.0054 Hz, now 0.471728 +- 2e-7 Hz), in w
+///     they are O(1). Exact for a
 ///     single mode (any damping, phase, truncation) up to noise and the other modes:
 ///     accurate to a small fraction of a bin. Should the fit fail (no complex pole
 ///     pair in the band), the peak falls back to a parabola on log power and the
@@ -232,9 +246,10 @@ class FewerModesError : public InputError {
   double nyquist_hz = 0.0;       ///< fs / 2, Hz
 };
 
-/// The large buffers of analyse_spectrum (FFTW plan and arrays, the channels' complex
-/// spectra, detection work arrays: about 14 MB for a 60 s record at 1 kHz with two
-/// channels), kept between calls. Why: allocating and first touching that much memory
+/// The large buffers of analyse_spectrum (FFTW plan and in-place buffer, the detection
+/// work arrays, the bootstrap's model and replica: about 10 MB for a 60 s record at 1 kHz
+/// with two channels), kept between calls (an unpadded long record's detection scratch is
+/// released as soon as used: there memory, not speed, binds). Why: allocating and first touching that much memory
 /// costs several times the FFTs themselves (page faults); a caller analysing many
 /// records (a sweep, a monitor, the benchmark) passes one workspace, resized when the
 /// record length changes. Not thread-safe: one workspace per thread.
