@@ -236,18 +236,11 @@ TEST(TapTest, UnpaddedAnalysisOfLongRecordsAgreesWithThePaddedOne) {
   // records (mode 1's peak narrower than a record bin: padding matters) the unpadded estimates
   // are merely consistent, within 3 of their own sigmas, up to 6x larger. Both are calibrated
   // (Uncertainty.UnpaddedAnalysisOfLongRecordsIsCalibratedToo); the default pads such records.
-  FreeDecaySpec spec;  // modal superposition (free_decay.hpp)
-  spec.beam = {2.5, 51.3, 0.205};
-  spec.masses = {{2.5, 1.0}};
-  spec.modes = 4;
-  spec.damping_ratio = {0.01, 0.03, 0.04, 0.05};
-  spec.tap_position = 1.75;
-  spec.sensors = {{2.5, SensorKind::kDeflection}, {0.25, SensorKind::kCurvature}};
-  spec.duration = 300.0;
-  spec.sample_rate = 200.0;
-  spec.noise_relative = 0.02;
-  spec.seed = 7;
-  const VibrationRecord whole = simulate_free_decay(spec, "long");
+  const FreeDecaySpec spec{.beam = {2.5, 51.3, 0.205}, .masses = {{2.5, 1.0}}, .modes = 4,
+                           .damping_ratio = {0.01, 0.03, 0.04, 0.05}, .tap_position = 1.75, .tap_impulse = 0.1,
+                           .sensors = {{2.5, SensorKind::kDeflection}, {0.25, SensorKind::kCurvature}},
+                           .duration = 300.0, .sample_rate = 200.0, .noise_relative = 0.02, .seed = 7};
+  const VibrationRecord whole = simulate_free_decay(spec, "long");  // modal superposition
   for (int crop : {0, 1}) {
     const VibrationRecord rec = crop == 0 ? whole : record_slice(whole, 0, whole.samples() - 1);
     SpectrumOptions opt;
