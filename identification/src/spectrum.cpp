@@ -1057,7 +1057,8 @@ void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Sig
 
 /// Step 9, the replicas' noise level: per channel, the level of |DFT| / n of the
 /// residual signals - ws.model (n x C) into ws.residual_magnitude (n/2 + 1 x C, zero at
-/// DC); plans ws.short_fft and ws.short_inverse (length n) when needed. The replicas'
+/// DC); plans ws.short_fft (unless ws.fft has length n) and ws.short_inverse (length n) when
+/// needed. The replicas'
 /// noise is Gaussian with the residual's spectral level, bin by bin (coloured noise), not
 /// white noise of the residual's RMS: a mode that was not refined (too weak or too damped
 /// to be a prominent peak) stays in the residual, and as white noise it would flood every
@@ -1070,14 +1071,18 @@ void residual_level(const Signals& signals, SpectrumWorkspace::Impl& ws) {
   Eigen::MatrixXd& magnitude = ws.residual_magnitude;
   const int half_bins = n / 2 + 1;
   magnitude.resize(half_bins, channels);
-  if (!ws.short_fft || ws.short_fft->size() != n) ws.short_fft = std::make_unique<RealFft>(n);
+  // An unpadded record's FFT has this length already: no second plan and buffer.
+  const bool reuse = ws.fft && ws.fft->size() == n;
+  if (reuse) ws.short_fft.reset();
+  else if (!ws.short_fft || ws.short_fft->size() != n) ws.short_fft = std::make_unique<RealFft>(n);
+  RealFft& fft = reuse ? *ws.fft : *ws.short_fft;
   if (!ws.short_inverse || ws.short_inverse->size() != n) ws.short_inverse = std::make_unique<InverseRealFft>(n);
   for (int c = 0; c < channels; ++c) {
-    double* in = ws.short_fft->input();
+    double* in = fft.input();
     for (int i = 0; i < n; ++i) in[i] = signals(i, c) - ws.model(i, c);
-    ws.short_fft->execute();
+    fft.execute();
     std::vector<double> abs_r(static_cast<std::size_t>(half_bins));
-    for (int k = 0; k < half_bins; ++k) abs_r[static_cast<std::size_t>(k)] = std::abs(ws.short_fft->output(k)) / n;
+    for (int k = 0; k < half_bins; ++k) abs_r[static_cast<std::size_t>(k)] = std::abs(fft.output(k)) / n;
     constexpr int kLevelHalfWidth = 16;
     std::vector<double> win;
     for (int k = 0; k < half_bins; ++k) {
