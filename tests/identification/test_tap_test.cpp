@@ -226,6 +226,27 @@ TEST(TapTest, ProjectedLocalFitsReproduceTheDenseSolveOnTheShippedRecords) {
   }
 }
 
+TEST(TapTest, LocalFitSigmaOfTheLowestModeIsSane) {
+  // With the denominator in powers of u the local fit's residual cancelled for mode 1 of the
+  // shipped records (0.47-0.63 Hz at 200 Hz): --bootstrap 0 gave sigma = 0 Hz (1 kg) and 9.5e-5
+  // Hz (0.5 kg, 10x the bootstrap's). In w = (1 - u) / kappa: 0.6-0.7 x the bootstrap's sigma
+  // (the local sigma is known to be too small, spectrum.hpp step 9).
+  const std::string dir = std::string(MAGMAS_SOURCE_DIR) + "/experiments/data/";
+  for (const char* file : {"tap_tip0.5kg.csv", "tap_tip1kg.csv"}) {
+    const VibrationRecord rec = magmas::io::read_vibration_csv(dir + file);
+    SpectrumOptions opt;
+    opt.modes = 2;
+    const SpectrumResult boot = analyse_spectrum(rec, opt);
+    opt.bootstrap_replicas = 0;
+    const SpectrumResult local = analyse_spectrum(rec, opt);
+    for (int i = 0; i < 2; ++i) {
+      const double ratio = local.peaks[static_cast<std::size_t>(i)].frequency_sigma_hz / boot.peaks[static_cast<std::size_t>(i)].frequency_sigma_hz;
+      EXPECT_GT(ratio, 0.3) << file << " mode " << i + 1;
+      EXPECT_LT(ratio, 1.2) << file << " mode " << i + 1;
+    }
+  }
+}
+
 TEST(TapTest, UnpaddedAnalysisOfLongRecordsAgreesWithThePaddedOne) {
   // A long record (its padded FFT beyond max_padded_length) is analysed unpadded, cropped to a
   // 2-3-5-7-smooth length. Forced on a record whose peaks span many record bins (300 s at 200 Hz
