@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "magmas/core/error.hpp"
 #include "magmas/identification/beam_fit.hpp"
@@ -247,6 +248,15 @@ TEST(TapTest, LocalFitSigmaOfTheLowestModeIsSane) {
   }
 }
 
+/// Two modes of `rec` by the default analysis and by the unpadded one of long records, forced.
+static std::pair<SpectrumResult, SpectrumResult> padded_and_unpadded(const VibrationRecord& rec) {
+  SpectrumOptions opt;
+  opt.modes = 2;
+  SpectrumResult padded = analyse_spectrum(rec, opt);
+  opt.max_padded_length = 16;
+  return {std::move(padded), analyse_spectrum(rec, opt)};
+}
+
 TEST(TapTest, UnpaddedAnalysisOfLongRecordsAgreesWithThePaddedOne) {
   // A long record (its padded FFT beyond max_padded_length) is analysed unpadded, cropped to a
   // 2-3-5-7-smooth length. Forced on a record whose peaks span many record bins (300 s at 200 Hz
@@ -264,11 +274,7 @@ TEST(TapTest, UnpaddedAnalysisOfLongRecordsAgreesWithThePaddedOne) {
   const VibrationRecord whole = simulate_free_decay(spec, "long");  // modal superposition
   for (int crop : {0, 1}) {
     const VibrationRecord rec = crop == 0 ? whole : record_slice(whole, 0, whole.samples() - 1);
-    SpectrumOptions opt;
-    opt.modes = 2;
-    const SpectrumResult padded = analyse_spectrum(rec, opt);
-    opt.max_padded_length = 16;
-    const SpectrumResult unpadded = analyse_spectrum(rec, opt);
+    const auto [padded, unpadded] = padded_and_unpadded(rec);
     EXPECT_EQ(padded.analysed_samples, rec.samples());
     EXPECT_EQ(unpadded.analysed_samples, crop == 0 ? 60000 : 59535);
     for (int i = 0; i < 2; ++i) {
@@ -284,11 +290,7 @@ TEST(TapTest, UnpaddedAnalysisOfLongRecordsAgreesWithThePaddedOne) {
   const std::string dir = std::string(MAGMAS_SOURCE_DIR) + "/experiments/data/";
   for (const char* file : {"tap_tip0.5kg.csv", "tap_tip1kg.csv"}) {
     const VibrationRecord rec = magmas::io::read_vibration_csv(dir + file);
-    SpectrumOptions opt;
-    opt.modes = 2;
-    const SpectrumResult padded = analyse_spectrum(rec, opt);
-    opt.max_padded_length = 16;
-    const SpectrumResult unpadded = analyse_spectrum(rec, opt);
+    const auto [padded, unpadded] = padded_and_unpadded(rec);
     for (int i = 0; i < 2; ++i) {
       const ModalPeak &a = padded.peaks[static_cast<std::size_t>(i)], &b = unpadded.peaks[static_cast<std::size_t>(i)];
       EXPECT_NEAR(b.frequency_hz, a.frequency_hz, 3.0 * b.frequency_sigma_hz) << file << " mode " << i + 1;
