@@ -215,7 +215,7 @@ constexpr int kPerChannel = 2 * (kDegP + 1) + 2 * (kDegQ + 1);  // real unknowns
 /// s^2 the residual variance over (equations - unknowns) and `pad` the oversampling of the
 /// padded bins, into `cov`; else both are left unchanged.
 void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd zw, double pad, double dt,
-                  double window_rate, PoleMap& pm, Eigen::Matrix2d& cov) {
+                  double window_rate, PoleMap& pm, Eigen::Matrix2d& cov, Eigen::VectorXd* bin_variance = nullptr) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   const int channels = static_cast<int>(spectra.bins.cols());
   const int nb = hi - lo + 1;
@@ -258,7 +258,7 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
   Eigen::Vector2d bb = Eigen::Vector2d::Zero();
   double yy = 0.0;
   Eigen::MatrixXd block(2 * nb, 3);  // [S_c, y_c]
-  for (int c = 0; c < channels; ++c) {
+  auto projected = [&](int c) {  // Pi [S_c, y_c]
     for (int k = lo, row = 0; k <= hi; ++k, row += 2) {
       const std::size_t i = static_cast<std::size_t>(k - lo);
       const cd xw = spectra.at(k, c) * ws[i];
@@ -270,7 +270,10 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
       block(row, 2) = y.real();
       block(row + 1, 2) = y.imag();
     }
-    const Eigen::MatrixXd r = block - ls * qr.solve(block);  // Pi [S_c, y_c]
+    return Eigen::MatrixXd(block - ls * qr.solve(block));
+  };
+  for (int c = 0; c < channels; ++c) {
+    const Eigen::MatrixXd r = projected(c);
     mm.noalias() += r.leftCols(2).transpose() * r.leftCols(2);
     bb.noalias() += r.leftCols(2).transpose() * r.col(2);
     yy += r.col(2).squaredNorm();
@@ -285,6 +288,38 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
   const double s2 = std::max(0.0, yy - theta.dot(bb)) / dof;
   cov = s2 * pad * minv;
   pm = pole_map_delta(theta[0], theta[1], kappa, dt, window_rate);
+  if (bin_variance == nullptr) return;
+  // Per channel, the noise variance of one bin of X: the equations' residual e = (X -
+  // model) W D (D = a1 + a2 w + w^2) has E|e|^2 = sigma^2 tr((I - H) Sigma), H the projector
+  // onto P's columns and Sigma the covariance of unit-variance bin noise times W D, whose
+  // bins the exponential window correlates: E[n_k n_l^*] = rho(k - l) = (1 - q) / (1 - q
+  // e^{-2 pi i (k - l) / n}), q = exp(-2 window_rate dt) (circular complex noise: 2 x 2 real
+  // blocks [[Re, -Im], [Im, Re]] / 2). Without the correlation this is the usual
+  // equations - unknowns; with it the polynomials absorb more of the (smooth) noise.
+  std::vector<cd> wd(static_cast<std::size_t>(nb));
+  for (int i = 0; i < nb; ++i) {
+    const cd w = us[static_cast<std::size_t>(i)];
+    wd[static_cast<std::size_t>(i)] = ws[static_cast<std::size_t>(i)] * (theta[0] + theta[1] * w + w * w);
+  }
+  const double q = std::exp(-2.0 * window_rate * dt);
+  Eigen::MatrixXd sigma(2 * nb, 2 * nb);
+  for (int a = 0; a < nb; ++a)
+    for (int b = 0; b < nb; ++b) {
+      const cd rho = q < 1.0 ? (1.0 - q) / (1.0 - q * std::polar(1.0, -kTwoPi * (a - b) / n)) : cd(a == b ? 1.0 : 0.0, 0.0);
+      const cd cov_ab = wd[static_cast<std::size_t>(a)] * std::conj(wd[static_cast<std::size_t>(b)]) * rho;
+      sigma(2 * a, 2 * b) = 0.5 * cov_ab.real();
+      sigma(2 * a, 2 * b + 1) = -0.5 * cov_ab.imag();
+      sigma(2 * a + 1, 2 * b) = 0.5 * cov_ab.imag();
+      sigma(2 * a + 1, 2 * b + 1) = 0.5 * cov_ab.real();
+    }
+  const Eigen::MatrixXd basis = qr.householderQ() * Eigen::MatrixXd::Identity(2 * nb, per_channel);
+  const double absorbed = (basis.transpose() * sigma * basis).trace();
+  const double kept = std::max(sigma.trace() - absorbed, 1e-300 * sigma.trace());
+  bin_variance->setZero(channels);
+  for (int c = 0; c < channels; ++c) {
+    const Eigen::MatrixXd r = projected(c);
+    (*bin_variance)[c] = (r.leftCols(2) * theta - r.col(2)).squaredNorm() / kept;
+  }
 }
 
 /// Step 7, fallback (the local model does not hold, e.g. two modes within the band):
@@ -315,7 +350,8 @@ void fallback_peak(const BandSpectrum& spectra, const PeakBand& b, int bins, dou
 /// frequency, damping and the local-fit sigmas (see the header), or the fallback when
 /// the fit is rank deficient or its pole lies outside the band or has a damping ratio
 /// outside (-0.05, 1).
-ModalPeak fit_peak(const BandSpectrum& spectra, const PeakBand& b, int n, int m, double dt, double window_rate) {
+ModalPeak fit_peak(const BandSpectrum& spectra, const PeakBand& b, int n, int m, double dt, double window_rate,
+                   Eigen::VectorXd* bin_variance = nullptr) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   const int channels = static_cast<int>(spectra.bins.cols());
   const double padded_bin_hz = 1.0 / (m * dt);
@@ -327,7 +363,8 @@ ModalPeak fit_peak(const BandSpectrum& spectra, const PeakBand& b, int n, int m,
   peak.peak_frequency_hz = b.k0 * padded_bin_hz;
   PoleMap pm;
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  if (2 * nb * channels > unknowns && 2 * nb > kPerChannel) rational_fit(spectra, lo, hi, n, m, zw, pad, dt, window_rate, pm, cov);
+  if (bin_variance != nullptr) bin_variance->resize(0);
+  if (2 * nb * channels > unknowns && 2 * nb > kPerChannel) rational_fit(spectra, lo, hi, n, m, zw, pad, dt, window_rate, pm, cov, bin_variance);
   const double f_lo = lo * padded_bin_hz, f_hi = hi * padded_bin_hz;
   if (pm.ok && pm.omega_d / kTwoPi >= f_lo && pm.omega_d / kTwoPi <= f_hi && pm.zeta > -0.05 && pm.zeta < 1.0) {
     const Eigen::Matrix2d c2 = pm.jacobian * cov * pm.jacobian.transpose();
@@ -338,6 +375,7 @@ ModalPeak fit_peak(const BandSpectrum& spectra, const PeakBand& b, int n, int m,
     peak.damping_sigma = std::sqrt(std::max(0.0, c2(1, 1)));
   } else {
     fallback_peak(spectra, b, m / 2 + 1, padded_bin_hz, window_rate, peak);
+    if (bin_variance != nullptr) bin_variance->resize(0);
   }
   return peak;
 }
@@ -1147,6 +1185,89 @@ double replica_sigma(const Eigen::VectorXd& v, double model_value) {
   return std::sqrt(var + (mean - model_value) * (mean - model_value));
 }
 
+/// Step 9, the sigmas from the replicas' estimates f, z (replicas x peaks; a NaN column:
+/// the peak keeps its local-fit sigma) about `truth`, the bootstrap-t scaled
+/// replica_sigma. Sets res.bootstrap_replicas.
+void replica_sigmas(const Eigen::MatrixXd& f, const Eigen::MatrixXd& z, const std::vector<std::pair<double, double>>& truth,
+                    std::vector<ModalPeak>& peaks, SpectrumResult& res) {
+  const int r = static_cast<int>(f.rows());
+  // 2 sigma as the bootstrap-t interval: the replicas' variance has r - 1 degrees of
+  // freedom, so the Gaussian 2 is replaced by Student's t quantile at 97.72 %
+  // (Cornish-Fisher: t = z + (z^3 + z) / (4 nu) + (5 z^5 + 16 z^3 + 3 z) / (96 nu^2)).
+  const double nu = std::max(1, r - 1);
+  const double t_over_z = (2.0 + 10.0 / (4.0 * nu) + 294.0 / (96.0 * nu * nu)) / 2.0;
+  for (int j = 0; j < static_cast<int>(f.cols()); ++j) {
+    if (std::isnan(f(0, j))) continue;
+    auto& pk = peaks[static_cast<std::size_t>(j)];
+    pk.frequency_sigma_hz = t_over_z * replica_sigma(f.col(j), truth[static_cast<std::size_t>(j)].first);
+    pk.damping_sigma = t_over_z * replica_sigma(z.col(j), truth[static_cast<std::size_t>(j)].second);
+  }
+  res.bootstrap_replicas = r;
+}
+
+/// Step 9 for a long, unpadded record (m = n): `r` replicas of the first `count` fit bands
+/// only, O(bins near the peaks) each instead of a full-length record through the FFT.
+/// Replica = the record's band spectrum X_k + noise N_k (a noise-addition bootstrap: the
+/// spread of fit(X + N) about fit(X) is that of fit(model + noise) about the model's values
+/// to first order), N_k of the record's noise level in the band (fit_peak's bin_variance,
+/// per channel; the noise taken white over the band +- kKernelHalfWidth bins) with the
+/// correlation the exponential window gives neighbouring bins: N_k = sigma_c sum_d g_{k-d}
+/// K_d, g unit complex Gaussians, K_d the window's DFT 1 / (1 - exp(-window_rate dt) e^{-2 pi
+/// i d / n}) for |d| <= kKernelHalfWidth normalised to unit energy (its tail beyond, ~1/d,
+/// holds < 0.3 % of it). Fills f, z (r x count) with the replicas' estimates; a peak whose
+/// own fit fell back gets a NaN column.
+void band_replicas(int count, const DecayGrid& g, const std::vector<PeakBand>& bands, std::mt19937_64& rng,
+                   std::normal_distribution<double>& normal, int r, SpectrumWorkspace::Impl& ws, Eigen::MatrixXd& f,
+                   Eigen::MatrixXd& z) {
+  constexpr int kKernelHalfWidth = 256;
+  const int n = g.n, m = g.m, half = kKernelHalfWidth;
+  std::vector<cd> kernel(static_cast<std::size_t>(2 * half + 1), cd(0.0, 0.0));
+  const double zr = std::exp(-g.window_rate * g.dt);
+  if (zr < 1.0) {
+    double energy = 0.0;
+    for (int d = -half; d <= half; ++d) {
+      const cd kd = 1.0 / (1.0 - zr * std::polar(1.0, -2.0 * kPi * d / n));
+      kernel[static_cast<std::size_t>(d + half)] = kd;
+      energy += std::norm(kd);
+    }
+    for (cd& kd : kernel) kd /= std::sqrt(energy);
+  } else {
+    kernel[static_cast<std::size_t>(half)] = 1.0;  // no window: independent bins
+  }
+  Eigen::VectorXd variance;
+  std::vector<cd> draws;
+  for (int j = 0; j < count; ++j) {
+    const BandSpectrum& s = ws.spectra[static_cast<std::size_t>(j)];
+    const PeakBand& b = bands[static_cast<std::size_t>(j)];
+    fit_peak(s, b, n, m, g.dt, g.window_rate, &variance);
+    if (variance.size() == 0) {
+      f.col(j).setConstant(std::numeric_limits<double>::quiet_NaN());
+      z.col(j).setConstant(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    const int rows = static_cast<int>(s.bins.rows()), channels = static_cast<int>(s.bins.cols());
+    BandSpectrum replica = s;
+    draws.resize(static_cast<std::size_t>(rows + 2 * half));
+    for (int rep = 0; rep < r; ++rep) {
+      for (int c = 0; c < channels; ++c) {
+        for (cd& d : draws) {
+          const double re = normal(rng), im = normal(rng);
+          d = std::sqrt(0.5) * cd(re, im);
+        }
+        const double sigma = std::sqrt(std::max(0.0, variance[c]));
+        for (int row = 0; row < rows; ++row) {
+          cd noise = 0.0;
+          for (int d = -half; d <= half; ++d) noise += draws[static_cast<std::size_t>(row - d + half)] * kernel[static_cast<std::size_t>(d + half)];
+          replica.bins(row, c) = s.bins(row, c) + sigma * noise;
+        }
+      }
+      const ModalPeak q = fit_peak(replica, b, n, m, g.dt, g.window_rate);
+      f(rep, j) = q.frequency_hz;
+      z(rep, j) = q.damping_ratio;
+    }
+  }
+}
+
 /// Step 9, the parametric bootstrap of peaks 0 .. count-1 (their fits dominate the
 /// cost: only those that step 8 may need are done first): bootstrap_replicas replicas
 /// (draw_replica, seeded by record_seed of `signals`), each through steps 1-4 and
@@ -1164,6 +1285,13 @@ void bootstrap_sigmas(int count, const Signals& signals, const SpectrumOptions& 
   std::normal_distribution<double> normal(0.0, 1.0);
   const int r = options.bootstrap_replicas;
   Eigen::MatrixXd f(r, count), z(r, count);
+  if (m == n) {  // a long, unpadded record: its replicas perturb only the fit bands
+    band_replicas(count, g, bands, rng, normal, r, ws, f, z);
+    std::vector<std::pair<double, double>> own;
+    for (int j = 0; j < count; ++j) own.emplace_back(peaks[static_cast<std::size_t>(j)].frequency_hz, peaks[static_cast<std::size_t>(j)].damping_ratio);
+    replica_sigmas(f, z, own, peaks, res);
+    return;
+  }
   ws.replica.resize(n, channels);
   for (int rep = 0; rep < r; ++rep) {
     draw_replica(n, channels, rng, normal, ws);
@@ -1175,17 +1303,7 @@ void bootstrap_sigmas(int count, const Signals& signals, const SpectrumOptions& 
       z(rep, j) = q.damping_ratio;
     }
   }
-  // 2 sigma as the bootstrap-t interval: the replicas' variance has r - 1 degrees of
-  // freedom, so the Gaussian 2 is replaced by Student's t quantile at 97.72 %
-  // (Cornish-Fisher: t = z + (z^3 + z) / (4 nu) + (5 z^5 + 16 z^3 + 3 z) / (96 nu^2)).
-  const double nu = std::max(1, r - 1);
-  const double t_over_z = (2.0 + 10.0 / (4.0 * nu) + 294.0 / (96.0 * nu * nu)) / 2.0;
-  for (int j = 0; j < count; ++j) {
-    auto& pk = peaks[static_cast<std::size_t>(j)];
-    pk.frequency_sigma_hz = t_over_z * replica_sigma(f.col(j), truth[static_cast<std::size_t>(j)].first);
-    pk.damping_sigma = t_over_z * replica_sigma(z.col(j), truth[static_cast<std::size_t>(j)].second);
-  }
-  res.bootstrap_replicas = r;
+  replica_sigmas(f, z, truth, peaks, res);
 }
 
 /// Whether `pk` lies within max(3 sigma, 2 record bins) of one of the predicted modes.
@@ -1353,7 +1471,7 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
 
   // 9 (before 8, which uses its sigmas): the parametric bootstrap's model and noise level.
   std::vector<std::pair<double, double>> truth;
-  if (options.bootstrap_replicas > 0 && refined > 0) {
+  if (options.bootstrap_replicas > 0 && refined > 0 && !unpadded) {  // an unpadded record's replicas need neither
     time_domain_model(signals, g.dt, peaks, ws.model, truth);
     residual_level(signals, ws);
   }

@@ -263,7 +263,9 @@ TEST(TapTest, UnpaddedAnalysisOfLongRecordsAgreesWithThePaddedOne) {
   // of the paper's load with 1 kg at the tip, 2 % noise; and its first 59999 samples, cropped
   // to 59535 = 3^5 5 7^2), f_n and zeta agree with the padded analysis within 1.5 sigma
   // (measured at most 0.91 sigma: another estimator, not the same one rounded differently: its
-  // fit band spans other bins) and the sigmas within 50 % (measured 34 %). On the shipped 25 s
+  // fit band spans other bins) and the sigmas within a factor 2.5 (measured: mode 1 0.50x, mode
+  // 2 0.94-1.05x; the unpadded sigmas come from the fit-band bootstrap, the padded ones from the
+  // time-domain one: their calibration is what the Uncertainty Monte Carlos check). On the shipped 25 s
   // records (mode 1's peak narrower than a record bin: padding matters) the unpadded estimates
   // are merely consistent, within 3 of their own sigmas, up to 6x larger. Both are calibrated
   // (Uncertainty.UnpaddedAnalysisOfLongRecordsIsCalibratedToo); the default pads such records.
@@ -284,7 +286,8 @@ TEST(TapTest, UnpaddedAnalysisOfLongRecordsAgreesWithThePaddedOne) {
                   b.damping_ratio, (b.damping_ratio - a.damping_ratio) / a.damping_sigma, a.frequency_sigma_hz, b.frequency_sigma_hz);
       EXPECT_NEAR(b.frequency_hz, a.frequency_hz, 1.5 * a.frequency_sigma_hz) << "mode " << i + 1;
       EXPECT_NEAR(b.damping_ratio, a.damping_ratio, 1.5 * a.damping_sigma) << "mode " << i + 1;
-      EXPECT_NEAR(b.frequency_sigma_hz, a.frequency_sigma_hz, 0.5 * a.frequency_sigma_hz) << "mode " << i + 1;
+      EXPECT_GT(b.frequency_sigma_hz, a.frequency_sigma_hz / 2.5) << "mode " << i + 1;
+      EXPECT_LT(b.frequency_sigma_hz, a.frequency_sigma_hz * 2.5) << "mode " << i + 1;
     }
   }
   const std::string dir = std::string(MAGMAS_SOURCE_DIR) + "/experiments/data/";

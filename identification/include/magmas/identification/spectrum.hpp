@@ -85,6 +85,16 @@
 ///     multi-channel records alike, since it re-runs exactly what the record went
 ///     through; its own relative error is about 1 / sqrt(2 R) (13 % at R = 30).
 ///     bootstrap_replicas = 0 keeps the local fit's sigma (cheap, too small).
+///     A long, unpadded record (step 4) is bootstrapped in its fit bands only, each
+///     replica O(bins of the bands), not a full-length record: replica = the record's
+///     band spectrum + noise of the record's level in the band (the fit's residual per
+///     channel, divided by the share tr((I - H) Sigma) of the noise that the local model
+///     does not absorb, Sigma the correlation the exponential window gives neighbouring
+///     bins; the noise taken white over the band +- 256 bins) with that correlation (white
+///     draws convolved with the window's DFT), through step 6 again; sigma about the
+///     record's own estimate (a noise-addition bootstrap: fit(X + N) - fit(X) spreads as
+///     fit(model + noise) - model to first order). Monte Carlo coverage of 2 sigma on 300 s
+///     records: 0.95-0.96 (tests/identification/test_uncertainty.cpp).
 ///
 /// Record checks (warnings in SpectrumResult::warnings; see also find_excitations):
 ///   - clipping: a channel with >= 4 samples at its maximum or at its minimum (within
