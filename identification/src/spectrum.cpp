@@ -301,20 +301,30 @@ void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd 
     const cd w = us[static_cast<std::size_t>(i)];
     wd[static_cast<std::size_t>(i)] = ws[static_cast<std::size_t>(i)] * (theta[0] + theta[1] * w + w * w);
   }
+  // Sigma is not formed (2 nb x 2 nb): tr Sigma = sum |WD|^2 and, z_j the j-th column of
+  // H's orthonormal basis as a complex vector, b_j^T Sigma b_j = Re(z_j^H C z_j) / 2 with
+  // C_ab = WD_a conj(WD_b) rho(a - b), i.e. y^H Rho y / 2 for y = conj(WD) z.
   const double q = std::exp(-2.0 * window_rate * dt);
-  Eigen::MatrixXd sigma(2 * nb, 2 * nb);
-  for (int a = 0; a < nb; ++a)
-    for (int b = 0; b < nb; ++b) {
-      const cd rho = q < 1.0 ? (1.0 - q) / (1.0 - q * std::polar(1.0, -kTwoPi * (a - b) / n)) : cd(a == b ? 1.0 : 0.0, 0.0);
-      const cd cov_ab = wd[static_cast<std::size_t>(a)] * std::conj(wd[static_cast<std::size_t>(b)]) * rho;
-      sigma(2 * a, 2 * b) = 0.5 * cov_ab.real();
-      sigma(2 * a, 2 * b + 1) = -0.5 * cov_ab.imag();
-      sigma(2 * a + 1, 2 * b) = 0.5 * cov_ab.imag();
-      sigma(2 * a + 1, 2 * b + 1) = 0.5 * cov_ab.real();
-    }
+  std::vector<cd> rho(static_cast<std::size_t>(2 * nb - 1));
+  for (int d = -(nb - 1); d <= nb - 1; ++d)
+    rho[static_cast<std::size_t>(d + nb - 1)] = q < 1.0 ? (1.0 - q) / (1.0 - q * std::polar(1.0, -kTwoPi * d / n)) : cd(d == 0 ? 1.0 : 0.0, 0.0);
+  double total = 0.0;
+  for (const cd& x : wd) total += std::norm(x);
   const Eigen::MatrixXd basis = qr.householderQ() * Eigen::MatrixXd::Identity(2 * nb, per_channel);
-  const double absorbed = (basis.transpose() * sigma * basis).trace();
-  const double kept = std::max(sigma.trace() - absorbed, 1e-300 * sigma.trace());
+  double absorbed = 0.0;
+  std::vector<cd> y(static_cast<std::size_t>(nb));
+  for (int j = 0; j < per_channel; ++j) {
+    for (int i = 0; i < nb; ++i)
+      y[static_cast<std::size_t>(i)] = cd(basis(2 * i, j), basis(2 * i + 1, j)) * std::conj(wd[static_cast<std::size_t>(i)]);
+    cd form = 0.0;
+    for (int i = 0; i < nb; ++i) {
+      cd row = 0.0;
+      for (int k = 0; k < nb; ++k) row += rho[static_cast<std::size_t>(i - k + nb - 1)] * y[static_cast<std::size_t>(k)];
+      form += std::conj(y[static_cast<std::size_t>(i)]) * row;
+    }
+    absorbed += 0.5 * form.real();
+  }
+  const double kept = std::max(total - absorbed, 1e-300 * total);
   bin_variance->setZero(channels);
   for (int c = 0; c < channels; ++c) {
     const Eigen::MatrixXd r = projected(c);
