@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <istream>
 #include <set>
@@ -11,6 +12,7 @@
 #include "magmas/core/atomic_file.hpp"
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "magmas/identification/large_buffer.hpp"
 #include "magmas/io/input_file.hpp"
 
 namespace magmas::io {
@@ -54,6 +56,26 @@ bool is_number(const std::string& s) {
   return parse_number(s.data(), s.data() + s.size(), v);
 }
 
+/// The file line of every data line, for messages, stored as the runs of consecutive
+/// lines (comment or blank lines start a new run): a few entries, not one per sample.
+class DataLines {
+ public:
+  void push_back(int line) {
+    if (runs_.empty() || runs_.back().second + (count_ - runs_.back().first) != line) runs_.emplace_back(count_, line);
+    ++count_;
+  }
+  int operator[](std::size_t i) const {  // the line of data line i (0-based)
+    const int k = static_cast<int>(i);
+    auto it = std::upper_bound(runs_.begin(), runs_.end(), k, [](int v, const std::pair<int, int>& r) { return v < r.first; });
+    --it;
+    return it->second + (k - it->first);
+  }
+
+ private:
+  std::vector<std::pair<int, int>> runs_;  // (first data line index, its file line)
+  int count_ = 0;
+};
+
 /// The columns of a CSV read by either reader: the header, the time column and the
 /// selected signal columns, converted column by column (only those).
 struct Table {
@@ -63,7 +85,7 @@ struct Table {
   std::vector<int> signal_cols;              // header indices (0-based)
   std::vector<double> time;                  // as in the file (unscaled)
   std::vector<std::vector<double>> signals;  // per selected column
-  std::vector<int> data_lines;
+  DataLines data_lines;
 };
 
 /// A column by name or 1-based index (`what` names the option in messages).
@@ -95,14 +117,28 @@ int resolve_column(const std::vector<std::string>& header, const std::string& sp
 }
 
 /// Reads the header and the selected columns (all when `select_all`) from `in`.
+/// `bytes`: the size of the input (0: unknown), for the columns' capacity: from the first data
+/// line's length, 1.5 x the rows the rest can hold (reserved, not touched: the pages a long
+/// record never fills cost no memory; without it each doubling copies the column).
 Table read_table(std::istream& in, const std::string& source, const std::string& time_spec,
-                 const std::vector<std::string>& column_specs) {
+                 const std::vector<std::string>& column_specs, std::size_t bytes = 0) {
   Table t;
   std::string line;
   int line_no = 0;
+  std::size_t consumed = 0;
   std::vector<int> slot;  // header index -> -2: not read, -1: time, >= 0: signal slot
   while (std::getline(in, line)) {
     ++line_no;
+    consumed += line.size() + 1;
+    if (t.time.empty() && !t.header.empty() && bytes > consumed) {
+      const std::size_t rows = (bytes - consumed) / (line.size() + 1) * 3 / 2 + 16;
+      t.time.reserve(rows);
+      identification::advise_huge_pages(t.time.data(), rows * sizeof(double));
+      for (auto& col : t.signals) {
+        col.reserve(rows);
+        identification::advise_huge_pages(col.data(), rows * sizeof(double));
+      }
+    }
     const auto b = line.find_first_not_of(" \t\r");
     if (b == std::string::npos || line[b] == '#') continue;
     if (t.header.empty()) {
@@ -231,16 +267,18 @@ std::string inactive_reason(const std::vector<double>& v) {
 }
 
 double median_step(const std::vector<double>& t) {
-  std::vector<double> steps(t.size() - 1);
-  for (std::size_t i = 1; i < t.size(); ++i) steps[i - 1] = t[i] - t[i - 1];
+  std::vector<double> steps;
+  steps.reserve(t.size() - 1);
+  identification::advise_huge_pages(steps.data(), (t.size() - 1) * sizeof(double));
+  for (std::size_t i = 1; i < t.size(); ++i) steps.push_back(t[i] - t[i - 1]);
   auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
   std::nth_element(steps.begin(), mid, steps.end());
   return *mid;
 }
 
-VibrationLog read_log(std::istream& in, const std::string& source, const RecordReadOptions& o) {
+VibrationLog read_log(std::istream& in, const std::string& source, const RecordReadOptions& o, std::size_t bytes = 0) {
   if (const std::string bad = o.validate(); !bad.empty()) throw InputError(source + ": " + bad);
-  Table t = read_table(in, source, o.time_column, o.columns);
+  Table t = read_table(in, source, o.time_column, o.columns, bytes);
   const int n = static_cast<int>(t.time.size());
   if (n < 16) fail_at(source, std::to_string(n) + " samples, expected at least 16");
   check_increasing(t, source, o.time_scale);
@@ -318,6 +356,7 @@ VibrationLog read_log(std::istream& in, const std::string& source, const RecordR
     rec.channel_names = names;
     rec.start_time = t0;
     rec.signals.resize(grid, channels);
+    identification::advise_huge_pages(rec.signals.data(), static_cast<std::size_t>(rec.signals.size()) * sizeof(double));
     if (uniform) {
       rec.sample_interval = (t1 - t0) / (count - 1);
       for (int c = 0; c < channels; ++c)
@@ -385,10 +424,10 @@ double parse_time_unit(const std::string& flag, const std::string& value) {
 
 namespace {
 
-VibrationRecord read_strict(std::istream& in, const std::string& source, double max_step_jitter) {
+VibrationRecord read_strict(std::istream& in, const std::string& source, double max_step_jitter, std::size_t bytes = 0) {
   if (!(max_step_jitter > 0.0 && max_step_jitter < 0.5))
     throw InputError("max_step_jitter = " + std::to_string(max_step_jitter) + ", expected in (0, 0.5)");
-  Table t = read_table(in, source, "", {});
+  Table t = read_table(in, source, "", {}, bytes);
   const int n = static_cast<int>(t.time.size());
   if (n < 16) fail_at(source, std::to_string(n) + " samples, expected at least 16");
   check_increasing(t, source, 1.0);
@@ -408,6 +447,7 @@ VibrationRecord read_strict(std::istream& in, const std::string& source, double 
   rec.sample_interval = dt;
   rec.channel_names = signal_names(t);
   rec.signals.resize(n, static_cast<Eigen::Index>(t.signals.size()));
+  identification::advise_huge_pages(rec.signals.data(), static_cast<std::size_t>(rec.signals.size()) * sizeof(double));
   for (std::size_t c = 0; c < t.signals.size(); ++c)
     for (int i = 0; i < n; ++i) rec.signals(i, static_cast<Eigen::Index>(c)) = t.signals[c][static_cast<std::size_t>(i)];
   return rec;
@@ -415,26 +455,37 @@ VibrationRecord read_strict(std::istream& in, const std::string& source, double 
 
 }  // namespace
 
+namespace {
+
+/// The size of a file in bytes (0 if unknown).
+std::size_t file_bytes(const std::string& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  return ec ? 0 : static_cast<std::size_t>(size);
+}
+
+}  // namespace
+
 VibrationRecord parse_vibration_csv(const std::string& text, const std::string& source, double max_step_jitter) {
   std::istringstream in(text);
-  return read_strict(in, source, max_step_jitter);
+  return read_strict(in, source, max_step_jitter, text.size());
 }
 
 VibrationRecord read_vibration_csv(const std::string& path, double max_step_jitter) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the vibration record (missing or unreadable)");
-  return read_strict(in, path, max_step_jitter);
+  return read_strict(in, path, max_step_jitter, file_bytes(path));
 }
 
 VibrationLog parse_vibration_log(const std::string& text, const std::string& source, const RecordReadOptions& o) {
   std::istringstream in(text);
-  return read_log(in, source, o);
+  return read_log(in, source, o, text.size());
 }
 
 VibrationLog read_vibration_log(const std::string& path, const RecordReadOptions& o) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the vibration record (missing or unreadable)");
-  return read_log(in, path, o);
+  return read_log(in, path, o, file_bytes(path));
 }
 
 void write_vibration_csv(const VibrationRecord& record, const std::string& path, int significant_digits,

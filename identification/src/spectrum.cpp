@@ -17,22 +17,29 @@
 
 #include "magmas/core/error.hpp"
 #include "magmas/core/format.hpp"
+#include "magmas/identification/large_buffer.hpp"
 
 namespace magmas::identification {
 namespace {
 
 
 using cd = std::complex<double>;
+/// The samples analysed (n x C): the record's, or their first rows (a long record cropped
+/// to a 2-3-5-7-smooth length, see start_analysis), without a copy.
+using Signals = Eigen::Ref<const Eigen::MatrixXd>;
 constexpr double kPi = std::numbers::pi;
 
-/// RAII owner of an FFTW r2c plan and its aligned buffers. FFTW's planner is not
-/// thread-safe (its execution is): plan creation is serialised by a mutex.
+/// RAII owner of an FFTW r2c plan and its aligned buffer, transformed in place (one
+/// buffer of n/2 + 1 complex numbers: the input's n reals, then the output; half the
+/// memory of separate arrays). FFTW's planner is not thread-safe (its execution is):
+/// plan creation is serialised by a mutex.
 class RealFft {
  public:
   explicit RealFft(int n) : n_(n) {
-    in_ = fftw_alloc_real(static_cast<std::size_t>(n));
     out_ = fftw_alloc_complex(static_cast<std::size_t>(n / 2 + 1));
-    if (in_ == nullptr || out_ == nullptr) throw NumericalError("FFTW: cannot allocate " + std::to_string(n) + " points");
+    in_ = reinterpret_cast<double*>(out_);
+    if (out_ == nullptr) throw NumericalError("FFTW: cannot allocate " + std::to_string(n) + " points");
+    advise_huge_pages(out_, static_cast<std::size_t>(n / 2 + 1) * sizeof(fftw_complex));
     static std::mutex planner_mutex;
     std::lock_guard<std::mutex> lock(planner_mutex);
     plan_ = fftw_plan_dft_r2c_1d(n, in_, out_, FFTW_ESTIMATE);
@@ -40,13 +47,12 @@ class RealFft {
   }
   ~RealFft() {
     if (plan_ != nullptr) fftw_destroy_plan(plan_);
-    fftw_free(in_);
     fftw_free(out_);
   }
   RealFft(const RealFft&) = delete;
   RealFft& operator=(const RealFft&) = delete;
   int size() const { return n_; }
-  double* input() { return in_; }
+  double* input() { return in_; }  // n reals, overwritten by execute(): refill before each call
   void execute() { fftw_execute(plan_); }
   cd output(int k) const { return {out_[k][0], out_[k][1]}; }
 
@@ -58,13 +64,14 @@ class RealFft {
 };
 
 /// RAII owner of an FFTW c2r plan (the inverse of RealFft, unnormalised: x_j =
-/// sum_k X_k e^{+2 pi i j k / n} over the full Hermitian spectrum).
+/// sum_k X_k e^{+2 pi i j k / n} over the full Hermitian spectrum), in place like RealFft.
 class InverseRealFft {
  public:
   explicit InverseRealFft(int n) : n_(n) {
     in_ = fftw_alloc_complex(static_cast<std::size_t>(n / 2 + 1));
-    out_ = fftw_alloc_real(static_cast<std::size_t>(n));
-    if (in_ == nullptr || out_ == nullptr) throw NumericalError("FFTW: cannot allocate " + std::to_string(n) + " points");
+    out_ = reinterpret_cast<double*>(in_);
+    if (in_ == nullptr) throw NumericalError("FFTW: cannot allocate " + std::to_string(n) + " points");
+    advise_huge_pages(in_, static_cast<std::size_t>(n / 2 + 1) * sizeof(fftw_complex));
     static std::mutex planner_mutex;
     std::lock_guard<std::mutex> lock(planner_mutex);
     plan_ = fftw_plan_dft_c2r_1d(n, in_, out_, FFTW_ESTIMATE);
@@ -73,7 +80,6 @@ class InverseRealFft {
   ~InverseRealFft() {
     if (plan_ != nullptr) fftw_destroy_plan(plan_);
     fftw_free(in_);
-    fftw_free(out_);
   }
   InverseRealFft(const InverseRealFft&) = delete;
   InverseRealFft& operator=(const InverseRealFft&) = delete;
@@ -92,33 +98,41 @@ class InverseRealFft {
   fftw_plan plan_ = nullptr;
 };
 
-/// Natural frequency (rad/s) and damping ratio of the pole pair of z^2 + a1 z + a2,
-/// with the window's decay rate removed, and the Jacobian d(omega_n, zeta)/d(a1, a2).
+/// Natural frequency (rad/s) and damping ratio of a pole pair, with the window's decay
+/// rate removed, and the Jacobian d(omega_n, zeta)/d(the denominator's two coefficients).
 struct PoleMap {
   bool ok = false;
   double omega_n = 0.0, zeta = 0.0, omega_d = 0.0;
   Eigen::Matrix2d jacobian = Eigen::Matrix2d::Zero();
 };
 
-PoleMap pole_map(double a1, double a2, double dt, double window_rate) {
+/// The pole map of the mode's denominator written in w = (1 - u) / kappa (the fit's, see
+/// rational_fit): D ~ e0 + e1 w + w^2, whose complex root w_r gives the pole z = 1 / (1 -
+/// kappa w_r), computed without cancellation (|z| and arg z from kappa w_r directly). The
+/// Jacobian d(omega_n, zeta)/d(e0, e1) by central differences.
+PoleMap pole_map_delta(double e0, double e1, double kappa, double dt, double window_rate) {
+  auto map = [&](double f0, double f1, PoleMap& m) {
+    const double disc = 4.0 * f0 - f1 * f1;
+    if (!(disc > 0.0) || !(kappa > 0.0)) return false;
+    const double wr = -0.5 * f1 * kappa, wi = 0.5 * std::sqrt(disc) * kappa;  // kappa w_r, Im > 0
+    // u_r = 1 - kappa w_r; z = 1 / u_r: ln|z| = -ln|u_r|, arg z = -arg u_r.
+    const double re = -0.5 * std::log1p(-2.0 * wr + wr * wr + wi * wi) / dt + window_rate;
+    const double im = std::atan2(wi, 1.0 - wr) / dt;
+    const double wn = std::hypot(re, im);
+    if (!(wn > 0.0) || !(im > 0.0) || !std::isfinite(wn)) return false;
+    m.omega_n = wn;
+    m.omega_d = im;
+    m.zeta = -re / wn;
+    return true;
+  };
   PoleMap m;
-  const double disc = 4.0 * a2 - a1 * a1;
-  if (!(a2 > 0.0) || !(disc > 0.0)) return m;
-  const double theta = std::atan2(0.5 * std::sqrt(disc), -0.5 * a1);  // arg z, in (0, pi)
-  const double sin_t = std::sin(theta);
-  const double re = std::log(a2) / (2.0 * dt) + window_rate;  // Re s (mode only)
-  const double im = theta / dt;                                // Im s = omega_d
-  const double wn = std::hypot(re, im);
-  if (!(wn > 0.0) || !(sin_t > 0.0)) return m;
-  const double dre_da1 = 0.0, dre_da2 = 1.0 / (2.0 * a2 * dt);
-  const double dim_da1 = 1.0 / (2.0 * std::sqrt(a2) * sin_t) / dt;
-  const double dim_da2 = -(a1 / 4.0) * std::pow(a2, -1.5) / sin_t / dt;
-  const double dwn_da1 = (re * dre_da1 + im * dim_da1) / wn, dwn_da2 = (re * dre_da2 + im * dim_da2) / wn;
+  if (!map(e0, e1, m)) return m;
+  const double h0 = 1e-6 * std::max(std::abs(e0), 1e-12), h1 = 1e-6 * std::max(std::abs(e1), 1e-6 * std::sqrt(std::abs(e0)));
+  PoleMap p0, m0, p1, m1;
+  if (!map(e0 + h0, e1, p0) || !map(e0 - h0, e1, m0) || !map(e0, e1 + h1, p1) || !map(e0, e1 - h1, m1)) return m;
+  m.jacobian << (p0.omega_n - m0.omega_n) / (2 * h0), (p1.omega_n - m1.omega_n) / (2 * h1), (p0.zeta - m0.zeta) / (2 * h0),
+      (p1.zeta - m1.zeta) / (2 * h1);
   m.ok = true;
-  m.omega_n = wn;
-  m.omega_d = im;
-  m.zeta = -re / wn;
-  m.jacobian << dwn_da1, dwn_da2, -(dre_da1 * wn - re * dwn_da1) / (wn * wn), -(dre_da2 * wn - re * dwn_da2) / (wn * wn);
   return m;
 }
 
@@ -127,13 +141,14 @@ struct ValleyEntry {
 };
 
 /// Steps 1-4 for every channel of `signals` (n x C): detrend, normalise by the RMS,
-/// window, zero-pad to fft.size(), r2c FFT into `spectra` (bins x C). Returns the number
-/// of channels that are not constant after detrending (a constant one gets a zero spectrum).
-int channel_spectra(const Eigen::MatrixXd& signals, const Eigen::VectorXd& window, RealFft& fft,
-                    Eigen::MatrixXcd& spectra) {
+/// window exp(-window_rate k dt) (computed on the fly, never stored), zero-pad to
+/// fft.size(), r2c FFT; then sink(c, fft) reads the channel's bins (fft.output(k)). A
+/// channel that is constant after detrending carries no vibration: its spectrum is zero
+/// and the sink is not called. Returns the number of channels that are not constant.
+template <class Sink>
+int channel_spectra(const Signals& signals, double window_rate, double dt, RealFft& fft, Sink&& sink) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
-  const int m = fft.size(), bins = m / 2 + 1;
-  spectra.resize(bins, channels);
+  const int m = fft.size();
   const double nbar = 0.5 * (n - 1), snn = static_cast<double>(n) * (static_cast<double>(n) * n - 1.0) / 12.0;
   int live_channels = 0;
   for (int c = 0; c < channels; ++c) {
@@ -149,18 +164,23 @@ int channel_spectra(const Eigen::MatrixXd& signals, const Eigen::VectorXd& windo
       ss += in[i] * in[i];
     }
     const double rms = std::sqrt(ss / n);
-    if (!(rms > 0.0)) {
-      spectra.col(c).setZero();  // a constant channel carries no vibration
-      continue;
-    }
+    if (!(rms > 0.0)) continue;  // a constant channel carries no vibration
     ++live_channels;
-    for (int i = 0; i < n; ++i) in[i] *= window[i] / rms;
+    for (int i = 0; i < n; ++i) in[i] *= std::exp(-window_rate * i * dt) / rms;
     std::fill(in + n, in + m, 0.0);
     fft.execute();
-    for (int k = 0; k < bins; ++k) spectra(k, c) = fft.output(k);
+    sink(c, fft);
   }
   return live_channels;
 }
+
+/// The channels' complex spectra on the padded bins [first, first + bins.rows()) around
+/// one peak's fit band (what steps 6-7 read): the whole spectrum is never stored.
+struct BandSpectrum {
+  int first = 0;
+  Eigen::MatrixXcd bins;  // rows: bins first.., columns: channels
+  cd at(int k, int c) const { return bins(k - first, c); }
+};
 
 /// The padded bins of one peak's local fit (step 6), chosen on the record's spectrum
 /// and reused unchanged for the bootstrap replicas.
@@ -194,21 +214,24 @@ constexpr int kPerChannel = 2 * (kDegP + 1) + 2 * (kDegQ + 1);  // real unknowns
 /// `pm` and their covariance, s^2 x pad x M^-1 (the (a1, a2) block of s^2 pad (A^T A)^-1),
 /// s^2 the residual variance over (equations - unknowns) and `pad` the oversampling of the
 /// padded bins, into `cov`; else both are left unchanged.
-void rational_fit(const Eigen::MatrixXcd& spectra, int lo, int hi, int n, int m, cd zw, double pad, double dt,
-                  double window_rate, PoleMap& pm, Eigen::Matrix2d& cov) {
+void rational_fit(const BandSpectrum& spectra, int lo, int hi, int n, int m, cd zw, double pad, double dt,
+                  double window_rate, PoleMap& pm, Eigen::Matrix2d& cov, Eigen::VectorXd* bin_variance = nullptr) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const int channels = static_cast<int>(spectra.cols());
+  const int channels = static_cast<int>(spectra.bins.cols());
   const int nb = hi - lo + 1;
   const cd u_lo = std::polar(1.0, -kTwoPi * lo / m), u_hi = std::polar(1.0, -kTwoPi * hi / m);
   const cd u0 = std::polar(1.0, -kTwoPi * 0.5 * (lo + hi) / m);
   const double hv = std::max(0.5 * std::abs(u_hi - u_lo), 1e-300);
-  Eigen::MatrixXd l(2 * nb, kPerChannel);
-  std::vector<cd> us(static_cast<std::size_t>(nb)), ws(static_cast<std::size_t>(nb));
+  const double kappa = std::max(std::abs(1.0 - u0), 1e-300);
+  // m == n (an unpadded record): u^N = 1 on the bins, so u^N Q merges into P.
+  const int per_channel = m == n ? 2 * (kDegP + 1) : kPerChannel;
+  Eigen::MatrixXd l(2 * nb, per_channel);
+  std::vector<cd> us(static_cast<std::size_t>(nb)), ws(static_cast<std::size_t>(nb));  // w = (1 - u) / kappa, X's factor W
   for (int k = lo, row = 0; k <= hi; ++k, row += 2) {
     const cd u = std::polar(1.0, -kTwoPi * k / m);
     const cd un = std::polar(1.0, -kTwoPi * static_cast<double>((static_cast<long long>(k) * n) % m) / m);  // u^N, exact phase
     const cd v = (u - u0) / hv;
-    us[static_cast<std::size_t>(k - lo)] = u;
+    us[static_cast<std::size_t>(k - lo)] = (1.0 - u) / kappa;
     ws[static_cast<std::size_t>(k - lo)] = (1.0 - zw * u) * (1.0 - zw * u);
     int col = 0;
     auto put = [&](cd value) {
@@ -222,7 +245,7 @@ void rational_fit(const Eigen::MatrixXcd& spectra, int lo, int hi, int n, int m,
       put(-cd(0.0, 1.0) * vj);
     }
     vj = un;
-    for (int j = 0; j <= kDegQ; ++j, vj *= v) {
+    for (int j = 0; j <= kDegQ && m != n; ++j, vj *= v) {
       put(-vj);
       put(-cd(0.0, 1.0) * vj);
     }
@@ -230,24 +253,27 @@ void rational_fit(const Eigen::MatrixXcd& spectra, int lo, int hi, int n, int m,
   const Eigen::VectorXd lscale = l.colwise().norm().transpose().cwiseMax(1e-300);
   const Eigen::MatrixXd ls = l * lscale.cwiseInverse().asDiagonal();
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(ls);
-  if (qr.rank() < kPerChannel) return;
+  if (qr.rank() < per_channel) return;
   Eigen::Matrix2d mm = Eigen::Matrix2d::Zero();
   Eigen::Vector2d bb = Eigen::Vector2d::Zero();
   double yy = 0.0;
   Eigen::MatrixXd block(2 * nb, 3);  // [S_c, y_c]
-  for (int c = 0; c < channels; ++c) {
+  auto projected = [&](int c) {  // Pi [S_c, y_c]
     for (int k = lo, row = 0; k <= hi; ++k, row += 2) {
       const std::size_t i = static_cast<std::size_t>(k - lo);
-      const cd xw = spectra(k, c) * ws[i];
-      const cd s1 = xw * us[i], s2 = xw * us[i] * us[i];
-      block(row, 0) = s1.real();
-      block(row + 1, 0) = s1.imag();
+      const cd xw = spectra.at(k, c) * ws[i];
+      const cd s2 = xw * us[i], y = -s2 * us[i];
+      block(row, 0) = xw.real();
+      block(row + 1, 0) = xw.imag();
       block(row, 1) = s2.real();
       block(row + 1, 1) = s2.imag();
-      block(row, 2) = -xw.real();
-      block(row + 1, 2) = -xw.imag();
+      block(row, 2) = y.real();
+      block(row + 1, 2) = y.imag();
     }
-    const Eigen::MatrixXd r = block - ls * qr.solve(block);  // Pi [S_c, y_c]
+    return Eigen::MatrixXd(block - ls * qr.solve(block));
+  };
+  for (int c = 0; c < channels; ++c) {
+    const Eigen::MatrixXd r = projected(c);
     mm.noalias() += r.leftCols(2).transpose() * r.leftCols(2);
     bb.noalias() += r.leftCols(2).transpose() * r.col(2);
     yy += r.col(2).squaredNorm();
@@ -257,23 +283,64 @@ void rational_fit(const Eigen::MatrixXcd& spectra, int lo, int hi, int n, int m,
   Eigen::Matrix2d minv;
   minv << mm(1, 1) / det, -mm(0, 1) / det, -mm(1, 0) / det, mm(0, 0) / det;
   const Eigen::Vector2d theta = minv * bb;
-  const int equations = 2 * nb * channels, unknowns = 2 + kPerChannel * channels;
+  const int equations = 2 * nb * channels, unknowns = 2 + per_channel * channels;
   const double dof = std::max(1, equations - unknowns);
   const double s2 = std::max(0.0, yy - theta.dot(bb)) / dof;
   cov = s2 * pad * minv;
-  pm = pole_map(theta[0], theta[1], dt, window_rate);
+  pm = pole_map_delta(theta[0], theta[1], kappa, dt, window_rate);
+  if (bin_variance == nullptr) return;
+  // Per channel, the noise variance of one bin of X: the equations' residual e = (X -
+  // model) W D (D = a1 + a2 w + w^2) has E|e|^2 = sigma^2 tr((I - H) Sigma), H the projector
+  // onto P's columns and Sigma the covariance of unit-variance bin noise times W D, whose
+  // bins the exponential window correlates: E[n_k n_l^*] = rho(k - l) = (1 - q) / (1 - q
+  // e^{-2 pi i (k - l) / n}), q = exp(-2 window_rate dt) (circular complex noise: 2 x 2 real
+  // blocks [[Re, -Im], [Im, Re]] / 2). Without the correlation this is the usual
+  // equations - unknowns; with it the polynomials absorb more of the (smooth) noise.
+  std::vector<cd> wd(static_cast<std::size_t>(nb));
+  for (int i = 0; i < nb; ++i) {
+    const cd w = us[static_cast<std::size_t>(i)];
+    wd[static_cast<std::size_t>(i)] = ws[static_cast<std::size_t>(i)] * (theta[0] + theta[1] * w + w * w);
+  }
+  // Sigma is not formed (2 nb x 2 nb): tr Sigma = sum |WD|^2 and, z_j the j-th column of
+  // H's orthonormal basis as a complex vector, b_j^T Sigma b_j = Re(z_j^H C z_j) / 2 with
+  // C_ab = WD_a conj(WD_b) rho(a - b), i.e. y^H Rho y / 2 for y = conj(WD) z.
+  const double q = std::exp(-2.0 * window_rate * dt);
+  std::vector<cd> rho(static_cast<std::size_t>(2 * nb - 1));
+  for (int d = -(nb - 1); d <= nb - 1; ++d)
+    rho[static_cast<std::size_t>(d + nb - 1)] = q < 1.0 ? (1.0 - q) / (1.0 - q * std::polar(1.0, -kTwoPi * d / n)) : cd(d == 0 ? 1.0 : 0.0, 0.0);
+  double total = 0.0;
+  for (const cd& x : wd) total += std::norm(x);
+  const Eigen::MatrixXd basis = qr.householderQ() * Eigen::MatrixXd::Identity(2 * nb, per_channel);
+  double absorbed = 0.0;
+  std::vector<cd> y(static_cast<std::size_t>(nb));
+  for (int j = 0; j < per_channel; ++j) {
+    for (int i = 0; i < nb; ++i)
+      y[static_cast<std::size_t>(i)] = cd(basis(2 * i, j), basis(2 * i + 1, j)) * std::conj(wd[static_cast<std::size_t>(i)]);
+    cd form = 0.0;
+    for (int i = 0; i < nb; ++i) {
+      cd row = 0.0;
+      for (int k = 0; k < nb; ++k) row += rho[static_cast<std::size_t>(i - k + nb - 1)] * y[static_cast<std::size_t>(k)];
+      form += std::conj(y[static_cast<std::size_t>(i)]) * row;
+    }
+    absorbed += 0.5 * form.real();
+  }
+  const double kept = std::max(total - absorbed, 1e-300 * total);
+  bin_variance->setZero(channels);
+  for (int c = 0; c < channels; ++c) {
+    const Eigen::MatrixXd r = projected(c);
+    (*bin_variance)[c] = (r.leftCols(2) * theta - r.col(2)).squaredNorm() / kept;
+  }
 }
 
 /// Step 7, fallback (the local model does not hold, e.g. two modes within the band):
 /// parabola on log power around b.k0 for the frequency, half-power bandwidth for the
 /// damping, uncertainties of one padded bin and of the bandwidth's resolution. Sets
 /// every frequency, damping and sigma field of `peak`.
-void fallback_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, double padded_bin_hz, double window_rate,
+void fallback_peak(const BandSpectrum& spectra, const PeakBand& b, int bins, double padded_bin_hz, double window_rate,
                    ModalPeak& peak) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const int bins = static_cast<int>(spectra.rows());
   const int k0 = std::clamp(b.k0, 1, bins - 2);
-  auto power = [&](int k) { return std::max(spectra.row(k).cwiseAbs2().sum(), 1e-300); };
+  auto power = [&](int k) { return std::max(spectra.bins.row(k - spectra.first).cwiseAbs2().sum(), 1e-300); };
   const double l0 = std::log(power(k0 - 1)), l1 = std::log(power(k0)), l2 = std::log(power(k0 + 1));
   const double denom = l0 - 2 * l1 + l2;
   const double shift = denom < 0.0 ? std::clamp(0.5 * (l0 - l2) / denom, -0.5, 0.5) : 0.0;
@@ -293,9 +360,10 @@ void fallback_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, double pa
 /// frequency, damping and the local-fit sigmas (see the header), or the fallback when
 /// the fit is rank deficient or its pole lies outside the band or has a damping ratio
 /// outside (-0.05, 1).
-ModalPeak fit_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, int n, int m, double dt, double window_rate) {
+ModalPeak fit_peak(const BandSpectrum& spectra, const PeakBand& b, int n, int m, double dt, double window_rate,
+                   Eigen::VectorXd* bin_variance = nullptr) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  const int channels = static_cast<int>(spectra.cols());
+  const int channels = static_cast<int>(spectra.bins.cols());
   const double padded_bin_hz = 1.0 / (m * dt);
   const double pad = static_cast<double>(m) / n;
   const int unknowns = 2 + kPerChannel * channels;
@@ -305,7 +373,8 @@ ModalPeak fit_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, int n, in
   peak.peak_frequency_hz = b.k0 * padded_bin_hz;
   PoleMap pm;
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  if (2 * nb * channels > unknowns && 2 * nb > kPerChannel) rational_fit(spectra, lo, hi, n, m, zw, pad, dt, window_rate, pm, cov);
+  if (bin_variance != nullptr) bin_variance->resize(0);
+  if (2 * nb * channels > unknowns && 2 * nb > kPerChannel) rational_fit(spectra, lo, hi, n, m, zw, pad, dt, window_rate, pm, cov, bin_variance);
   const double f_lo = lo * padded_bin_hz, f_hi = hi * padded_bin_hz;
   if (pm.ok && pm.omega_d / kTwoPi >= f_lo && pm.omega_d / kTwoPi <= f_hi && pm.zeta > -0.05 && pm.zeta < 1.0) {
     const Eigen::Matrix2d c2 = pm.jacobian * cov * pm.jacobian.transpose();
@@ -315,7 +384,8 @@ ModalPeak fit_peak(const Eigen::MatrixXcd& spectra, const PeakBand& b, int n, in
     peak.frequency_sigma_hz = std::sqrt(std::max(0.0, c2(0, 0))) / kTwoPi;
     peak.damping_sigma = std::sqrt(std::max(0.0, c2(1, 1)));
   } else {
-    fallback_peak(spectra, b, padded_bin_hz, window_rate, peak);
+    fallback_peak(spectra, b, m / 2 + 1, padded_bin_hz, window_rate, peak);
+    if (bin_variance != nullptr) bin_variance->resize(0);
   }
   return peak;
 }
@@ -359,7 +429,7 @@ Eigen::MatrixXd solve_scaled(const Eigen::MatrixXd& ata, const Eigen::MatrixXd& 
 
 /// The model's coefficients (2 + 2 peaks x C) for fixed poles: linear least squares
 /// on `signals` (n x C).
-Eigen::MatrixXd linear_coefficients(const Eigen::MatrixXd& signals, double dt, const std::vector<double>& decay,
+Eigen::MatrixXd linear_coefficients(const Signals& signals, double dt, const std::vector<double>& decay,
                                     const std::vector<double>& omega) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
   const int cols = 2 + 2 * static_cast<int>(decay.size());
@@ -373,7 +443,7 @@ Eigen::MatrixXd linear_coefficients(const Eigen::MatrixXd& signals, double dt, c
 }
 
 /// Sum over samples and channels of the squared residual of `signals` against the model.
-double residual_ss(const Eigen::MatrixXd& signals, double dt, const std::vector<double>& decay,
+double residual_ss(const Signals& signals, double dt, const std::vector<double>& decay,
                    const std::vector<double>& omega, const Eigen::MatrixXd& coef) {
   double ss = 0.0;
   visit_basis(static_cast<int>(signals.rows()), dt, decay, omega,
@@ -389,7 +459,7 @@ double residual_ss(const Eigen::MatrixXd& signals, double dt, const std::vector<
 /// (D - sum_c E_c^T B^-1 E_c) dp = r_p - sum_c E_c^T B^-1 r_c, dcoef_c = B^-1 (r_c - E_c dp):
 /// cost linear in the channels (the dense normal matrix costs C^3).
 /// Returns the step (not necessarily finite).
-Eigen::VectorXd gauss_newton_step(const Eigen::MatrixXd& signals, double dt, const std::vector<double>& decay,
+Eigen::VectorXd gauss_newton_step(const Signals& signals, double dt, const std::vector<double>& decay,
                                   const std::vector<double>& omega, const Eigen::MatrixXd& coef) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
   const int p = static_cast<int>(decay.size()), cols = 2 + 2 * p;
@@ -440,7 +510,7 @@ Eigen::VectorXd gauss_newton_step(const Eigen::MatrixXd& signals, double dt, con
 /// at the time-domain least-squares optimum), at most kGaussNewtonIterations steps; a
 /// step that is not finite or does not lower the residual is not taken and ends the
 /// iteration, as does a relative gain below 1e-10.
-void refine_poles(const Eigen::MatrixXd& signals, double dt, Eigen::MatrixXd& coef, std::vector<double>& decay,
+void refine_poles(const Signals& signals, double dt, Eigen::MatrixXd& coef, std::vector<double>& decay,
                   std::vector<double>& omega) {
   const int channels = static_cast<int>(signals.cols());
   const int p = static_cast<int>(decay.size()), cols = 2 + 2 * p;
@@ -476,7 +546,7 @@ void refine_poles(const Eigen::MatrixXd& signals, double dt, Eigen::MatrixXd& co
 /// bootstrap would count as noise. Returns the fitted signals (n x C) in `model` and the
 /// model's natural frequency (Hz) and damping ratio per peak in `truth` (the bootstrap's
 /// truth).
-void time_domain_model(const Eigen::MatrixXd& signals, double dt, const std::vector<ModalPeak>& peaks,
+void time_domain_model(const Signals& signals, double dt, const std::vector<ModalPeak>& peaks,
                        Eigen::MatrixXd& model, std::vector<std::pair<double, double>>& truth) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
   const int p = static_cast<int>(peaks.size());
@@ -503,11 +573,13 @@ void time_domain_model(const Eigen::MatrixXd& signals, double dt, const std::vec
 /// replicas' own sampling error of sigma (~1 / sqrt(2 R)) would be common to all records
 /// instead of averaging out over them (measured: a Monte Carlo over 60 records then covered
 /// 0.82 instead of 0.93); the same record with the same seed still gives the same result.
-std::uint64_t record_seed(const Eigen::MatrixXd& signals, std::uint64_t seed) {
+std::uint64_t record_seed(const Signals& signals, std::uint64_t seed) {
   std::uint64_t h = 1469598103934665603ull ^ seed;
-  const auto* bytes = reinterpret_cast<const unsigned char*>(signals.data());
-  const std::size_t size = static_cast<std::size_t>(signals.size()) * sizeof(double);
-  for (std::size_t i = 0; i < size; ++i) h = (h ^ bytes[i]) * 1099511628211ull;
+  for (Eigen::Index c = 0; c < signals.cols(); ++c) {  // column by column: a cropped record's are apart
+    const auto* bytes = reinterpret_cast<const unsigned char*>(signals.col(c).data());
+    const std::size_t size = static_cast<std::size_t>(signals.rows()) * sizeof(double);
+    for (std::size_t i = 0; i < size; ++i) h = (h ^ bytes[i]) * 1099511628211ull;
+  }
   // splitmix64 finaliser: neighbouring hashes give unrelated mt19937_64 states.
   h += 0x9e3779b97f4a7c15ull;
   h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ull;
@@ -532,13 +604,12 @@ bool looks_clipped(const Eigen::Ref<const Eigen::VectorXd>& x, int& at_max, int&
 /// Every large buffer of analyse_spectrum (see SpectrumWorkspace in the header).
 struct SpectrumWorkspace::Impl {
   std::unique_ptr<RealFft> fft;  // re-planned when the FFT length changes
-  Eigen::MatrixXcd spectra;      // bins x channels
-  Eigen::MatrixXcd replica_spectra;
+  std::vector<BandSpectrum> spectra, replica_spectra;  // per refined peak, its fit band's bins
   Eigen::MatrixXd model, replica;  // the bootstrap's time-domain model and one replica, n x channels
   Eigen::MatrixXd residual_magnitude;  // |DFT| / n of the model's residual, n/2 + 1 x channels
   std::unique_ptr<RealFft> short_fft;  // unpadded, length n
   std::unique_ptr<InverseRealFft> short_inverse;
-  Eigen::VectorXd window, p, prefix;
+  Eigen::VectorXd p, prefix;
   std::vector<double> band;
   std::vector<int> left_valley, right_valley;
   std::vector<ValleyEntry> stack;
@@ -559,6 +630,7 @@ ValidationError SpectrumOptions::validate() const {
   if (max_frequency > 0.0 && max_frequency <= min_frequency) return bad("max_frequency", max_frequency, "> min_frequency");
   if (!(window_end > 0.0 && window_end <= 1.0)) return bad("window_end", window_end, "in (0, 1]");
   if (pad_factor < 1 || pad_factor > 64) return bad("pad_factor", pad_factor, "1..64");
+  if (max_padded_length < 16 || max_padded_length > (1 << 30)) return bad("max_padded_length", max_padded_length, "16..2^30");
   if (!(noise_floor_factor >= 1.0) || !std::isfinite(noise_floor_factor)) return bad("noise_floor_factor", noise_floor_factor, ">= 1");
   if (!(prominence_factor > 1.0) || !std::isfinite(prominence_factor)) return bad("prominence_factor", prominence_factor, "> 1");
   if (fit_half_width < 2 || fit_half_width > 1000) return bad("fit_half_width", fit_half_width, "2..1000");
@@ -583,21 +655,33 @@ std::vector<Excitation> find_excitations(const VibrationRecord& record, double l
   // Series 2c: channel c, mean removed; 2c + 1: its first difference, in which the
   // higher modes weigh (2 sin(pi f dt))^2 more than mode 1: a tap re-excites them long
   // after they have decayed, while mode 1, still ringing, may hide the tap in the
-  // channel itself. Prefix sums of the squares: window energies in O(1).
+  // channel itself. Prefix sums of the squares: window energies in O(1). Only the prefix
+  // sums at the windows' starts (j hop) and ends (j hop + w) are kept (n / hop rows, not n).
   const int series = 2 * channels;
-  Eigen::MatrixXd prefix(n + 1, series);
+  const int starts = (n - w) / hop + 1;  // windows [j hop, j hop + w), j < starts
+  Eigen::MatrixXd at_start(starts, series), at_end(starts, series);
   for (int c = 0; c < channels; ++c) {
     // In units of the channel's largest magnitude: energies of 1e305 amplitudes stay finite.
     const double peak = record.signals.col(c).cwiseAbs().maxCoeff();
     const double scale = peak > 0.0 ? 1.0 / peak : 1.0;
     const double mean = (record.signals.col(c) * scale).mean();
-    prefix(0, 2 * c) = prefix(0, 2 * c + 1) = 0.0;
-    for (int k = 0; k < n; ++k) {
-      prefix(k + 1, 2 * c) = prefix(k, 2 * c) + std::pow(record.signals(k, c) * scale - mean, 2);
+    double level = 0.0, diff = 0.0;  // the prefix sums up to (excluding) sample k
+    for (int k = 0; k <= n; ++k) {
+      if (k % hop == 0 && k / hop < starts) {
+        at_start(k / hop, 2 * c) = level;
+        at_start(k / hop, 2 * c + 1) = diff;
+      }
+      if (k >= w && (k - w) % hop == 0 && (k - w) / hop < starts) {
+        at_end((k - w) / hop, 2 * c) = level;
+        at_end((k - w) / hop, 2 * c + 1) = diff;
+      }
+      if (k == n) break;
+      level += std::pow(record.signals(k, c) * scale - mean, 2);
       const double d = k > 0 ? (record.signals(k, c) - record.signals(k - 1, c)) * scale : 0.0;
-      prefix(k + 1, 2 * c + 1) = prefix(k, 2 * c + 1) + d * d;
+      diff += d * d;
     }
   }
+  auto energy = [&](int start, int c) { return (at_end(start / hop, c) - at_start(start / hop, c)) / w; };
   std::vector<double> lowest(static_cast<std::size_t>(series), std::numeric_limits<double>::infinity());
   int segment_start = 0;
   for (int start = 0; start + w <= n; start += hop) {
@@ -605,7 +689,7 @@ std::vector<Excitation> find_excitations(const VibrationRecord& record, double l
     int best_c = -1;
     double best_ratio = 0.0;
     for (int c = 0; c < series; ++c) {
-      const double e = (prefix(start + w, c) - prefix(start, c)) / w;
+      const double e = energy(start, c);
       const double low = lowest[static_cast<std::size_t>(c)];
       if (std::isfinite(low) && e > jump_factor * low && e / std::max(low, 1e-300) > best_ratio) {
         best_ratio = e / std::max(low, 1e-300);
@@ -629,7 +713,7 @@ std::vector<Excitation> find_excitations(const VibrationRecord& record, double l
     }
     for (int c = 0; c < series; ++c)
       lowest[static_cast<std::size_t>(c)] =
-          std::min(lowest[static_cast<std::size_t>(c)], (prefix(start + w, c) - prefix(start, c)) / w);
+          std::min(lowest[static_cast<std::size_t>(c)], energy(start, c));
   }
   return found;
 }
@@ -780,6 +864,17 @@ struct Classification {
   int examined = 0;
 };
 
+/// The largest n' <= n whose prime factors are 2, 3, 5 and 7 (FFTW's fast lengths; above
+/// 10^5, 7-smooth numbers lie within 1 % of each other).
+long long smooth_length_below(long long n) {
+  for (long long k = std::max(1LL, n);; --k) {
+    long long r = k;
+    for (long long f : {2LL, 3LL, 5LL, 7LL})
+      while (r % f == 0) r /= f;
+    if (r == 1) return k;
+  }
+}
+
 /// Clears every output of `res` for an analysis of `record`, sets its window decay rate
 /// and bin widths, and returns the grid (band not yet set).
 DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& options, SpectrumResult& res) {
@@ -787,6 +882,12 @@ DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& o
   g.n = record.samples();
   g.channels = record.channels();
   g.dt = record.sample_interval;
+  long long m = 1;
+  while (m < static_cast<long long>(options.pad_factor) * g.n) m *= 2;
+  if (m > options.max_padded_length) {  // a long record: cropped to a fast length, not padded (see the header)
+    g.n = static_cast<int>(smooth_length_below(g.n));
+    m = g.n;
+  }
   const int n = g.n;
   const double dt = g.dt;
   res.warnings.clear();
@@ -800,12 +901,10 @@ DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& o
   res.bootstrap_replicas = 0;
   const double duration = n * dt;
   const double window_rate = options.window_end < 1.0 ? std::log(1.0 / options.window_end) / duration : 0.0;
-  int m = 1;
-  while (m < options.pad_factor * n) m *= 2;
   g.duration = duration;
   g.window_rate = window_rate;
-  g.m = m;
-  g.bins = m / 2 + 1;
+  g.m = static_cast<int>(m);
+  g.bins = g.m / 2 + 1;
   g.pad = static_cast<double>(m) / n;
   res.window_decay_rate = window_rate;
   res.bin_width_hz = 1.0 / duration;
@@ -813,25 +912,41 @@ DecayGrid start_analysis(const VibrationRecord& record, const SpectrumOptions& o
   return g;
 }
 
-/// Steps 1-4: the window exp(-window_rate t) into ws.window, every channel's complex
-/// spectrum (channel_spectra on the m-point ws.fft, re-planned when m changes) into
-/// ws.spectra, the padded frequency axis (Hz) and the power summed over the channels
-/// into `res`. Returns the number of channels that are not constant.
-int record_spectra(const Eigen::MatrixXd& signals, const DecayGrid& g, SpectrumWorkspace::Impl& ws, SpectrumResult& res) {
-  const int n = g.n, m = g.m, bins = g.bins;
-  const double dt = g.dt, window_rate = g.window_rate;
+/// Steps 1-4: channel_spectra on the m-point ws.fft (re-planned when m changes), the
+/// padded frequency axis (Hz) and the power summed over the channels into `res` (the
+/// channels' complex spectra are not kept: band_spectra recomputes the bins the fits
+/// need). Returns the number of channels that are not constant.
+int record_spectra(const Signals& signals, const DecayGrid& g, SpectrumWorkspace::Impl& ws, SpectrumResult& res) {
+  const int m = g.m, bins = g.bins;
   if (!ws.fft || ws.fft->size() != m) ws.fft = std::make_unique<RealFft>(m);
-  RealFft& fft = *ws.fft;
-  Eigen::VectorXd& window = ws.window;
-  window.resize(n);
-  for (int i = 0; i < n; ++i) window[i] = std::exp(-window_rate * i * dt);
-  const int live_channels = channel_spectra(signals, window, fft, ws.spectra);
-  const Eigen::MatrixXcd& spectra = ws.spectra;
   res.frequency_hz.resize(bins);
+  advise_huge_pages(res.frequency_hz.data(), static_cast<std::size_t>(bins) * sizeof(double));
   for (int k = 0; k < bins; ++k) res.frequency_hz[k] = k * res.padded_bin_hz;
   res.power.resize(bins);
-  res.power.noalias() = spectra.cwiseAbs2().rowwise().sum();
-  return live_channels;
+  advise_huge_pages(res.power.data(), static_cast<std::size_t>(bins) * sizeof(double));
+  res.power.setZero();
+  return channel_spectra(signals, g.window_rate, g.dt, *ws.fft, [&](int, const RealFft& fft) {
+    for (int k = 0; k < bins; ++k) res.power[k] += std::norm(fft.output(k));
+  });
+}
+
+/// Steps 1-4 again on `signals` (the record or a replica), keeping only the bins of the
+/// first `count` bands (their fit band, the raw maximum, one bin either side) into `out`.
+void band_spectra(const Signals& signals, const DecayGrid& g, const std::vector<PeakBand>& bands, int count,
+                  SpectrumWorkspace::Impl& ws, std::vector<BandSpectrum>& out) {
+  const int channels = static_cast<int>(signals.cols());
+  out.resize(static_cast<std::size_t>(count));
+  for (int j = 0; j < count; ++j) {
+    const PeakBand& b = bands[static_cast<std::size_t>(j)];
+    BandSpectrum& s = out[static_cast<std::size_t>(j)];
+    s.first = std::max(0, std::min(b.lo, b.k0) - 1);
+    const int last = std::min(g.bins - 1, std::max(b.hi, b.k0) + 1);
+    s.bins.setZero(last - s.first + 1, channels);
+  }
+  channel_spectra(signals, g.window_rate, g.dt, *ws.fft, [&](int c, const RealFft& fft) {
+    for (BandSpectrum& s : out)
+      for (int r = 0; r < static_cast<int>(s.bins.rows()); ++r) s.bins(r, c) = fft.output(s.first + r);
+  });
 }
 
 /// Step 5, band: the Nyquist frequency, fmax (max_frequency capped at Nyquist, default
@@ -957,8 +1072,8 @@ void check_detection(const std::string& src, const Eigen::VectorXd& p, const std
 /// the half-power half width and the bins the rational fit needs, within the valleys)
 /// and the local fit (fit_peak) on `spectra`, with the peak's height over the noise floor
 /// and its prominence. Appends the bands to `bands` and the peaks to `peaks`.
-void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Eigen::MatrixXcd& spectra,
-                  const Eigen::VectorXd& p, const SpectrumOptions& options, const DecayGrid& g,
+void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Signals& signals,
+                  const Eigen::VectorXd& p, const SpectrumOptions& options, const DecayGrid& g, SpectrumWorkspace::Impl& ws,
                   const SpectrumResult& res, std::vector<PeakBand>& bands, std::vector<ModalPeak>& peaks) {
   const int n = g.n, channels = g.channels, m = g.m, bins = g.bins;
   const double dt = g.dt, window_rate = g.window_rate, pad = g.pad;
@@ -976,17 +1091,22 @@ void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Eig
     const int half = std::max({options.fit_half_width, 2 * std::max(b.hl, b.hr) + 1, (min_bins + 1) / 2});
     b.lo = std::max({b.k0 - half, cand.left_valley, 1});
     b.hi = std::min({b.k0 + half, cand.right_valley, bins - 1});
-    ModalPeak peak = fit_peak(spectra, b, n, m, dt, window_rate);
+    bands.push_back(b);
+  }
+  band_spectra(signals, g, bands, refined, ws, ws.spectra);
+  for (int j = 0; j < refined; ++j) {
+    const auto& cand = accepted[static_cast<std::size_t>(j)];
+    ModalPeak peak = fit_peak(ws.spectra[static_cast<std::size_t>(j)], bands[static_cast<std::size_t>(j)], n, m, dt, window_rate);
     peak.peak_to_floor = p[cand.k] / std::max(res.noise_floor, 1e-300);
     peak.prominence = cand.prominence;
-    bands.push_back(b);
     peaks.push_back(peak);
   }
 }
 
 /// Step 9, the replicas' noise level: per channel, the level of |DFT| / n of the
 /// residual signals - ws.model (n x C) into ws.residual_magnitude (n/2 + 1 x C, zero at
-/// DC); plans ws.short_fft and ws.short_inverse (length n) when needed. The replicas'
+/// DC); plans ws.short_fft (unless ws.fft has length n) and ws.short_inverse (length n) when
+/// needed. The replicas'
 /// noise is Gaussian with the residual's spectral level, bin by bin (coloured noise), not
 /// white noise of the residual's RMS: a mode that was not refined (too weak or too damped
 /// to be a prominent peak) stays in the residual, and as white noise it would flood every
@@ -994,19 +1114,23 @@ void refine_peaks(const std::vector<Candidate>& accepted, int refined, const Eig
 /// bins (x 1.2011: median to RMS of a Rayleigh magnitude): the residual of a refined mode
 /// whose pole is off by its error is narrow (a few bins at the mode) and would otherwise
 /// be counted as noise exactly where it matters.
-void residual_level(const Eigen::MatrixXd& signals, SpectrumWorkspace::Impl& ws) {
+void residual_level(const Signals& signals, SpectrumWorkspace::Impl& ws) {
   const int n = static_cast<int>(signals.rows()), channels = static_cast<int>(signals.cols());
   Eigen::MatrixXd& magnitude = ws.residual_magnitude;
   const int half_bins = n / 2 + 1;
   magnitude.resize(half_bins, channels);
-  if (!ws.short_fft || ws.short_fft->size() != n) ws.short_fft = std::make_unique<RealFft>(n);
+  // An unpadded record's FFT has this length already: no second plan and buffer.
+  const bool reuse = ws.fft && ws.fft->size() == n;
+  if (reuse) ws.short_fft.reset();
+  else if (!ws.short_fft || ws.short_fft->size() != n) ws.short_fft = std::make_unique<RealFft>(n);
+  RealFft& fft = reuse ? *ws.fft : *ws.short_fft;
   if (!ws.short_inverse || ws.short_inverse->size() != n) ws.short_inverse = std::make_unique<InverseRealFft>(n);
   for (int c = 0; c < channels; ++c) {
-    double* in = ws.short_fft->input();
+    double* in = fft.input();
     for (int i = 0; i < n; ++i) in[i] = signals(i, c) - ws.model(i, c);
-    ws.short_fft->execute();
+    fft.execute();
     std::vector<double> abs_r(static_cast<std::size_t>(half_bins));
-    for (int k = 0; k < half_bins; ++k) abs_r[static_cast<std::size_t>(k)] = std::abs(ws.short_fft->output(k)) / n;
+    for (int k = 0; k < half_bins; ++k) abs_r[static_cast<std::size_t>(k)] = std::abs(fft.output(k)) / n;
     constexpr int kLevelHalfWidth = 16;
     std::vector<double> win;
     for (int k = 0; k < half_bins; ++k) {
@@ -1071,6 +1195,89 @@ double replica_sigma(const Eigen::VectorXd& v, double model_value) {
   return std::sqrt(var + (mean - model_value) * (mean - model_value));
 }
 
+/// Step 9, the sigmas from the replicas' estimates f, z (replicas x peaks; a NaN column:
+/// the peak keeps its local-fit sigma) about `truth`, the bootstrap-t scaled
+/// replica_sigma. Sets res.bootstrap_replicas.
+void replica_sigmas(const Eigen::MatrixXd& f, const Eigen::MatrixXd& z, const std::vector<std::pair<double, double>>& truth,
+                    std::vector<ModalPeak>& peaks, SpectrumResult& res) {
+  const int r = static_cast<int>(f.rows());
+  // 2 sigma as the bootstrap-t interval: the replicas' variance has r - 1 degrees of
+  // freedom, so the Gaussian 2 is replaced by Student's t quantile at 97.72 %
+  // (Cornish-Fisher: t = z + (z^3 + z) / (4 nu) + (5 z^5 + 16 z^3 + 3 z) / (96 nu^2)).
+  const double nu = std::max(1, r - 1);
+  const double t_over_z = (2.0 + 10.0 / (4.0 * nu) + 294.0 / (96.0 * nu * nu)) / 2.0;
+  for (int j = 0; j < static_cast<int>(f.cols()); ++j) {
+    if (std::isnan(f(0, j))) continue;
+    auto& pk = peaks[static_cast<std::size_t>(j)];
+    pk.frequency_sigma_hz = t_over_z * replica_sigma(f.col(j), truth[static_cast<std::size_t>(j)].first);
+    pk.damping_sigma = t_over_z * replica_sigma(z.col(j), truth[static_cast<std::size_t>(j)].second);
+  }
+  res.bootstrap_replicas = r;
+}
+
+/// Step 9 for a long, unpadded record (m = n): `r` replicas of the first `count` fit bands
+/// only, O(bins near the peaks) each instead of a full-length record through the FFT.
+/// Replica = the record's band spectrum X_k + noise N_k (a noise-addition bootstrap: the
+/// spread of fit(X + N) about fit(X) is that of fit(model + noise) about the model's values
+/// to first order), N_k of the record's noise level in the band (fit_peak's bin_variance,
+/// per channel; the noise taken white over the band +- kKernelHalfWidth bins) with the
+/// correlation the exponential window gives neighbouring bins: N_k = sigma_c sum_d g_{k-d}
+/// K_d, g unit complex Gaussians, K_d the window's DFT 1 / (1 - exp(-window_rate dt) e^{-2 pi
+/// i d / n}) for |d| <= kKernelHalfWidth normalised to unit energy (its tail beyond, ~1/d,
+/// holds < 0.3 % of it). Fills f, z (r x count) with the replicas' estimates; a peak whose
+/// own fit fell back gets a NaN column.
+void band_replicas(int count, const DecayGrid& g, const std::vector<PeakBand>& bands, std::mt19937_64& rng,
+                   std::normal_distribution<double>& normal, int r, SpectrumWorkspace::Impl& ws, Eigen::MatrixXd& f,
+                   Eigen::MatrixXd& z) {
+  constexpr int kKernelHalfWidth = 256;
+  const int n = g.n, m = g.m, half = kKernelHalfWidth;
+  std::vector<cd> kernel(static_cast<std::size_t>(2 * half + 1), cd(0.0, 0.0));
+  const double zr = std::exp(-g.window_rate * g.dt);
+  if (zr < 1.0) {
+    double energy = 0.0;
+    for (int d = -half; d <= half; ++d) {
+      const cd kd = 1.0 / (1.0 - zr * std::polar(1.0, -2.0 * kPi * d / n));
+      kernel[static_cast<std::size_t>(d + half)] = kd;
+      energy += std::norm(kd);
+    }
+    for (cd& kd : kernel) kd /= std::sqrt(energy);
+  } else {
+    kernel[static_cast<std::size_t>(half)] = 1.0;  // no window: independent bins
+  }
+  Eigen::VectorXd variance;
+  std::vector<cd> draws;
+  for (int j = 0; j < count; ++j) {
+    const BandSpectrum& s = ws.spectra[static_cast<std::size_t>(j)];
+    const PeakBand& b = bands[static_cast<std::size_t>(j)];
+    fit_peak(s, b, n, m, g.dt, g.window_rate, &variance);
+    if (variance.size() == 0) {
+      f.col(j).setConstant(std::numeric_limits<double>::quiet_NaN());
+      z.col(j).setConstant(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    const int rows = static_cast<int>(s.bins.rows()), channels = static_cast<int>(s.bins.cols());
+    BandSpectrum replica = s;
+    draws.resize(static_cast<std::size_t>(rows + 2 * half));
+    for (int rep = 0; rep < r; ++rep) {
+      for (int c = 0; c < channels; ++c) {
+        for (cd& d : draws) {
+          const double re = normal(rng), im = normal(rng);
+          d = std::sqrt(0.5) * cd(re, im);
+        }
+        const double sigma = std::sqrt(std::max(0.0, variance[c]));
+        for (int row = 0; row < rows; ++row) {
+          cd noise = 0.0;
+          for (int d = -half; d <= half; ++d) noise += draws[static_cast<std::size_t>(row - d + half)] * kernel[static_cast<std::size_t>(d + half)];
+          replica.bins(row, c) = s.bins(row, c) + sigma * noise;
+        }
+      }
+      const ModalPeak q = fit_peak(replica, b, n, m, g.dt, g.window_rate);
+      f(rep, j) = q.frequency_hz;
+      z(rep, j) = q.damping_ratio;
+    }
+  }
+}
+
 /// Step 9, the parametric bootstrap of peaks 0 .. count-1 (their fits dominate the
 /// cost: only those that step 8 may need are done first): bootstrap_replicas replicas
 /// (draw_replica, seeded by record_seed of `signals`), each through steps 1-4 and
@@ -1078,7 +1285,7 @@ double replica_sigma(const Eigen::VectorXd& v, double model_value) {
 /// the bootstrap-t scaled replica_sigma about the model's values `truth`. Sets
 /// res.bootstrap_replicas. Needs ws.model (time_domain_model) and residual_level; does
 /// nothing without replicas or peaks.
-void bootstrap_sigmas(int count, const Eigen::MatrixXd& signals, const SpectrumOptions& options, const DecayGrid& g,
+void bootstrap_sigmas(int count, const Signals& signals, const SpectrumOptions& options, const DecayGrid& g,
                       const std::vector<PeakBand>& bands, const std::vector<std::pair<double, double>>& truth,
                       SpectrumWorkspace::Impl& ws, std::vector<ModalPeak>& peaks, SpectrumResult& res) {
   if (options.bootstrap_replicas <= 0 || count <= 0) return;
@@ -1088,27 +1295,25 @@ void bootstrap_sigmas(int count, const Eigen::MatrixXd& signals, const SpectrumO
   std::normal_distribution<double> normal(0.0, 1.0);
   const int r = options.bootstrap_replicas;
   Eigen::MatrixXd f(r, count), z(r, count);
+  if (m == n) {  // a long, unpadded record: its replicas perturb only the fit bands
+    band_replicas(count, g, bands, rng, normal, r, ws, f, z);
+    std::vector<std::pair<double, double>> own;
+    for (int j = 0; j < count; ++j) own.emplace_back(peaks[static_cast<std::size_t>(j)].frequency_hz, peaks[static_cast<std::size_t>(j)].damping_ratio);
+    replica_sigmas(f, z, own, peaks, res);
+    return;
+  }
   ws.replica.resize(n, channels);
   for (int rep = 0; rep < r; ++rep) {
     draw_replica(n, channels, rng, normal, ws);
-    channel_spectra(ws.replica, ws.window, *ws.fft, ws.replica_spectra);
+    band_spectra(ws.replica, g, bands, count, ws, ws.replica_spectra);
     for (int j = 0; j < count; ++j) {
-      const ModalPeak q = fit_peak(ws.replica_spectra, bands[static_cast<std::size_t>(j)], n, m, dt, window_rate);
+      const ModalPeak q = fit_peak(ws.replica_spectra[static_cast<std::size_t>(j)], bands[static_cast<std::size_t>(j)], n, m,
+                                   dt, window_rate);
       f(rep, j) = q.frequency_hz;
       z(rep, j) = q.damping_ratio;
     }
   }
-  // 2 sigma as the bootstrap-t interval: the replicas' variance has r - 1 degrees of
-  // freedom, so the Gaussian 2 is replaced by Student's t quantile at 97.72 %
-  // (Cornish-Fisher: t = z + (z^3 + z) / (4 nu) + (5 z^5 + 16 z^3 + 3 z) / (96 nu^2)).
-  const double nu = std::max(1, r - 1);
-  const double t_over_z = (2.0 + 10.0 / (4.0 * nu) + 294.0 / (96.0 * nu * nu)) / 2.0;
-  for (int j = 0; j < count; ++j) {
-    auto& pk = peaks[static_cast<std::size_t>(j)];
-    pk.frequency_sigma_hz = t_over_z * replica_sigma(f.col(j), truth[static_cast<std::size_t>(j)].first);
-    pk.damping_sigma = t_over_z * replica_sigma(z.col(j), truth[static_cast<std::size_t>(j)].second);
-  }
-  res.bootstrap_replicas = r;
+  replica_sigmas(f, z, truth, peaks, res);
 }
 
 /// Whether `pk` lies within max(3 sigma, 2 record bins) of one of the predicted modes.
@@ -1233,20 +1438,35 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
   const std::string& src = record.source;
   lowest_hz = 0.0;
   DecayGrid g = start_analysis(record, options, res);
+  const Signals signals = record.signals.topRows(g.n);
 
   // 1-4: detrend, normalise, window, FFT; keep every channel's complex spectrum.
-  const int live_channels = record_spectra(record.signals, g, ws, res);
+  const int live_channels = record_spectra(signals, g, ws, res);
 
   // 5: band, noise floor, prominent peaks.
   band_limits(src, options, res, g);
   res.noise_floor = median_power(res.power, g.kmin, g.kmax, ws.band);
-  detection_power(res.power, g.pad, ws.prefix, ws.p);
-  const Eigen::VectorXd& p = ws.p;
+  // An unpadded (long) record: its detection power is the power itself (one bin per record
+  // bin), and the scratch arrays are released as soon as used (memory, not speed, binds).
+  const bool unpadded = g.m == g.n;
+  if (unpadded) {
+    std::vector<double>().swap(ws.band);
+    ws.p.resize(0);
+    ws.prefix.resize(0);
+  } else {
+    detection_power(res.power, g.pad, ws.prefix, ws.p);
+  }
+  const Eigen::VectorXd& p = unpadded ? res.power : ws.p;
   if (live_channels == 0 || !(p.segment(g.kmin, g.kmax - g.kmin + 1).maxCoeff() > 0.0))
     throw InputError(src + ": no peak above the noise floor: every channel is constant after detrending");
   find_valleys(p, g.kmin, g.kmax, ws.stack, ws.left_valley, ws.right_valley);
   const std::vector<Candidate> accepted =
       prominent_peaks(p, ws.left_valley, ws.right_valley, options, g.kmin, g.kmax, res);
+  if (unpadded) {
+    std::vector<int>().swap(ws.left_valley);
+    std::vector<int>().swap(ws.right_valley);
+    std::vector<ValleyEntry>().swap(ws.stack);
+  }
   if (!accepted.empty()) lowest_hz = accepted.front().k * res.padded_bin_hz;
   check_detection(src, p, accepted, options, g, res);
 
@@ -1257,23 +1477,23 @@ void analyse_decay(const VibrationRecord& record, const SpectrumOptions& options
   const int refined = std::min(static_cast<int>(accepted.size()), options.modes + kExtraPeaks);
   std::vector<PeakBand> bands;
   std::vector<ModalPeak> peaks;
-  refine_peaks(accepted, refined, ws.spectra, p, options, g, res, bands, peaks);
+  refine_peaks(accepted, refined, signals, p, options, g, ws, res, bands, peaks);
 
   // 9 (before 8, which uses its sigmas): the parametric bootstrap's model and noise level.
   std::vector<std::pair<double, double>> truth;
-  if (options.bootstrap_replicas > 0 && refined > 0) {
-    time_domain_model(record.signals, g.dt, peaks, ws.model, truth);
-    residual_level(record.signals, ws);
+  if (options.bootstrap_replicas > 0 && refined > 0 && !unpadded) {  // an unpadded record's replicas need neither
+    time_domain_model(signals, g.dt, peaks, ws.model, truth);
+    residual_level(signals, ws);
   }
 
   // 8-9: the replicas of the peaks step 8 may need, which peaks are modes; if step 8
   // looked beyond the peaks bootstrapped: all of them, again.
   Classification cls;
   const int first = std::min(refined, options.modes + 2);
-  bootstrap_sigmas(first, record.signals, options, g, bands, truth, ws, peaks, res);
+  bootstrap_sigmas(first, signals, options, g, bands, truth, ws, peaks, res);
   classify_peaks(peaks, refined, options, g.duration, res, cls);
   if (cls.examined > first) {
-    bootstrap_sigmas(refined, record.signals, options, g, bands, truth, ws, peaks, res);
+    bootstrap_sigmas(refined, signals, options, g, bands, truth, ws, peaks, res);
     classify_peaks(peaks, refined, options, g.duration, res, cls);
   }
 

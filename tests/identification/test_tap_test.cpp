@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "magmas/core/error.hpp"
 #include "magmas/identification/beam_fit.hpp"
@@ -210,14 +211,93 @@ TEST(TapTest, ProjectedLocalFitsReproduceTheDenseSolveOnTheShippedRecords) {
                       {0.005018302849878002, 0.019904982327253386}},
                      {"tap_tip1kg.csv", {0.47173136749440586, 6.392470234660118}, {9.873254061612904e-06, 0.0016229133540247662},
                       {0.010039244889055568, 0.030050315878717048}}};
+  // Since then the local fit's denominator is written in w = (1 - u) / kappa instead of powers of
+  // u (no cancellation at high sampling rates) and the FFTs run in place: the same least squares
+  // up to rounding, measured 4e-5 sigma in f_n and 1e-5 relative in zeta (whose sigma is ~1e-3
+  // relative); the bounds are 1e-3 sigma and 1e-4 relative.
   for (const auto& o : old) {
     SpectrumOptions opt;
     opt.modes = 2;
     const SpectrumResult s = analyse_spectrum(magmas::io::read_vibration_csv(dir + o.file), opt);
     for (int i = 0; i < 2; ++i) {
-      EXPECT_NEAR(s.peaks[i].frequency_hz, o.f[i], 1e-9 * o.f[i]) << o.file << " mode " << i + 1;
+      EXPECT_NEAR(s.peaks[i].frequency_hz, o.f[i], 1e-3 * o.sigma[i]) << o.file << " mode " << i + 1;
       EXPECT_NEAR(s.peaks[i].frequency_sigma_hz, o.sigma[i], 1e-4 * o.sigma[i]) << o.file << " mode " << i + 1;
-      EXPECT_NEAR(s.peaks[i].damping_ratio, o.zeta[i], 1e-7 * o.zeta[i]) << o.file << " mode " << i + 1;
+      EXPECT_NEAR(s.peaks[i].damping_ratio, o.zeta[i], 1e-4 * o.zeta[i]) << o.file << " mode " << i + 1;
+    }
+  }
+}
+
+TEST(TapTest, LocalFitSigmaOfTheLowestModeIsSane) {
+  // With the denominator in powers of u the local fit's residual cancelled for mode 1 of the
+  // shipped records (0.47-0.63 Hz at 200 Hz): --bootstrap 0 gave sigma = 0 Hz (1 kg) and 9.5e-5
+  // Hz (0.5 kg, 10x the bootstrap's). In w = (1 - u) / kappa: 0.6-0.7 x the bootstrap's sigma
+  // (the local sigma is known to be too small, spectrum.hpp step 9).
+  const std::string dir = std::string(MAGMAS_SOURCE_DIR) + "/experiments/data/";
+  for (const char* file : {"tap_tip0.5kg.csv", "tap_tip1kg.csv"}) {
+    const VibrationRecord rec = magmas::io::read_vibration_csv(dir + file);
+    SpectrumOptions opt;
+    opt.modes = 2;
+    const SpectrumResult boot = analyse_spectrum(rec, opt);
+    opt.bootstrap_replicas = 0;
+    const SpectrumResult local = analyse_spectrum(rec, opt);
+    for (int i = 0; i < 2; ++i) {
+      const double ratio = local.peaks[static_cast<std::size_t>(i)].frequency_sigma_hz / boot.peaks[static_cast<std::size_t>(i)].frequency_sigma_hz;
+      EXPECT_GT(ratio, 0.3) << file << " mode " << i + 1;
+      EXPECT_LT(ratio, 1.2) << file << " mode " << i + 1;
+    }
+  }
+}
+
+/// Two modes of `rec` by the default analysis and by the unpadded one of long records, forced.
+static std::pair<SpectrumResult, SpectrumResult> padded_and_unpadded(const VibrationRecord& rec) {
+  SpectrumOptions opt;
+  opt.modes = 2;
+  SpectrumResult padded = analyse_spectrum(rec, opt);
+  opt.max_padded_length = 16;
+  return {std::move(padded), analyse_spectrum(rec, opt)};
+}
+
+TEST(TapTest, UnpaddedAnalysisOfLongRecordsAgreesWithThePaddedOne) {
+  // A long record (its padded FFT beyond max_padded_length) is analysed unpadded, cropped to a
+  // 2-3-5-7-smooth length. Forced on a record whose peaks span many record bins (300 s at 200 Hz
+  // of the paper's load with 1 kg at the tip, 2 % noise; and its first 59999 samples, cropped
+  // to 59535 = 3^5 5 7^2), f_n and zeta agree with the padded analysis within 1.5 sigma
+  // (measured at most 0.91 sigma: another estimator, not the same one rounded differently: its
+  // fit band spans other bins) and the sigmas within a factor 2.5 (measured: mode 1 0.50x, mode
+  // 2 0.94-1.05x; the unpadded sigmas come from the fit-band bootstrap, the padded ones from the
+  // time-domain one: their calibration is what the Uncertainty Monte Carlos check). On the shipped 25 s
+  // records (mode 1's peak narrower than a record bin: padding matters) the unpadded estimates
+  // are merely consistent, within 3 of their own sigmas, up to 6x larger. Both are calibrated
+  // (Uncertainty.UnpaddedAnalysisOfLongRecordsIsCalibratedToo); the default pads such records.
+  const FreeDecaySpec spec{.beam = {2.5, 51.3, 0.205}, .masses = {{2.5, 1.0}}, .modes = 4,
+                           .damping_ratio = {0.01, 0.03, 0.04, 0.05}, .tap_position = 1.75, .tap_impulse = 0.1,
+                           .sensors = {{2.5, SensorKind::kDeflection}, {0.25, SensorKind::kCurvature}},
+                           .duration = 300.0, .sample_rate = 200.0, .noise_relative = 0.02, .seed = 7};
+  const VibrationRecord whole = simulate_free_decay(spec, "long");  // modal superposition
+  for (int crop : {0, 1}) {
+    const VibrationRecord rec = crop == 0 ? whole : record_slice(whole, 0, whole.samples() - 1);
+    const auto [padded, unpadded] = padded_and_unpadded(rec);
+    EXPECT_EQ(padded.analysed_samples, rec.samples());
+    EXPECT_EQ(unpadded.analysed_samples, crop == 0 ? 60000 : 59535);
+    for (int i = 0; i < 2; ++i) {
+      const ModalPeak &a = padded.peaks[static_cast<std::size_t>(i)], &b = unpadded.peaks[static_cast<std::size_t>(i)];
+      std::printf("crop %d mode %d: f %.9g vs %.9g (%.3f sigma), zeta %.6g vs %.6g (%.3f sigma), sigma_f %.3g vs %.3g\n", crop,
+                  i + 1, a.frequency_hz, b.frequency_hz, (b.frequency_hz - a.frequency_hz) / a.frequency_sigma_hz, a.damping_ratio,
+                  b.damping_ratio, (b.damping_ratio - a.damping_ratio) / a.damping_sigma, a.frequency_sigma_hz, b.frequency_sigma_hz);
+      EXPECT_NEAR(b.frequency_hz, a.frequency_hz, 1.5 * a.frequency_sigma_hz) << "mode " << i + 1;
+      EXPECT_NEAR(b.damping_ratio, a.damping_ratio, 1.5 * a.damping_sigma) << "mode " << i + 1;
+      EXPECT_GT(b.frequency_sigma_hz, a.frequency_sigma_hz / 2.5) << "mode " << i + 1;
+      EXPECT_LT(b.frequency_sigma_hz, a.frequency_sigma_hz * 2.5) << "mode " << i + 1;
+    }
+  }
+  const std::string dir = std::string(MAGMAS_SOURCE_DIR) + "/experiments/data/";
+  for (const char* file : {"tap_tip0.5kg.csv", "tap_tip1kg.csv"}) {
+    const VibrationRecord rec = magmas::io::read_vibration_csv(dir + file);
+    const auto [padded, unpadded] = padded_and_unpadded(rec);
+    for (int i = 0; i < 2; ++i) {
+      const ModalPeak &a = padded.peaks[static_cast<std::size_t>(i)], &b = unpadded.peaks[static_cast<std::size_t>(i)];
+      EXPECT_NEAR(b.frequency_hz, a.frequency_hz, 3.0 * b.frequency_sigma_hz) << file << " mode " << i + 1;
+      EXPECT_NEAR(b.damping_ratio, a.damping_ratio, 3.0 * b.damping_sigma) << file << " mode " << i + 1;
     }
   }
 }

@@ -16,7 +16,16 @@
 ///     exact and removable: it multiplies every pole z = exp(s dt) by exp(-dt / tau),
 ///     i.e. adds 1/tau to every decay rate, which step 6 subtracts again;
 ///  4. zero-pad to the next power of two >= pad_factor N (interpolates the spectrum;
-///     resolution stays 1/(N dt)); real FFT (FFTW, r2c);
+///     resolution stays 1/(N dt)); real FFT (FFTW, r2c, in place). A long record, whose
+///     padded length would exceed max_padded_length (2^22 points: beyond ~1e6 samples), is
+///     not padded: it is cropped to the largest 2-3-5-7-smooth length N' <= N (FFTW's fast
+///     lengths; N' >= 0.99 N above 10^5 samples, the window is then ~0.05 there anyway) and
+///     transformed at N' points. Why: a 10 min record at 10 kHz padded 4x is a 2^25-point FFT
+///     whose arrays take 2 GiB; unpadded, its peaks still span several record bins (a peak's
+///     half-power half width is zeta f T + ln(1/window_end)/(2 pi) bins), and the local fit
+///     of step 6 is exact on any grid (with M = N' its truncation term u^N Q merges into P).
+///     Only the power summed over the channels is kept for the whole band; each channel's
+///     complex bins are kept only around the peaks' fit bands (a second FFT per channel);
 ///  5. peaks: local maxima of the channel-summed power P(f), averaged over one record
 ///     bin (pad_factor padded bins: this fills the nulls between a rectangular window's
 ///     sinc sidelobes and the wiggles of zero padding), in [min_frequency,
@@ -36,7 +45,12 @@
 ///     v = (u - u_0)/h with complex coefficients, P one degree higher to absorb the
 ///     smooth tails of neighbouring modes). Least squares over the bins of the peak
 ///     (twice the half-power band, at least +-fit_half_width bins, within the valleys);
-///     the poles z solve z^2 + a1 z + a2 = 0 and s = ln(z)/dt + 1/tau. Exact for a
+///     the poles z solve z^2 + a1 z + a2 = 0 and s = ln(z)/dt + 1/tau. D is solved for
+///     in the form e0 + e1 w + w^2, w = (1 - u)/kappa, kappa = |1 - u_0| (the same real
+///     polynomial, normalised otherwise): in powers of u, D's coefficients cancel to
+///     |1 - z|^2 ~ (2 pi f dt)^2 (1e-8 for a 0.5 Hz mode at 10 kHz: 8 digits lost; a 10 min,
+///     10 kHz record's mode 1 came out 0.4759 +- 0.0054 Hz, now 0.471728 +- 2e-7 Hz), in w
+///     they are O(1). Exact for a
 ///     single mode (any damping, phase, truncation) up to noise and the other modes:
 ///     accurate to a small fraction of a bin. Should the fit fail (no complex pole
 ///     pair in the band), the peak falls back to a parabola on log power and the
@@ -71,6 +85,16 @@
 ///     multi-channel records alike, since it re-runs exactly what the record went
 ///     through; its own relative error is about 1 / sqrt(2 R) (13 % at R = 30).
 ///     bootstrap_replicas = 0 keeps the local fit's sigma (cheap, too small).
+///     A long, unpadded record (step 4) is bootstrapped in its fit bands only, each
+///     replica O(bins of the bands), not a full-length record: replica = the record's
+///     band spectrum + noise of the record's level in the band (the fit's residual per
+///     channel, divided by the share tr((I - H) Sigma) of the noise that the local model
+///     does not absorb, Sigma the correlation the exponential window gives neighbouring
+///     bins; the noise taken white over the band +- 256 bins) with that correlation (white
+///     draws convolved with the window's DFT), through step 6 again; sigma about the
+///     record's own estimate (a noise-addition bootstrap: fit(X + N) - fit(X) spreads as
+///     fit(model + noise) - model to first order). Monte Carlo coverage of 2 sigma on 300 s
+///     records: 0.95-0.96 (tests/identification/test_uncertainty.cpp).
 ///
 /// Record checks (warnings in SpectrumResult::warnings; see also find_excitations):
 ///   - clipping: a channel with >= 4 samples at its maximum or at its minimum (within
@@ -116,6 +140,10 @@ struct SpectrumOptions {
   double max_frequency = 0.0;       ///< Hz (0: 0.8 x Nyquist)
   double window_end = 0.05;         ///< exponential window's value at the record's end, in (0, 1]
   int pad_factor = 4;               ///< zero-padding: FFT length >= pad_factor N (>= 1)
+  /// The longest padded FFT (points): a record whose padded length (the power of 2 >=
+  /// pad_factor N) exceeds it is not padded; its FFT length is the smallest 2-3-5-7-smooth
+  /// number >= N (see step 4), 16 .. 2^30.
+  int max_padded_length = 1 << 22;
   double noise_floor_factor = 30.0; ///< a peak must exceed this x the median power (>= 1)
   double prominence_factor = 4.0;   ///< a peak must exceed this x its higher valley (> 1)
   int fit_half_width = 4;           ///< minimum half width of the local fit, in padded bins (>= 2)
@@ -228,9 +256,10 @@ class FewerModesError : public InputError {
   double nyquist_hz = 0.0;       ///< fs / 2, Hz
 };
 
-/// The large buffers of analyse_spectrum (FFTW plan and arrays, the channels' complex
-/// spectra, detection work arrays: about 14 MB for a 60 s record at 1 kHz with two
-/// channels), kept between calls. Why: allocating and first touching that much memory
+/// The large buffers of analyse_spectrum (FFTW plan and in-place buffer, the detection
+/// work arrays, the bootstrap's model and replica: about 10 MB for a 60 s record at 1 kHz
+/// with two channels), kept between calls (an unpadded long record's detection scratch is
+/// released as soon as used: there memory, not speed, binds). Why: allocating and first touching that much memory
 /// costs several times the FFTs themselves (page faults); a caller analysing many
 /// records (a sweep, a monitor, the benchmark) passes one workspace, resized when the
 /// record length changes. Not thread-safe: one workspace per thread.
