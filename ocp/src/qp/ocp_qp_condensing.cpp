@@ -100,16 +100,18 @@ void CondensedOcpQp::prepare(const OcpQp& qp, const std::vector<QpConstraint>* g
     qt.noalias() += K_[i].transpose() * s.r;
     const int o = off_[i], nu = s.nu();
     auto gi = g0_.segment(o, nu);
-    auto Gxi = Gx_.middleRows(o, nu);
+    // Without an initial state (nx0 = 0) Gx_ and Phi_ have no columns and no storage: a block
+    // of them at a row offset would be pointer arithmetic on null (undefined; clang's UBSan).
+    const bool has_x0 = nx0 > 0;
     gi = s.r;
     gi.noalias() += St * c_[i];
-    Gxi = St.lazyProduct(Phi_[i]);
+    if (has_x0) Gx_.middleRows(o, nu) = St.lazyProduct(Phi_[i]);
     lamPhi_[i] = Qt.lazyProduct(Phi_[i]);
     lamc_[i] = qt;
     lamc_[i].noalias() += Qt * c_[i];
     if (i < N) {
       gi.noalias() += s.B.transpose() * lamc_[i + 1];
-      Gxi += s.B.transpose().lazyProduct(lamPhi_[i + 1]);
+      if (has_x0) Gx_.middleRows(o, nu) += s.B.transpose().lazyProduct(lamPhi_[i + 1]);
       lamPhi_[i] += Acl_[i].transpose().lazyProduct(lamPhi_[i + 1]);
       lamc_[i].noalias() += Acl_[i].transpose() * lamc_[i + 1];
     }
@@ -155,7 +157,7 @@ void CondensedOcpQp::prepare(const OcpQp& qp, const std::vector<QpConstraint>* g
       hi = s.ubx(rr.index);
     }
     Ac_.row(k) += cx * Gam_[rr.stage];
-    Cx_.row(k) = cx * Phi_[rr.stage];
+    if (Cx_.cols() > 0) Cx_.row(k) = cx * Phi_[rr.stage];  // no storage without x0 (above)
     cr_(k) = cx.dot(c_[rr.stage]);
     // The x0-free part of the bounds (an infinite side stays infinite).
     bl0_(k) = lo - cr_(k);
