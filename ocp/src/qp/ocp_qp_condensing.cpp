@@ -13,6 +13,15 @@ namespace magmas::ocp {
 
 using detail::require;
 
+namespace {
+/// Row r of a, as a vector. A matrix of no columns (a stage without a state or without inputs)
+/// has no storage, and a block of it at a row offset is pointer arithmetic on null: undefined
+/// behaviour (clang's UBSan), although Eigen would read nothing.
+Eigen::RowVectorXd row_of(const Eigen::MatrixXd& a, int r) {
+  return a.cols() > 0 ? Eigen::RowVectorXd(a.row(r)) : Eigen::RowVectorXd(0);
+}
+}  // namespace
+
 void CondensedOcpQp::prepare(const OcpQp& qp, const std::vector<QpConstraint>* guess) {
   if (auto e = qp.validate()) throw NumericalError("CondensedOcpQp: " + *e);
   qp_ = &qp;
@@ -142,12 +151,15 @@ void CondensedOcpQp::prepare(const OcpQp& qp, const std::vector<QpConstraint>* g
     double lo = 0.0, hi = 0.0;
     Ac_.row(k).setZero();
     if (rr.kind == 0) {  // C x + D u = (C + D K) x + D v
-      cx = s.C.row(rr.index) + s.D.row(rr.index) * K_[rr.stage];
-      Ac_.row(k).segment(o, s.nu()) = s.D.row(rr.index);
+      cx = row_of(s.C, rr.index);
+      if (s.nu() > 0) {  // (a stage without inputs has a D of no columns and no storage)
+        cx += s.D.row(rr.index) * K_[rr.stage];
+        Ac_.row(k).segment(o, s.nu()) = s.D.row(rr.index);
+      }
       lo = s.lg(rr.index);
       hi = s.ug(rr.index);
     } else if (rr.kind == 2) {  // u_r = K_r x + v_r
-      cx = K_[rr.stage].row(rr.index);
+      cx = row_of(K_[rr.stage], rr.index);
       Ac_(k, o + rr.index) = 1.0;
       lo = s.lbu(rr.index);
       hi = s.ubu(rr.index);
