@@ -260,6 +260,9 @@ double Node::get_double_or(const std::string& key, double fallback) const {
 void Node::reject_unknown(const std::vector<std::string>& known) const {
   if (!node_.IsMap()) return;
   for (const auto& kv : node_) {
+    if (!kv.first.IsScalar())  // `? [a, b]: 1` or `? {k: v}: 1` (found by fuzz_sweep_spec)
+      Node(kv.first, path_, source_)
+          .fail("a list or a map is used as a key: expected `name: value` with a plain name as the key");
     const std::string key = kv.first.as<std::string>();
     if (std::find(known.begin(), known.end(), key) != known.end()) continue;
     const Node c(kv.first, join_path(path_, key), source_);
