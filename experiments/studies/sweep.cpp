@@ -270,7 +270,9 @@ SweepSpec read_spec(const io::Node& root, const std::string& source, const std::
     std::string path = sys.as_string();
     if (!path.empty() && path.front() != '/' && !base_dir.empty())
       path = (std::filesystem::path(base_dir) / path).lexically_normal().string();
-    if (!std::filesystem::exists(path)) sys.fail("no such system file '" + path + "'");
+    std::error_code ec;  // (the throwing overload escaped as filesystem_error on a too-long name: fuzz_sweep_spec)
+    if (!std::filesystem::exists(path, ec))
+      sys.fail("no such system file '" + path + "'" + (ec ? " (" + ec.message() + ")" : std::string()));
     s.system = io::load_system_file(path);
     s.system_source = path;
   }
@@ -677,7 +679,8 @@ SweepStore::SweepStore(const std::string& dir, const SweepSpec& spec) : dir_(dir
   if (is_published_folder(dir))
     throw InputError(dir + " holds the output of another verb (" + dir + "/.magmas-output), not a sweep: use another --out");
   const std::string spec_file = dir + "/spec.json", records = dir + "/records.jsonl";
-  if (std::filesystem::exists(spec_file)) {
+  std::error_code exists_error;
+  if (std::filesystem::exists(spec_file, exists_error)) {
     std::ifstream in(spec_file);
     json j;
     try {
