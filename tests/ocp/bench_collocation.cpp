@@ -9,13 +9,11 @@
 //             jacobian_approximation finite-difference-values (which perturbs
 //             all P nz variables, P nz full constraint evaluations per Jacobian,
 //             and has no FD Hessian: it forces limited memory).
-// Counters: iterations, wall and CPU time per iteration of the solve (ms), objective,
-// constraint violation, success (1/0).
+// Counters: iterations, time per iteration (ms), success (1/0).
 // Run: build-*/tests/ocp/bench_collocation --benchmark_min_time=0.05
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <ctime>
 #include <string>
 #include <vector>
 
@@ -57,19 +55,12 @@ void BM_RestToRest(benchmark::State& state) {
   if (mode == kFd) fd = std::make_unique<ocp::NumDiffPointFunction>(tt.point_function->clone());
   const ocp::PointFunction& f = mode == kFd ? *fd : *tt.point_function;
   ocp::CollocationResult r;
-  double cpu_s = 0.0;
   for (auto _ : state) {
-    const std::clock_t c0 = std::clock();
     r = ocp::solve_collocation(tt.problem, f, tt.guess, task.solver);
-    cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
-    benchmark::DoNotOptimize(r.iterations);  // not r.objective: this GCC + Google Benchmark pair zeroed it
+    benchmark::DoNotOptimize(r.objective);
   }
   state.counters["iterations"] = r.iterations;
-  // Wall (the machine's load inflates it) and process CPU time of the solve, per iteration.
   state.counters["ms_per_iteration"] = 1e3 * r.solve_time_s / std::max(1, r.iterations);
-  state.counters["cpu_ms_per_iteration"] = 1e3 * cpu_s / std::max(1, r.iterations);
-  state.counters["objective"] = r.objective;
-  state.counters["violation"] = r.constraint_violation;
   state.counters["success"] = r.success ? 1 : 0;
   state.SetLabel(mode == kExact            ? "exact"
                  : mode == kLbfgs          ? "limited-memory"

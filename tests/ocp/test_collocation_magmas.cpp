@@ -17,9 +17,7 @@
 #include "magmas/ocp/collocation_nlp_structure.hpp"
 #include "magmas/ocp/magmas_plan.hpp"
 #include "magmas/ocp/plan_transcription.hpp"
-#include "../../ocp/src/magmas_point_functor.hpp"
 #include "../support/model_factory.hpp"
-#include "fixed_size_point_function.hpp"
 #include "test_collocation_support.hpp"
 
 namespace magmas::ocp {
@@ -251,49 +249,6 @@ TEST(MagmasPlan, LinearSolverSettingsLeaveThePlanUnchanged) {
       "target: {tip: [3.0, 0.7, 0.0], tip_deflection: 0.0}\nbounds: {joint_velocity: 3.0, torque: 200.0}\n",
       big, "n4_m3_k2");
   expect_same_plan_as_mumps_auto(MagmasModel::build(big), t2);
-}
-
-TEST(MagmasPlan, SweepKernelsLeaveThePlanUnchanged) {
-  // The library's sweeps (sparse reverse sweep, 4-double chunks, AVX2 where the CPU has it;
-  // issue 19) against the dense Eigen sweeps of the compile-time-size reference
-  // (tests/ocp/fixed_size_point_function.hpp, the kernels before issue 14) on the shipped
-  // task: the same Lagrangian Hessian at the guess and the same plan.
-  const SystemConfig cfg = paper();
-  const MagmasModel model = MagmasModel::build(cfg);
-  PlanTask task = load_task(kTask, cfg);
-  task.grid.intervals = 25;
-  TranscribedTask tt = transcribe(model, task);
-  using Generic = AdPointFunction<detail::MagmasFunctor<double, AdjointScalar, ForwardAD2>>;
-  auto* generic = dynamic_cast<Generic*>(tt.point_function.get());
-  ASSERT_NE(generic, nullptr);
-  using AD1 = Eigen::AutoDiffScalar<Eigen::Matrix<double, 15, 1>>;
-  using AD2 = Eigen::AutoDiffScalar<Eigen::Matrix<AD1, 15, 1>>;
-  using Functor = detail::MagmasFunctor<double, AD1, AD2, AdjointScalar>;
-  Generic& g = *generic;
-  const bench::FixedSizeAdPointFunction<Functor, 15, 25> dense(
-      Functor(g.functor().model, g.functor().w, task.torque_max, task.thrust_max, g.functor().f_static), 10);
-  ASSERT_EQ(dense.nf(), tt.point_function->nf());
-  ASSERT_EQ(dense.nz(), tt.point_function->nz());
-  CollocationNlpStructure sa(tt.problem, *tt.point_function), sd(tt.problem, dense);
-  const Eigen::VectorXd w = sa.pack(tt.guess);
-  std::mt19937 rng(19);
-  std::uniform_real_distribution<double> uni(-1.0, 1.0);
-  Eigen::VectorXd lambda(sa.constraints());
-  for (Eigen::Index i = 0; i < lambda.size(); ++i) lambda(i) = uni(rng);
-  const Eigen::VectorXd ha = sa.hessian_values(w, 0.7, lambda), hd = sd.hessian_values(w, 0.7, lambda);
-  EXPECT_LT((ha - hd).cwiseAbs().maxCoeff(), 1e-11 * (1.0 + hd.cwiseAbs().maxCoeff()));
-  EXPECT_LT((sa.jacobian_values(w) - sd.jacobian_values(w)).cwiseAbs().maxCoeff(), 1e-12);
-  const CollocationResult a = solve_collocation(tt.problem, *tt.point_function, tt.guess, task.solver);
-  const CollocationResult b = solve_collocation(tt.problem, dense, tt.guess, task.solver);
-  ASSERT_TRUE(a.success) << a.status;
-  ASSERT_TRUE(b.success) << b.status;
-  std::printf("[ sweeps   ] objective %.9g, violation %.3g, %d iterations\n", a.objective, a.constraint_violation, a.iterations);
-  EXPECT_EQ(a.iterations, b.iterations);
-  EXPECT_NEAR(a.objective, b.objective, 1e-9 * (1.0 + std::abs(b.objective)));
-  EXPECT_LT(a.constraint_violation, 1e-8);
-  EXPECT_NEAR(a.constraint_violation, b.constraint_violation, 1e-9);
-  EXPECT_LT((a.states - b.states).cwiseAbs().maxCoeff(), 1e-7);
-  EXPECT_LT((a.controls - b.controls).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + b.controls.cwiseAbs().maxCoeff()));
 }
 
 TEST(MagmasPlan, LinearSolverOptionsAreValidated) {

@@ -33,7 +33,6 @@
 /// operation on variables with no active tape, or with indices of an older
 /// recording, throws std::logic_error (a programming error, never user input).
 #include <Eigen/Core>
-#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -74,18 +73,16 @@ class AdjointScalar {
   // --- recording primitives ------------------------------------------------
   static AdjointScalar unary(double y, const AdjointScalar& a, double d, double dd) {
     if (a.i_ < 0) return AdjointScalar(y);
-    AdjointTape* t = AdjointTape::active();
-    if (t == nullptr || a.i_ >= static_cast<int>(t->nodes.size())) another_recording();
-    return push(t, y, a.i_, -1, d, 0.0, dd, 0.0, 0.0);
+    check(a);
+    return make(y, AdjointNode{a.i_, -1, d, 0.0, dd, 0.0, 0.0});
   }
   static AdjointScalar binary(double y, const AdjointScalar& a, const AdjointScalar& b, double da, double db,
                               double daa, double dab, double dbb) {
     if (a.i_ < 0) return unary(y, b, db, dbb);
     if (b.i_ < 0) return unary(y, a, da, daa);
-    // One look-up of the tape for both checks and the new node (the recording's hot path).
-    AdjointTape* t = AdjointTape::active();
-    if (t == nullptr || std::max(a.i_, b.i_) >= static_cast<int>(t->nodes.size())) another_recording();
-    return push(t, y, a.i_, b.i_, da, db, daa, dab, dbb);
+    check(a);
+    check(b);
+    return make(y, AdjointNode{a.i_, b.i_, da, db, daa, dab, dbb});
   }
 
   AdjointScalar& operator+=(const AdjointScalar& o) { return *this = *this + o; }
@@ -148,19 +145,15 @@ class AdjointScalar {
   static AdjointScalar make(double y, const AdjointNode& node) {
     AdjointTape* t = AdjointTape::active();
     if (t == nullptr) throw std::logic_error("AdjointScalar: an operation on variables with no active tape");
-    return push(t, y, node.a, node.b, node.da, node.db, node.daa, node.dab, node.dbb);
-  }
-  // The node is built in place from its fields: copying a node assembled on the stack
-  // stalled on store forwarding (a tenth of the solve's time at N = 400, issue 19).
-  static AdjointScalar push(AdjointTape* t, double y, int a, int b, double da, double db, double daa, double dab,
-                            double dbb) {
     AdjointScalar r(y);
     r.i_ = static_cast<int>(t->nodes.size());
-    t->nodes.emplace_back(a, b, da, db, daa, dab, dbb);
+    t->nodes.push_back(node);
     return r;
   }
-  [[noreturn]] static void another_recording() {
-    throw std::logic_error("AdjointScalar: a variable of another recording");
+  static void check(const AdjointScalar& a) {
+    const AdjointTape* t = AdjointTape::active();
+    if (t == nullptr || a.i_ >= static_cast<int>(t->nodes.size()))
+      throw std::logic_error("AdjointScalar: a variable of another recording");
   }
   double v_ = 0.0;
   int i_ = -1;
@@ -200,7 +193,7 @@ class AdjointRecording {
 /// Sweeps of a recording: forward tangents t_i = dv_i/dz (Jacobian rows) and the
 /// second-order adjoint (the Hessian of w^T F). Sizes are run-time: make(nz)
 /// returns sweeps whose tangent vectors have a compile-time capacity P >= nz
-/// (P in {4, 8, ..., 32, 40, 48, 56, 64}, then rows of exactly nz beyond 64), the
+/// (P in {4, 8, ..., 32, 40, 48, 56, 64}, then a heap vector beyond 64), the
 /// entries nz..P-1 staying zero. So the arithmetic is that of fixed-size
 /// vectors (unrolled, vectorised, no allocation once grown) at most
 /// P/nz <= 4/3 times the flops of the exact size for nz >= 12 (nz = 15: 16/15), while
