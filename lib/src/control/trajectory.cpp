@@ -7,16 +7,19 @@
 
 #include "magmas/control/inverse_kinematics.hpp"
 #include "magmas/core/error.hpp"
+#include "magmas/core/sincos.hpp"
 
 namespace magmas::control {
 
 PoseReference EightShapedTrajectory::operator()(double t) const {
   const double a = amplitude_;
+  double s1, c1, sh, ch;  // [sin; cos](t), [sin; cos](t / 2)
+  sin_cos(t, s1, c1);
+  sin_cos(0.5 * t, sh, ch);
   PoseReference r;
-  r.pose = nominal_ + a * Eigen::Vector3d(0.1 * std::sin(t), 0.1 * std::cos(0.5 * t), 0.2 * std::sin(0.5 * t));
-  r.velocity = a * Eigen::Vector3d(0.1 * std::cos(t), -0.05 * std::sin(0.5 * t), 0.1 * std::cos(0.5 * t));
-  r.acceleration =
-      a * Eigen::Vector3d(-0.1 * std::sin(t), -0.025 * std::cos(0.5 * t), -0.05 * std::sin(0.5 * t));
+  r.pose = nominal_ + a * Eigen::Vector3d(0.1 * s1, 0.1 * ch, 0.2 * sh);
+  r.velocity = a * Eigen::Vector3d(0.1 * c1, -0.05 * sh, 0.1 * ch);
+  r.acceleration = a * Eigen::Vector3d(-0.1 * s1, -0.025 * ch, -0.05 * sh);
   return r;
 }
 
@@ -42,7 +45,9 @@ PoseReference MinimumJerkTrajectory::operator()(double t) const {
 PoseReference end_effector_from_rigid_tip(const MagmasModel& model, const PoseReference& tip) {
   const double L = model.load_length();
   const double th = tip.pose.z(), w = tip.velocity.z(), al = tip.acceleration.z();
-  const Eigen::Vector2d e(std::cos(th), std::sin(th)), n(-std::sin(th), std::cos(th));
+  double s, c;
+  sin_cos(th, s, c);
+  const Eigen::Vector2d e(c, s), n(-s, c);
   PoseReference r;
   r.pose.head<2>() = tip.pose.head<2>() - L * e;
   r.pose.z() = th - model.clamp_angle();
@@ -56,7 +61,9 @@ PoseReference end_effector_from_rigid_tip(const MagmasModel& model, const PoseRe
 
 Eigen::Vector3d rigid_tip_from_end_effector(const MagmasModel& model, const Eigen::Vector3d& xi) {
   const double th = xi.z() + model.clamp_angle();
-  return {xi.x() + model.load_length() * std::cos(th), xi.y() + model.load_length() * std::sin(th), th};
+  double s, c;
+  sin_cos(th, s, c);
+  return {xi.x() + model.load_length() * c, xi.y() + model.load_length() * s, th};
 }
 
 Eigen::Vector3d inverse_kinematics_3link(const MagmasModel& model, const Eigen::Vector3d& xi, int elbow) {

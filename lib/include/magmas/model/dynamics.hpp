@@ -51,6 +51,7 @@
 #include "magmas/core/error.hpp"
 #include "magmas/model/magmas_model.hpp"
 #include "magmas/core/scalar.hpp"
+#include "magmas/core/sincos.hpp"
 
 namespace magmas {
 
@@ -106,8 +107,6 @@ inline void check_load_point(const MagmasModel& model, double x, const char* fun
 /// joint_position, com_position, theta_bar_l, cos_l, sin_l, a_delta, d_load, Pdelta.
 template <typename Scalar, int kN = -1>
 void forward_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, const ConstVectorRef<Scalar>& q) {
-  using std::cos;
-  using std::sin;
   detail::check_argument(q, model.nq(), "forward_kinematics", "q");
   const int n = kN > 0 ? kN : model.n(), m = model.m();
   Scalar acc(0.0);
@@ -116,7 +115,8 @@ void forward_kinematics(const MagmasModel& model, MagmasData<Scalar>& data, cons
   for (int i = 0; i < n; ++i) {
     acc = acc + q(i);
     data.theta_bar(i) = acc;
-    const Scalar c = cos(acc), s = sin(acc);
+    Scalar s, c;
+    sin_cos(acc, s, c);  // magmas/core/sincos.hpp: an inline evaluation for double
     data.cos_bar(i) = c;
     data.sin_bar(i) = s;
     const Scalar lc(model.link_com()(i)), ll(model.link_length()(i));
@@ -366,13 +366,12 @@ void add_load_point_force_from_kinematics(const MagmasModel& model, MagmasData<S
 template <typename Scalar, int kN = -1>
 void input_matrix_from_kinematics(const MagmasModel& model, MagmasData<Scalar>& data,
                                   const ConstVectorRef<Scalar>& theta_ar) {
-  using std::cos;
-  using std::sin;
   const int n = kN > 0 ? kN : model.n(), m = model.m(), k = model.k();
   auto& B = data.input_matrix;  // joint-torque columns: [I; 0], set once by MagmasData
   for (int j = 0; j < k; ++j) {
     // Thrust direction in the load frame: [-sin; cos](theta_ar - theta_bar_l).
-    const Scalar ca = cos(theta_ar(j)), sa = sin(theta_ar(j));
+    Scalar sa, ca;
+    sin_cos(Scalar(theta_ar(j)), sa, ca);
     const Scalar crel = ca * data.cos_l + sa * data.sin_l;  // cos(theta_ar - theta_bar_l)
     const Scalar srel = sa * data.cos_l - ca * data.sin_l;  // sin(theta_ar - theta_bar_l)
     Scalar wj(0.0);
