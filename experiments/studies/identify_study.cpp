@@ -329,8 +329,12 @@ std::vector<std::string> column_list(const std::string& text) {
 void append_trace(IdentifyInput& in, const VibrationRecord& seg) {
   const int n = seg.samples();
   if (n == 0 || seg.channels() == 0) return;
-  const Eigen::VectorXd x = seg.signals.col(0).array() - seg.signals.col(0).mean();  // offsets (gravity) removed
-  const double peak = x.cwiseAbs().maxCoeff();
+  // The first column with its mean (gravity's offset) removed, x_i - mean, without a copy of
+  // the column (48 MB of fresh pages for a 10 min record at 10 kHz): rounding is monotonic,
+  // so min and max of x_i - mean over a bucket are fl(min x_i - mean) and fl(max x_i - mean).
+  const auto col = seg.signals.col(0);
+  const double mean = col.mean();
+  const double peak = std::max(col.maxCoeff() - mean, mean - col.minCoeff());
   const double scale = peak > 0.0 ? 1.0 / peak : 1.0;
   const int bucket = std::max(1, (n + 1999) / 2000);
   const int rows = (n + bucket - 1) / bucket;
@@ -341,8 +345,8 @@ void append_trace(IdentifyInput& in, const VibrationRecord& seg) {
   for (int b = 0; b < rows; ++b, ++r) {
     const int from = b * bucket, len = std::min(bucket, n - from);
     in.trace(r, 0) = seg.start_time + (from + 0.5 * (len - 1)) * seg.sample_interval;
-    in.trace(r, 1) = x.segment(from, len).minCoeff() * scale;
-    in.trace(r, 2) = x.segment(from, len).maxCoeff() * scale;
+    in.trace(r, 1) = (col.segment(from, len).minCoeff() - mean) * scale;
+    in.trace(r, 2) = (col.segment(from, len).maxCoeff() - mean) * scale;
   }
 }
 
@@ -370,12 +374,16 @@ void analyse_input(IdentifyInput& in, std::vector<VibrationRecord> segments, int
     // The lowest mode, for the tap detection: a first analysis of the whole segment.
     double lowest = 0.0;
     std::string why;
+    // The first analysis's result lends its arrays (the power and frequency axis, n/2 + 1
+    // each) to the first window's analysis, which clears every output first
+    // (analyse_spectrum): pages already touched, not fresh ones (a 10 min record at 10 kHz:
+    // 2 x 24 MB of page faults saved).
+    SpectrumResult r;
     {
       SpectrumOptions quick = sopt;
       quick.bootstrap_replicas = 0;
       quick.detect_excitations = false;
       quick.min_decay = 0.0;  // a mode re-excited by a later tap does not decay over the whole segment
-      SpectrumResult r;
       try {
         analyse_spectrum(seg, quick, ws, r);
         lowest = r.peaks.front().frequency_hz;
@@ -419,6 +427,8 @@ void analyse_input(IdentifyInput& in, std::vector<VibrationRecord> segments, int
         c.record = record_slice(seg, w.from_index, w.to_index);
       SpectrumOptions so = sopt;
       so.detect_excitations = false;  // the windows are the free decays
+      if (r.power.size() > 0) c.spectrum = std::move(r);  // its arrays only: every output is cleared
+      r = SpectrumResult{};
       try {
         analyse_spectrum(c.record, so, ws, c.spectrum);
         refine_by_time_fit(c, so, o.time_fit);
