@@ -115,6 +115,7 @@ PaperMagmasController::PaperMagmasController(const MagmasModel& model, const Con
   acc_.resize(n);
   null_rate_.resize(n);
   J3_.setZero();
+  J_inv_.setZero();
   JJt_llt_.compute(Eigen::Matrix3d::Identity());
   diag_.lambda_ff.resize(k);
   diag_.delta_e.resize(m);
@@ -190,7 +191,7 @@ void PaperMagmasController::compute_n(double t, const sim::SimState& s, sim::Com
   Eigen::Vector3d xi_dot;
   if (kFixed3 || !redundant) {
     if constexpr (!kFixed3) J3_ = J_;
-    J_lu_.compute(J3_);
+    J_inv_ = J3_.inverse();  // 3 x 3 cofactors (J is well conditioned: checked above)
     xi_dot = J3_ * s.qdot.template head<3>();
   } else {
     JJt_llt_.compute(JJt);
@@ -281,7 +282,7 @@ void PaperMagmasController::compute_n(double t, const sim::SimState& s, sim::Com
   }
   if (kFixed3 || !redundant) {
     // n = 3: M_bar J^-1 (task_acc) - J^T (D e' + K e) (the fixed-size path of the paper's arm).
-    const Eigen::Vector3d acc = J_lu_.solve(task_acc);
+    const Eigen::Vector3d acc = J_inv_ * task_acc;
     const Eigen::Vector3d Jt_pd = J3_.transpose() * pd_force;
     for (int j = 0; j < 3; ++j)
       tau_(j) = Mbar_(j, 0) * acc(0) + Mbar_(j, 1) * acc(1) + Mbar_(j, 2) * acc(2) + Jt_pd(j);

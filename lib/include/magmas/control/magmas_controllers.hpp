@@ -163,8 +163,8 @@ class PaperMagmasController final : public sim::Controller {
   Eigen::VectorXd lambda_min_, lambda_max_;
   // Workspaces (sized once).
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_;  ///< 3 x n
-  Eigen::Matrix3d J3_;                          ///< J_ for n = 3 (the LU path)
-  Eigen::PartialPivLU<Eigen::Matrix3d> J_lu_;
+  Eigen::Matrix3d J3_;                          ///< J_ for n = 3 (the square path)
+  Eigen::Matrix3d J_inv_;                       ///< its inverse (cofactors; cheaper than an LU for 3 x 3)
   Eigen::LLT<Eigen::Matrix3d> JJt_llt_;         ///< of J J^T (n > 3)
   Eigen::VectorXd acc_, null_rate_;             ///< n
   Eigen::MatrixXd Mbar_;                        ///< n x n, M_tt - M_td M_dd^-1 M_dt
