@@ -40,8 +40,8 @@ void run_paper(studies::PaperStudyOptions so, const SystemInput& input, bool jso
     return;
   }
   print_load_note(input, config);
-  std::printf("The paper's study (Sec. V) on %s, %g s per run, %zu runs in %.2f s\n\n", path.c_str(), so.duration,
-              r.runs.size(), r.wall_time);
+  std::printf("The paper's study (Sec. V) on %s, %g s per run (%s), %zu runs in %.2f s\n\n", path.c_str(), so.duration,
+              sim::to_string(so.integrator), r.runs.size(), r.wall_time);
   // One "max thrust" column per aerial robot.
   std::printf("%-3s %-45s %10s %10s %10s %12s %12s", "sc.", "controller", "RMS w(mm)", "peak w(mm)", "RMS e_ee(mm)",
               "settle #1", "settle #2");
@@ -78,10 +78,18 @@ void add_paper_verb(CLI::App& app) {
   cmd->add_option("--out", o->out_dir, "Output directory")->capture_default_str();
   cmd->add_option("--duration", o->duration, "Simulated time per run, s")->capture_default_str()
       ->check(positive_number("s"));
+  auto integrator = std::make_shared<std::string>("rk4");
+  cmd->add_option("--integrator", *integrator,
+                  "rk4 (4 dynamics evaluations a step) or semi-implicit (2: ~0.6x the time, metrics within 1e-3 relative of rk4's)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"rk4", "semi-implicit"}));
   cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw the PNG figures (no gnuplot needed)");
   cmd->add_flag_callback("--no-report", [o]() { o->report.enabled = false; }, "Do not write report.html");
   cmd->add_flag("--json", *json_flag, "Print metrics.json to stdout instead of a table");
-  cmd->callback([o, input, json_flag]() { run_paper(*o, *input, *json_flag); });
+  cmd->callback([o, input, json_flag, integrator]() {
+    o->integrator = *integrator == "rk4" ? sim::IntegratorKind::kRk4 : sim::IntegratorKind::kSemiImplicit;
+    run_paper(*o, *input, *json_flag);
+  });
 }
 
 }  // namespace magmas::cli

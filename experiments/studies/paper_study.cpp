@@ -237,7 +237,9 @@ std::string summary_markdown(const SystemConfig& c, const PaperStudyOptions& o, 
      << " N m^2, rhoA = " << c.load.rhoA << " kg/m, " << c.m() << " modes, " << c.k()
      << " aerial robot(s); the modes include the robot's mass (the loaded configuration of docs/paper-corrections.md C8).\n\n"
      << "Reference: xi_d = (" << o.gains.nominal_pose.transpose() << ") + (0.1 sin t, 0.1 cos 0.5t, 0.2 sin 0.5t). "
-     << "Run length " << o.duration << " s, RK4 at dt = " << o.dt << " s, controllers at " << o.control_rate
+     << "Run length " << o.duration << " s, "
+     << (o.integrator == sim::IntegratorKind::kRk4 ? "RK4" : "the semi-implicit integrator (second order)") << " at dt = "
+     << o.dt << " s, controllers at " << o.control_rate
      << " Hz (zero-order hold).\n\n"
      << "Controllers (docs/paper-corrections.md C17): 1) proposed: workspace control (12) + LQR (19); 2) workspace control (12) + "
         "gravity-deflection feedforward (15) only; 3) PD control of [18] + feedforward (15). **All three use the "
@@ -384,6 +386,8 @@ ValidationError PaperStudyOptions::validate() const {
            format_number(control_rate) + " Hz, " + format_number(log_rate) + " Hz)";
   if (!(settling_band > 0.0 && settling_band < 1.0))
     return "paper study: settling_band = " + format_number(settling_band) + ", expected in (0, 1)";
+  if (integrator != sim::IntegratorKind::kRk4 && integrator != sim::IntegratorKind::kSemiImplicit)
+    return std::string("--integrator: ") + sim::to_string(integrator) + ", expected rk4 or semi-implicit";
   return std::nullopt;
 }
 
@@ -414,11 +418,12 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
       sim::SimulationOptions so;
       so.duration = o.duration;
       so.dt = o.dt;
-      // RK4 (the default), not the semi-implicit scheme: on this non-stiff system the latter
+      // RK4 by default, not the semi-implicit scheme: on this non-stiff system the latter
       // is within 2e-5 rad (joints) and 1e-3 of the peak (tip deflection) of RK4 at dt/10
       // (tests/sim/test_simulator_accuracy.cpp) at half the dynamics evaluations, but it moves
       // the study's RMS metrics by up to 7e-4 relative (2nd against 4th order): not as accurate.
-      so.integrator = sim::IntegratorKind::kRk4;
+      // It is the option for speed (PaperStudyOptions::integrator).
+      so.integrator = o.integrator;
       so.control_rate = o.control_rate;
       so.log_rate = o.log_rate;
       RunMetrics m;
@@ -489,7 +494,7 @@ std::string metrics_json(const SystemConfig& config, const PaperStudyOptions& o,
   j["config"] = config.source;
   j["duration_s"] = o.duration;
   j["dt_s"] = o.dt;
-  j["integrator"] = sim::to_string(sim::IntegratorKind::kRk4);
+  j["integrator"] = sim::to_string(o.integrator);
   j["control_rate_hz"] = o.control_rate;
   j["settling_definition"] =
       "last time |w_tip(scenario 2) - w_tip(scenario 1)| exceeds settling_band * its peak after the pulse, until the "

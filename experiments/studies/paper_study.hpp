@@ -45,7 +45,11 @@ struct PaperStudyOptions {
   control::ControlGains gains;            ///< of the three controllers (a system file's `control:` block)
   std::string out_dir = "results/paper";  ///< created if missing; empty: write nothing
   double duration = 30.0;                 ///< s per run
-  double dt = sim::SimulationOptions{}.dt;                      ///< RK4 step, s
+  double dt = sim::SimulationOptions{}.dt;                      ///< integration step, s
+  /// kRk4 (the default, 4 dynamics evaluations a step) or kSemiImplicit (2 a step: the study
+  /// in ~0.6x the time, its metrics within 1e-3 relative of RK4's, second order against fourth;
+  /// README "The paper's study"). kAdaptive is not offered: the controller ticks fix the steps.
+  sim::IntegratorKind integrator = sim::IntegratorKind::kRk4;
   double control_rate = sim::SimulationOptions{}.control_rate;  ///< Hz
   double log_rate = sim::SimulationOptions{}.log_rate;          ///< CSV rows per second, Hz
   bool figures = true;                    ///< draw the PNG figures (needs gnuplot)
@@ -56,7 +60,8 @@ struct PaperStudyOptions {
   std::function<void(const std::string&)> progress;  ///< progress lines (stderr in the CLI)
   ReportInputs report;  ///< report.html's inputs section; report.enabled = false: no report
 
-  /// duration in (0, 3600] s, dt, control_rate and log_rate > 0, settling_band in (0, 1).
+  /// duration in (0, 3600] s, dt, control_rate and log_rate > 0, settling_band in (0, 1),
+  /// integrator kRk4 or kSemiImplicit.
   [[nodiscard]] ValidationError validate() const;
 };
 

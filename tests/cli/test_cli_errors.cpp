@@ -83,6 +83,7 @@ TEST(CliErrors, NanNegativeZeroAndEmptyNeverMeanDefault) {
   // Before: nan slipped past `<= 0 means default` (paper: exit 1 vector::reserve; controllability: the
   // config's position used), an explicit 0 or '' meant the default, a trailing comma was dropped.
   expect_refused("paper" + c + " --duration nan --out ''", {"--duration", "'nan'", "> 0"});
+  expect_refused("paper" + c + " --integrator euler --out ''", {"--integrator", "euler", "rk4", "semi-implicit"});
   expect_refused("simulate" + c + " --dt -1e-3", {"--dt", "'-1e-3'"});
   expect_refused("controllability" + c + " --position nan", {"--position", "'nan'"});
   expect_refused("controllability" + c + " --horizon 0", {"--horizon", "'0'"});

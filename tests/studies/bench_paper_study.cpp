@@ -15,13 +15,15 @@ const magmas::SystemConfig& cfg() {
   return c;
 }
 
+// Arg 0: RK4 (the default), 1: the semi-implicit integrator (`magmas paper --integrator semi-implicit`).
 void BM_PaperStudyNoFiles(benchmark::State& state) {
   magmas::studies::PaperStudyOptions o;
   o.out_dir = "";
   o.figures = false;
+  o.integrator = state.range(0) == 0 ? magmas::sim::IntegratorKind::kRk4 : magmas::sim::IntegratorKind::kSemiImplicit;
   for (auto _ : state) benchmark::DoNotOptimize(magmas::studies::run_paper_study(cfg(), o).runs.size());
 }
-BENCHMARK(BM_PaperStudyNoFiles)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PaperStudyNoFiles)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_ControllerStep(benchmark::State& state) {
   const magmas::MagmasModel model = magmas::MagmasModel::build(cfg());

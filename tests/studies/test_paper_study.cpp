@@ -216,4 +216,51 @@ TEST(PaperStudy, FastPathReproducesTheBaseResultsToRoundOff) {
   }
 }
 
+// `--integrator semi-implicit` (PaperStudyOptions::integrator): half the dynamics evaluations
+// of RK4, second order. Its stated accuracy (README "The paper's study"): every metric within
+// 5e-3 relative of RK4's (measured worst 4.1e-3, the 1e-5 rad RMS angle error of scenario 1; the
+// tip deflections, pulse responses and thrusts within 4e-4), every run a success with an
+// energy balance within 1e-6 of the energy scale. And it is another integrator: not RK4's numbers.
+TEST(PaperStudy, SemiImplicitIntegratorIsWithinItsStatedAccuracyOfRk4) {
+  PaperStudyOptions o;
+  o.out_dir = "";
+  o.figures = false;
+  o.integrator = magmas::sim::IntegratorKind::kSemiImplicit;
+  const PaperStudyResult si = magmas::studies::run_paper_study(paper_config(), o);
+  ASSERT_EQ(si.runs.size(), study().runs.size());
+  double worst = 0.0;
+  auto close = [&](double got, double want, const std::string& what) {
+    const double rel = std::abs(got - want) / std::max(std::abs(want), 1e-9);
+    worst = std::max(worst, rel);
+    EXPECT_LE(rel, 5e-3) << what << ": semi-implicit " << got << ", rk4 " << want;
+  };
+  auto close_all = [&](const std::vector<double>& got, const std::vector<double>& want, const std::string& what) {
+    ASSERT_EQ(got.size(), want.size()) << what;
+    for (std::size_t i = 0; i < want.size(); ++i) close(got[i], want[i], what + "[" + std::to_string(i) + "]");
+  };
+  for (std::size_t r = 0; r < si.runs.size(); ++r) {
+    const auto& a = si.runs[r];
+    const auto& b = study().runs[r];
+    const std::string name = "scenario " + std::to_string(b.scenario) + " " + magmas::control::short_name(b.controller) + ": ";
+    EXPECT_EQ(a.status, "success") << name << a.message;
+    EXPECT_LE(std::abs(a.relative_energy_residual), 1e-6) << name;
+    close(a.rms_tip_deflection, b.rms_tip_deflection, name + "rms w");
+    close(a.peak_tip_deflection, b.peak_tip_deflection, name + "peak w");
+    close(a.rms_ee_position_error, b.rms_ee_position_error, name + "rms e_ee");
+    close(a.rms_ee_angle_error, b.rms_ee_angle_error, name + "rms e_theta");
+    close(a.rms_tip_position_error, b.rms_tip_position_error, name + "rms e_tip");
+    close_all(a.pulse_peak_response, b.pulse_peak_response, name + "pulse peak");
+    close_all(a.peak_thrust, b.peak_thrust, name + "peak thrust");
+    close_all(a.peak_torque, b.peak_torque, name + "peak torque");
+    ASSERT_EQ(a.settling_time.size(), b.settling_time.size());
+    for (std::size_t p = 0; p < b.settling_time.size(); ++p) {
+      ASSERT_EQ(a.settling_time[p].has_value(), b.settling_time[p].has_value()) << name << "settling " << p;
+      if (b.settling_time[p]) {
+        EXPECT_NEAR(*a.settling_time[p], *b.settling_time[p], 2e-3) << name << "settling " << p;
+      }
+    }
+  }
+  EXPECT_GT(worst, 1e-6) << "the semi-implicit study reproduced RK4's numbers: is it RK4?";
+}
+
 }  // namespace

@@ -201,6 +201,41 @@ TEST_P(Battery, PaperPerRobotThrustMatchesTheSimulatorLog) {
   }
 }
 
+// `--integrator semi-implicit` on every system of the battery (stiff and soft loads, 1-3 modes,
+// 1-3 robots, a heavy robot): every run a success, and the tip-deflection and tracking metrics
+// near RK4's. Second order at 1 ms: its error grows as (omega_max dt)^2, so the stiff load
+// (EI x 100) is the worst case. Measured worst relative differences (README "The paper's study"):
+// 6e-4 .. 9e-4 on every system but the stiff one, 2.5e-2 on it.
+TEST_P(Battery, PaperSemiImplicitStudyAgreesWithRk4) {
+  const NamedSystem& sys = GetParam();
+  magmas::studies::PaperStudyOptions o;
+  o.out_dir = "";
+  o.duration = 2.0;
+  o.pulse_times = {1.0};
+  o.figures = false;
+  const auto rk4 = magmas::studies::run_paper_study(sys.config, o);
+  o.integrator = magmas::sim::IntegratorKind::kSemiImplicit;
+  const auto si = magmas::studies::run_paper_study(sys.config, o);
+  ASSERT_EQ(si.runs.size(), rk4.runs.size());
+  const double tolerance = sys.name == "ei_x100" ? 3e-2 : 2e-3;
+  double worst = 0.0;
+  for (std::size_t r = 0; r < si.runs.size(); ++r) {
+    const auto& a = si.runs[r];
+    const auto& b = rk4.runs[r];
+    SCOPED_TRACE("scenario " + std::to_string(b.scenario) + " " + magmas::control::short_name(b.controller));
+    EXPECT_EQ(a.status, "success") << a.message;
+    for (const auto& [got, want] : {std::pair{a.rms_tip_deflection, b.rms_tip_deflection},
+                                    std::pair{a.peak_tip_deflection, b.peak_tip_deflection},
+                                    std::pair{a.rms_ee_position_error, b.rms_ee_position_error},
+                                    std::pair{a.rms_tip_position_error, b.rms_tip_position_error}}) {
+      const double rel = std::abs(got - want) / std::max(std::abs(want), 1e-9);
+      worst = std::max(worst, rel);
+      EXPECT_LE(rel, tolerance) << "semi-implicit " << got << ", rk4 " << want;
+    }
+  }
+  RecordProperty("worst_relative_difference", std::to_string(worst));
+}
+
 TEST(PaperStudyBattery, ThreeRobotsReportEachRobotsPeakNotRobot1s) {
   // Robots at 1.0, 1.8, 2.5 m: the robots carry different loads, so robot 1's
   // peak is not the others': a single "max thrust" would hide them.
