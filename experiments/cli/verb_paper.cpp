@@ -80,7 +80,7 @@ void add_paper_verb(CLI::App& app) {
       ->check(positive_number("s"));
   auto integrator = std::make_shared<std::string>("rk4");
   cmd->add_option("--integrator", *integrator,
-                  "rk4 (4 dynamics evaluations a step) or semi-implicit (2: ~0.6x the time, metrics within 1e-3 relative of rk4's)")
+                  "rk4 (4 dynamics evaluations a step) or semi-implicit (2: ~0.7x the time, second order: metrics within 5e-3 of rk4's on the paper's system, 2.5e-2 on a 100x stiffer load)")
       ->capture_default_str()
       ->check(CLI::IsMember({"rk4", "semi-implicit"}));
   cmd->add_flag_callback("--no-figures", [o]() { o->figures = false; }, "Do not draw the PNG figures (no gnuplot needed)");

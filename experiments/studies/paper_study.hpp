@@ -47,7 +47,8 @@ struct PaperStudyOptions {
   double duration = 30.0;                 ///< s per run
   double dt = sim::SimulationOptions{}.dt;                      ///< integration step, s
   /// kRk4 (the default, 4 dynamics evaluations a step) or kSemiImplicit (2 a step: the study
-  /// in ~0.6x the time, its metrics within 1e-3 relative of RK4's, second order against fourth;
+  /// in ~0.7x the time, second order against fourth: its metrics within 5e-3 relative of RK4's on
+  /// the paper's system, 2.5e-2 on a 100x stiffer load;
   /// README "The paper's study"). kAdaptive is not offered: the controller ticks fix the steps.
   sim::IntegratorKind integrator = sim::IntegratorKind::kRk4;
   double control_rate = sim::SimulationOptions{}.control_rate;  ///< Hz
