@@ -421,8 +421,9 @@ PaperStudyResult run_paper_study(const SystemConfig& config, const PaperStudyOpt
       // RK4 by default, not the semi-implicit scheme: on this non-stiff system the latter
       // is within 2e-5 rad (joints) and 1e-3 of the peak (tip deflection) of RK4 at dt/10
       // (tests/sim/test_simulator_accuracy.cpp) at half the dynamics evaluations, but it moves
-      // the study's RMS metrics by up to 7e-4 relative (2nd against 4th order): not as accurate.
-      // It is the option for speed (PaperStudyOptions::integrator).
+      // the study's metrics by up to 4.1e-3 relative (the 1e-5 rad RMS angle error; the tip
+      // deflections by 4e-4; 2nd against 4th order): not as accurate. It is the option for
+      // speed (PaperStudyOptions::integrator).
       so.integrator = o.integrator;
       so.control_rate = o.control_rate;
       so.log_rate = o.log_rate;
